@@ -1,0 +1,32 @@
+//! # filters
+//!
+//! The filters tauwatch observers use, each declared in one line with
+//! [`transfer_function!`](observer_core::transfer_function), with constructors from cut-off
+//! frequencies in Hz that validate their arguments against the sample period.
+#![cfg_attr(not(feature = "std"), no_std)]
+
+pub mod cutoff;
+
+pub use cutoff::CutoffError;
+
+use observer_core::transfer_function;
+
+transfer_function! {
+    /// First-order low-pass K/(s + K) (Eq. 16 with α = β = K): the LPOB filter.
+    pub LowPass1 { k } = k / (s + k);
+
+    /// First-order high-pass s/(s + K): biproper, a section for series compositions only.
+    #[biproper]
+    pub HighPass1 { k } = s / (s + k);
+
+    /// Band-pass K1/(s + K1) · s/(s + K2) (Eq. 21; = Eq. 23): the BPOB filter.
+    pub BandPass2 { k1, k2 } = k1 / (s + k1) * s / (s + k2);
+
+    /// Second-order Butterworth low-pass with cut-off ω (rad/s): ω²/(s² + √2 ω s + ω²).
+    pub ButterworthLowPass2 { w } = w^2 / (s^2 + sqrt(2) * w * s + w^2);
+
+    /// Four-pole Butterworth band-pass, scipy's `butter(2, [w1, w2], 'bandpass', analog=True)`:
+    /// the low-pass prototype 1/(p² + √2 p + 1) under p = (s² + w1·w2)/((w2 − w1)·s).
+    pub ButterworthBandPass4 { w1, w2 } =
+        (w2 - w1)^2 * s^2 / ((s^2 + w1 * w2)^2 + sqrt(2) * (w2 - w1) * s * (s^2 + w1 * w2) + (w2 - w1)^2 * s^2);
+}

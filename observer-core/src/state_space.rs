@@ -1,0 +1,151 @@
+//! Single-input single-output state-space realizations, continuous and discrete.
+
+use nalgebra::{Complex, SMatrix, SVector};
+
+use crate::{matrix_exp, polynomial, Scalar};
+
+/// A continuous SISO system ẋ = A x + B u, y = C x + D u of order `N`.
+///
+/// [`TransferFunction::state_space`](crate::TransferFunction::state_space) builds the controller
+/// canonical form that `scipy.signal.tf2ss` returns, so matrices compare element-wise with scipy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContinuousStateSpace<T: Scalar, const N: usize> {
+    /// State matrix.
+    pub a: SMatrix<T, N, N>,
+    /// Input column.
+    pub b: SVector<T, N>,
+    /// Output row.
+    pub c: SMatrix<T, 1, N>,
+    /// Direct feedthrough.
+    pub d: T,
+}
+
+impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
+    /// The impulse response h(t) = C e^{At} B for t > 0 (the Dirac part D·δ(t) is left out).
+    pub fn impulse_response(&self, t: T) -> T {
+        (self.c * matrix_exp::expm(&(self.a * t)) * self.b)[0]
+    }
+
+    /// The step response C·t·φ₁(At)·B + D, valid for a singular A as well.
+    pub fn step_response(&self, t: T) -> T {
+        (self.c * matrix_exp::phi(&(self.a * t)).phi1 * self.b)[0] * t + self.d
+    }
+
+    /// H(jω) = C (jωI − A)⁻¹ B + D, through the characteristic polynomial of A.
+    pub fn frequency_response(&self, omega: T) -> Complex<T> {
+        let (lead, num, den) = ss_to_tf(&self.a, &self.b, &self.c, self.d);
+        let s = Complex::new(T::zero(), omega);
+        polynomial::eval_with_lead(lead, &num, s) / polynomial::eval_with_lead(T::one(), &den, s)
+    }
+}
+
+/// A discrete SISO system x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k] at sample period `dt`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscreteStateSpace<T: Scalar, const N: usize> {
+    /// State matrix.
+    pub a: SMatrix<T, N, N>,
+    /// Input column.
+    pub b: SVector<T, N>,
+    /// Output row.
+    pub c: SMatrix<T, 1, N>,
+    /// Direct feedthrough.
+    pub d: T,
+    /// Sample period in seconds.
+    pub dt: T,
+}
+
+/// A discrete transfer function in descending powers of z, `den` monic:
+/// H(z) = (num_lead·z^N + num[0]·z^(N-1) + … + num[N-1]) / (z^N + den[0]·z^(N-1) + … + den[N-1]).
+///
+/// This is the layout of scipy's `cont2discrete` `num_z`, `den_z` with `den_z[0] = 1` dropped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscreteTransferFunction<T: Scalar, const N: usize> {
+    /// Coefficient of z^N in the numerator (the direct feedthrough).
+    pub num_lead: T,
+    /// The other numerator coefficients.
+    pub num: [T; N],
+    /// Denominator coefficients after the leading 1.
+    pub den: [T; N],
+}
+
+impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
+    /// The transfer function (characteristic polynomials of A and A − BC, as scipy's `ss2tf`).
+    pub fn transfer_function(&self) -> DiscreteTransferFunction<T, N> {
+        let (num_lead, num, den) = ss_to_tf(&self.a, &self.b, &self.c, self.d);
+        DiscreteTransferFunction { num_lead, num, den }
+    }
+
+    /// H(e^{jωdt}).
+    pub fn frequency_response(&self, omega: T) -> Complex<T> {
+        let tf = self.transfer_function();
+        let z = Complex::new((omega * self.dt).cos(), (omega * self.dt).sin());
+        polynomial::eval_with_lead(tf.num_lead, &tf.num, z)
+            / polynomial::eval_with_lead(T::one(), &tf.den, z)
+    }
+
+    /// The state after a long constant input u: x = (I − A)⁻¹ B u, as a gain vector (u = 1).
+    /// `None` when I − A is singular (a pole at z = 1, such as an integrator).
+    pub fn steady_state_gain(&self) -> Option<SVector<T, N>> {
+        let m = SMatrix::<T, N, N>::identity() - self.a;
+        let g = m.try_inverse()? * self.b;
+        g.iter().all(|v| v.is_finite()).then_some(g)
+    }
+
+    /// Converts the matrices to another scalar type (e.g. designed in f64, run in f32).
+    pub fn cast<U: Scalar>(&self) -> DiscreteStateSpace<U, N> {
+        let f = |v: T| U::of_f64(v.as_f64());
+        DiscreteStateSpace {
+            a: self.a.map(f),
+            b: self.b.map(f),
+            c: self.c.map(f),
+            d: f(self.d),
+            dt: f(self.dt),
+        }
+    }
+}
+
+/// Characteristic polynomial of `a` in descending powers without the leading 1
+/// (Faddeev–LeVerrier: exact in exact arithmetic, well behaved for the small orders filters have).
+pub fn characteristic_polynomial<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> [T; N] {
+    let mut out = [T::zero(); N];
+    let id = SMatrix::<T, N, N>::identity();
+    let mut m = SMatrix::<T, N, N>::zeros();
+    let mut c_prev = T::one();
+    for k in 1..=N {
+        m = a * m + id * c_prev;
+        let am = a * m;
+        let ck = -am.trace() / T::of_f64(k as f64);
+        out[k - 1] = ck;
+        c_prev = ck;
+    }
+    out
+}
+
+/// (num_lead, num, den) of C (zI − A)⁻¹ B + D: num = det(zI − A + BC) + (D − 1)·det(zI − A).
+fn ss_to_tf<T: Scalar, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    b: &SVector<T, N>,
+    c: &SMatrix<T, 1, N>,
+    d: T,
+) -> (T, [T; N], [T; N]) {
+    let den = characteristic_polynomial(a);
+    let p = characteristic_polynomial(&(a - b * c));
+    let mut num = [T::zero(); N];
+    for i in 0..N {
+        num[i] = p[i] + (d - T::one()) * den[i];
+    }
+    (d, num, den)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix3;
+
+    #[test]
+    fn characteristic_polynomial_of_companion() {
+        // Companion matrix of s^3 + 6 s^2 + 11 s + 6 returns those coefficients (exact integers).
+        let a = Matrix3::new(-6.0, -11.0, -6.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        assert_eq!(characteristic_polynomial(&a), [6.0, 11.0, 6.0]);
+    }
+}

@@ -1,0 +1,39 @@
+//! Helpers shared by the integration tests: fixture loading and tolerance checks.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// Parses a JSON fixture from `tests/fixtures/`.
+pub fn fixture(name: &str) -> serde_json::Value {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name);
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read fixture {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("bad JSON in {}: {e}", path.display()))
+}
+
+/// A JSON array of numbers.
+pub fn vec_f64(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
+}
+
+/// A JSON list of rows.
+pub fn mat_f64(v: &serde_json::Value) -> Vec<Vec<f64>> {
+    v.as_array().expect("rows").iter().map(vec_f64).collect()
+}
+
+/// max |a − b| / max(|b|_∞, floor): a normwise relative error.
+pub fn rel_err(a: &[f64], b: &[f64], floor: f64) -> f64 {
+    assert_eq!(a.len(), b.len(), "length mismatch");
+    let scale = b.iter().fold(floor, |m, v| m.max(v.abs()));
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
