@@ -39,7 +39,9 @@ fn den_s<const N: usize>(f: &impl TransferFunction<f64, N>) -> Vec<f64> {
 
 fn flat<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec<f64> {
     // Row-major, as the fixture stores matrices.
-    (0..R).flat_map(|i| (0..C).map(move |j| m[(i, j)])).collect()
+    (0..R)
+        .flat_map(|i| (0..C).map(move |j| m[(i, j)]))
+        .collect()
 }
 
 fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, check_tf: bool) {
@@ -61,9 +63,18 @@ fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, c
     let flat_ref = |k: &str, j: &serde_json::Value| -> Vec<f64> {
         mat_f64(&j[k]).into_iter().flatten().collect()
     };
-    assert!(rel_err(&flat(&ss.a), &flat_ref("A", css), 0.0) <= TOL, "{name}: A");
-    assert!(rel_err(&flat(&ss.b), &flat_ref("B", css), 0.0) <= TOL, "{name}: B");
-    assert!(rel_err(&flat(&ss.c), &flat_ref("C", css), 0.0) <= TOL, "{name}: C");
+    assert!(
+        rel_err(&flat(&ss.a), &flat_ref("A", css), 0.0) <= TOL,
+        "{name}: A"
+    );
+    assert!(
+        rel_err(&flat(&ss.b), &flat_ref("B", css), 0.0) <= TOL,
+        "{name}: B"
+    );
+    assert!(
+        rel_err(&flat(&ss.c), &flat_ref("C", css), 0.0) <= TOL,
+        "{name}: C"
+    );
 
     for (key, disc) in reff["discrete"].as_object().unwrap() {
         let dt = disc["dt"].as_f64().unwrap();
@@ -82,7 +93,10 @@ fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, c
         assert!(e <= TOL, "{name} {key}: C rel err {e:e}");
         let d_ref = flat_ref("D", disc)[0];
         // D is zero for ZOH: compare absolutely against the size of C·B.
-        assert!((d.d - d_ref).abs() <= TOL * (d_ref.abs() + (d.c * d.b)[0].abs()), "{name} {key}: D");
+        assert!(
+            (d.d - d_ref).abs() <= TOL * (d_ref.abs() + (d.c * d.b)[0].abs()),
+            "{name} {key}: D"
+        );
 
         if check_tf {
             let tf = d.transfer_function();
@@ -98,7 +112,10 @@ fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, c
 
         let u = vec_f64(&inputs[format!("{dt}").as_str()]);
         let mut bank = FilterBank::<f64, N, 1>::new(d);
-        let y: Vec<f64> = u.iter().map(|&x| bank.step(&SVector::<f64, 1>::new(x))[0]).collect();
+        let y: Vec<f64> = u
+            .iter()
+            .map(|&x| bank.step(&SVector::<f64, 1>::new(x))[0])
+            .collect();
         let e = rel_err(&y, &vec_f64(&disc["y"]), 0.0);
         assert!(e <= TOL, "{name} {key}: output rel err {e:e}");
     }
@@ -155,5 +172,9 @@ fn butterworth_bandpass_4_poles() {
 #[test]
 fn butterworth_bandpass_8_poles_state_space() {
     let w = |hz: f64| 2.0 * std::f64::consts::PI * hz;
-    check_filter("butter_bp_N4_order8", &ButterworthBandPass8::new(w(4.6), w(19.5)), false);
+    check_filter(
+        "butter_bp_N4_order8",
+        &ButterworthBandPass8::new(w(4.6), w(19.5)),
+        false,
+    );
 }

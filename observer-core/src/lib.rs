@@ -15,7 +15,7 @@ pub mod series;
 pub mod state_space;
 pub mod transfer;
 
-pub use discretize::{DiscretizeError, Discretization};
+pub use discretize::{Discretization, DiscretizeError};
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use series::Series;
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};

@@ -34,9 +34,7 @@ pub fn phi<T: Scalar, const N: usize>(x: &SMatrix<T, N, N>) -> Phi<T, N> {
     // hence the number of squarings and the rounding they amplify. φₖ(X) = D φₖ(D⁻¹XD) D⁻¹.
     let (balanced, d) = balance(x);
     let p = phi_unbalanced(&balanced);
-    let undo = |m: SMatrix<T, N, N>| {
-        SMatrix::<T, N, N>::from_fn(|i, j| m[(i, j)] * d[i] / d[j])
-    };
+    let undo = |m: SMatrix<T, N, N>| SMatrix::<T, N, N>::from_fn(|i, j| m[(i, j)] * d[i] / d[j]);
     Phi {
         exp: undo(p.exp),
         phi1: undo(p.phi1),

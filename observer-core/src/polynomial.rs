@@ -41,7 +41,7 @@ pub fn is_hurwitz<T: Scalar, const N: usize>(a: &[T; N]) -> bool {
         k += 1;
     }
     let mut k = 0;
-    while 2 * k + 1 <= N {
+    while 2 * k < N {
         r1[k] = coeff(2 * k + 1);
         k += 1;
     }

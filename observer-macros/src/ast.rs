@@ -52,9 +52,9 @@ impl Parse for Declarations {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let mut out = Vec::new();
         if input.is_empty() {
-            return Err(input.error(
-                "expected a declaration such as `pub LowPass1 { k } = k / (s + k);`",
-            ));
+            return Err(
+                input.error("expected a declaration such as `pub LowPass1 { k } = k / (s + k);`")
+            );
         }
         while !input.is_empty() {
             out.push(input.parse()?);
@@ -164,7 +164,9 @@ fn parse_exponent(input: ParseStream) -> syn::Result<(i64, Span)> {
         parenthesized!(content in input);
         let r = parse_exponent(&content)?;
         if !content.is_empty() {
-            return Err(content.error("the exponent must be an integer literal such as `2` or `-1`"));
+            return Err(
+                content.error("the exponent must be an integer literal such as `2` or `-1`")
+            );
         }
         return Ok(r);
     }

@@ -53,7 +53,11 @@ impl Q {
             None => (mantissa, ""),
         };
         let digits = format!("{int_part}{frac_part}");
-        let n: i128 = if digits.is_empty() { 0 } else { digits.parse().ok()? };
+        let n: i128 = if digits.is_empty() {
+            0
+        } else {
+            digits.parse().ok()?
+        };
         let scale = exp - frac_part.len() as i32;
         let pow10 = |k: u32| 10i128.checked_pow(k);
         if scale >= 0 {
@@ -68,7 +72,10 @@ impl Q {
     }
 
     pub fn add(self, o: Q) -> Option<Q> {
-        let n = self.n.checked_mul(o.d)?.checked_add(o.n.checked_mul(self.d)?)?;
+        let n = self
+            .n
+            .checked_mul(o.d)?
+            .checked_add(o.n.checked_mul(self.d)?)?;
         Q::new(n, self.d.checked_mul(o.d)?)
     }
 
@@ -77,7 +84,10 @@ impl Q {
     }
 
     pub fn neg(self) -> Q {
-        Q { n: -self.n, d: self.d }
+        Q {
+            n: -self.n,
+            d: self.d,
+        }
     }
 
     pub fn to_f64(self) -> f64 {
@@ -415,7 +425,13 @@ mod tests {
     fn symbolic_cancellation_and_common_s_factors() {
         let s = Ratio::s();
         // (k - k) s + 1 has degree 0.
-        let z = k(0).sub(&k(0)).unwrap().mul(&s).unwrap().add(&Ratio::constant(Coef::constant(Q::ONE))).unwrap();
+        let z = k(0)
+            .sub(&k(0))
+            .unwrap()
+            .mul(&s)
+            .unwrap()
+            .add(&Ratio::constant(Coef::constant(Q::ONE)))
+            .unwrap();
         assert!(!z.has_s());
         // s / (s (s + k)) = 1 / (s + k)
         let r = s
@@ -425,7 +441,12 @@ mod tests {
         assert_eq!(r.den.degree(), Some(1));
         assert_eq!(r.num.degree(), Some(0));
         // s^-2 · s^2 = 1
-        let p = s.pow(-2).unwrap().unwrap().mul(&s.pow(2).unwrap().unwrap()).unwrap();
+        let p = s
+            .pow(-2)
+            .unwrap()
+            .unwrap()
+            .mul(&s.pow(2).unwrap().unwrap())
+            .unwrap();
         assert!(!p.has_s());
     }
 }

@@ -95,8 +95,13 @@ impl Ctx<'_> {
                         let declared = if self.params.is_empty() {
                             "no parameters are declared".to_string()
                         } else {
-                            let names: Vec<String> =
-                                self.params.iter().map(|p| format!("`{p}`")).collect();
+                            let mut names: Vec<String> = Vec::new();
+                            for p in self.params {
+                                let n = format!("`{p}`");
+                                if !names.contains(&n) {
+                                    names.push(n);
+                                }
+                            }
                             format!("declared parameters: {}", names.join(", "))
                         };
                         self.errors.push(syn::Error::new(
@@ -129,8 +134,10 @@ impl Ctx<'_> {
                     Op::Div => match a.div(&b) {
                         Ok(Some(r)) => r,
                         Ok(None) => {
-                            self.errors
-                                .push(node_error(rhs, "division by an expression that is identically zero"));
+                            self.errors.push(node_error(
+                                rhs,
+                                "division by an expression that is identically zero",
+                            ));
                             Self::one()
                         }
                         Err(e) => self.overflow(node, Err(e)),
@@ -147,7 +154,10 @@ impl Ctx<'_> {
                     return Self::one();
                 }
                 if e.unsigned_abs() > 32 {
-                    self.errors.push(syn::Error::new(*span, "exponents above 32 are not supported"));
+                    self.errors.push(syn::Error::new(
+                        *span,
+                        "exponents above 32 are not supported",
+                    ));
                     return Self::one();
                 }
                 match b.pow(*e) {
@@ -163,12 +173,18 @@ impl Ctx<'_> {
                 let Some(name) = FUNCTIONS.iter().copied().find(|f| func == f) else {
                     self.errors.push(syn::Error::new(
                         func.span(),
-                        format!("unknown function `{func}`: allowed are {}", FUNCTIONS.join(", ")),
+                        format!(
+                            "unknown function `{func}`: allowed are {}",
+                            FUNCTIONS.join(", ")
+                        ),
                     ));
                     return Self::one();
                 };
                 if args.len() != 1 {
-                    self.errors.push(node_error(node, format!("`{name}` takes exactly one argument")));
+                    self.errors.push(node_error(
+                        node,
+                        format!("`{name}` takes exactly one argument"),
+                    ));
                     return Self::one();
                 }
                 let arg = self.eval(&args[0]);
@@ -270,14 +286,14 @@ pub fn analyse(decl: &Declaration) -> Result<Analysed, syn::Error> {
     }
     let order = f.den.degree().unwrap_or(0);
     let biproper = f.num.degree() == Some(order);
-    let derivative_num = if biproper {
-        None
-    } else {
-        Some(
-            derivative_numerator(&f.num, &f.den)
-                .map_err(|_| node_error(&decl.body, "the exact coefficient arithmetic overflowed"))?,
-        )
-    };
+    let derivative_num =
+        if biproper {
+            None
+        } else {
+            Some(derivative_numerator(&f.num, &f.den).map_err(|_| {
+                node_error(&decl.body, "the exact coefficient arithmetic overflowed")
+            })?)
+        };
     Ok(Analysed {
         order,
         num: f.num,

@@ -1,1 +1,1 @@
-
+//! Arm models for tauwatch (in progress).

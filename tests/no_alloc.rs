@@ -1,0 +1,75 @@
+//! The hot paths allocate nothing: a counting global allocator must see zero allocations made
+//! by the measuring thread across thousands of steps (the harness's own threads may allocate at
+//! any time, so only the thread inside `count` is counted).
+#![allow(unsafe_code)] // GlobalAlloc is an unsafe trait; the impl only forwards and counts.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use filters::{BandPass2, ButterworthBandPass4, LowPass1};
+use nalgebra::SVector;
+use observer_core::{
+    ChannelFilter, ConvolutionFilter, Discretization, FilterBank, TransferFunction,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+// SAFETY: forwards every call unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    let r = f();
+    COUNTING.with(|c| c.set(false));
+    (ALLOCATIONS.load(Ordering::SeqCst) - before, r)
+}
+
+#[test]
+fn filter_bank_step_allocates_nothing() {
+    let dt = 1e-3;
+    let fo = Discretization::FirstOrderHold;
+    let lp = LowPass1::<f64>::from_cutoff_hz(19.5, dt).unwrap();
+    let bp = BandPass2::<f32>::from_band_hz(4.6, 19.5, dt).unwrap();
+    let bw = ButterworthBandPass4::<f64>::from_band_hz(4.6, 19.5, dt).unwrap();
+    let mut a =
+        FilterBank::<f64, 1, 6>::new(lp.derivative().state_space().discretize(dt, fo).unwrap());
+    let mut b = FilterBank::<f32, 2, 6>::new(
+        bp.state_space()
+            .discretize(dt as f32, Discretization::FirstOrderHold)
+            .unwrap(),
+    );
+    let mut c = FilterBank::<f64, 4, 6>::new(bw.state_space().discretize(dt, fo).unwrap());
+    let (n, acc) = count(|| {
+        let mut acc = 0.0;
+        for k in 0..5000 {
+            let u = SVector::<f64, 6>::repeat((k as f64 * 0.01).sin());
+            acc += a.step(&u)[0] + c.step(&u)[5];
+            acc += f64::from(b.step(&u.map(|v| v as f32))[2]);
+        }
+        a.reset();
+        b.reset_to_steady_state(&SVector::repeat(1.0)).unwrap();
+        acc
+    });
+    assert!(acc.is_finite());
+    assert_eq!(n, 0, "filter bank steps allocated {n} times");
+}
