@@ -8,6 +8,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod discretize;
+pub mod dynamics;
 pub mod filter_bank;
 pub mod matrix_exp;
 pub mod polynomial;
@@ -16,6 +17,9 @@ pub mod state_space;
 pub mod transfer;
 
 pub use discretize::{Discretization, DiscretizeError};
+pub use dynamics::{
+    CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics, ObserverTerms,
+};
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use series::Series;
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};

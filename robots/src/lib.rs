@@ -1,1 +1,25 @@
-//! Arm models for tauwatch (in progress).
+//! # robots
+//!
+//! Compile-time-sized serial arm models for tauwatch: [`SerialChain<T, N>`](SerialChain) (an
+//! immutable model) with its [`ChainData`] workspace, O(N) recursive algorithms (RNEA, the fused
+//! observer terms P = M(q)q̇, Cᵀ(q,q̇)q̇, G(q), CRBA, forward dynamics, Jacobians), URDF loading
+//! at run time and at compile time, built-in arms, and joint friction models (Eq. 35, 36).
+
+pub mod builtin;
+pub mod chain;
+pub mod chain_dynamics;
+pub mod chain_spec;
+pub mod crba;
+pub mod data;
+pub mod dh;
+pub mod forward_dynamics;
+pub mod friction;
+pub mod kinematics;
+pub mod observer_terms;
+pub mod rnea;
+
+pub use chain::{Joint, SerialChain};
+pub use chain_dynamics::ChainDynamics;
+pub use chain_spec::{JointKind, UrdfError};
+pub use data::ChainData;
+pub use forward_dynamics::{forward_dynamics, SingularMassMatrix};

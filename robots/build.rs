@@ -1,0 +1,88 @@
+//! Embeds the vendored URDFs (`urdf/`) as constant `SerialChain<f64, N>` models, so that the
+//! built-in arms cost nothing at start-up and a DOF mismatch is a compile error. The URDF is
+//! validated by the same code the run-time loader uses (`src/chain_spec.rs`).
+
+#[allow(dead_code, missing_docs)]
+#[path = "src/chain_spec.rs"]
+mod chain_spec;
+
+use std::fmt::Write as _;
+
+fn lit(v: f64) -> String {
+    format!("{v:?}_f64")
+}
+
+fn m3(m: &[[f64; 3]; 3]) -> String {
+    let rows: Vec<String> = m
+        .iter()
+        .map(|r| format!("[{}, {}, {}]", lit(r[0]), lit(r[1]), lit(r[2])))
+        .collect();
+    format!("m3([{}])", rows.join(", "))
+}
+
+fn v3(v: &[f64; 3]) -> String {
+    format!("v3([{}, {}, {}])", lit(v[0]), lit(v[1]), lit(v[2]))
+}
+
+fn main() {
+    let arms = [
+        (
+            "UR5",
+            "urdf/ur5_robot.urdf",
+            "Universal Robots UR5 (arm only), from example-robot-data 6.0.0",
+        ),
+        (
+            "UR10",
+            "urdf/ur10_robot.urdf",
+            "Universal Robots UR10 (arm only), from example-robot-data 6.0.0",
+        ),
+    ];
+    let mut out = String::new();
+    for (name, file, doc) in arms {
+        println!("cargo:rerun-if-changed={file}");
+        let text =
+            std::fs::read_to_string(file).unwrap_or_else(|e| panic!("cannot read {file}: {e}"));
+        let spec = chain_spec::chain_from_urdf_str(&text)
+            .unwrap_or_else(|e| panic!("built-in arm {name} ({file}) is invalid: {e}"));
+        let n = spec.joints.len();
+        let names: Vec<String> = spec
+            .joints
+            .iter()
+            .map(|j| format!("{:?}", j.name))
+            .collect();
+        writeln!(out, "/// {doc}: {n} revolute joints.").unwrap();
+        writeln!(
+            out,
+            "pub const {name}: SerialChain<f64, {n}> = SerialChain {{ joints: ["
+        )
+        .unwrap();
+        for j in &spec.joints {
+            let kind = match j.kind {
+                chain_spec::JointKind::Revolute => "JointKind::Revolute",
+                chain_spec::JointKind::Prismatic => "JointKind::Prismatic",
+            };
+            writeln!(
+                out,
+                "    Joint {{ kind: {kind}, rotation: {}, translation: {}, axis: {}, mass: {}, com: {}, inertia: {} }},",
+                m3(&j.rotation),
+                v3(&j.translation),
+                v3(&j.axis),
+                lit(j.body.mass),
+                v3(&j.body.com),
+                m3(&j.body.inertia)
+            )
+            .unwrap();
+        }
+        writeln!(out, "], gravity: v3([0.0, 0.0, -9.81]) }};").unwrap();
+        writeln!(out, "/// Joint names of [`{name}`], base to tip.").unwrap();
+        writeln!(
+            out,
+            "pub const {name}_JOINT_NAMES: [&str; {n}] = [{}];",
+            names.join(", ")
+        )
+        .unwrap();
+    }
+    let dest = std::path::Path::new(&std::env::var("OUT_DIR").unwrap()).join("builtin_arms.rs");
+    std::fs::write(dest, out).unwrap();
+    println!("cargo:rerun-if-changed=src/chain_spec.rs");
+}

@@ -1,0 +1,73 @@
+//! A model and its workspace together, implementing the observer-core dynamics traits.
+
+use nalgebra::{SMatrix, SVector};
+use observer_core::{CoriolisTranspose, Gravity, Inertia, ObserverDynamics, ObserverTerms, Scalar};
+
+use crate::{crba, observer_terms, ChainData, SerialChain};
+
+/// A [`SerialChain`] with its [`ChainData`]: what an observer is generic over.
+///
+/// The model is kept by value (it is `Copy` and a few hundred numbers) and never changed; the
+/// workspace is built once here, so every trait call is allocation-free.
+#[derive(Clone, Copy, Debug)]
+pub struct ChainDynamics<T: Scalar, const N: usize> {
+    model: SerialChain<T, N>,
+    data: ChainData<T, N>,
+}
+
+impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
+    /// Wraps a model with a fresh workspace.
+    pub fn new(model: SerialChain<T, N>) -> Self {
+        Self {
+            model,
+            data: ChainData::new(),
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &SerialChain<T, N> {
+        &self.model
+    }
+
+    /// The workspace, as the last call left it (link frames, velocities, …).
+    pub fn data(&self) -> &ChainData<T, N> {
+        &self.data
+    }
+
+    /// Model and workspace, for calling the free algorithms directly.
+    pub fn split_mut(&mut self) -> (&SerialChain<T, N>, &mut ChainData<T, N>) {
+        (&self.model, &mut self.data)
+    }
+}
+
+impl<T: Scalar, const N: usize> Inertia<T, N> for ChainDynamics<T, N> {
+    fn mass_matrix(&mut self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
+        crba::crba(&self.model, &mut self.data, q)
+    }
+
+    fn momentum(&mut self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        observer_terms::momentum(&self.model, &mut self.data, q, qd)
+    }
+}
+
+impl<T: Scalar, const N: usize> CoriolisTranspose<T, N> for ChainDynamics<T, N> {
+    fn coriolis_transpose_times_velocity(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        observer_terms::coriolis_transpose(&self.model, &mut self.data, q, qd)
+    }
+}
+
+impl<T: Scalar, const N: usize> Gravity<T, N> for ChainDynamics<T, N> {
+    fn gravity(&mut self, q: &SVector<T, N>) -> SVector<T, N> {
+        observer_terms::gravity(&self.model, &mut self.data, q)
+    }
+}
+
+impl<T: Scalar, const N: usize> ObserverDynamics<T, N> for ChainDynamics<T, N> {
+    fn observer_terms(&mut self, q: &SVector<T, N>, qd: &SVector<T, N>) -> ObserverTerms<T, N> {
+        observer_terms::observer_terms(&self.model, &mut self.data, q, qd)
+    }
+}

@@ -1,0 +1,149 @@
+//! Joint friction models (paper Sect. 4.2): the Stribeck model (Eq. 35), the paper's simplified
+//! fit (Eq. 36, made odd-symmetric), and a smooth Stribeck variant for simulation.
+
+use nalgebra::SVector;
+use observer_core::{JointFriction, Scalar};
+
+/// One joint's Stribeck parameters (Eq. 35):
+/// F(q̇) = F_c sgn(q̇) + F_v q̇ + F_s e^{−|q̇/q̇_s|^σ} sgn(q̇).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StribeckParams<T> {
+    /// Coulomb friction F_c, N·m.
+    pub coulomb: T,
+    /// Viscous coefficient F_v, N·m·s/rad.
+    pub viscous: T,
+    /// Stribeck (static excess) friction F_s, N·m.
+    pub stribeck: T,
+    /// Stribeck velocity q̇_s, rad/s (> 0).
+    pub stribeck_velocity: T,
+    /// Shape exponent σ (typically 1 or 2).
+    pub shape: T,
+}
+
+impl<T: Scalar> StribeckParams<T> {
+    /// No friction on this joint.
+    pub fn zero() -> Self {
+        Self {
+            coulomb: T::zero(),
+            viscous: T::zero(),
+            stribeck: T::zero(),
+            stribeck_velocity: T::one(),
+            shape: T::one(),
+        }
+    }
+
+    /// Eq. 35 with `sign` standing for sgn(q̇) (exact or smoothed).
+    fn eval(&self, qd: T, sign: T) -> T {
+        let decay = (-(qd / self.stribeck_velocity).abs().powf(self.shape)).exp();
+        self.coulomb * sign + self.viscous * qd + self.stribeck * decay * sign
+    }
+}
+
+/// The Stribeck model of Eq. 35 per joint; sgn(0) = 0, so a joint at rest feels no friction
+/// torque from the model (static friction is an inequality, not a function of q̇).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stribeck<T, const N: usize> {
+    /// Parameters of each joint.
+    pub joints: [StribeckParams<T>; N],
+}
+
+impl<T: Scalar, const N: usize> JointFriction<T, N> for Stribeck<T, N> {
+    fn friction(&self, qd: &SVector<T, N>) -> SVector<T, N> {
+        SVector::from_fn(|i, _| {
+            let v = qd[i];
+            let sign = if v > T::zero() {
+                T::one()
+            } else if v < T::zero() {
+                -T::one()
+            } else {
+                T::zero()
+            };
+            self.joints[i].eval(v, sign)
+        })
+    }
+}
+
+/// Stribeck friction with sgn(q̇) replaced by tanh(q̇/ε): continuous through zero velocity, so an
+/// ODE integrator can step across velocity reversals (for simulation, not identification).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothStribeck<T, const N: usize> {
+    /// Parameters of each joint.
+    pub joints: [StribeckParams<T>; N],
+    /// Velocity scale ε of the tanh, rad/s (e.g. 1e-3).
+    pub epsilon: T,
+}
+
+impl<T: Scalar, const N: usize> JointFriction<T, N> for SmoothStribeck<T, N> {
+    fn friction(&self, qd: &SVector<T, N>) -> SVector<T, N> {
+        SVector::from_fn(|i, _| self.joints[i].eval(qd[i], (qd[i] / self.epsilon).tanh()))
+    }
+}
+
+/// One joint's parameters of the paper's simplified model (Eq. 36).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperFrictionParams<T> {
+    /// λ₁, N·m.
+    pub lambda1: T,
+    /// λ₂, N·m·s/rad.
+    pub lambda2: T,
+    /// λ₃, N·m.
+    pub lambda3: T,
+    /// λ₄, s/rad.
+    pub lambda4: T,
+}
+
+/// The paper's Eq. 36, F = λ₁ + λ₂q̇ + λ₃e^{−λ₄q̇}, fitted for q̇ > 0. Read literally it is not a
+/// friction law for q̇ < 0 (it grows without bound and keeps its sign), so it is extended
+/// odd-symmetrically, as the paper's own identification assumes (τ_f⁺ = −τ_f⁻, Eq. 40):
+///
+/// F(q̇) = sgn(q̇)·(λ₁ + λ₂|q̇| + λ₃e^{−λ₄|q̇|}), F(0) = 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperFriction<T, const N: usize> {
+    /// Parameters of each joint.
+    pub joints: [PaperFrictionParams<T>; N],
+}
+
+impl<T: Scalar, const N: usize> JointFriction<T, N> for PaperFriction<T, N> {
+    fn friction(&self, qd: &SVector<T, N>) -> SVector<T, N> {
+        SVector::from_fn(|i, _| {
+            let p = &self.joints[i];
+            let v = qd[i];
+            if v == T::zero() {
+                return T::zero();
+            }
+            let mag = p.lambda1 + p.lambda2 * v.abs() + p.lambda3 * (-p.lambda4 * v.abs()).exp();
+            if v > T::zero() {
+                mag
+            } else {
+                -mag
+            }
+        })
+    }
+}
+
+impl<T: Scalar> PaperFriction<T, 6> {
+    /// The paper's Table 1 on joints 2 and 3 of a 6-joint arm (other joints frictionless).
+    ///
+    /// The paper fits over 0–20 °/s and plots friction against velocity in °/s (Fig. 4), so
+    /// λ₂ and λ₄ are read per °/s and converted to rad/s here: λ₂·180/π, λ₄·180/π.
+    pub fn table1() -> Self {
+        let deg = 180.0 / core::f64::consts::PI;
+        let row = |l1: f64, l2: f64, l3: f64, l4: f64| PaperFrictionParams {
+            lambda1: T::of_f64(l1),
+            lambda2: T::of_f64(l2 * deg),
+            lambda3: T::of_f64(l3),
+            lambda4: T::of_f64(l4 * deg),
+        };
+        let zero = row(0.0, 0.0, 0.0, 0.0);
+        Self {
+            joints: [
+                zero,
+                row(7.0461, 0.1078, 3.0224, 2.2674),
+                row(3.0848, 0.0715, 0.8797, 0.6312),
+                zero,
+                zero,
+                zero,
+            ],
+        }
+    }
+}

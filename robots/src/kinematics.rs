@@ -1,0 +1,96 @@
+//! Forward kinematics: link frames, joint motion subspaces, centres of mass, velocities, and
+//! the geometric Jacobian of a point on a link (for τ_c = Jᵀ F_c, Eq. 27).
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use observer_core::Scalar;
+
+use crate::chain_spec::JointKind;
+use crate::{ChainData, SerialChain};
+
+/// Rotation by `q` about the unit `axis` (Rodrigues).
+#[inline]
+pub fn axis_rotation<T: Scalar>(axis: &Vector3<T>, q: T) -> Matrix3<T> {
+    let (s, c) = q.sin_cos();
+    let k = axis.cross_matrix();
+    Matrix3::identity() + k * s + k * k * (T::one() - c)
+}
+
+/// Fills link frames, motion subspaces Sᵢ and centres of mass for configuration `q`.
+pub fn forward_kinematics<T: Scalar, const N: usize>(
+    model: &SerialChain<T, N>,
+    data: &mut ChainData<T, N>,
+    q: &SVector<T, N>,
+) {
+    let mut r_parent = Matrix3::identity();
+    let mut p_parent = Vector3::zeros();
+    for i in 0..N {
+        let j = &model.joints[i];
+        let r_joint = r_parent * j.rotation;
+        let p_joint = p_parent + r_parent * j.translation;
+        let a = r_joint * j.axis;
+        let (r, p) = match j.kind {
+            JointKind::Revolute => {
+                data.s_angular[i] = a;
+                data.s_linear[i] = p_joint.cross(&a);
+                (r_joint * axis_rotation(&j.axis, q[i]), p_joint)
+            }
+            JointKind::Prismatic => {
+                data.s_angular[i] = Vector3::zeros();
+                data.s_linear[i] = a;
+                (r_joint, p_joint + a * q[i])
+            }
+        };
+        data.rotation[i] = r;
+        data.position[i] = p;
+        data.com[i] = p + r * j.com;
+        r_parent = r;
+        p_parent = p;
+    }
+}
+
+/// After [`forward_kinematics`]: the body velocities (ω, v at the world origin) for `qd`.
+pub fn velocities<T: Scalar, const N: usize>(data: &mut ChainData<T, N>, qd: &SVector<T, N>) {
+    let mut w = Vector3::zeros();
+    let mut v = Vector3::zeros();
+    for i in 0..N {
+        w += data.s_angular[i] * qd[i];
+        v += data.s_linear[i] * qd[i];
+        data.omega[i] = w;
+        data.velocity[i] = v;
+    }
+}
+
+/// After [`forward_kinematics`]: the world position of a point given in link `link`'s frame
+/// (links numbered 1..=N as in the paper).
+///
+/// # Panics
+/// If `link` is not in 1..=N (a programming error, not a data error).
+pub fn point_position<T: Scalar, const N: usize>(
+    data: &ChainData<T, N>,
+    link: usize,
+    point: &Vector3<T>,
+) -> Vector3<T> {
+    data.position[link - 1] + data.rotation[link - 1] * point
+}
+
+/// After [`forward_kinematics`]: the 6×N geometric Jacobian of a point fixed to link `link`
+/// (1..=N), rows (linear velocity of the point; angular velocity of the link) in the world
+/// frame — Pinocchio's LOCAL_WORLD_ALIGNED convention. Columns of joints beyond `link` are zero.
+///
+/// # Panics
+/// If `link` is not in 1..=N.
+pub fn point_jacobian<T: Scalar, const N: usize>(
+    data: &ChainData<T, N>,
+    link: usize,
+    point: &Vector3<T>,
+) -> SMatrix<T, 6, N> {
+    let p = point_position(data, link, point);
+    let mut jac = SMatrix::<T, 6, N>::zeros();
+    for j in 0..link {
+        let lin = data.s_linear[j] + data.s_angular[j].cross(&p);
+        jac.fixed_view_mut::<3, 1>(0, j).copy_from(&lin);
+        jac.fixed_view_mut::<3, 1>(3, j)
+            .copy_from(&data.s_angular[j]);
+    }
+    jac
+}
