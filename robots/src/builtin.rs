@@ -32,7 +32,11 @@ include!(concat!(env!("OUT_DIR"), "/builtin_arms.rs"));
 /// about the fixed base axis); it is set to 1e-3 kg here so that every body has a positive mass.
 /// Its tabulated inertia (0, 0.35, 0) has only the moment about the joint axis (link-frame y);
 /// the two transverse moments, which never enter the joint-space dynamics of a body rotating
-/// about a fixed axis, are set to 0.175 so that the tensor is physical.
+/// about a fixed axis, are set to 0.175 so that the tensor is positive definite.
+///
+/// The published link-3 moments (0.066, 0.086, 0.0125 kg·m²) violate the triangle inequality
+/// (0.066 + 0.0125 < 0.086): they are kept as published, so this table is built with
+/// [`DhOptions::require_triangle_inequality`](crate::dh::DhOptions) off.
 pub fn puma560() -> SerialChain<f64, 6> {
     use core::f64::consts::FRAC_PI_2;
     let link =
@@ -101,7 +105,13 @@ pub fn puma560() -> SerialChain<f64, 6> {
             [0.15e-3, 0.15e-3, 0.04e-3],
         ),
     ];
-    crate::dh::from_dh(&table).expect("the PUMA 560 table is physical")
+    crate::dh::from_dh_with(
+        &table,
+        crate::dh::DhOptions {
+            require_triangle_inequality: false,
+        },
+    )
+    .expect("the PUMA 560 table has positive masses and positive definite inertias")
 }
 
 /// Parameters of a planar two-link arm (uniform rods).

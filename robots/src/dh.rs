@@ -64,6 +64,30 @@ fn mul_v(a: &Mat3, v: &[f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| (0..3).map(|k| a[i][k] * v[k]).sum())
 }
 
+/// Checks applied to a DH table's inertial parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DhOptions {
+    /// Reject principal moments that violate the triangle inequality (no rigid body has them).
+    /// Positive definiteness is always required.
+    pub require_triangle_inequality: bool,
+}
+
+impl Default for DhOptions {
+    fn default() -> Self {
+        Self {
+            require_triangle_inequality: true,
+        }
+    }
+}
+
+/// Builds a chain from a DH table with the default (strict) checks; see [`from_dh_with`].
+///
+/// # Errors
+/// As [`from_dh_with`].
+pub fn from_dh<const N: usize>(table: &[DhLink]) -> Result<SerialChain<f64, N>, UrdfError> {
+    from_dh_with(table, DhOptions::default())
+}
+
 /// Builds a chain from a DH table.
 ///
 /// In the chain's convention body i's frame is the joint frame turned by qᵢ, i.e. DH frame
@@ -74,7 +98,10 @@ fn mul_v(a: &Mat3, v: &[f64; 3]) -> [f64; 3] {
 /// [`UrdfError::DofMismatch`] if the table does not have `N` rows,
 /// [`UrdfError::MissingInertial`] for a mass ≤ 0, [`UrdfError::NonPhysicalInertia`],
 /// [`UrdfError::NotFinite`].
-pub fn from_dh<const N: usize>(table: &[DhLink]) -> Result<SerialChain<f64, N>, UrdfError> {
+pub fn from_dh_with<const N: usize>(
+    table: &[DhLink],
+    options: DhOptions,
+) -> Result<SerialChain<f64, N>, UrdfError> {
     let mut joints = Vec::with_capacity(table.len());
     // The fixed transform from the previous body frame to the next joint frame.
     let mut prev_fixed: (Mat3, [f64; 3]) = (
@@ -102,7 +129,11 @@ pub fn from_dh<const N: usize>(table: &[DhLink]) -> Result<SerialChain<f64, N>, 
                 mass: l.mass,
             });
         }
-        check_inertia(&name, &l.inertia)?;
+        match check_inertia(&name, &l.inertia) {
+            Err(UrdfError::NonPhysicalInertia { reason, .. })
+                if !options.require_triangle_inequality && reason.contains("triangle") => {}
+            other => other?,
+        }
         // Body frame = DH frame i−1 · Rz(θ) [· Tz(q) for prismatic]; link frame i = body · F with
         // F = [Rz(offset)]·Tz(d)·Tx(a)·Rx(α).
         let (kind, pre_rot, d) = match l.joint {
