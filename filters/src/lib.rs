@@ -6,6 +6,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod cutoff;
+pub mod paper;
 
 pub use cutoff::CutoffError;
 

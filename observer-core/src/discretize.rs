@@ -7,7 +7,7 @@
 //! signals that are held (a DAC output, a step), Tustin preserves the frequency response exactly
 //! at one (prewarp) frequency and maps series compositions exactly.
 
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 
 use crate::{matrix_exp, ContinuousStateSpace, DiscreteStateSpace, Scalar};
 
@@ -87,6 +87,8 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
                     c: self.c,
                     d: self.d,
                     dt,
+                    state_map: SMatrix::identity(),
+                    input_map: SVector::zeros(),
                 }
             }
             Discretization::FirstOrderHold => {
@@ -101,6 +103,8 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
                     c: self.c,
                     d: self.d + (self.c * ms13)[0],
                     dt,
+                    state_map: SMatrix::identity(),
+                    input_map: ms13,
                 }
             }
             Discretization::Tustin { prewarp_hz } => {
@@ -127,12 +131,15 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
                     .try_inverse()
                     .ok_or(DiscretizeError::SingularBilinear { dt: dt.as_f64() })?;
                 let bd = ima_inv * self.b * period;
+                let ima = id - self.a * half;
                 DiscreteStateSpace {
                     a: ima_inv * (id + self.a * half),
                     b: bd,
                     c: self.c * ima_inv,
                     d: self.d + (self.c * bd)[0] / two,
                     dt,
+                    state_map: ima,
+                    input_map: self.b * half,
                 }
             }
         };

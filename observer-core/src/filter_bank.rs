@@ -71,9 +71,17 @@ impl<T: Scalar, const ORDER: usize, const CH: usize> FilterBank<T, ORDER, CH> {
         &self.x
     }
 
-    /// Replaces the state, one column per channel.
+    /// Replaces the (discrete) state, one column per channel.
     pub fn set_state(&mut self, x: SMatrix<T, ORDER, CH>) {
         self.x = x;
+    }
+
+    /// Sets the state from the continuous filter's state `x` (one column per channel) at a
+    /// sample whose input will be `u`, through the discretization's state map. A hold or
+    /// bilinear filter started this way continues the continuous one exactly, with no
+    /// artefact from its interpolation of the first input.
+    pub fn set_continuous_state(&mut self, x: &SMatrix<T, ORDER, CH>, u: &SVector<T, CH>) {
+        self.x = self.design.state_map * x - self.design.input_map * u.transpose();
     }
 }
 

@@ -7,21 +7,34 @@
 //! `no_std` without the default `std` feature; nothing in a `step` allocates.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod detection;
 pub mod discretize;
+pub mod distinction;
 pub mod dynamics;
 pub mod filter_bank;
+pub mod isolation;
 pub mod matrix_exp;
+pub mod monitor;
+pub mod observer;
 pub mod polynomial;
 pub mod series;
+pub mod startup;
 pub mod state_space;
 pub mod transfer;
 
+pub use detection::{detect, Detection};
 pub use discretize::{Discretization, DiscretizeError};
+pub use distinction::{
+    CollisionReaction, Event, EventKind, Priority, Reaction, Supervisor, SupervisorOptions,
+};
 pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics, ObserverTerms,
 };
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
+pub use monitor::{CollisionMonitor, MonitorOutput};
+pub use observer::{ConvolutionObserver, MotorModel, ObserverOptions, ResidualFilter};
 pub use series::Series;
+pub use startup::{StartupCorrection, StartupOptions};
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};
 pub use transfer::{ConvolutionFilter, TransferFunction};
 

@@ -52,6 +52,13 @@ pub struct DiscreteStateSpace<T: Scalar, const N: usize> {
     pub d: T,
     /// Sample period in seconds.
     pub dt: T,
+    /// How the discrete state ξ relates to the continuous state x at a sample:
+    /// ξ = `state_map`·x − `input_map`·u. Identity and zero for the zero-order hold; the
+    /// first-order hold's state is shifted by its input (ξ = x − dt·φ₂(A dt)B·u) and Tustin's is
+    /// (I − A dt/2)x − (dt/2)B·u. Used to start a filter from a known continuous state.
+    pub state_map: SMatrix<T, N, N>,
+    /// See [`state_map`](Self::state_map).
+    pub input_map: SVector<T, N>,
 }
 
 /// A discrete transfer function in descending powers of z, `den` monic:
@@ -83,6 +90,11 @@ impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
             / polynomial::eval_with_lead(T::one(), &tf.den, z)
     }
 
+    /// The discrete state for continuous state `x` with current input `u`.
+    pub fn discrete_state(&self, x: &SVector<T, N>, u: T) -> SVector<T, N> {
+        self.state_map * x - self.input_map * u
+    }
+
     /// The state after a long constant input u: x = (I − A)⁻¹ B u, as a gain vector (u = 1).
     /// `None` when I − A is singular (a pole at z = 1, such as an integrator).
     pub fn steady_state_gain(&self) -> Option<SVector<T, N>> {
@@ -100,6 +112,8 @@ impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
             c: self.c.map(f),
             d: f(self.d),
             dt: f(self.dt),
+            state_map: self.state_map.map(f),
+            input_map: self.input_map.map(f),
         }
     }
 }

@@ -17,6 +17,7 @@ pub mod friction;
 pub mod kinematics;
 pub mod observer_terms;
 pub mod rnea;
+pub mod simulation;
 
 pub use chain::{Joint, SerialChain};
 pub use chain_dynamics::ChainDynamics;

@@ -1,0 +1,85 @@
+//! The paper's observers as ready types: the LPOB (LowPass1 at 19.5 Hz) and the BPOB
+//! (BandPass2 over 4.6–19.5 Hz), alone or together with the supervisor (Sect. 4.3, 5.3).
+
+use observer_core::{
+    CollisionMonitor, ConvolutionObserver, DiscretizeError, JointFriction, ObserverDynamics,
+    ObserverOptions, Scalar, SupervisorOptions,
+};
+
+use crate::{BandPass2, CutoffError, LowPass1};
+
+/// LPOB cut-off, Hz (Sect. 5.2).
+pub const LPOB_CUTOFF_HZ: f64 = 19.5;
+/// BPOB lower edge, Hz: human contact forces lie in 0–4.6 Hz (Sect. 5.3).
+pub const BPOB_LOW_HZ: f64 = 4.6;
+/// BPOB upper edge, Hz.
+pub const BPOB_HIGH_HZ: f64 = 19.5;
+
+/// The low-pass observer.
+pub type Lpob<T, D, Fr, const N: usize> = ConvolutionObserver<T, D, Fr, LowPass1<T>, 1, N>;
+/// The band-pass observer.
+pub type Bpob<T, D, Fr, const N: usize> = ConvolutionObserver<T, D, Fr, BandPass2<T>, 2, N>;
+/// LPOB + BPOB + supervisor on one dynamics evaluation.
+pub type PaperMonitor<T, D, Fr, const N: usize> =
+    CollisionMonitor<T, D, Fr, LowPass1<T>, BandPass2<T>, 1, 2, N>;
+
+/// Why an observer could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ObserverError {
+    /// A cut-off frequency is invalid for the sample period.
+    #[error(transparent)]
+    Cutoff(#[from] CutoffError),
+    /// The filter could not be discretized.
+    #[error(transparent)]
+    Discretize(#[from] DiscretizeError),
+}
+
+/// The LPOB with the paper's 19.5 Hz cut-off.
+///
+/// # Errors
+/// [`ObserverError`] if `options.dt` puts 19.5 Hz at or above Nyquist, or is invalid.
+pub fn lpob<T: Scalar, D: ObserverDynamics<T, N>, Fr: JointFriction<T, N>, const N: usize>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+) -> Result<Lpob<T, D, Fr, N>, ObserverError> {
+    let f = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, options.dt.as_f64())?;
+    Ok(ConvolutionObserver::new(dynamics, friction, f, options)?)
+}
+
+/// The BPOB with the paper's 4.6–19.5 Hz band.
+///
+/// # Errors
+/// As [`lpob`].
+pub fn bpob<T: Scalar, D: ObserverDynamics<T, N>, Fr: JointFriction<T, N>, const N: usize>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+) -> Result<Bpob<T, D, Fr, N>, ObserverError> {
+    let f = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
+    Ok(ConvolutionObserver::new(dynamics, friction, f, options)?)
+}
+
+/// LPOB + BPOB + supervisor with the paper's filters.
+///
+/// # Errors
+/// As [`lpob`].
+pub fn paper_monitor<
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    const N: usize,
+>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+    supervisor: SupervisorOptions<T, N>,
+) -> Result<PaperMonitor<T, D, Fr, N>, ObserverError> {
+    let dt = options.dt.as_f64();
+    let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, dt)?;
+    let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, dt)?;
+    Ok(CollisionMonitor::new(
+        dynamics, friction, l, b, options, supervisor,
+    )?)
+}

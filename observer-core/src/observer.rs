@@ -1,0 +1,271 @@
+//! The convolution-filtering force observer (paper Sect. 3–4.1, Eq. 9–14, 29–31): a virtual
+//! force sensor from joint positions, velocities and motor torques (or currents), needing no
+//! acceleration.
+//!
+//! # Sign convention
+//! The arm obeys M q̈ + C q̇ + G + F = τ_m + τ_ext (Eq. 1 with the motor torque τ_m and the
+//! external joint torque τ_ext = Jᵀ F_c, Eq. 27). The observer returns
+//!
+//! r = τ̂_f − f * τ_m ≈ f * τ_ext,
+//!
+//! the external torque seen through the filter, positive in the direction it pushes the joint.
+//! The paper writes τ_cf = f * τ − τ̂_f (Eq. 31) with τ the joint torque that already contains
+//! the collision torque; with the measured motor torque in its place that expression is −f * τ_ext,
+//! so it is negated here so that the sign of r is the direction of the force (Eq. 33).
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::{
+    ChannelFilter, ConvolutionFilter, Discretization, DiscretizeError, FilterBank, JointFriction,
+    ObserverDynamics, ObserverTerms, Scalar, TransferFunction,
+};
+
+/// How motor currents become joint torques: τ = n_har · K_dri · i_m per joint (paper Sect. 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorModel<T: Scalar, const N: usize> {
+    /// Transmission ratio n_har of each joint (motor to link).
+    pub gear_ratio: SVector<T, N>,
+    /// Current-to-torque coefficient K_dri of each joint's motor and driver, N·m/A.
+    pub torque_constant: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> MotorModel<T, N> {
+    /// τ = n_har · K_dri · i_m.
+    #[inline]
+    pub fn torque(&self, current: &SVector<T, N>) -> SVector<T, N> {
+        self.gear_ratio
+            .component_mul(&self.torque_constant)
+            .component_mul(current)
+    }
+}
+
+impl<T: Scalar, const N: usize> Default for MotorModel<T, N> {
+    /// Unit gains: currents are already joint torques.
+    fn default() -> Self {
+        Self {
+            gear_ratio: SVector::repeat(T::one()),
+            torque_constant: SVector::repeat(T::one()),
+        }
+    }
+}
+
+/// Settings of a [`ConvolutionObserver`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObserverOptions<T: Scalar, const N: usize> {
+    /// Sample period, s (1e-3 for a 1 kHz loop).
+    pub dt: T,
+    /// Discretization of f and ḟ; first-order hold by default (see [`crate::discretize`]).
+    pub discretization: Discretization<T>,
+    /// Subtract the friction model F(q̇) (paper Sect. 4.2, Fig. 6). On by default.
+    pub friction_compensation: bool,
+    /// For [`ConvolutionObserver::step_current`].
+    pub motor: MotorModel<T, N>,
+}
+
+impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
+    /// Defaults at sample period `dt`.
+    pub fn new(dt: T) -> Self {
+        Self {
+            dt,
+            discretization: Discretization::FirstOrderHold,
+            friction_compensation: true,
+            motor: MotorModel::default(),
+        }
+    }
+}
+
+/// The filtering half of the observer (Eq. 30–31) for a strictly proper filter `F` of order
+/// `ORDER` on `N` joints, fed with precomputed model terms. [`ConvolutionObserver`] wraps it
+/// with a dynamics model; [`CollisionMonitor`](crate::CollisionMonitor) runs two of them on one
+/// evaluation of the dynamics. It contains no filter-specific code: f and its ḟ counterpart
+/// come from [`ConvolutionFilter`].
+#[derive(Clone, Debug)]
+pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
+    filter: F,
+    /// f * (G + F − Cᵀq̇ − τ_m), started at −B·P(0) to carry the −f·P(0) term of Eq. 11.
+    f_bank: FilterBank<T, ORDER, N>,
+    /// ḟ * P.
+    fdot_bank: FilterBank<T, ORDER, N>,
+    /// f(0⁺).
+    f0: T,
+    /// Continuous input column B of f: the state f leaves after a unit impulse.
+    b_cont: SVector<T, ORDER>,
+    started: bool,
+    residual: SVector<T, N>,
+}
+
+impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usize>
+    ResidualFilter<T, F, ORDER, N>
+{
+    /// Discretizes f and ḟ at period `dt` with `method`.
+    ///
+    /// # Errors
+    /// [`DiscretizeError`] for a bad period or filter parameters.
+    pub fn new(filter: F, dt: T, method: Discretization<T>) -> Result<Self, DiscretizeError> {
+        let f_ss = filter.state_space();
+        let fd = f_ss.discretize(dt, method)?;
+        let gd = filter.derivative().state_space().discretize(dt, method)?;
+        Ok(Self {
+            f0: filter.initial_value(),
+            filter,
+            f_bank: FilterBank::new(fd),
+            fdot_bank: FilterBank::new(gd),
+            b_cont: f_ss.b,
+            started: false,
+            residual: SVector::zeros(),
+        })
+    }
+
+    /// Starts at a sample with generalized momentum P(0) and filter input u(0) = G + F − Cᵀq̇ − τ_m.
+    /// The convolutions of Eq. 30 start at this instant, so the −f·P(0) term of Eq. 11 puts f's
+    /// continuous state at −B·P(0) and ḟ's at zero; an arm that is already moving then gives no
+    /// start transient. [`step`](Self::step) does this on the first sample after a reset.
+    pub fn start(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>) {
+        self.f_bank
+            .set_continuous_state(&(-(self.b_cont * p0.transpose())), u0);
+        self.fdot_bank.set_continuous_state(&SMatrix::zeros(), p0);
+        self.residual = SVector::zeros();
+        self.started = true;
+    }
+
+    /// Has [`start`](Self::start) been called since the last reset?
+    pub fn is_started(&self) -> bool {
+        self.started
+    }
+
+    /// One sample from the model terms, the friction torque (zero when compensation is off) and
+    /// the motor torque; returns r ≈ f * τ_ext.
+    #[inline]
+    pub fn step(
+        &mut self,
+        terms: &ObserverTerms<T, N>,
+        friction: &SVector<T, N>,
+        tau_motor: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        // H = G + F − Cᵀq̇ (Eq. 8 with Eq. 2). The paper prints +Cᵀq̇ in Eq. 13, 14 and 30: a sign
+        // error, since −Ṁq̇ + Cq̇ = −(C + Cᵀ)q̇ + Cq̇ = −Cᵀq̇. The De Luca equivalence test fails
+        // with the printed sign.
+        let u = terms.gravity + friction - terms.coriolis_transpose - tau_motor;
+        if !self.started {
+            self.start(&terms.momentum, &u);
+        }
+        let filtered = self.f_bank.step(&u);
+        let fdot_p = self.fdot_bank.step(&terms.momentum);
+        self.residual = fdot_p + terms.momentum * self.f0 + filtered;
+        self.residual
+    }
+
+    /// The last residual.
+    pub fn residual(&self) -> &SVector<T, N> {
+        &self.residual
+    }
+
+    /// The filter f.
+    pub fn filter(&self) -> &F {
+        &self.filter
+    }
+
+    /// Forgets the state; the next step starts afresh.
+    pub fn reset(&mut self) {
+        self.started = false;
+        self.f_bank.reset();
+        self.fdot_bank.reset();
+        self.residual = SVector::zeros();
+    }
+}
+
+/// The observer of Eq. 30–31 for any dynamics `D`, friction model `Fr` and strictly proper
+/// filter `F` of order `ORDER`, on `N` joints.
+#[derive(Clone, Debug)]
+pub struct ConvolutionObserver<T: Scalar, D, Fr, F, const ORDER: usize, const N: usize> {
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+    core: ResidualFilter<T, F, ORDER, N>,
+}
+
+impl<T, D, Fr, F, const ORDER: usize, const N: usize> ConvolutionObserver<T, D, Fr, F, ORDER, N>
+where
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    F: ConvolutionFilter<T, ORDER>,
+{
+    /// Discretizes f and ḟ at `options.dt`.
+    ///
+    /// # Errors
+    /// [`DiscretizeError`] for a bad period or filter parameters.
+    pub fn new(
+        dynamics: D,
+        friction: Fr,
+        filter: F,
+        options: ObserverOptions<T, N>,
+    ) -> Result<Self, DiscretizeError> {
+        Ok(Self {
+            core: ResidualFilter::new(filter, options.dt, options.discretization)?,
+            dynamics,
+            friction,
+            options,
+        })
+    }
+
+    /// One control sample: joint positions, velocities and motor torques; returns the residual
+    /// r ≈ f * τ_ext (see the module documentation for the sign). Allocation-free, no
+    /// data-dependent loops.
+    pub fn step(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau_motor: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        let terms = self.dynamics.observer_terms(q, qd);
+        let friction = if self.options.friction_compensation {
+            self.friction.friction(qd)
+        } else {
+            SVector::zeros()
+        };
+        self.core.step(&terms, &friction, tau_motor)
+    }
+
+    /// As [`step`](Self::step) with motor currents, converted by [`ObserverOptions::motor`].
+    pub fn step_current(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        current: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        let tau = self.options.motor.torque(current);
+        self.step(q, qd, &tau)
+    }
+
+    /// The last residual.
+    pub fn residual(&self) -> &SVector<T, N> {
+        self.core.residual()
+    }
+
+    /// Switches friction compensation (paper Fig. 6 compares both).
+    pub fn set_friction_compensation(&mut self, on: bool) {
+        self.options.friction_compensation = on;
+    }
+
+    /// The settings.
+    pub fn options(&self) -> &ObserverOptions<T, N> {
+        &self.options
+    }
+
+    /// The filter f.
+    pub fn filter(&self) -> &F {
+        self.core.filter()
+    }
+
+    /// The dynamics model.
+    pub fn dynamics(&self) -> &D {
+        &self.dynamics
+    }
+
+    /// Forgets the state; the next [`step`](Self::step) starts afresh at that sample, with the
+    /// −f·P(0) term of Eq. 11 taken from it, so the arm may be moving (no start transient).
+    pub fn reset(&mut self) {
+        self.core.reset();
+    }
+}

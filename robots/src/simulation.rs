@@ -1,0 +1,260 @@
+//! A plain forward-dynamics simulation of an arm under joint-space PD control with gravity
+//! compensation, pushed or hit by external forces: the ground truth the observer tests and the
+//! examples run against. RK4 with the controller evaluated at every stage (a servo much faster
+//! than the observer's sampling), so the motor torque is a smooth signal.
+
+use nalgebra::{SVector, Vector3};
+use observer_core::JointFriction;
+
+use crate::kinematics::{forward_kinematics, point_jacobian};
+use crate::{forward_dynamics, observer_terms, ChainData, SerialChain, SingularMassMatrix};
+
+/// The time course of an external force's magnitude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ForceProfile {
+    /// peak·½(1 − cos(2π(t − start)/duration)) on [start, start + duration]: a smooth push whose
+    /// spectrum lies below ~2/duration Hz (a hand).
+    RaisedCosine {
+        /// Onset, s.
+        start: f64,
+        /// Length, s.
+        duration: f64,
+        /// Peak force, N.
+        peak: f64,
+    },
+    /// peak·sin(π(t − start)/duration) on [start, start + duration]: an impact (10–30 ms).
+    HalfSine {
+        /// Onset, s.
+        start: f64,
+        /// Length, s.
+        duration: f64,
+        /// Peak force, N.
+        peak: f64,
+    },
+}
+
+impl ForceProfile {
+    /// The magnitude at time t, N.
+    pub fn at(&self, t: f64) -> f64 {
+        use core::f64::consts::PI;
+        match *self {
+            ForceProfile::RaisedCosine {
+                start,
+                duration,
+                peak,
+            } => {
+                let s = (t - start) / duration;
+                if (0.0..=1.0).contains(&s) {
+                    peak * 0.5 * (1.0 - (2.0 * PI * s).cos())
+                } else {
+                    0.0
+                }
+            }
+            ForceProfile::HalfSine {
+                start,
+                duration,
+                peak,
+            } => {
+                let s = (t - start) / duration;
+                if (0.0..=1.0).contains(&s) {
+                    peak * (PI * s).sin()
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// A force on a point of a link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExternalForce {
+    /// The link, 1-based.
+    pub link: usize,
+    /// The point of application in the link's frame, m.
+    pub point: Vector3<f64>,
+    /// Unit direction in the world frame.
+    pub direction: Vector3<f64>,
+    /// Magnitude over time.
+    pub profile: ForceProfile,
+}
+
+/// A quintic point-to-point motion from `from` to `to` over `duration` starting at `start`
+/// (zero velocity and acceleration at both ends).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointToPoint<const N: usize> {
+    /// Start configuration, rad.
+    pub from: SVector<f64, N>,
+    /// End configuration, rad.
+    pub to: SVector<f64, N>,
+    /// Start time, s.
+    pub start: f64,
+    /// Duration, s.
+    pub duration: f64,
+}
+
+impl<const N: usize> PointToPoint<N> {
+    /// Desired position and velocity at t.
+    pub fn at(&self, t: f64) -> (SVector<f64, N>, SVector<f64, N>) {
+        let s = ((t - self.start) / self.duration).clamp(0.0, 1.0);
+        let blend = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+        let rate = if (0.0..1.0).contains(&s) && t >= self.start {
+            (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / self.duration
+        } else {
+            0.0
+        };
+        let d = self.to - self.from;
+        (self.from + d * blend, d * rate)
+    }
+}
+
+/// Joint-space PD gains; the control law is τ = G(q) + Kp(q_d − q) + Kd(q̇_d − q̇).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PdGains<const N: usize> {
+    /// Stiffness, N·m/rad.
+    pub kp: SVector<f64, N>,
+    /// Damping, N·m·s/rad.
+    pub kd: SVector<f64, N>,
+}
+
+/// One control-rate sample of the simulated run: what the robot's controller measures, plus the
+/// ground truth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<const N: usize> {
+    /// Time, s.
+    pub t: f64,
+    /// Joint positions, rad.
+    pub q: SVector<f64, N>,
+    /// Joint velocities, rad/s.
+    pub qd: SVector<f64, N>,
+    /// Motor torques at t, N·m.
+    pub tau_motor: SVector<f64, N>,
+    /// True external joint torque Jᵀ F at t, N·m.
+    pub tau_ext: SVector<f64, N>,
+}
+
+/// The simulator: model, plant friction, controller, trajectory and forces.
+#[derive(Clone, Debug)]
+pub struct Simulator<Fr, const N: usize> {
+    model: SerialChain<f64, N>,
+    data: ChainData<f64, N>,
+    friction: Fr,
+    gains: PdGains<N>,
+    trajectory: PointToPoint<N>,
+    forces: Vec<ExternalForce>,
+    dt: f64,
+    substeps: usize,
+    t: f64,
+    q: SVector<f64, N>,
+    qd: SVector<f64, N>,
+}
+
+impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
+    /// Starts at rest at the trajectory's start, sampling every `dt` s with `substeps` RK4 steps
+    /// in between.
+    pub fn new(
+        model: SerialChain<f64, N>,
+        friction: Fr,
+        gains: PdGains<N>,
+        trajectory: PointToPoint<N>,
+        dt: f64,
+        substeps: usize,
+    ) -> Self {
+        Self {
+            model,
+            data: ChainData::new(),
+            friction,
+            gains,
+            q: trajectory.from,
+            qd: SVector::zeros(),
+            trajectory,
+            forces: Vec::new(),
+            dt,
+            substeps: substeps.max(1),
+            t: 0.0,
+        }
+    }
+
+    /// Adds an external force.
+    pub fn push(&mut self, f: ExternalForce) {
+        self.forces.push(f);
+    }
+
+    fn control(&mut self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        let (qr, qdr) = self.trajectory.at(t);
+        observer_terms::gravity(&self.model, &mut self.data, q)
+            + self.gains.kp.component_mul(&(qr - q))
+            + self.gains.kd.component_mul(&(qdr - qd))
+    }
+
+    fn external(&mut self, t: f64, q: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut tau = SVector::zeros();
+        if self.forces.iter().all(|f| f.profile.at(t) == 0.0) {
+            return tau;
+        }
+        forward_kinematics(&self.model, &mut self.data, q);
+        for f in &self.forces {
+            let mag = f.profile.at(t);
+            if mag != 0.0 {
+                let jac = point_jacobian(&self.data, f.link, &f.point);
+                let force = f.direction * mag;
+                tau += jac.fixed_rows::<3>(0).transpose() * force;
+            }
+        }
+        tau
+    }
+
+    fn accel(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, SingularMassMatrix> {
+        let tau = self.control(t, q, qd) + self.external(t, q) - self.friction.friction(qd);
+        forward_dynamics(&self.model, &mut self.data, q, qd, &tau)
+    }
+
+    /// The sample at the current time (before advancing).
+    pub fn sample(&mut self) -> Sample<N> {
+        let (t, q, qd) = (self.t, self.q, self.qd);
+        Sample {
+            t,
+            q,
+            qd,
+            tau_motor: self.control(t, &q, &qd),
+            tau_ext: self.external(t, &q),
+        }
+    }
+
+    /// Returns the current sample, then advances by one control period.
+    ///
+    /// # Errors
+    /// [`SingularMassMatrix`] if the state became non-physical (e.g. it diverged).
+    pub fn step(&mut self) -> Result<Sample<N>, SingularMassMatrix> {
+        let s = self.sample();
+        let h = self.dt / self.substeps as f64;
+        for _ in 0..self.substeps {
+            let (t, q, v) = (self.t, self.q, self.qd);
+            let a1 = self.accel(t, &q, &v)?;
+            let (q2, v2) = (q + v * (h / 2.0), v + a1 * (h / 2.0));
+            let a2 = self.accel(t + h / 2.0, &q2, &v2)?;
+            let (q3, v3) = (q + v2 * (h / 2.0), v + a2 * (h / 2.0));
+            let a3 = self.accel(t + h / 2.0, &q3, &v3)?;
+            let (q4, v4) = (q + v3 * h, v + a3 * h);
+            let a4 = self.accel(t + h, &q4, &v4)?;
+            self.q = q + (v + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0);
+            self.qd = v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
+            self.t = t + h;
+        }
+        Ok(s)
+    }
+
+    /// Runs for `duration` s and returns the samples.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn run(&mut self, duration: f64) -> Result<Vec<Sample<N>>, SingularMassMatrix> {
+        let n = (duration / self.dt).round() as usize;
+        (0..n).map(|_| self.step()).collect()
+    }
+}

@@ -1,0 +1,72 @@
+//! UR5 scenarios for the observer tests: PD-controlled point-to-point motion in the plain
+//! forward-dynamics simulator of `robots::simulation`, 1 kHz sampling, 10 RK4 substeps.
+#![allow(dead_code)]
+
+use nalgebra::{SVector, Vector3};
+use observer_core::JointFriction;
+use robots::builtin;
+use robots::simulation::{ExternalForce, ForceProfile, PdGains, PointToPoint, Sample, Simulator};
+
+pub const DT: f64 = 1e-3;
+
+pub fn motion() -> PointToPoint<6> {
+    PointToPoint {
+        from: SVector::from([0.0, -1.2, 1.4, -0.5, 1.2, 0.0]),
+        to: SVector::from([0.8, -0.6, 0.8, -0.9, 1.6, 0.5]),
+        start: 0.2,
+        duration: 3.0,
+    }
+}
+
+pub fn gains() -> PdGains<6> {
+    PdGains {
+        kp: SVector::from([400.0, 400.0, 300.0, 50.0, 50.0, 20.0]),
+        kd: SVector::from([40.0, 40.0, 30.0, 5.0, 5.0, 2.0]),
+    }
+}
+
+/// A force on `link` at 0.2 m along the link's z axis (the UR5 links' long axis), vertical.
+pub fn force(link: usize, profile: ForceProfile, down: bool) -> ExternalForce {
+    ExternalForce {
+        link,
+        point: Vector3::new(0.0, 0.0, 0.2),
+        direction: Vector3::new(0.0, 0.0, if down { -1.0 } else { 1.0 }),
+        profile,
+    }
+}
+
+pub fn push(start: f64, duration: f64, peak: f64) -> ForceProfile {
+    ForceProfile::RaisedCosine {
+        start,
+        duration,
+        peak,
+    }
+}
+
+pub fn impact(start: f64, duration: f64, peak: f64) -> ForceProfile {
+    ForceProfile::HalfSine {
+        start,
+        duration,
+        peak,
+    }
+}
+
+pub fn run_with<Fr: JointFriction<f64, 6>>(
+    friction: Fr,
+    forces: &[ExternalForce],
+    duration: f64,
+) -> Vec<Sample<6>> {
+    let mut sim = Simulator::new(builtin::UR5, friction, gains(), motion(), DT, 10);
+    for f in forces {
+        sim.push(*f);
+    }
+    sim.run(duration).expect("simulation stays physical")
+}
+
+pub fn run(forces: &[ExternalForce], duration: f64) -> Vec<Sample<6>> {
+    run_with(observer_core::NoFriction, forces, duration)
+}
+
+pub fn max_abs(xs: impl Iterator<Item = f64>) -> f64 {
+    xs.fold(0.0, |m, x| m.max(x.abs()))
+}

@@ -1,0 +1,349 @@
+//! Issue 4: the convolution-filtering observer on simulated UR5 runs (tests/common/sim.rs).
+//! Expected values come from the simulator's ground truth τ_ext = Jᵀ F and from an independent
+//! implementation of De Luca's momentum observer inside this file.
+
+#[path = "common/sim.rs"]
+mod sim;
+
+use filters::paper::{bpob, lpob};
+use filters::{BandPass2, ButterworthLowPass2, LowPass1};
+use nalgebra::SVector;
+use observer_core::{
+    detect, ChannelFilter, ConvolutionObserver, Discretization, FilterBank, JointFriction,
+    MotorModel, NoFriction, ObserverDynamics, ObserverOptions, ResidualFilter, TransferFunction,
+};
+use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::{builtin, ChainDynamics};
+use sim::{force, impact, max_abs, push, run, run_with, DT};
+
+type V6 = SVector<f64, 6>;
+
+fn options() -> ObserverOptions<f64, 6> {
+    ObserverOptions::new(DT)
+}
+
+fn dynamics() -> ChainDynamics<f64, 6> {
+    ChainDynamics::new(builtin::UR5)
+}
+
+/// Runs a filter bank of `f` (FOH) over the true external torque: the reference f * τ_ext.
+fn filtered_truth<const O: usize>(
+    f: &impl TransferFunction<f64, O>,
+    samples: &[robots::simulation::Sample<6>],
+) -> Vec<V6> {
+    let d = f
+        .state_space()
+        .discretize(DT, Discretization::FirstOrderHold)
+        .unwrap();
+    let mut bank = FilterBank::<f64, O, 6>::new(d);
+    samples.iter().map(|s| bank.step(&s.tau_ext)).collect()
+}
+
+/// Item 3: the LPOB residual equals De Luca's generalized-momentum observer
+/// r = K[P − P(0) − ∫(τ + Cᵀq̇ − G − F + r)dt], here integrated with the implicit trapezoid
+/// rule. Both are the same continuous system; their discretizations differ by O(dt²).
+/// Tolerance: 2e-3 of the residual's peak over a run with a push and an impact.
+#[test]
+fn lpob_equals_de_luca_momentum_observer() {
+    let samples = run(
+        &[
+            force(3, push(0.8, 1.0, 40.0), true),
+            force(2, impact(2.3, 0.02, 150.0), false),
+        ],
+        3.2,
+    );
+    let k = 2.0 * std::f64::consts::PI * 19.5;
+    let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
+    let mut dyn_ = dynamics();
+    // De Luca, implicit trapezoid: r_k (1 + K dt/2) = K (P_k − P_0 − I_{k−1} − dt/2 (u_{k−1} + r_{k−1} + u_k)).
+    let mut p0 = V6::zeros();
+    let mut integral = V6::zeros();
+    let mut prev: Option<(V6, V6)> = None; // (u, r) at k−1
+    let mut worst = 0.0f64;
+    let mut peak = 0.0f64;
+    for (i, s) in samples.iter().enumerate() {
+        let r_obs = obs.step(&s.q, &s.qd, &s.tau_motor);
+        let t = dyn_.observer_terms(&s.q, &s.qd);
+        let u = s.tau_motor + t.coriolis_transpose - t.gravity;
+        let r = if i == 0 {
+            p0 = t.momentum;
+            V6::zeros()
+        } else {
+            let (u_prev, r_prev) = prev.unwrap();
+            let r = (t.momentum - p0 - integral - (u_prev + r_prev + u) * (DT / 2.0)) * k
+                / (1.0 + k * DT / 2.0);
+            integral += (u_prev + r_prev + u + r) * (DT / 2.0);
+            r
+        };
+        prev = Some((u, r));
+        worst = worst.max((r_obs - r).abs().max());
+        peak = peak.max(r.abs().max());
+    }
+    println!("LPOB vs De Luca: max difference {worst:.3e} N·m, residual peak {peak:.2} N·m, ratio {:.2e}", worst / peak);
+    assert!(peak > 5.0, "the run must excite the observer");
+    assert!(
+        worst < 2e-3 * peak,
+        "LPOB and De Luca differ by {worst} (peak {peak})"
+    );
+}
+
+/// Item 6: the LPOB residual tracks the true external torque Jᵀ F with the filter's lag: it is
+/// within 1% of the peak of f * τ_ext (same filter applied to the truth), while the unfiltered
+/// τ_ext differs from it by far more (the lag of 1/K ≈ 8 ms on a 20 ms impact).
+#[test]
+fn residual_tracks_filtered_external_torque() {
+    let samples = run(
+        &[
+            force(3, push(0.8, 1.0, 40.0), true),
+            force(3, impact(2.3, 0.02, 150.0), true),
+        ],
+        3.0,
+    );
+    let f = LowPass1::<f64>::from_cutoff_hz(19.5, DT).unwrap();
+    let truth = filtered_truth(&f, &samples);
+    let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
+    let mut err_filtered = 0.0f64;
+    let mut err_raw = 0.0f64;
+    let mut peak = 0.0f64;
+    for (s, want) in samples.iter().zip(&truth) {
+        let r = obs.step(&s.q, &s.qd, &s.tau_motor);
+        err_filtered = err_filtered.max((r - want).abs().max());
+        err_raw = err_raw.max((r - s.tau_ext).abs().max());
+        peak = peak.max(want.abs().max());
+    }
+    println!(
+        "LPOB vs f*tau_ext: {err_filtered:.3e} N·m; vs raw tau_ext: {err_raw:.3}; peak {peak:.2}"
+    );
+    assert!(err_filtered < 0.01 * peak, "{err_filtered} vs peak {peak}");
+    assert!(err_raw > 10.0 * err_filtered);
+}
+
+/// Item 6, Sect. 5.3: a slow push (raised cosine over 1.5 s, content < 2 Hz) is seen by the
+/// LPOB and attenuated by the BPOB (below a quarter of the LPOB peak), while a 20 ms impact
+/// drives the BPOB to more than half of the LPOB peak. With N1 = N2 = 5 N·m on joint 2, the
+/// push trips only the LPOB and the impact trips the BPOB.
+#[test]
+fn bpob_separates_slow_push_from_impact() {
+    let peaks = |forces: &[robots::simulation::ExternalForce]| {
+        let samples = run(forces, 3.0);
+        let mut l = lpob(dynamics(), NoFriction, options()).unwrap();
+        let mut b = bpob(dynamics(), NoFriction, options()).unwrap();
+        let mut pl = 0.0f64;
+        let mut pb = 0.0f64;
+        for s in &samples {
+            pl = pl.max(l.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
+            pb = pb.max(b.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
+        }
+        (pl, pb)
+    };
+    let (push_l, push_b) = peaks(&[force(3, push(0.8, 1.5, 30.0), true)]);
+    let (hit_l, hit_b) = peaks(&[force(3, impact(1.0, 0.02, 120.0), true)]);
+    println!("push: LPOB {push_l:.2} BPOB {push_b:.2}; impact: LPOB {hit_l:.2} BPOB {hit_b:.2} (joint 2, N·m)");
+    assert!(push_l > 5.0 && push_b < 5.0);
+    assert!(push_b < 0.25 * push_l);
+    assert!(hit_b > 5.0);
+    assert!(hit_b > 0.5 * hit_l);
+}
+
+/// Item 6, Sect. 5.3: a force on link 2 moves joint 2's residual and not joint 3's (its
+/// lever arm about joint 3 is zero); a force on link 3 moves both. Joint 3's residual stays
+/// below 1% of joint 2's for the link-2 push; both exceed 3 N·m for the link-3 push. The
+/// isolation of Eq. 32 names link 2 and link 3 respectively.
+#[test]
+fn force_on_link_2_moves_joint_2_only() {
+    for (link, expect_j3) in [(2usize, false), (3, true)] {
+        let samples = run(&[force(link, push(0.8, 1.0, 40.0), true)], 2.2);
+        let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
+        let rs: Vec<V6> = samples
+            .iter()
+            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor))
+            .collect();
+        let j2 = max_abs(rs.iter().map(|r| r[1]));
+        let j3 = max_abs(rs.iter().map(|r| r[2]));
+        println!("force on link {link}: peak |r2| = {j2:.3}, |r3| = {j3:.3} N·m");
+        assert!(j2 > 3.0);
+        if expect_j3 {
+            assert!(j3 > 3.0);
+        } else {
+            assert!(j3 < 0.01 * j2);
+        }
+        let thresholds = V6::from([3.0, 2.0, 2.0, 1.0, 1.0, 1.0]);
+        let at_peak = rs
+            .iter()
+            .max_by(|a, b| a[1].abs().total_cmp(&b[1].abs()))
+            .unwrap();
+        let d = detect(at_peak, &thresholds);
+        assert_eq!(d.link, Some(link));
+        // A downward push on the raised arm: the same sign as the true external torque.
+        let truth = samples
+            .iter()
+            .max_by(|a, b| a.tau_ext[1].abs().total_cmp(&b.tau_ext[1].abs()))
+            .unwrap();
+        assert_eq!(d.direction[1], truth.tau_ext[1].signum() as i8);
+    }
+}
+
+/// Item 1: started while the arm moves (at t = 1.5 s, mid-motion, |q̇| up to 0.3 rad/s), the
+/// observer shows no start transient (|r| < 1e-3 N·m over the next 0.5 s, no external force),
+/// whereas ignoring P(0) (starting the same filters from zero momentum) gives a transient
+/// larger than 1 N·m.
+#[test]
+fn start_while_moving_has_no_transient() {
+    let samples = run(&[], 2.0);
+    let tail = &samples[1500..];
+    assert!(
+        tail[0].qd.abs().max() > 0.1,
+        "the arm must be moving at the start"
+    );
+    let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
+    let good = max_abs(
+        tail.iter()
+            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+    );
+    let mut naive = ResidualFilter::<f64, _, 1, 6>::new(
+        LowPass1::new(2.0 * std::f64::consts::PI * 19.5),
+        DT,
+        Discretization::FirstOrderHold,
+    )
+    .unwrap();
+    let mut d = dynamics();
+    // The same filters started as if the arm were at rest (P(0) and the input history zero).
+    naive.start(&V6::zeros(), &V6::zeros());
+    let bad = max_abs(tail.iter().map(|s| {
+        naive
+            .step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau_motor)
+            .abs()
+            .max()
+    }));
+    println!("start mid-motion: with P(0) term {good:.2e} N·m, without {bad:.2} N·m");
+    assert!(good < 1e-3);
+    assert!(bad > 1.0);
+}
+
+/// Stribeck friction on the three heavy joints; ε = 0.02 rad/s keeps the smoothed sign
+/// non-stiff for the 0.1 ms RK4 steps (a sharper one would chatter between substeps).
+fn plant_friction() -> SmoothStribeck<f64, 6> {
+    let p = StribeckParams {
+        coulomb: 2.0,
+        viscous: 1.5,
+        stribeck: 1.0,
+        stribeck_velocity: 0.05,
+        shape: 2.0,
+    };
+    let z = StribeckParams::zero();
+    SmoothStribeck {
+        joints: [p, p, p, z, z, z],
+        epsilon: 0.02,
+    }
+}
+
+/// Item 1, Sect. 4.2: with friction in the plant, compensation with the same model keeps the
+/// collision-free residual below 0.01 N·m; switched off, the residual shows the friction
+/// (over 1.5 N·m) — the improvement of the paper's Fig. 5.
+#[test]
+fn friction_compensation_is_switchable() {
+    let samples = run_with(plant_friction(), &[], 3.0);
+    let mut obs = lpob(dynamics(), plant_friction(), options()).unwrap();
+    let on = max_abs(
+        samples
+            .iter()
+            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+    );
+    obs.reset();
+    obs.set_friction_compensation(false);
+    let off = max_abs(
+        samples
+            .iter()
+            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+    );
+    println!("collision-free residual with friction compensation {on:.3e}, without {off:.3} N·m");
+    assert!(on < 0.01);
+    assert!(off > 1.5);
+}
+
+/// Item 1: motor currents with τ = n_har·K_dri·i_m give the same residual as the torques
+/// (relative 1e-12).
+#[test]
+fn motor_current_input() {
+    let samples = run(&[force(3, push(0.5, 0.6, 30.0), true)], 1.5);
+    let motor = MotorModel {
+        gear_ratio: V6::from([101.0, 101.0, 101.0, 101.0, 101.0, 101.0]),
+        torque_constant: V6::from([0.125, 0.125, 0.125, 0.09, 0.09, 0.09]),
+    };
+    let mut by_torque = lpob(dynamics(), NoFriction, options()).unwrap();
+    let mut by_current = lpob(
+        dynamics(),
+        NoFriction,
+        ObserverOptions { motor, ..options() },
+    )
+    .unwrap();
+    for s in &samples {
+        let current = s
+            .tau_motor
+            .component_div(&motor.gear_ratio.component_mul(&motor.torque_constant));
+        let a = by_torque.step(&s.q, &s.qd, &s.tau_motor);
+        let b = by_current.step_current(&s.q, &s.qd, &current);
+        assert!((a - b).abs().max() <= 1e-12 * a.abs().max().max(1.0));
+    }
+}
+
+/// Item 2: a higher-order filter needs no new observer code: a 2nd-order Butterworth observer
+/// tracks its own f * τ_ext within 1% of the peak.
+#[test]
+fn butterworth_observer_without_new_code() {
+    let samples = run(&[force(3, push(0.8, 1.0, 40.0), true)], 2.2);
+    let f = ButterworthLowPass2::<f64>::from_cutoff_hz(19.5, DT).unwrap();
+    let truth = filtered_truth(&f, &samples);
+    let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
+    let mut err = 0.0f64;
+    let mut peak = 0.0f64;
+    for (s, want) in samples.iter().zip(&truth) {
+        err = err.max((obs.step(&s.q, &s.qd, &s.tau_motor) - want).abs().max());
+        peak = peak.max(want.abs().max());
+    }
+    println!("Butterworth observer vs f*tau_ext: {err:.3e} (peak {peak:.2})");
+    assert!(err < 0.01 * peak);
+}
+
+/// The BPOB also tracks its own filter of the truth (1% of peak), and the observers run in f32
+/// within 0.05 N·m of f64.
+#[test]
+fn bpob_tracks_and_f32_runs() {
+    let samples = run(&[force(3, impact(1.0, 0.02, 120.0), true)], 1.6);
+    let f = BandPass2::<f64>::from_band_hz(4.6, 19.5, DT).unwrap();
+    let truth = filtered_truth(&f, &samples);
+    let mut b64 = bpob(dynamics(), NoFriction, options()).unwrap();
+    let mut b32 = bpob(
+        ChainDynamics::new(builtin::UR5.cast::<f32>()),
+        NoFriction,
+        ObserverOptions::<f32, 6>::new(DT as f32),
+    )
+    .unwrap();
+    let (mut err, mut peak, mut err32) = (0.0f64, 0.0f64, 0.0f64);
+    for (s, want) in samples.iter().zip(&truth) {
+        let r = b64.step(&s.q, &s.qd, &s.tau_motor);
+        let r32 = b32.step(
+            &s.q.map(|v| v as f32),
+            &s.qd.map(|v| v as f32),
+            &s.tau_motor.map(|v| v as f32),
+        );
+        err = err.max((r - want).abs().max());
+        err32 = err32.max((r - r32.map(f64::from)).abs().max());
+        peak = peak.max(want.abs().max());
+    }
+    println!("BPOB vs f*tau_ext: {err:.3e} (peak {peak:.2}); f32 vs f64: {err32:.3e} N·m");
+    assert!(err < 0.01 * peak);
+    assert!(err32 < 0.05);
+}
+
+/// Friction models: the paper's Eq. 36 preset is odd-symmetric and zero at rest.
+#[test]
+fn paper_friction_is_odd() {
+    let f = robots::friction::PaperFriction::<f64, 6>::table1();
+    let v = V6::from([0.0, 0.2, -0.2, 0.0, 0.0, 0.0]);
+    let out = f.friction(&v);
+    assert_eq!(out[0], 0.0);
+    assert!((out[1] + f.friction(&(-v))[1]).abs() < 1e-12);
+    assert!(out[1] > 7.0 && out[2] < -3.0);
+    assert_eq!(f.friction(&V6::zeros()), V6::zeros());
+}
