@@ -73,3 +73,56 @@ fn filter_bank_step_allocates_nothing() {
     assert!(acc.is_finite());
     assert_eq!(n, 0, "filter bank steps allocated {n} times");
 }
+
+#[test]
+fn dynamics_and_monitor_steps_allocate_nothing() {
+    use filters::paper::paper_monitor;
+    use observer_core::{NoFriction, ObserverDynamics, ObserverOptions, SupervisorOptions};
+    use robots::{builtin, crba::crba, forward_dynamics, rnea::rnea, ChainData, ChainDynamics};
+    let model = builtin::UR5;
+    let mut data = ChainData::new();
+    let mut dynamics = ChainDynamics::new(model);
+    let sup = SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(5.0));
+    let mut monitor = paper_monitor(
+        ChainDynamics::new(model),
+        NoFriction,
+        ObserverOptions::new(1e-3),
+        sup,
+    )
+    .unwrap();
+    let mut monitor32 = paper_monitor(
+        ChainDynamics::new(model.cast::<f32>()),
+        robots::friction::PaperFriction::<f32, 6>::table1(),
+        ObserverOptions::new(1e-3f32),
+        SupervisorOptions::new(SVector::repeat(5.0f32), SVector::repeat(5.0f32)),
+    )
+    .unwrap();
+    let (n, acc) = count(|| {
+        let mut acc = 0.0;
+        for k in 0..2000 {
+            let t = k as f64 * 1e-3;
+            let q = SVector::<f64, 6>::from_fn(|i, _| (t + i as f64).sin());
+            let qd = SVector::<f64, 6>::from_fn(|i, _| (2.0 * t + i as f64).cos());
+            // Large torques on some samples so that the supervisor takes its event paths too.
+            let tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
+            acc += dynamics.observer_terms(&q, &qd).momentum[0];
+            acc += crba(&model, &mut data, &q)[(1, 1)];
+            acc += rnea(&model, &mut data, &q, &qd, &qd)[2];
+            acc += forward_dynamics(&model, &mut data, &q, &qd, &tau).unwrap()[3];
+            let out = monitor.step(&q, &qd, &tau);
+            acc += out.lpob[1] + out.bpob[2] + f64::from(u8::from(out.event.is_some()));
+            let out32 = monitor32.step(
+                &q.map(|v| v as f32),
+                &qd.map(|v| v as f32),
+                &tau.map(|v| v as f32),
+            );
+            acc += f64::from(out32.lpob[1]);
+            if k % 700 == 0 {
+                monitor.reset_supervisor();
+            }
+        }
+        acc
+    });
+    assert!(acc.is_finite());
+    assert_eq!(n, 0, "dynamics and monitor steps allocated {n} times");
+}

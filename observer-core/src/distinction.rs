@@ -119,7 +119,9 @@ pub enum Reaction {
 pub struct Event<T: Scalar, const N: usize> {
     /// What happened.
     pub kind: EventKind,
-    /// When the external force episode began (first LPOB or BPOB exceedance), s.
+    /// When the force began, s: for contact events the first LPOB exceedance of the episode;
+    /// for a collision the onset of the fast component, the first sample of the current run in
+    /// which the BPOB exceeded half its threshold N2/2 on some joint.
     pub start_time: T,
     /// When this event was decided, s.
     pub detection_time: T,
@@ -200,6 +202,7 @@ pub struct Supervisor<T: Scalar, const N: usize> {
     options: SupervisorOptions<T, N>,
     mode: Mode<T>,
     episode_start: Option<T>,
+    bpob_onset: Option<T>,
     peak_lpob: SVector<T, N>,
     peak_bpob: SVector<T, N>,
     link: Option<usize>,
@@ -221,6 +224,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             options,
             mode: Mode::Normal,
             episode_start: None,
+            bpob_onset: None,
             peak_lpob: SVector::zeros(),
             peak_bpob: SVector::zeros(),
             link: None,
@@ -276,6 +280,12 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         }
         let low = detect(lpob, &self.options.lpob_thresholds);
         let high = detect(bpob, &self.options.bpob_thresholds);
+        let half = detect(bpob, &(self.options.bpob_thresholds * T::of_f64(0.5)));
+        if !half.any() {
+            self.bpob_onset = None;
+        } else if self.bpob_onset.is_none() {
+            self.bpob_onset = Some(t);
+        }
         if low.any() || high.any() {
             if self.episode_start.is_none() {
                 self.episode_start = Some(t);
@@ -297,7 +307,9 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
                 },
                 _ => Reaction::Stop,
             };
-            return Some(self.event(EventKind::Collision, t, reaction));
+            let mut e = self.event(EventKind::Collision, t, reaction);
+            e.start_time = self.bpob_onset.unwrap_or(t);
+            return Some(e);
         }
         match self.mode {
             Mode::Normal => {

@@ -42,7 +42,8 @@ pub struct CollisionMonitor<
     bpob: ResidualFilter<T, B, OB, N>,
     supervisor: Supervisor<T, N>,
     startup: Option<StartupCorrection<T, N>>,
-    t: T,
+    /// Samples stepped so far; time is k·dt (no accumulated rounding).
+    k: u64,
 }
 
 impl<T, D, Fr, L, B, const OL: usize, const OB: usize, const N: usize>
@@ -74,7 +75,7 @@ where
             options,
             supervisor: Supervisor::new(supervisor),
             startup: None,
-            t: T::zero(),
+            k: 0,
         })
     }
 
@@ -104,8 +105,8 @@ where
             lpob = StartupCorrection::correct(&lpob, &delta);
             bpob = StartupCorrection::correct(&bpob, &delta);
         }
-        let event = self.supervisor.step(self.t, &lpob, &bpob);
-        self.t += self.options.dt;
+        let event = self.supervisor.step(self.time(), &lpob, &bpob);
+        self.k += 1;
         MonitorOutput {
             lpob,
             bpob,
@@ -132,6 +133,6 @@ where
 
     /// Time of the next sample, s.
     pub fn time(&self) -> T {
-        self.t
+        T::of_f64(self.k as f64 * self.options.dt.as_f64())
     }
 }

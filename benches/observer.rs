@@ -1,0 +1,48 @@
+//! Issue 4 benchmark: one full LPOB + BPOB + supervisor step for the UR5, dynamics (one fused
+//! evaluation) and the paper's friction model included, f64 and f32.
+#![allow(missing_docs)] // criterion_group! generates undocumented functions
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use filters::paper::paper_monitor;
+use nalgebra::SVector;
+use observer_core::{ObserverOptions, Scalar, SupervisorOptions};
+use robots::friction::PaperFriction;
+use robots::{builtin, ChainDynamics};
+use std::hint::black_box;
+
+#[path = "support/states.rs"]
+mod states;
+
+fn monitor<T: Scalar>(c: &mut Criterion, name: &str) {
+    let states: Vec<_> = states::states(1024)
+        .into_iter()
+        .map(|(q, qd, tau)| (q.map(T::of_f64), qd.map(T::of_f64), tau.map(T::of_f64)))
+        .collect();
+    let sup = SupervisorOptions::new(
+        SVector::repeat(T::of_f64(1e9)),
+        SVector::repeat(T::of_f64(1e9)),
+    );
+    let mut m = paper_monitor(
+        ChainDynamics::new(builtin::UR5.cast::<T>()),
+        PaperFriction::<T, 6>::table1(),
+        ObserverOptions::new(T::of_f64(1e-3)),
+        sup,
+    )
+    .unwrap();
+    let mut i = 0usize;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let (q, qd, tau) = &states[i & 1023];
+            i += 1;
+            black_box(m.step(q, qd, tau))
+        })
+    });
+}
+
+fn monitors(c: &mut Criterion) {
+    monitor::<f64>(c, "lpob_bpob_supervisor_step_f64");
+    monitor::<f32>(c, "lpob_bpob_supervisor_step_f32");
+}
+
+criterion_group!(benches, monitors);
+criterion_main!(benches);

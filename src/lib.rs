@@ -1,0 +1,8 @@
+#![doc = include_str!("../README.md")]
+//!
+//! The library side of the root package re-exports the workspace crates, so that the README's
+//! examples compile as doctests and a user can depend on `tauwatch` alone.
+
+pub use filters;
+pub use observer_core;
+pub use robots;
