@@ -97,3 +97,20 @@ fn ur5_f32() {
         assert!(rel_err(&g64, &vec_f64(&s["g"]), 0.0) < 1e-5);
     }
 }
+
+/// The UR10: the built-in constant equals the run-time load of the vendored URDF, its masses are
+/// the README's (Pinocchio's reading), and M is symmetric positive definite at 64 states.
+#[test]
+fn ur10_builtin_and_runtime_agree() {
+    let runtime =
+        SerialChain::<f64, 6>::from_urdf_str(include_str!("../robots/urdf/ur10_robot.urdf"))
+            .unwrap();
+    assert_eq!(runtime, builtin::UR10);
+    let masses: Vec<f64> = builtin::UR10.joints.iter().map(|j| j.mass).collect();
+    assert_eq!(masses, [7.778, 12.93, 3.87, 1.96, 1.96, 0.202]);
+    let mut data = ChainData::new();
+    for s in fixture("ur5_dynamics.json")["states"].as_array().unwrap() {
+        let m = crba(&builtin::UR10, &mut data, &vec6(&s["q"]));
+        assert!(m.cholesky().is_some());
+    }
+}

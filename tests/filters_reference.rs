@@ -1,6 +1,8 @@
 //! Property g of issue 2: the filters and their discretizations against scipy.signal 1.17.1
 //! (`tests/fixtures/filters.json`, see its README): continuous coefficients and state space,
 //! discrete (A, B, C, D), discrete transfer functions, and filtered outputs sample by sample.
+//! The first-order hold is checked against `y_cont`, scipy's `lsim` (the continuous response to
+//! the linearly interpolated input), which FOH reproduces exactly at the samples.
 //! Tolerance: normwise relative error ≤ 1e-9 everywhere (the reference's own forms agree to 4e-11).
 
 mod common;
@@ -105,8 +107,10 @@ fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, c
             let mut den = vec![1.0];
             den.extend(tf.den);
             let e = rel_err(&num, &vec_f64(&disc["num_z"]), 0.0);
+            println!("{name} {key}: num_z {e:.1e}");
             assert!(e <= TOL, "{name} {key}: num_z rel err {e:e}");
             let e = rel_err(&den, &vec_f64(&disc["den_z"]), 0.0);
+            println!("{name} {key}: den_z {e:.1e}");
             assert!(e <= TOL, "{name} {key}: den_z rel err {e:e}");
         }
 
@@ -117,7 +121,35 @@ fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, c
             .map(|&x| bank.step(&SVector::<f64, 1>::new(x))[0])
             .collect();
         let e = rel_err(&y, &vec_f64(&disc["y"]), 0.0);
+        println!(
+            "{name} {key}: A {:.1e}, output {e:.1e}",
+            rel_err(&flat(&d.a), &a_ref, 0.0)
+        );
         assert!(e <= TOL, "{name} {key}: output rel err {e:e}");
+    }
+}
+
+/// FOH against `y_cont` (scipy.signal.lsim of the interpolated input), relative 1e-9.
+fn check_foh<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>) {
+    let data = fixture("filters.json");
+    for (dt_key, y_cont) in data["filters"][name]["y_cont"].as_object().unwrap() {
+        let dt: f64 = dt_key.parse().unwrap();
+        let d = f
+            .state_space()
+            .discretize(dt, Discretization::FirstOrderHold)
+            .unwrap();
+        let u = vec_f64(&data["inputs"][dt_key.as_str()]);
+        let mut bank = FilterBank::<f64, N, 1>::new(d);
+        // lsim starts from continuous state 0 with the input ramping from u[0]: the FOH state is
+        // shifted by the first input (ξ = x − dt·φ₂B·u).
+        bank.set_continuous_state(&nalgebra::SMatrix::zeros(), &SVector::<f64, 1>::new(u[0]));
+        let y: Vec<f64> = u
+            .iter()
+            .map(|&x| bank.step(&SVector::<f64, 1>::new(x))[0])
+            .collect();
+        let e = rel_err(&y, &vec_f64(y_cont), 0.0);
+        println!("{name} foh@{dt_key} vs lsim: {e:.2e}");
+        assert!(e <= TOL, "{name} foh@{dt_key}: rel err {e:e}");
     }
 }
 
@@ -134,36 +166,42 @@ fn k_values() -> (f64, f64, f64) {
 fn f1_lowpass_eq_16() {
     let (k, _, _) = k_values();
     check_filter("f1", &LowPass1::new(k), true);
+    check_foh("f1", &LowPass1::new(k));
 }
 
 #[test]
 fn f2_lowpass_derivative_eq_20() {
     let (k, _, _) = k_values();
     check_filter("f2", &LowPass1::new(k).derivative(), true);
+    check_foh("f2", &LowPass1::new(k).derivative());
 }
 
 #[test]
 fn f3_bandpass_eq_23() {
     let (_, k1, k2) = k_values();
     check_filter("f3", &BandPass2::new(k1, k2), true);
+    check_foh("f3", &BandPass2::new(k1, k2));
 }
 
 #[test]
 fn f4_bandpass_derivative_eq_25() {
     let (_, k1, k2) = k_values();
     check_filter("f4", &BandPass2::new(k1, k2).derivative(), true);
+    check_foh("f4", &BandPass2::new(k1, k2).derivative());
 }
 
 #[test]
 fn butterworth_lowpass_2() {
     let f = ButterworthLowPass2::<f64>::from_cutoff_hz(19.5, 0.004).unwrap();
     check_filter("butter_lp2", &f, true);
+    check_foh("butter_lp2", &f);
 }
 
 #[test]
 fn butterworth_bandpass_4_poles() {
     let f = ButterworthBandPass4::<f64>::from_band_hz(4.6, 19.5, 0.004).unwrap();
     check_filter("butter_bp_N2_order4", &f, true);
+    check_foh("butter_bp_N2_order4", &f);
 }
 
 /// The 8-pole band-pass: its direct-form z coefficients are ill-conditioned (the reference
@@ -172,9 +210,7 @@ fn butterworth_bandpass_4_poles() {
 #[test]
 fn butterworth_bandpass_8_poles_state_space() {
     let w = |hz: f64| 2.0 * std::f64::consts::PI * hz;
-    check_filter(
-        "butter_bp_N4_order8",
-        &ButterworthBandPass8::new(w(4.6), w(19.5)),
-        false,
-    );
+    let f = ButterworthBandPass8::new(w(4.6), w(19.5));
+    check_filter("butter_bp_N4_order8", &f, false);
+    check_foh("butter_bp_N4_order8", &f);
 }

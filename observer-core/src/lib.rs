@@ -38,6 +38,62 @@ pub use startup::{StartupCorrection, StartupOptions};
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};
 pub use transfer::{ConvolutionFilter, TransferFunction};
 
+/// Declares filters by their Laplace transfer function F(s).
+///
+/// ```
+/// use observer_core::{transfer_function, ConvolutionFilter, TransferFunction};
+///
+/// transfer_function! {
+///     /// The paper's low-pass (Eq. 16 with α = β = K).
+///     pub LowPass { k } = k / (s + k);
+///
+///     /// A lightly damped resonance, to show powers and functions.
+///     pub Resonance { w, z } = w^2 / (s^2 + 2 * z * w * s + w^2);
+///
+///     /// A biproper section, usable only in series compositions.
+///     #[biproper]
+///     pub Lead { a, b } = (s + a) / (s + b);
+/// }
+///
+/// let lp = LowPass::new(10.0_f64);
+/// assert_eq!(lp.denominator(), [10.0]);          // s + 10, monic
+/// assert_eq!(lp.derivative().numerator(), [-100.0]); // ḟ counterpart −K²/(s+K) (Eq. 20)
+/// assert_eq!(Resonance::new(2.0_f32, 0.5).denominator(), [2.0, 4.0]);
+/// assert_eq!(Lead::new(1.0_f64, 4.0).feedthrough(), 1.0);
+/// ```
+///
+/// # Syntax
+/// `#[attrs] vis Name { p1, p2, … } = F(s);`, any number per call. In F: numbers (exact decimal
+/// rationals), the parameters, `s`, `+ - * /`, parentheses, `x^n` with an integer literal `n`
+/// (binding tighter than `*`, `/` and unary minus: `-s^2 = -(s^2)`; negative `n` only on
+/// parameter expressions), and `sqrt exp ln sin cos tan` on parameter-only expressions.
+///
+/// # What it generates
+/// For `pub LowPass { k } = k / (s + k);` the macro computes, exactly and at compile time,
+/// F = (k)/(s + k): order 1, strictly proper, f(0⁺) = k; and s·F − f(0⁺) = (−k²)/(s + k). It
+/// emits, naming only `::observer_core::__private` paths:
+///
+/// ```text
+/// #[derive(Clone, Copy, Debug, PartialEq)]
+/// pub struct LowPass<T = f64> { pub k: T }
+/// impl<T: Scalar> LowPass<T> { pub const PARAMETERS: &[&str] = &["k"]; pub const fn new(k: T) -> Self }
+/// impl<T: Scalar> TransferFunction<T, 1> for LowPass<T> {
+///     fn denominator(&self) -> [T; 1] { let lead = 1; [k / lead] }
+///     fn numerator(&self) -> [T; 1]   { let lead = 1; [k / lead] }
+/// }
+/// pub struct LowPassDerivative<T = f64> { pub k: T }       // the ḟ counterpart
+/// impl<T: Scalar> TransferFunction<T, 1> for LowPassDerivative<T> { /* numerator [−k·k] */ }
+/// impl<T: Scalar> ConvolutionFilter<T, 1> for LowPass<T> { type Derivative = LowPassDerivative<T>; … }
+/// ```
+///
+/// The order (here 1) is a literal in the generated impls, so filter banks and observers are
+/// sized by it at compile time. Common factors sᵏ of numerator and denominator cancel; other
+/// common factors are not searched for, so write F in lowest terms.
+///
+/// # Errors (at compile time, spanned on the offending tokens)
+/// Improper F; biproper F without `#[biproper]`; a denominator without `s`; an identically zero
+/// F; unknown identifiers or functions; non-integer powers, negative powers of expressions in `s`;
+/// `s` inside a function call; duplicate parameters or a parameter named `s`; an empty body.
 pub use observer_macros::transfer_function;
 
 /// The scalar every numerical type of tauwatch is generic over: `f64` on a PC, `f32` on a

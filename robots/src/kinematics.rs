@@ -7,12 +7,26 @@ use observer_core::Scalar;
 use crate::chain_spec::JointKind;
 use crate::{ChainData, SerialChain};
 
-/// Rotation by `q` about the unit `axis` (Rodrigues).
+/// Rotation by `q` about the unit `axis` (Rodrigues, R = cI + s[a]× + (1−c)aaᵀ, written out
+/// element by element: a third of the work of the matrix form on the hot path).
 #[inline]
 pub fn axis_rotation<T: Scalar>(axis: &Vector3<T>, q: T) -> Matrix3<T> {
     let (s, c) = q.sin_cos();
-    let k = axis.cross_matrix();
-    Matrix3::identity() + k * s + k * k * (T::one() - c)
+    let t = T::one() - c;
+    let (x, y, z) = (axis[0], axis[1], axis[2]);
+    let (tx, ty, tz) = (t * x, t * y, t * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        c + tx * x,
+        tx * y - sz,
+        tx * z + sy,
+        tx * y + sz,
+        c + ty * y,
+        ty * z - sx,
+        tx * z - sy,
+        ty * z + sx,
+        c + tz * z,
+    )
 }
 
 /// Fills link frames, motion subspaces Sᵢ and centres of mass for configuration `q`.
