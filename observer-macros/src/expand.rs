@@ -226,6 +226,16 @@ fn expand_one(d: &Declaration, a: &Analysed) -> syn::Result<TokenStream> {
         .filter(|at| !at.path().is_ident("biproper"))
         .collect();
 
+    // F and its ḟ counterpart share the denominator.
+    let denominator_fn = quote! {
+        #[allow(unused_variables)]
+        #[inline]
+        fn denominator(&self) -> [T; #n_lit] {
+            #unpack
+            let __lead = #lead;
+            [#( #den / __lead ),*]
+        }
+    };
     let rendered = format!(
         "F(s) = ({}) / ({})",
         g.render_poly(&a.num),
@@ -277,13 +287,7 @@ fn expand_one(d: &Declaration, a: &Analysed) -> syn::Result<TokenStream> {
     let mut out = struct_def(d, name, &docs, &user_attrs);
     out.extend(quote! {
         impl<T: ::observer_core::__private::Scalar> ::observer_core::__private::TransferFunction<T, #n_lit> for #name<T> {
-            #[allow(unused_variables)]
-            #[inline]
-            fn denominator(&self) -> [T; #n_lit] {
-                #unpack
-                let __lead = #lead;
-                [#( #den / __lead ),*]
-            }
+            #denominator_fn
 
             #[allow(unused_variables)]
             #[inline]
@@ -320,13 +324,7 @@ fn expand_one(d: &Declaration, a: &Analysed) -> syn::Result<TokenStream> {
             quote!(#dname { #(#params: self.#params,)* ..#dname::new(#(self.#params),*) });
         out.extend(quote! {
             impl<T: ::observer_core::__private::Scalar> ::observer_core::__private::TransferFunction<T, #n_lit> for #dname<T> {
-                #[allow(unused_variables)]
-                #[inline]
-                fn denominator(&self) -> [T; #n_lit] {
-                    #unpack
-                    let __lead = #lead;
-                    [#( #den / __lead ),*]
-                }
+                #denominator_fn
 
                 #[allow(unused_variables)]
                 #[inline]

@@ -90,45 +90,22 @@ fn body_momenta<T: Scalar, const N: usize>(model: &SerialChain<T, N>, data: &mut
     }
 }
 
-/// P = M(q)q̇ alone, O(N).
+/// P = M(q)q̇ alone, O(N) (the fused pass; G costs a few cross products more).
 pub fn momentum<T: Scalar, const N: usize>(
     model: &SerialChain<T, N>,
     data: &mut ChainData<T, N>,
     q: &SVector<T, N>,
     qd: &SVector<T, N>,
 ) -> SVector<T, N> {
-    forward_kinematics(model, data, q);
-    velocities(data, qd);
-    body_momenta(model, data);
-    let mut out = SVector::<T, N>::zeros();
-    let (mut hn, mut hf) = (Vector3::zeros(), Vector3::zeros());
-    for i in (0..N).rev() {
-        hn += data.acc_n[i];
-        hf += data.acc_f[i];
-        out[i] = data.s_angular[i].dot(&hn) + data.s_linear[i].dot(&hf);
-    }
-    out
+    observer_terms(model, data, q, qd).momentum
 }
 
-/// Cᵀ(q,q̇)q̇ alone, O(N).
+/// Cᵀ(q,q̇)q̇ alone, O(N) (the fused pass).
 pub fn coriolis_transpose<T: Scalar, const N: usize>(
     model: &SerialChain<T, N>,
     data: &mut ChainData<T, N>,
     q: &SVector<T, N>,
     qd: &SVector<T, N>,
 ) -> SVector<T, N> {
-    forward_kinematics(model, data, q);
-    velocities(data, qd);
-    body_momenta(model, data);
-    let mut out = SVector::<T, N>::zeros();
-    let (mut hn, mut hf) = (Vector3::zeros(), Vector3::zeros());
-    for i in (0..N).rev() {
-        hn += data.acc_n[i];
-        hf += data.acc_f[i];
-        let (w, v) = (data.omega[i], data.velocity[i]);
-        let xn = w.cross(&hn) + v.cross(&hf);
-        let xf = w.cross(&hf);
-        out[i] = -(data.s_angular[i].dot(&xn) + data.s_linear[i].dot(&xf));
-    }
-    out
+    observer_terms(model, data, q, qd).coriolis_transpose
 }
