@@ -149,6 +149,10 @@ proptest! {
             forward_kinematics(&model, &mut data, &(q - e));
             let (pm, rm) = (point_position(&data, link, &point), data.rotation[link - 1]);
             let lin = (pp - pm) / (2.0 * h);
+            // The isometry agrees with the frame arrays (1e-12).
+            forward_kinematics(&model, &mut data, &q);
+            let pose = robots::kinematics::link_pose(&data, link);
+            prop_assert!(((pose * nalgebra::Point3::from(point)).coords - point_position(&data, link, &point)).norm() < 1e-12);
             let w_skew = (rp * rm.transpose() - (rp * rm.transpose()).transpose()) / (4.0 * h);
             let ang = Vector3::new(w_skew[(2, 1)], w_skew[(0, 2)], w_skew[(1, 0)]);
             for r in 0..3 {

@@ -1,7 +1,9 @@
 //! Forward kinematics: link frames, joint motion subspaces, centres of mass, velocities, and
 //! the geometric Jacobian of a point on a link (for τ_c = Jᵀ F_c, Eq. 27).
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3, Rotation3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3,
+};
 use observer_core::Scalar;
 
 use crate::chain_spec::JointKind;
@@ -72,6 +74,18 @@ pub fn velocities<T: Scalar, const N: usize>(data: &mut ChainData<T, N>, qd: &SV
         data.omega[i] = w;
         data.velocity[i] = v;
     }
+}
+
+/// After [`forward_kinematics`]: the pose of link `link`'s frame (1..=N) in the base frame.
+///
+/// # Panics
+/// If `link` is not in 1..=N.
+pub fn link_pose<T: Scalar, const N: usize>(data: &ChainData<T, N>, link: usize) -> Isometry3<T> {
+    let r = Rotation3::from_matrix_unchecked(data.rotation[link - 1]);
+    Isometry3::from_parts(
+        Translation3::from(data.position[link - 1]),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
 }
 
 /// After [`forward_kinematics`]: the world position of a point given in link `link`'s frame
