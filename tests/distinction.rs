@@ -11,7 +11,7 @@ use observer_core::{
     CollisionReaction, EventKind, NoFriction, ObserverOptions, Priority, Reaction, StartupOptions,
     Supervisor, SupervisorOptions,
 };
-use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::friction::SmoothStribeck;
 use robots::{builtin, ChainDynamics};
 use sim::{force, impact, push, run, run_with, DT};
 
@@ -219,18 +219,7 @@ fn monitor_on_simulated_push_then_impact() {
 }
 
 fn plant() -> SmoothStribeck<f64, 6> {
-    let p = StribeckParams {
-        coulomb: 2.0,
-        viscous: 1.5,
-        stribeck: 6.0,
-        stribeck_velocity: 0.05,
-        shape: 2.0,
-    };
-    let z = StribeckParams::zero();
-    SmoothStribeck {
-        joints: [p, p, p, z, z, z],
-        epsilon: 0.02,
-    }
+    sim::heavy_joint_friction(6.0)
 }
 
 /// The observer's friction model lacks the Stribeck breakaway term (as a Coulomb + viscous fit

@@ -12,7 +12,7 @@ use observer_core::{
     detect, ChannelFilter, ConvolutionObserver, Discretization, FilterBank, JointFriction,
     MotorModel, NoFriction, ObserverDynamics, ObserverOptions, ResidualFilter, TransferFunction,
 };
-use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::friction::SmoothStribeck;
 use robots::{builtin, ChainDynamics};
 use sim::{force, impact, max_abs, push, run, run_with, DT};
 
@@ -220,21 +220,8 @@ fn start_while_moving_has_no_transient() {
     assert!(bad > 1.0);
 }
 
-/// Stribeck friction on the three heavy joints; ε = 0.02 rad/s keeps the smoothed sign
-/// non-stiff for the 0.1 ms RK4 steps (a sharper one would chatter between substeps).
 fn plant_friction() -> SmoothStribeck<f64, 6> {
-    let p = StribeckParams {
-        coulomb: 2.0,
-        viscous: 1.5,
-        stribeck: 1.0,
-        stribeck_velocity: 0.05,
-        shape: 2.0,
-    };
-    let z = StribeckParams::zero();
-    SmoothStribeck {
-        joints: [p, p, p, z, z, z],
-        epsilon: 0.02,
-    }
+    sim::heavy_joint_friction(1.0)
 }
 
 /// Item 1, Sect. 4.2: with friction in the plant, compensation with the same model keeps the

@@ -37,31 +37,25 @@ impl ForceProfile {
     /// The magnitude at time t, N.
     pub fn at(&self, t: f64) -> f64 {
         use core::f64::consts::PI;
-        match *self {
+        let (start, duration, peak, shape): (f64, f64, f64, fn(f64) -> f64) = match *self {
             ForceProfile::RaisedCosine {
                 start,
                 duration,
                 peak,
-            } => {
-                let s = (t - start) / duration;
-                if (0.0..=1.0).contains(&s) {
-                    peak * 0.5 * (1.0 - (2.0 * PI * s).cos())
-                } else {
-                    0.0
-                }
-            }
+            } => (start, duration, peak, |s| {
+                0.5 * (1.0 - (2.0 * PI * s).cos())
+            }),
             ForceProfile::HalfSine {
                 start,
                 duration,
                 peak,
-            } => {
-                let s = (t - start) / duration;
-                if (0.0..=1.0).contains(&s) {
-                    peak * (PI * s).sin()
-                } else {
-                    0.0
-                }
-            }
+            } => (start, duration, peak, |s| (PI * s).sin()),
+        };
+        let s = (t - start) / duration;
+        if (0.0..=1.0).contains(&s) {
+            peak * shape(s)
+        } else {
+            0.0
         }
     }
 }

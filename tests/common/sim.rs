@@ -5,6 +5,7 @@
 use nalgebra::{SVector, Vector3};
 use observer_core::JointFriction;
 use robots::builtin;
+use robots::friction::{SmoothStribeck, StribeckParams};
 use robots::simulation::{ExternalForce, ForceProfile, PdGains, PointToPoint, Sample, Simulator};
 
 pub const DT: f64 = 1e-3;
@@ -69,4 +70,22 @@ pub fn run(forces: &[ExternalForce], duration: f64) -> Vec<Sample<6>> {
 
 pub fn max_abs(xs: impl Iterator<Item = f64>) -> f64 {
     xs.fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Stribeck friction (Coulomb 2 N·m, viscous 1.5 N·m·s/rad, Stribeck `stribeck` N·m at
+/// 0.05 rad/s) on the three heavy joints; ε = 0.02 rad/s keeps the smoothed sign non-stiff for
+/// the 0.1 ms RK4 steps (a sharper one would chatter between substeps).
+pub fn heavy_joint_friction(stribeck: f64) -> SmoothStribeck<f64, 6> {
+    let p = StribeckParams {
+        coulomb: 2.0,
+        viscous: 1.5,
+        stribeck,
+        stribeck_velocity: 0.05,
+        shape: 2.0,
+    };
+    let z = StribeckParams::zero();
+    SmoothStribeck {
+        joints: [p, p, p, z, z, z],
+        epsilon: 0.02,
+    }
 }
