@@ -17,8 +17,20 @@ fn arm(which: usize, seed: &[f64; 40]) -> SerialChain<f64, 6> {
     match which {
         0 => builtin::UR5,
         1 => builtin::puma560(),
-        _ => random_chain(seed),
+        2 => random_chain(seed),
+        _ => skewed_axes(random_chain(seed), seed),
     }
+}
+
+/// The random chain with general unit axes (not coordinate axes) on joints 1, 3, 6 and a
+/// negative coordinate axis on joint 4, so that every branch of the kinematics is exercised.
+fn skewed_axes(mut m: SerialChain<f64, 6>, u: &[f64; 40]) -> SerialChain<f64, 6> {
+    for (k, &i) in [0usize, 2, 5].iter().enumerate() {
+        let a = Vector3::new(u[36 + k] - 0.5, 0.3 + u[37 - k], u[38 - k] - 0.2);
+        m.joints[i].axis = a.normalize();
+    }
+    m.joints[3].axis = Vector3::new(0.0, -1.0, 0.0);
+    m
 }
 
 /// A DH chain from 40 numbers in [0, 1): joints 2 and 5 prismatic, physical inertias
@@ -80,7 +92,7 @@ proptest! {
     /// M(q) is symmetric (exactly) and positive definite (Cholesky succeeds, smallest eigenvalue
     /// > 0); P = M q̇ to 1e-12 relative.
     #[test]
-    fn mass_matrix_is_spd((q, qd) in state(), which in 0usize..3, u in seed()) {
+    fn mass_matrix_is_spd((q, qd) in state(), which in 0usize..4, u in seed()) {
         let model = arm(which, &u);
         let mut data = ChainData::new();
         let m = crba(&model, &mut data, &q);
@@ -94,7 +106,7 @@ proptest! {
     /// Ṁ(q, q̇)·q̇ by central differences of M along q̇ (h = 1e-6) equals (C + Cᵀ)q̇ = Cq̇ + Cᵀq̇
     /// (Eq. 2, contracted with q̇); relative 1e-6.
     #[test]
-    fn mdot_equals_c_plus_ct((q, qd) in state(), which in 0usize..3, u in seed()) {
+    fn mdot_equals_c_plus_ct((q, qd) in state(), which in 0usize..4, u in seed()) {
         let model = arm(which, &u);
         let mut data = ChainData::new();
         let h = 1e-6;
@@ -109,7 +121,7 @@ proptest! {
 
     /// Cᵀ(q,q̇)q̇ = ∂T/∂q with T = ½q̇ᵀM(q)q̇, central differences h = 1e-6; relative 1e-6.
     #[test]
-    fn ct_qd_is_gradient_of_kinetic_energy((q, qd) in state(), which in 0usize..3, u in seed()) {
+    fn ct_qd_is_gradient_of_kinetic_energy((q, qd) in state(), which in 0usize..4, u in seed()) {
         let model = arm(which, &u);
         let mut data = ChainData::new();
         let h = 1e-6;
@@ -123,7 +135,7 @@ proptest! {
 
     /// RNEA(q, q̇, FD(q, q̇, τ)) = τ; relative 1e-9.
     #[test]
-    fn inverse_of_forward_dynamics((q, qd) in state(), tau in proptest::array::uniform6(-50.0f64..50.0), which in 0usize..3, u in seed()) {
+    fn inverse_of_forward_dynamics((q, qd) in state(), tau in proptest::array::uniform6(-50.0f64..50.0), which in 0usize..4, u in seed()) {
         let model = arm(which, &u);
         let mut data = ChainData::new();
         let tau = V6::from(tau);
@@ -135,7 +147,7 @@ proptest! {
     /// The geometric Jacobian of a point on each link equals central differences (h = 1e-6) of
     /// the point's position and of the link's orientation (ω from R(q+h)R(q−h)ᵀ); abs 1e-6.
     #[test]
-    fn jacobian_matches_finite_differences((q, _qd) in state(), which in 0usize..3, u in seed(), link in 1usize..=6, p in proptest::array::uniform3(-0.2f64..0.2)) {
+    fn jacobian_matches_finite_differences((q, _qd) in state(), which in 0usize..4, u in seed(), link in 1usize..=6, p in proptest::array::uniform3(-0.2f64..0.2)) {
         let model = arm(which, &u);
         let mut data = ChainData::new();
         let point = Vector3::from(p);
@@ -164,11 +176,11 @@ proptest! {
 }
 
 /// Energy conservation: the free arm (τ = 0, no gravity) integrated by RK4 at dt = 1e-4 s for
-/// 0.5 s keeps T within 1e-7 relative (RK4's O(dt⁴) drift), for UR5, PUMA 560 and a random chain.
+/// 0.5 s keeps T within 1e-7 relative (RK4's O(dt⁴) drift), for UR5, PUMA 560 and random chains.
 #[test]
 fn free_arm_conserves_energy() {
     let seed = [0.37; 40].map(|v: f64| (v * 7.3).fract());
-    for which in 0..3 {
+    for which in 0..4 {
         let model = arm(which, &seed).with_gravity(Vector3::zeros());
         let mut data = ChainData::new();
         let mut q = V6::from([0.3, -1.0, 1.2, 0.4, -0.7, 0.2]);

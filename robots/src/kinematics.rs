@@ -31,6 +31,42 @@ pub fn axis_rotation<T: Scalar>(axis: &Vector3<T>, q: T) -> Matrix3<T> {
     )
 }
 
+/// `r · Rot(axis, q)`. Joints about a coordinate axis (all of the UR arms', and any DH chain's)
+/// take a sparse product, as Pinocchio's RX/RY/RZ joint models do; other axes use Rodrigues.
+/// The test is on the model, not on the data, so it branches the same way at every sample.
+#[inline]
+fn rotate_about_axis<T: Scalar>(r: &Matrix3<T>, axis: &Vector3<T>, q: T) -> Matrix3<T> {
+    let (o, z) = (T::one(), T::zero());
+    let coordinate = |k: usize| -> Option<T> {
+        let others_zero = (0..3).all(|i| i == k || axis[i] == z);
+        if others_zero && axis[k] == o {
+            Some(q)
+        } else if others_zero && axis[k] == -o {
+            Some(-q)
+        } else {
+            None
+        }
+    };
+    let cols = |a: usize, b: usize, angle: T| {
+        // Rotation in the (a, b) plane: columns a, b mix, the third is kept.
+        let (s, c) = angle.sin_cos();
+        let mut out = *r;
+        let (ca, cb) = (r.column(a).into_owned(), r.column(b).into_owned());
+        out.set_column(a, &(ca * c + cb * s));
+        out.set_column(b, &(cb * c - ca * s));
+        out
+    };
+    if let Some(angle) = coordinate(2) {
+        cols(0, 1, angle)
+    } else if let Some(angle) = coordinate(1) {
+        cols(2, 0, angle)
+    } else if let Some(angle) = coordinate(0) {
+        cols(1, 2, angle)
+    } else {
+        r * axis_rotation(axis, q)
+    }
+}
+
 /// Fills link frames, motion subspaces Sᵢ and centres of mass for configuration `q`.
 pub fn forward_kinematics<T: Scalar, const N: usize>(
     model: &SerialChain<T, N>,
@@ -41,14 +77,19 @@ pub fn forward_kinematics<T: Scalar, const N: usize>(
     let mut p_parent = Vector3::zeros();
     for i in 0..N {
         let j = &model.joints[i];
-        let r_joint = r_parent * j.rotation;
+        // Many placements are unrotated (exactly, from rpy = 0): skip that product.
+        let r_joint = if j.rotation == Matrix3::identity() {
+            r_parent
+        } else {
+            r_parent * j.rotation
+        };
         let p_joint = p_parent + r_parent * j.translation;
         let a = r_joint * j.axis;
         let (r, p) = match j.kind {
             JointKind::Revolute => {
                 data.s_angular[i] = a;
                 data.s_linear[i] = p_joint.cross(&a);
-                (r_joint * axis_rotation(&j.axis, q[i]), p_joint)
+                (rotate_about_axis(&r_joint, &j.axis, q[i]), p_joint)
             }
             JointKind::Prismatic => {
                 data.s_angular[i] = Vector3::zeros();
