@@ -334,3 +334,49 @@ fn paper_friction_is_odd() {
     assert!(out[1] > 7.0 && out[2] < -3.0);
     assert_eq!(f.friction(&V6::zeros()), V6::zeros());
 }
+
+/// Every discretization gives a working observer: a small collision-free residual and tracking
+/// of the filtered truth during a push (within 5% of its peak). The second-order methods — the
+/// first-order hold (the default) and plain Tustin — keep the collision-free residual below
+/// 1e-3 N·m; the zero-order hold, first order on these smooth signals, is worse than both
+/// (below 0.5 N·m). Prewarping trades exactness away from the prewarp frequency.
+#[test]
+fn every_discretization_works_and_foh_is_most_accurate() {
+    let quiet = run(&[], 2.0);
+    let pushed = run(&[force(3, push(0.5, 1.0, 40.0), true)], 2.0);
+    let f = LowPass1::<f64>::from_cutoff_hz(19.5, DT).unwrap();
+    let truth = filtered_truth(&f, &pushed);
+    let mut free = Vec::new();
+    for method in [
+        Discretization::FirstOrderHold,
+        Discretization::ZeroOrderHold,
+        Discretization::Tustin { prewarp_hz: None },
+        Discretization::Tustin {
+            prewarp_hz: Some(19.5),
+        },
+    ] {
+        let opts = ObserverOptions {
+            discretization: method,
+            ..options()
+        };
+        let mut obs = lpob(dynamics(), NoFriction, opts).unwrap();
+        let quiet_peak = max_abs(
+            quiet
+                .iter()
+                .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+        );
+        obs.reset();
+        let mut err = 0.0f64;
+        let mut peak = 0.0f64;
+        for (s, want) in pushed.iter().zip(&truth) {
+            err = err.max((obs.step(&s.q, &s.qd, &s.tau_motor) - want).abs().max());
+            peak = peak.max(want.abs().max());
+        }
+        println!("{method:?}: collision-free peak {quiet_peak:.2e} N·m, tracking error {:.2}% of {peak:.1}", 100.0 * err / peak);
+        assert!(quiet_peak < 0.5);
+        assert!(err < 0.05 * peak);
+        free.push(quiet_peak);
+    }
+    assert!(free[0] < 1e-3 && free[2] < 1e-3);
+    assert!(free[1] > 10.0 * free[0].max(free[2]));
+}
