@@ -103,20 +103,23 @@ proptest! {
         prop_assert!((p - m * qd).norm() <= 1e-12 * (m * qd).norm().max(1e-12));
     }
 
-    /// Ṁ(q, q̇)·q̇ by central differences of M along q̇ (h = 1e-6) equals (C + Cᵀ)q̇ = Cq̇ + Cᵀq̇
-    /// (Eq. 2, contracted with q̇); relative 1e-6.
+    /// Ṁ(q, q̇) by central differences of M along q̇ (h = 1e-6) equals C + Cᵀ (Eq. 2) for the
+    /// Christoffel C of `robots::coriolis`, element-wise to 1e-6 of ‖Ṁ‖; C q̇ = RNEA(q, q̇, 0) − G
+    /// and Cᵀq̇ = the O(N) observer term, relative 1e-10.
     #[test]
     fn mdot_equals_c_plus_ct((q, qd) in state(), which in 0usize..4, u in seed()) {
         let model = arm(which, &u);
         let mut data = ChainData::new();
         let h = 1e-6;
         let mdot = (crba(&model, &mut data, &(q + qd * h)) - crba(&model, &mut data, &(q - qd * h))) / (2.0 * h);
+        let c = robots::coriolis::coriolis_matrix(&model, &mut data, &q, &qd);
+        let scale = mdot.norm().max(1.0);
+        prop_assert!((mdot - (c + c.transpose())).abs().max() <= 1e-6 * scale, "Ṁ vs C + Cᵀ");
         let g = observer_terms::gravity(&model, &mut data, &q);
         let c_qd = rnea(&model, &mut data, &q, &qd, &V6::zeros()) - g;
         let ct_qd = observer_terms::coriolis_transpose(&model, &mut data, &q, &qd);
-        let lhs = mdot * qd;
-        let rhs = c_qd + ct_qd;
-        prop_assert!((lhs - rhs).norm() <= 1e-6 * rhs.norm().max(1.0), "{} vs {}", lhs, rhs);
+        prop_assert!((c * qd - c_qd).norm() <= 1e-10 * c_qd.norm().max(1.0));
+        prop_assert!((c.transpose() * qd - ct_qd).norm() <= 1e-10 * ct_qd.norm().max(1.0));
     }
 
     /// Cᵀ(q,q̇)q̇ = ∂T/∂q with T = ½q̇ᵀM(q)q̇, central differences h = 1e-6; relative 1e-6.

@@ -114,3 +114,25 @@ fn ur10_builtin_and_runtime_agree() {
         assert!(m.cholesky().is_some());
     }
 }
+
+/// The full Coriolis matrix against Pinocchio's `computeCoriolisMatrix` (both the Christoffel
+/// factorization), relative 1e-9 over the 64 states.
+#[test]
+fn coriolis_matrix_matches_pinocchio() {
+    let r = fixture("ur5_dynamics.json");
+    let mut data = ChainData::new();
+    let mut worst = 0.0f64;
+    for s in r["states"].as_array().unwrap() {
+        let c = robots::coriolis::coriolis_matrix(
+            &builtin::UR5,
+            &mut data,
+            &vec6(&s["q"]),
+            &vec6(&s["qd"]),
+        );
+        let c_ref: Vec<f64> = mat_f64(&s["C"]).into_iter().flatten().collect();
+        let got: Vec<f64> = (0..36).map(|k| c[(k / 6, k % 6)]).collect();
+        worst = worst.max(rel_err(&got, &c_ref, 0.0));
+    }
+    println!("C vs Pinocchio: worst relative error {worst:e}");
+    assert!(worst <= 1e-9, "{worst}");
+}

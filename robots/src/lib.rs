@@ -9,6 +9,7 @@ pub mod builtin;
 pub mod chain;
 pub mod chain_dynamics;
 pub mod chain_spec;
+pub mod coriolis;
 pub mod crba;
 pub mod data;
 pub mod dh;
