@@ -39,7 +39,7 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
     }
 }
 
-/// A discrete SISO system x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k] at sample period `dt`.
+/// A discrete SISO system `x[k+1] = A x[k] + B u[k]`, `y[k] = C x[k] + D u[k]` at sample period `dt`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiscreteStateSpace<T: Scalar, const N: usize> {
     /// State matrix.
@@ -62,7 +62,7 @@ pub struct DiscreteStateSpace<T: Scalar, const N: usize> {
 }
 
 /// A discrete transfer function in descending powers of z, `den` monic:
-/// H(z) = (num_lead·z^N + num[0]·z^(N-1) + … + num[N-1]) / (z^N + den[0]·z^(N-1) + … + den[N-1]).
+/// `H(z) = (num_lead·z^N + num[0]·z^(N-1) + … + num[N-1]) / (z^N + den[0]·z^(N-1) + … + den[N-1])`.
 ///
 /// This is the layout of scipy's `cont2discrete` `num_z`, `den_z` with `den_z[0] = 1` dropped.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,8 +1,8 @@
 //! The `transfer_function!` procedural macro of tauwatch.
 //!
-//! Pipeline: [`ast`] parses the declarations, [`rational`] does the rational-function algebra in
-//! `s` (polynomials whose coefficients are exact polynomials in the parameters), [`valid`] checks
-//! the result and reports mistakes spanned on the offending tokens, [`expand`] writes the code.
+//! Pipeline: `ast` parses the declarations, `rational` does the rational-function algebra in
+//! `s` (polynomials whose coefficients are exact polynomials in the parameters), `valid` checks
+//! the result and reports mistakes spanned on the offending tokens, `expand` writes the code.
 //! See the `observer-core` documentation of `transfer_function!` for the language.
 
 mod ast;

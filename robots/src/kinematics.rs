@@ -9,7 +9,7 @@ use observer_core::Scalar;
 use crate::chain_spec::JointKind;
 use crate::{ChainData, SerialChain};
 
-/// Rotation by `q` about the unit `axis` (Rodrigues, R = cI + s[a]× + (1−c)aaᵀ, written out
+/// Rotation by `q` about the unit `axis` (Rodrigues, `R = cI + s[a]× + (1−c)aaᵀ`, written out
 /// element by element: a third of the work of the matrix form on the hot path).
 #[inline]
 pub fn axis_rotation<T: Scalar>(axis: &Vector3<T>, q: T) -> Matrix3<T> {
