@@ -6,7 +6,7 @@ use crate::{polynomial, ContinuousStateSpace, Scalar};
 
 /// A proper rational transfer function of order `N`:
 ///
-/// F(s) = D + (b[0]·s^(N-1) + … + b[N-1]) / (s^N + a[0]·s^(N-1) + … + a[N-1]),
+/// `F(s) = D + (b[0]·s^(N-1) + … + b[N-1]) / (s^N + a[0]·s^(N-1) + … + a[N-1])`,
 ///
 /// with `a` = [`denominator`](Self::denominator), `b` = [`numerator`](Self::numerator) and
 /// D = [`feedthrough`](Self::feedthrough). Types declared with
