@@ -93,11 +93,7 @@ where
         tau_motor: &SVector<T, N>,
     ) -> MonitorOutput<T, N> {
         let terms = self.dynamics.observer_terms(q, qd);
-        let friction = if self.options.friction_compensation {
-            self.friction.friction(qd)
-        } else {
-            SVector::zeros()
-        };
+        let friction = self.options.compensated_friction(&self.friction, qd);
         let mut lpob = self.lpob.step(&terms, &friction, tau_motor);
         let mut bpob = self.bpob.step(&terms, &friction, tau_motor);
         if let Some(s) = self.startup.as_mut() {

@@ -63,6 +63,20 @@ pub struct ObserverOptions<T: Scalar, const N: usize> {
 }
 
 impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
+    /// The friction torque the observer subtracts: F(q̇) when compensation is on, else zero.
+    #[inline]
+    pub fn compensated_friction<Fr: JointFriction<T, N>>(
+        &self,
+        friction: &Fr,
+        qd: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        if self.friction_compensation {
+            friction.friction(qd)
+        } else {
+            SVector::zeros()
+        }
+    }
+
     /// Defaults at sample period `dt`.
     pub fn new(dt: T) -> Self {
         Self {
@@ -219,11 +233,7 @@ where
         tau_motor: &SVector<T, N>,
     ) -> SVector<T, N> {
         let terms = self.dynamics.observer_terms(q, qd);
-        let friction = if self.options.friction_compensation {
-            self.friction.friction(qd)
-        } else {
-            SVector::zeros()
-        };
+        let friction = self.options.compensated_friction(&self.friction, qd);
         self.core.step(&terms, &friction, tau_motor)
     }
 

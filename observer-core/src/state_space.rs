@@ -90,11 +90,6 @@ impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
             / polynomial::eval_with_lead(T::one(), &tf.den, z)
     }
 
-    /// The discrete state for continuous state `x` with current input `u`.
-    pub fn discrete_state(&self, x: &SVector<T, N>, u: T) -> SVector<T, N> {
-        self.state_map * x - self.input_map * u
-    }
-
     /// The state after a long constant input u: x = (I − A)⁻¹ B u, as a gain vector (u = 1).
     /// `None` when I − A is singular (a pole at z = 1, such as an integrator).
     pub fn steady_state_gain(&self) -> Option<SVector<T, N>> {
