@@ -6,3 +6,6 @@
 pub use filters;
 pub use observer_core;
 pub use robots;
+
+pub mod log;
+pub mod replay;

@@ -10,7 +10,8 @@ use filters::{BandPass2, ButterworthLowPass2, LowPass1};
 use nalgebra::SVector;
 use observer_core::{
     detect, ChannelFilter, ConvolutionObserver, Discretization, FilterBank, JointFriction,
-    MotorModel, NoFriction, ObserverDynamics, ObserverOptions, ResidualFilter, TransferFunction,
+    MotorModel, NoFriction, ObserverDynamics, ObserverOptions, ObserverStart, ResidualFilter,
+    TransferFunction,
 };
 use robots::friction::SmoothStribeck;
 use robots::{builtin, ChainDynamics};
@@ -41,7 +42,9 @@ fn filtered_truth<const O: usize>(
 
 /// Item 3: the LPOB residual equals De Luca's generalized-momentum observer
 /// r = K[P − P(0) − ∫(τ + Cᵀq̇ − G − F + r)dt], here integrated with the implicit trapezoid
-/// rule. Both are the same continuous system; their discretizations differ by O(dt²).
+/// rule for the sampled model terms and the residual, and exactly for the motor torque, which
+/// the simulated drive holds over each period (τ_{k−1}·dt). Both are the same continuous system;
+/// their discretizations differ by O(dt²).
 /// Tolerance: 2e-3 of the residual's peak over a run with a push and an impact.
 #[test]
 fn lpob_equals_de_luca_momentum_observer() {
@@ -55,27 +58,30 @@ fn lpob_equals_de_luca_momentum_observer() {
     let k = 2.0 * std::f64::consts::PI * 19.5;
     let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
     let mut dyn_ = dynamics();
-    // De Luca, implicit trapezoid: r_k (1 + K dt/2) = K (P_k − P_0 − I_{k−1} − dt/2 (u_{k−1} + r_{k−1} + u_k)).
+    // De Luca: r_k (1 + K dt/2) = K (P_k − P_0 − I_{k−1} − dt/2 (u_{k−1} + r_{k−1} + u_k) − dt τ_{k−1})
+    // with u = Cᵀq̇ − G the sampled model terms.
     let mut p0 = V6::zeros();
     let mut integral = V6::zeros();
-    let mut prev: Option<(V6, V6)> = None; // (u, r) at k−1
+    let mut prev: Option<(V6, V6, V6)> = None; // (u, r, τ) at k−1
     let mut worst = 0.0f64;
     let mut peak = 0.0f64;
     for (i, s) in samples.iter().enumerate() {
         let r_obs = obs.step(&s.q, &s.qd, &s.tau_motor);
         let t = dyn_.observer_terms(&s.q, &s.qd);
-        let u = s.tau_motor + t.coriolis_transpose - t.gravity;
+        let u = t.coriolis_transpose - t.gravity;
         let r = if i == 0 {
             p0 = t.momentum;
             V6::zeros()
         } else {
-            let (u_prev, r_prev) = prev.unwrap();
-            let r = (t.momentum - p0 - integral - (u_prev + r_prev + u) * (DT / 2.0)) * k
-                / (1.0 + k * DT / 2.0);
-            integral += (u_prev + r_prev + u + r) * (DT / 2.0);
+            let (u_prev, r_prev, tau_prev) = prev.unwrap();
+            let r =
+                (t.momentum - p0 - integral - (u_prev + r_prev + u) * (DT / 2.0) - tau_prev * DT)
+                    * k
+                    / (1.0 + k * DT / 2.0);
+            integral += (u_prev + r_prev + u + r) * (DT / 2.0) + tau_prev * DT;
             r
         };
-        prev = Some((u, r));
+        prev = Some((u, r, s.tau_motor));
         worst = worst.max((r_obs - r).abs().max());
         peak = peak.max(r.abs().max());
     }
@@ -195,7 +201,11 @@ fn start_while_moving_has_no_transient() {
         tail[0].qd.abs().max() > 0.1,
         "the arm must be moving at the start"
     );
-    let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
+    let moving = ObserverOptions {
+        start: ObserverStart::Moving,
+        ..options()
+    };
+    let mut obs = lpob(dynamics(), NoFriction, moving).unwrap();
     let good = max_abs(
         tail.iter()
             .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
@@ -204,11 +214,13 @@ fn start_while_moving_has_no_transient() {
         LowPass1::new(2.0 * std::f64::consts::PI * 19.5),
         DT,
         Discretization::FirstOrderHold,
+        Discretization::ZeroOrderHold,
+        ObserverStart::Moving,
     )
     .unwrap();
     let mut d = dynamics();
     // The same filters started as if the arm were at rest (P(0) and the input history zero).
-    naive.start(&V6::zeros(), &V6::zeros());
+    naive.start(&V6::zeros(), &V6::zeros(), &V6::zeros());
     let bad = max_abs(tail.iter().map(|s| {
         naive
             .step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau_motor)

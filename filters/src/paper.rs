@@ -2,7 +2,7 @@
 //! (BandPass2 over 4.6–19.5 Hz), alone or together with the supervisor (Sect. 4.3, 5.3).
 
 use observer_core::{
-    CollisionMonitor, ConvolutionObserver, DiscretizeError, JointFriction, ObserverDynamics,
+    CollisionMonitor, ConfigError, ConvolutionObserver, JointFriction, ObserverDynamics,
     ObserverOptions, Scalar, SupervisorOptions,
 };
 
@@ -30,9 +30,9 @@ pub enum ObserverError {
     /// A cut-off frequency is invalid for the sample period.
     #[error(transparent)]
     Cutoff(#[from] CutoffError),
-    /// The filter could not be discretized.
+    /// The filter or a setting is invalid.
     #[error(transparent)]
-    Discretize(#[from] DiscretizeError),
+    Config(#[from] ConfigError),
 }
 
 /// The LPOB with the paper's 19.5 Hz cut-off.

@@ -7,10 +7,13 @@
 //! `no_std` without the default `std` feature; nothing in a `step` allocates.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod calibration;
+pub mod config;
 pub mod detection;
 pub mod discretize;
 pub mod distinction;
 pub mod dynamics;
+pub mod episode;
 pub mod filter_bank;
 pub mod isolation;
 pub mod matrix_exp;
@@ -20,22 +23,34 @@ pub mod polynomial;
 pub mod series;
 pub mod startup;
 pub mod state_space;
+pub mod thresholds;
 pub mod transfer;
 
+pub use calibration::{
+    Calibration, CalibrationError, CalibrationOptions, Calibrator, Margins, SampleRole, StatePeaks,
+};
+pub use config::ConfigError;
 pub use detection::{detect, Detection};
 pub use discretize::{Discretization, DiscretizeError};
 pub use distinction::{
-    CollisionReaction, Event, EventKind, Priority, Reaction, Supervisor, SupervisorOptions,
+    CollisionReaction, Event, EventKind, IsolationOptions, Priority, Supervisor, SupervisorOptions,
+    SupervisorOutput,
 };
 pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics, ObserverTerms,
 };
+pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
-pub use monitor::{CollisionMonitor, MonitorOutput};
-pub use observer::{ConvolutionObserver, MotorModel, ObserverOptions, ResidualFilter};
+pub use monitor::{
+    CollisionMonitor, MonitorOutput, SampleFault, SampleLimits, Signal, IMPACT_BAND_HZ,
+};
+pub use observer::{
+    ConvolutionObserver, MotorModel, ObserverOptions, ObserverStart, ResidualFilter,
+};
 pub use series::Series;
 pub use startup::{StartupCorrection, StartupOptions};
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};
+pub use thresholds::{JointStateOptions, JointStates, JointThresholds};
 pub use transfer::{ConvolutionFilter, TransferFunction};
 
 /// Declares filters by their Laplace transfer function F(s).

@@ -1,11 +1,87 @@
-//! LPOB + BPOB + supervisor on one evaluation of the dynamics per sample (paper Sect. 4.3).
+//! LPOB + BPOB + supervisor on one evaluation of the dynamics per sample (paper Sect. 4.3),
+//! with every input sample checked before it reaches a filter.
+//!
+//! # No sample can blind the monitor
+//! A NaN that entered a filter would stay in its state for ever, and an absurd value (a torque
+//! spike of 1e9 N·m from a bus error) would ring through it for seconds. So each sample is
+//! checked first: every value finite, |q̇| and |τ| within [`SampleLimits`]. A rejected sample is
+//! reported as a [`SampleFault`] and replaced by the last valid sample (the inputs are held, the
+//! filters keep their time base); after more than `max_bridged` rejected samples in a row the
+//! observers stop and restart cleanly at the next valid sample. The monitor keeps detecting
+//! afterwards, and a NaN never becomes a 0 in the output: while samples are rejected the output
+//! holds the last valid residuals and says so.
 
-use nalgebra::SVector;
+use nalgebra::{Matrix1, SMatrix, SVector};
 
+use crate::config::{positive, ConfigError};
 use crate::distinction::{Event, Priority, Supervisor, SupervisorOptions};
+use crate::episode::Episode;
 use crate::observer::{ObserverOptions, ResidualFilter};
 use crate::startup::{StartupCorrection, StartupOptions};
-use crate::{ConvolutionFilter, DiscretizeError, JointFriction, ObserverDynamics, Scalar};
+use crate::{
+    ChannelFilter, ContinuousStateSpace, ConvolutionFilter, Discretization, FilterBank,
+    JointFriction, ObserverDynamics, Scalar,
+};
+
+/// Which input a fault was found in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Signal {
+    /// Joint positions q.
+    Position,
+    /// Joint velocities q̇.
+    Velocity,
+    /// Motor torques τ (or currents).
+    Torque,
+}
+
+/// A rejected input sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleFault {
+    /// The input.
+    pub signal: Signal,
+    /// The joint, 1-based.
+    pub joint: usize,
+    /// The value (NaN, ±inf or out of range).
+    pub value: f64,
+    /// `true` if the last valid sample stood in for it; `false` once the observers were
+    /// stopped (too many faults in a row) and will restart at the next valid sample.
+    pub bridged: bool,
+}
+
+/// Plausibility limits of an input sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleLimits<T> {
+    /// Largest credible |q_i|, rad (joints may turn several times: 100 by default).
+    pub max_position: T,
+    /// Largest credible |q̇_i|, rad/s (50 by default, above any industrial arm's joint speed).
+    pub max_velocity: T,
+    /// Largest credible |τ_i|, N·m (1e4 by default).
+    pub max_torque: T,
+    /// How many rejected samples in a row are bridged by holding the last valid one (5).
+    pub max_bridged: u32,
+}
+
+impl<T: Scalar> Default for SampleLimits<T> {
+    fn default() -> Self {
+        Self {
+            max_position: T::of_f64(100.0),
+            max_velocity: T::of_f64(50.0),
+            max_torque: T::of_f64(1e4),
+            max_bridged: 5,
+        }
+    }
+}
+
+impl<T: Scalar> SampleLimits<T> {
+    fn validate(&self) -> Result<(), ConfigError> {
+        positive("max_position", self.max_position)?;
+        positive("max_velocity", self.max_velocity)?;
+        positive("max_torque", self.max_torque)
+    }
+}
+
+/// Corner of the impact band's extra high-pass section, Hz (see [`crate::distinction`]).
+pub const IMPACT_BAND_HZ: f64 = 10.0;
 
 /// What one monitor step produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,16 +90,22 @@ pub struct MonitorOutput<T: Scalar, const N: usize> {
     pub lpob: SVector<T, N>,
     /// BPOB residual (after the start-of-motion correction, if enabled).
     pub bpob: SVector<T, N>,
+    /// The impact band: the BPOB through one more high-pass section.
+    pub impact: SVector<T, N>,
     /// The supervisor's priority after this sample.
     pub priority: Priority,
     /// The event decided at this sample, if any.
     pub event: Option<Event<T, N>>,
+    /// The episode that closed at this sample, if any.
+    pub closed: Option<Episode<T, N>>,
+    /// Why this input sample was rejected, if it was.
+    pub fault: Option<SampleFault>,
 }
 
 /// The paper's collision detection and distinction scheme for any dynamics, friction model and
 /// pair of filters: the low-pass observer `L` (order `OL`) and the band-pass observer `B`
 /// (order `OB`) share the dynamics evaluation; a [`Supervisor`] turns their residuals into
-/// events. `step` allocates nothing.
+/// events and episodes. `step` allocates nothing and never panics.
 #[derive(Clone, Debug)]
 pub struct CollisionMonitor<
     T: Scalar,
@@ -40,10 +122,44 @@ pub struct CollisionMonitor<
     options: ObserverOptions<T, N>,
     lpob: ResidualFilter<T, L, OL, N>,
     bpob: ResidualFilter<T, B, OB, N>,
+    impact: FilterBank<T, 1, N>,
     supervisor: Supervisor<T, N>,
     startup: Option<StartupCorrection<T, N>>,
+    limits: SampleLimits<T>,
+    /// The last valid input sample (q, q̇, τ).
+    last_valid: Option<(SVector<T, N>, SVector<T, N>, SVector<T, N>)>,
+    faults_in_row: u32,
+    stopped: bool,
+    last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
     /// Samples stepped so far; time is k·dt (no accumulated rounding).
     k: u64,
+}
+
+/// The impact band's high-pass section s/(s + ω_h), bilinear (it filters a sampled sequence).
+fn impact_band<T: Scalar, const N: usize>(
+    hz: T,
+    dt: T,
+) -> Result<FilterBank<T, 1, N>, ConfigError> {
+    positive("impact_band_hz", hz)?;
+    let nyquist = T::one() / (dt + dt);
+    if !(hz < nyquist) {
+        return Err(ConfigError::OutOfRange {
+            field: "impact_band_hz",
+            value: hz.as_f64(),
+            expected: "a frequency below Nyquist",
+        });
+    }
+    let w = T::two_pi() * hz;
+    let ct = ContinuousStateSpace {
+        a: Matrix1::new(-w),
+        b: SVector::<T, 1>::new(T::one()),
+        c: SMatrix::<T, 1, 1>::new(-w),
+        d: T::one(),
+    };
+    Ok(FilterBank::new(ct.discretize(
+        dt,
+        Discretization::Tustin { prewarp_hz: None },
+    )?))
 }
 
 impl<T, D, Fr, L, B, const OL: usize, const OB: usize, const N: usize>
@@ -55,10 +171,12 @@ where
     L: ConvolutionFilter<T, OL>,
     B: ConvolutionFilter<T, OB>,
 {
-    /// Builds both observers at `options.dt`.
+    /// Builds both observers at `options.dt`, the impact band at [`IMPACT_BAND_HZ`], the
+    /// supervisor, and the default [`SampleLimits`].
     ///
     /// # Errors
-    /// [`DiscretizeError`] for a bad period or filter parameters.
+    /// [`ConfigError`] for an unstable filter, a bad period or filter parameters, or a
+    /// supervisor setting out of range (named).
     pub fn new(
         dynamics: D,
         friction: Fr,
@@ -66,23 +184,96 @@ where
         bandpass: B,
         options: ObserverOptions<T, N>,
         supervisor: SupervisorOptions<T, N>,
-    ) -> Result<Self, DiscretizeError> {
+    ) -> Result<Self, ConfigError> {
+        let o = &options;
         Ok(Self {
-            lpob: ResidualFilter::new(lowpass, options.dt, options.discretization)?,
-            bpob: ResidualFilter::new(bandpass, options.dt, options.discretization)?,
+            lpob: ResidualFilter::named(
+                lowpass,
+                o.dt,
+                o.discretization,
+                o.torque_hold,
+                o.start,
+                "lpob",
+            )?,
+            bpob: ResidualFilter::named(
+                bandpass,
+                o.dt,
+                o.discretization,
+                o.torque_hold,
+                o.start,
+                "bpob",
+            )?,
+            impact: impact_band(T::of_f64(IMPACT_BAND_HZ), o.dt)?,
+            supervisor: Supervisor::new(supervisor)?,
             dynamics,
             friction,
             options,
-            supervisor: Supervisor::new(supervisor),
             startup: None,
+            limits: SampleLimits::default(),
+            last_valid: None,
+            faults_in_row: 0,
+            stopped: false,
+            last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
             k: 0,
         })
     }
 
+    /// Sets the corner of the impact band's high-pass section, Hz.
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless 0 < `hz` < Nyquist.
+    pub fn with_impact_band_hz(mut self, hz: T) -> Result<Self, ConfigError> {
+        self.impact = impact_band(hz, self.options.dt)?;
+        Ok(self)
+    }
+
+    /// Replaces the input plausibility limits.
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless every limit is finite and > 0.
+    pub fn with_sample_limits(mut self, limits: SampleLimits<T>) -> Result<Self, ConfigError> {
+        limits.validate()?;
+        self.limits = limits;
+        Ok(self)
+    }
+
     /// Enables the start-of-motion correction of Eq. 34 on both residuals.
-    pub fn with_startup_correction(mut self, options: StartupOptions<T, N>) -> Self {
+    ///
+    /// # Errors
+    /// [`ConfigError`] from [`StartupOptions::validate`].
+    pub fn with_startup_correction(
+        mut self,
+        options: StartupOptions<T, N>,
+    ) -> Result<Self, ConfigError> {
+        options.validate()?;
         self.startup = Some(StartupCorrection::new(options));
-        self
+        Ok(self)
+    }
+
+    fn check(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> Option<SampleFault> {
+        let l = &self.limits;
+        for (signal, v, max) in [
+            (Signal::Position, q, l.max_position),
+            (Signal::Velocity, qd, l.max_velocity),
+            (Signal::Torque, tau, l.max_torque),
+        ] {
+            for i in 0..N {
+                if !v[i].is_finite() || v[i].abs() > max {
+                    return Some(SampleFault {
+                        signal,
+                        joint: i + 1,
+                        value: v[i].as_f64(),
+                        bridged: true,
+                    });
+                }
+            }
+        }
+        None
     }
 
     /// One sample with motor torques; time advances by `dt` per call, from 0.
@@ -92,22 +283,65 @@ where
         qd: &SVector<T, N>,
         tau_motor: &SVector<T, N>,
     ) -> MonitorOutput<T, N> {
-        let terms = self.dynamics.observer_terms(q, qd);
-        let friction = self.options.compensated_friction(&self.friction, qd);
-        let mut lpob = self.lpob.step(&terms, &friction, tau_motor);
-        let mut bpob = self.bpob.step(&terms, &friction, tau_motor);
+        let t = self.time();
+        self.k += 1;
+        let mut fault = self.check(q, qd, tau_motor);
+        let (q, qd, tau) = match (&mut fault, self.last_valid) {
+            (None, _) => {
+                self.faults_in_row = 0;
+                if self.stopped {
+                    self.stopped = false;
+                    self.lpob.reset();
+                    self.bpob.reset();
+                    self.impact.reset();
+                    self.supervisor.rearm(t);
+                }
+                self.last_valid = Some((*q, *qd, *tau_motor));
+                (*q, *qd, *tau_motor)
+            }
+            (Some(f), Some(last))
+                if !self.stopped && self.faults_in_row < self.limits.max_bridged =>
+            {
+                self.faults_in_row += 1;
+                f.bridged = true;
+                last
+            }
+            (Some(f), _) => {
+                // Too many in a row (or nothing valid yet): stop the observers, hold the output.
+                f.bridged = false;
+                self.stopped = true;
+                return self.output(None, None, fault);
+            }
+        };
+        let terms = self.dynamics.observer_terms(&q, &qd);
+        let friction = self.options.compensated_friction(&self.friction, &qd);
+        let mut lpob = self.lpob.step(&terms, &friction, &tau);
+        let mut bpob = self.bpob.step(&terms, &friction, &tau);
         if let Some(s) = self.startup.as_mut() {
-            let delta = s.step(qd, self.options.dt);
+            let delta = s.step(&qd, self.options.dt);
             lpob = StartupCorrection::correct(&lpob, &delta);
             bpob = StartupCorrection::correct(&bpob, &delta);
         }
-        let event = self.supervisor.step(self.time(), &lpob, &bpob);
-        self.k += 1;
+        let impact = self.impact.step(&bpob);
+        self.last = (lpob, bpob, impact);
+        let out = self.supervisor.step(t, &qd, &lpob, &bpob, &impact);
+        self.output(out.event, out.closed, fault)
+    }
+
+    fn output(
+        &self,
+        event: Option<Event<T, N>>,
+        closed: Option<Episode<T, N>>,
+        fault: Option<SampleFault>,
+    ) -> MonitorOutput<T, N> {
         MonitorOutput {
-            lpob,
-            bpob,
+            lpob: self.last.0,
+            bpob: self.last.1,
+            impact: self.last.2,
             priority: self.supervisor.priority(),
             event,
+            closed,
+            fault,
         }
     }
 
@@ -122,9 +356,42 @@ where
         self.step(q, qd, &tau)
     }
 
-    /// Clears a latched collision.
+    /// Clears a latched collision (the observers keep running).
     pub fn reset_supervisor(&mut self) {
         self.supervisor.reset();
+    }
+
+    /// Back to the state after construction: observers restart at the next sample, the
+    /// supervisor is normal, time is 0.
+    pub fn reset(&mut self) {
+        self.lpob.reset();
+        self.bpob.reset();
+        self.impact.reset();
+        self.supervisor.reset();
+        if let Some(s) = self.startup.as_mut() {
+            s.reset();
+        }
+        self.last_valid = None;
+        self.faults_in_row = 0;
+        self.stopped = false;
+        self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+        self.k = 0;
+    }
+
+    /// The supervisor (its options, priority and the episode in progress).
+    pub fn supervisor(&self) -> &Supervisor<T, N> {
+        &self.supervisor
+    }
+
+    /// The episode in progress, if any (a log tool closes it at the end of a log).
+    pub fn current_episode(&self) -> Option<&Episode<T, N>> {
+        self.supervisor.current_episode()
+    }
+
+    /// Closes the episode in progress at the last sample's time (at the end of a log).
+    pub fn finish(&mut self) -> Option<Episode<T, N>> {
+        let t = T::of_f64(self.k.saturating_sub(1) as f64 * self.options.dt.as_f64());
+        self.supervisor.close_episode(t)
     }
 
     /// Time of the next sample, s.

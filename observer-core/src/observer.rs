@@ -15,10 +15,28 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::config::{positive, ConfigError};
 use crate::{
-    ChannelFilter, ConvolutionFilter, Discretization, DiscretizeError, FilterBank, JointFriction,
-    ObserverDynamics, ObserverTerms, Scalar, TransferFunction,
+    ChannelFilter, ConvolutionFilter, Discretization, FilterBank, JointFriction, ObserverDynamics,
+    ObserverTerms, Scalar, TransferFunction,
 };
+
+/// How the observer's filters are started at the first sample (or after a reset).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ObserverStart {
+    /// As if every input (momentum, model terms, motor torque) had been constant before the first
+    /// sample: the filters start in their steady state, so the LPOB starts at the apparent
+    /// external torque F(0)·(G + F − Cᵀq̇ − τ_m) and the BPOB (zero DC gain) at 0. Exact for an arm
+    /// at rest, which is how every log and every controller start begins; a residual offset at
+    /// the first sample (model error, a payload) then gives no start transient in any filter.
+    #[default]
+    SteadyState,
+    /// The convolutions start at the first sample (Eq. 11 with the −f·P(0) term): the residual
+    /// starts at 0 and no momentum transient appears even on a moving arm, but an offset in the
+    /// residual enters as a step (a band-pass transient). For starting mid-motion on a model
+    /// that fits.
+    Moving,
+}
 
 /// How motor currents become joint torques: τ = n_har · K_dri · i_m per joint (paper Sect. 2).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,8 +72,18 @@ impl<T: Scalar, const N: usize> Default for MotorModel<T, N> {
 pub struct ObserverOptions<T: Scalar, const N: usize> {
     /// Sample period, s (1e-3 for a 1 kHz loop).
     pub dt: T,
-    /// Discretization of f and ḟ; first-order hold by default (see [`crate::discretize`]).
+    /// Discretization of f and ḟ for the model terms P, G, F(q̇), Cᵀq̇: samples of continuous
+    /// signals, so a first-order hold (linear interpolation) by default (see
+    /// [`crate::discretize`]).
     pub discretization: Discretization<T>,
+    /// Discretization of f for the motor torque. A drive applies the commanded torque (current)
+    /// for the whole period after the sample, so the logged torque is held: zero-order hold by
+    /// default. Interpolating it instead (FOH) smears every torque step over two samples and
+    /// leaves a floor after a large impact (measured on the MuJoCo UR5 logs: 60× the reference
+    /// momentum observer's).
+    pub torque_hold: Discretization<T>,
+    /// How the filters start.
+    pub start: ObserverStart,
     /// Subtract the friction model F(q̇) (paper Sect. 4.2, Fig. 6). On by default.
     pub friction_compensation: bool,
     /// For [`ConvolutionObserver::step_current`].
@@ -82,6 +110,8 @@ impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
         Self {
             dt,
             discretization: Discretization::FirstOrderHold,
+            torque_hold: Discretization::ZeroOrderHold,
+            start: ObserverStart::SteadyState,
             friction_compensation: true,
             motor: MotorModel::default(),
         }
@@ -96,10 +126,13 @@ impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
 #[derive(Clone, Debug)]
 pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     filter: F,
-    /// f * (G + F − Cᵀq̇ − τ_m), started at −B·P(0) to carry the −f·P(0) term of Eq. 11.
+    /// f * (G + F − Cᵀq̇) with the model-term discretization.
     f_bank: FilterBank<T, ORDER, N>,
+    /// f * τ_m with the torque hold.
+    torque_bank: FilterBank<T, ORDER, N>,
     /// ḟ * P.
     fdot_bank: FilterBank<T, ORDER, N>,
+    start_mode: ObserverStart,
     /// f(0⁺).
     f0: T,
     /// Continuous input column B of f: the state f leaves after a unit impulse.
@@ -111,35 +144,83 @@ pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
 impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usize>
     ResidualFilter<T, F, ORDER, N>
 {
-    /// Discretizes f and ḟ at period `dt` with `method`.
+    /// Discretizes f and ḟ at period `dt` with `method` for the model terms and `torque_hold`
+    /// for the motor torque, starting as `start` says.
     ///
     /// # Errors
-    /// [`DiscretizeError`] for a bad period or filter parameters.
-    pub fn new(filter: F, dt: T, method: Discretization<T>) -> Result<Self, DiscretizeError> {
+    /// [`ConfigError::UnstableFilter`] if f has a pole with non-negative real part (its residual
+    /// would drift or diverge); [`ConfigError::Discretize`] for a bad period or parameters.
+    pub fn new(
+        filter: F,
+        dt: T,
+        method: Discretization<T>,
+        torque_hold: Discretization<T>,
+        start: ObserverStart,
+    ) -> Result<Self, ConfigError> {
+        Self::named(filter, dt, method, torque_hold, start, "observer")
+    }
+
+    /// As [`new`](Self::new), naming the filter in the error.
+    pub fn named(
+        filter: F,
+        dt: T,
+        method: Discretization<T>,
+        torque_hold: Discretization<T>,
+        start: ObserverStart,
+        which: &'static str,
+    ) -> Result<Self, ConfigError> {
+        positive("dt", dt)?;
+        if !filter.is_stable() || !filter.denominator().iter().all(|c| c.is_finite()) {
+            return Err(ConfigError::UnstableFilter { which });
+        }
         let f_ss = filter.state_space();
         let fd = f_ss.discretize(dt, method)?;
+        let ft = f_ss.discretize(dt, torque_hold)?;
         let gd = filter.derivative().state_space().discretize(dt, method)?;
         Ok(Self {
             f0: filter.initial_value(),
             filter,
             f_bank: FilterBank::new(fd),
+            torque_bank: FilterBank::new(ft),
             fdot_bank: FilterBank::new(gd),
+            start_mode: start,
             b_cont: f_ss.b,
             started: false,
             residual: SVector::zeros(),
         })
     }
 
-    /// Starts at a sample with generalized momentum P(0) and filter input u(0) = G + F − Cᵀq̇ − τ_m.
-    /// The convolutions of Eq. 30 start at this instant, so the −f·P(0) term of Eq. 11 puts f's
-    /// continuous state at −B·P(0) and ḟ's at zero; an arm that is already moving then gives no
-    /// start transient. [`step`](Self::step) does this on the first sample after a reset.
-    pub fn start(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>) {
-        self.f_bank
-            .set_continuous_state(&(-(self.b_cont * p0.transpose())), u0);
-        self.fdot_bank.set_continuous_state(&SMatrix::zeros(), p0);
+    /// Starts at a sample with generalized momentum P(0), model input u(0) = G + F − Cᵀq̇ and
+    /// motor torque τ(0), as the [`ObserverStart`] mode says. [`step`](Self::step) calls it on
+    /// the first sample after a reset.
+    pub fn start(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>, tau0: &SVector<T, N>) {
+        match self.start_mode {
+            ObserverStart::SteadyState => {
+                // Constant inputs forever: every bank at its steady state (a strictly stable
+                // filter always has one). ḟ has DC gain −f(0⁺), so ḟ*P + f(0⁺)P = 0 and the
+                // residual is F(0)·(u − τ).
+                let ok = self.f_bank.reset_to_steady_state(u0).is_ok()
+                    && self.torque_bank.reset_to_steady_state(tau0).is_ok()
+                    && self.fdot_bank.reset_to_steady_state(p0).is_ok();
+                if !ok {
+                    self.start_moving(p0, u0, tau0);
+                }
+            }
+            ObserverStart::Moving => self.start_moving(p0, u0, tau0),
+        }
         self.residual = SVector::zeros();
         self.started = true;
+    }
+
+    /// The convolutions of Eq. 30 start at this instant, so the −f·P(0) term of Eq. 11 puts f's
+    /// continuous state at −B·P(0) and ḟ's at zero; an arm that is already moving then gives no
+    /// start transient.
+    fn start_moving(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>, tau0: &SVector<T, N>) {
+        self.f_bank
+            .set_continuous_state(&(-(self.b_cont * p0.transpose())), u0);
+        self.torque_bank
+            .set_continuous_state(&SMatrix::zeros(), tau0);
+        self.fdot_bank.set_continuous_state(&SMatrix::zeros(), p0);
     }
 
     /// Has [`start`](Self::start) been called since the last reset?
@@ -159,11 +240,11 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         // H = G + F − Cᵀq̇ (Eq. 8 with Eq. 2). The paper prints +Cᵀq̇ in Eq. 13, 14 and 30: a sign
         // error, since −Ṁq̇ + Cq̇ = −(C + Cᵀ)q̇ + Cq̇ = −Cᵀq̇. The De Luca equivalence test fails
         // with the printed sign.
-        let u = terms.gravity + friction - terms.coriolis_transpose - tau_motor;
+        let u = terms.gravity + friction - terms.coriolis_transpose;
         if !self.started {
-            self.start(&terms.momentum, &u);
+            self.start(&terms.momentum, &u, tau_motor);
         }
-        let filtered = self.f_bank.step(&u);
+        let filtered = self.f_bank.step(&u) - self.torque_bank.step(tau_motor);
         let fdot_p = self.fdot_bank.step(&terms.momentum);
         self.residual = fdot_p + terms.momentum * self.f0 + filtered;
         self.residual
@@ -183,6 +264,7 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
     pub fn reset(&mut self) {
         self.started = false;
         self.f_bank.reset();
+        self.torque_bank.reset();
         self.fdot_bank.reset();
         self.residual = SVector::zeros();
     }
@@ -208,15 +290,21 @@ where
     /// Discretizes f and ḟ at `options.dt`.
     ///
     /// # Errors
-    /// [`DiscretizeError`] for a bad period or filter parameters.
+    /// [`ConfigError`] for an unstable filter, a bad period or filter parameters.
     pub fn new(
         dynamics: D,
         friction: Fr,
         filter: F,
         options: ObserverOptions<T, N>,
-    ) -> Result<Self, DiscretizeError> {
+    ) -> Result<Self, ConfigError> {
         Ok(Self {
-            core: ResidualFilter::new(filter, options.dt, options.discretization)?,
+            core: ResidualFilter::new(
+                filter,
+                options.dt,
+                options.discretization,
+                options.torque_hold,
+                options.start,
+            )?,
             dynamics,
             friction,
             options,

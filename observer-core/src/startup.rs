@@ -14,6 +14,7 @@
 
 use nalgebra::SVector;
 
+use crate::config::{non_negative, non_negative_vector, positive, ConfigError};
 use crate::Scalar;
 
 /// Settings of [`StartupCorrection`]; all per-joint vectors are N long.
@@ -31,6 +32,22 @@ pub struct StartupOptions<T: Scalar, const N: usize> {
     pub window: T,
     /// The arm is at rest while every |q̇_i| is below this, rad/s.
     pub standstill_speed: T,
+}
+
+impl<T: Scalar, const N: usize> StartupOptions<T, N> {
+    /// Checks every field is finite, the per-joint factors and the window ≥ 0, the standstill
+    /// speed > 0.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field and the value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        non_negative_vector("startup.a", &self.a)?;
+        non_negative_vector("startup.b", &self.b)?;
+        non_negative_vector("startup.w", &self.w)?;
+        non_negative_vector("startup.g", &self.g)?;
+        non_negative("startup.window", self.window)?;
+        positive("startup.standstill_speed", self.standstill_speed)
+    }
 }
 
 /// Tracks standstill and motion onset and produces Δτ (zero outside the onset window).
@@ -78,16 +95,30 @@ impl<T: Scalar, const N: usize> StartupCorrection<T, N> {
         }
     }
 
+    /// Back to rest, window closed.
+    pub fn reset(&mut self) {
+        *self = Self::new(self.options);
+    }
+
     /// Is the onset window open?
     pub fn is_active(&self) -> bool {
         self.active
     }
 
-    /// τ_cf corrected by Δτ: each component shrunk toward zero by Δτ_i (never past zero).
+    /// τ_cf corrected by Δτ: each component shrunk toward zero by Δτ_i (never past zero). A
+    /// NaN stays NaN (a fold with `max` would turn it into 0 and hide it).
     pub fn correct(residual: &SVector<T, N>, delta: &SVector<T, N>) -> SVector<T, N> {
         SVector::from_fn(|i, _| {
             let r = residual[i];
-            let m = (r.abs() - delta[i]).max(T::zero());
+            if !r.is_finite() {
+                return r;
+            }
+            let shrunk = r.abs() - delta[i];
+            let m = if shrunk > T::zero() {
+                shrunk
+            } else {
+                T::zero()
+            };
             if r < T::zero() {
                 -m
             } else {

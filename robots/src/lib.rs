@@ -15,6 +15,8 @@ pub mod data;
 pub mod dh;
 pub mod forward_dynamics;
 pub mod friction;
+pub mod friction_id;
+pub mod inertial_id;
 pub mod kinematics;
 pub mod observer_terms;
 pub mod rnea;

@@ -203,8 +203,9 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
         t: f64,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
+        tau_motor: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, SingularMassMatrix> {
-        let tau = self.control(t, q, qd) + self.external(t, q) - self.friction.friction(qd);
+        let tau = tau_motor + self.external(t, q) - self.friction.friction(qd);
         forward_dynamics(&self.model, &mut self.data, q, qd, &tau)
     }
 
@@ -220,7 +221,9 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
         }
     }
 
-    /// Returns the current sample, then advances by one control period.
+    /// Returns the current sample, then advances by one control period. The controller is
+    /// digital: its torque, computed at the sample, is held over the period (as a drive applies
+    /// it), while the external force and friction act continuously.
     ///
     /// # Errors
     /// [`SingularMassMatrix`] if the state became non-physical (e.g. it diverged).
@@ -229,13 +232,14 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
         let h = self.dt / self.substeps as f64;
         for _ in 0..self.substeps {
             let (t, q, v) = (self.t, self.q, self.qd);
-            let a1 = self.accel(t, &q, &v)?;
+            let u = &s.tau_motor;
+            let a1 = self.accel(t, &q, &v, u)?;
             let (q2, v2) = (q + v * (h / 2.0), v + a1 * (h / 2.0));
-            let a2 = self.accel(t + h / 2.0, &q2, &v2)?;
+            let a2 = self.accel(t + h / 2.0, &q2, &v2, u)?;
             let (q3, v3) = (q + v2 * (h / 2.0), v + a2 * (h / 2.0));
-            let a3 = self.accel(t + h / 2.0, &q3, &v3)?;
+            let a3 = self.accel(t + h / 2.0, &q3, &v3, u)?;
             let (q4, v4) = (q + v3 * h, v + a3 * h);
-            let a4 = self.accel(t + h, &q4, &v4)?;
+            let a4 = self.accel(t + h, &q4, &v4, u)?;
             self.q = q + (v + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0);
             self.qd = v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
             self.t = t + h;

@@ -1,0 +1,134 @@
+//! Thresholds that know the arm's state (paper Eq. 32 with per-joint N_i, scheduled).
+//!
+//! A joint at standstill sticks: static friction holds it with any torque up to its breakaway
+//! value, which no function F(q̇) can model, and when it breaks away (or stops) the friction
+//! jumps between the static and the kinetic value within a few ms. The residual of a resting
+//! joint, and of one that has just changed state, therefore carries up to the breakaway torque,
+//! while a joint that has been moving for a while carries only the error of the friction model.
+//! One threshold per joint would be set by the first and blind the second; so each joint has a
+//! *rest* threshold, in force while |q̇_i| is below `standstill_speed` and for `transition_hold`
+//! after the joint starts or stops, and a *moving* threshold otherwise.
+
+use nalgebra::SVector;
+
+use crate::config::{non_negative, positive, positive_vector, ConfigError};
+use crate::Scalar;
+
+/// A per-joint threshold for each joint state, N·m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointThresholds<T: Scalar, const N: usize> {
+    /// In force while the joint rests or has just started or stopped.
+    pub rest: SVector<T, N>,
+    /// In force while the joint has been moving for longer than the transition hold.
+    pub moving: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> JointThresholds<T, N> {
+    /// The same thresholds in every state.
+    pub fn uniform(n: SVector<T, N>) -> Self {
+        Self { rest: n, moving: n }
+    }
+
+    /// The thresholds in force for the given joint states.
+    #[inline]
+    pub fn select(&self, state: &JointStates<T, N>) -> SVector<T, N> {
+        SVector::from_fn(|i, _| {
+            if state.settled_moving(i) {
+                self.moving[i]
+            } else {
+                self.rest[i]
+            }
+        })
+    }
+
+    /// Checks every entry is finite and > 0.
+    ///
+    /// # Errors
+    /// [`ConfigError::Threshold`] naming `field` and the joint.
+    pub fn validate(&self, field: &'static str) -> Result<(), ConfigError> {
+        positive_vector(field, &self.rest)?;
+        positive_vector(field, &self.moving)
+    }
+}
+
+/// When a joint counts as resting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointStateOptions<T: Scalar> {
+    /// A joint slower than this is at rest, rad/s.
+    pub standstill_speed: T,
+    /// How long after a joint starts or stops its rest thresholds stay in force, s.
+    pub transition_hold: T,
+}
+
+impl<T: Scalar> Default for JointStateOptions<T> {
+    /// 0.01 rad/s (50× the velocity noise of a typical encoder-derived q̇, well below any
+    /// commanded motion) and 0.05 s (six LPOB time constants at 19.5 Hz, so a breakaway
+    /// transient has decayed before the moving threshold applies).
+    fn default() -> Self {
+        Self {
+            standstill_speed: T::of_f64(0.01),
+            transition_hold: T::of_f64(0.05),
+        }
+    }
+}
+
+impl<T: Scalar> JointStateOptions<T> {
+    /// Checks the speed is > 0 and the hold ≥ 0, both finite.
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive("standstill_speed", self.standstill_speed)?;
+        non_negative("transition_hold", self.transition_hold)
+    }
+}
+
+/// Tracks, per joint, whether it moves and when it last started or stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointStates<T: Scalar, const N: usize> {
+    options: JointStateOptions<T>,
+    moving: [bool; N],
+    changed_at: [Option<T>; N],
+    now: T,
+}
+
+impl<T: Scalar, const N: usize> JointStates<T, N> {
+    /// Every joint at rest, settled.
+    pub fn new(options: JointStateOptions<T>) -> Self {
+        Self {
+            options,
+            moving: [false; N],
+            changed_at: [None; N],
+            now: T::zero(),
+        }
+    }
+
+    /// The sample at time `t` (s) with joint velocities `qd`. A non-finite velocity leaves the
+    /// joint's state as it was.
+    #[inline]
+    pub fn step(&mut self, qd: &SVector<T, N>, t: T) {
+        self.now = t;
+        for i in 0..N {
+            if !qd[i].is_finite() {
+                continue;
+            }
+            let moving = qd[i].abs() >= self.options.standstill_speed;
+            if moving != self.moving[i] {
+                self.moving[i] = moving;
+                self.changed_at[i] = Some(t);
+            }
+        }
+    }
+
+    /// Has joint `i` (0-based) been moving for longer than the transition hold?
+    #[inline]
+    pub fn settled_moving(&self, i: usize) -> bool {
+        self.moving[i]
+            && self.changed_at[i].is_none_or(|c| self.now - c >= self.options.transition_hold)
+    }
+
+    /// Back to every joint at rest, settled.
+    pub fn reset(&mut self) {
+        *self = Self::new(self.options);
+    }
+}

@@ -1,0 +1,293 @@
+//! Correction of the model's inertial parameters from collision-free logs.
+//!
+//! A URDF's inertial parameters are rarely those of the real arm (cables, motors, a tool, a few
+//! percent of manufacturing spread), and the observer reports the difference as external
+//! torque: a pose-dependent gravity offset and, during motion, inertial errors ΔM·q̈ that a
+//! threshold calibrated on a few motions does not cover on others.
+//!
+//! The observer is linear in the inertial parameters. Each body has ten, in the basis
+//! θ_b = (m, h = m·c, I_o) (mass, first moment, rotational inertia about the body frame's
+//! origin): P = M(q)q̇, Cᵀq̇ and G are linear in them, and so is the residual
+//! r(θ) = ḟ*P + f(0⁺)P + f*(G − Cᵀq̇) − f*(τ − F). On a collision-free log the true parameters
+//! give r ≈ 0, so the model's residual is r = −R·δθ, where column k of the *filtered
+//! regressor* R is the residual of the same observer run on a unit model (parameters e_k, no
+//! torque, no friction). The correction δθ is its least-squares fit: no acceleration is
+//! differentiated, since the observer's own filtering does the work (Eq. 10–13).
+//!
+//! Only rows of joints that have been moving for a while are used: a resting joint is held by
+//! static friction with any torque up to its breakaway value, which no inertial parameter
+//! explains. The parameters are scaled (a mass by the body's mass, a first moment by the mass
+//! times 0.1 m, an inertia by the mass times 0.01 m²) and the fit is ridge-regularized, so the
+//! directions the data cannot see (some parameters appear only in combinations; the first
+//! joint's vertical axis carries no gravity) stay at the URDF's values. A body whose corrected
+//! parameters are not physical (mass ≤ half the URDF's, an inertia about the centre of mass that
+//! is not positive definite) keeps its URDF parameters.
+
+use nalgebra::{DMatrix, DVector, Matrix3, SVector, Vector3};
+use observer_core::{
+    ConfigError, ConvolutionFilter, Discretization, ObserverStart, ObserverTerms, ResidualFilter,
+};
+
+use crate::observer_terms::observer_terms;
+use crate::{ChainData, SerialChain};
+
+/// Parameters per body.
+pub const PER_BODY: usize = 10;
+
+/// The symmetric unit matrices E_ab of the inertia units, in the order xx yy zz xy xz yz.
+const INERTIA_UNITS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+
+/// One body's parameters in the linear basis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Basis {
+    m: f64,
+    h: Vector3<f64>,
+    io: Matrix3<f64>,
+}
+
+fn parallel_axis(m: f64, c: &Vector3<f64>) -> Matrix3<f64> {
+    (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m
+}
+
+/// The unit model k of a body (k < 10) as struct parameters (mass, com, inertia about com) and
+/// as basis coordinates.
+fn unit(k: usize) -> ((f64, Vector3<f64>, Matrix3<f64>), Basis) {
+    match k {
+        0 => (
+            (1.0, Vector3::zeros(), Matrix3::zeros()),
+            Basis {
+                m: 1.0,
+                h: Vector3::zeros(),
+                io: Matrix3::zeros(),
+            },
+        ),
+        1..=3 => {
+            let mut c = Vector3::zeros();
+            c[k - 1] = 1.0;
+            (
+                (1.0, c, Matrix3::zeros()),
+                Basis {
+                    m: 1.0,
+                    h: c,
+                    io: parallel_axis(1.0, &c),
+                },
+            )
+        }
+        _ => {
+            let (a, b) = INERTIA_UNITS[k - 4];
+            let mut e = Matrix3::zeros();
+            e[(a, b)] = 1.0;
+            e[(b, a)] = 1.0;
+            (
+                (0.0, Vector3::zeros(), e),
+                Basis {
+                    m: 0.0,
+                    h: Vector3::zeros(),
+                    io: e,
+                },
+            )
+        }
+    }
+}
+
+fn scale(k: usize, mass: f64) -> f64 {
+    let m = mass.max(1e-3);
+    match k {
+        0 => m,
+        1..=3 => m * 0.1,
+        _ => m * 0.01,
+    }
+}
+
+/// Accumulates the normal equations of the fit, sample by sample.
+#[derive(Clone, Debug)]
+pub struct InertialFit<F, const O: usize, const N: usize> {
+    base: SerialChain<f64, N>,
+    units: Vec<(SerialChain<f64, N>, ResidualFilter<f64, F, O, N>)>,
+    data: ChainData<f64, N>,
+    ata: DMatrix<f64>,
+    atb: DVector<f64>,
+    rows: usize,
+    sum_sq: f64,
+}
+
+/// The fitted correction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InertialCorrection<const N: usize> {
+    /// The corrected model.
+    pub model: SerialChain<f64, N>,
+    /// δm per body, kg (0 for a body kept at its URDF values).
+    pub delta_mass: [f64; N],
+    /// Bodies whose correction was not physical and was dropped.
+    pub kept_urdf: [bool; N],
+    /// RMS of the residual rows used, before the correction, N·m.
+    pub rms_before: f64,
+    /// RMS predicted by the fit after it, N·m.
+    pub rms_after: f64,
+    /// Rows used.
+    pub rows: usize,
+}
+
+impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {
+    /// An empty fit around `model`, with the observer filter `filter` discretized as the
+    /// monitor does it (model terms `method`, steady-state start).
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unstable filter or a bad period.
+    pub fn new(
+        model: &SerialChain<f64, N>,
+        filter: F,
+        dt: f64,
+        method: Discretization<f64>,
+    ) -> Result<Self, ConfigError> {
+        let mut units = Vec::with_capacity(N * PER_BODY);
+        for i in 0..N {
+            for k in 0..PER_BODY {
+                let mut m = *model;
+                for j in m.joints.iter_mut() {
+                    j.mass = 0.0;
+                    j.com = Vector3::zeros();
+                    j.inertia = Matrix3::zeros();
+                }
+                let ((mass, com, inertia), _) = unit(k);
+                m.joints[i].mass = mass;
+                m.joints[i].com = com;
+                m.joints[i].inertia = inertia;
+                let f = ResidualFilter::new(
+                    filter,
+                    dt,
+                    method,
+                    Discretization::ZeroOrderHold,
+                    ObserverStart::SteadyState,
+                )?;
+                units.push((m, f));
+            }
+        }
+        let p = N * PER_BODY;
+        Ok(Self {
+            base: *model,
+            units,
+            data: ChainData::new(),
+            ata: DMatrix::zeros(p, p),
+            atb: DVector::zeros(p),
+            rows: 0,
+            sum_sq: 0.0,
+        })
+    }
+
+    /// Call before each log: the unit observers restart.
+    pub fn start_log(&mut self) {
+        for (_, f) in self.units.iter_mut() {
+            f.reset();
+        }
+    }
+
+    /// One sample: q, q̇, the monitor's residual r of the same sample, and which joints' rows
+    /// to use. Every sample of a log must be given (the unit observers filter in time).
+    pub fn add(
+        &mut self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        r: &SVector<f64, N>,
+        use_row: &[bool; N],
+    ) {
+        if !q.iter().chain(qd.iter()).all(|v| v.is_finite()) {
+            return;
+        }
+        let zero = SVector::<f64, N>::zeros();
+        let p = N * PER_BODY;
+        let mut y = DMatrix::zeros(N, p);
+        for (col, (m, f)) in self.units.iter_mut().enumerate() {
+            let terms: ObserverTerms<f64, N> = observer_terms(m, &mut self.data, q, qd);
+            let out = f.step(&terms, &zero, &zero);
+            let s = scale(col % PER_BODY, self.base.joints[col / PER_BODY].mass);
+            for row in 0..N {
+                y[(row, col)] = out[row] * s;
+            }
+        }
+        if !r.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        for row in 0..N {
+            if !use_row[row] {
+                continue;
+            }
+            let yr = y.row(row);
+            self.ata += yr.transpose() * yr;
+            self.atb -= yr.transpose() * r[row];
+            self.rows += 1;
+            self.sum_sq += r[row] * r[row];
+        }
+    }
+
+    /// Rows added so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Solves the ridge-regularized fit and builds the corrected model; `None` without data.
+    pub fn solve(&self) -> Option<InertialCorrection<N>> {
+        if self.rows == 0 {
+            return None;
+        }
+        let p = N * PER_BODY;
+        let mean_diag = self.ata.trace() / p as f64;
+        let lambda = 1e-4 * mean_diag.max(1e-12);
+        let a = &self.ata + DMatrix::identity(p, p) * lambda;
+        let x = a.cholesky()?.solve(&self.atb);
+        let after = self.sum_sq - 2.0 * x.dot(&self.atb) + (x.transpose() * &self.ata * &x)[0];
+        let mut model = self.base;
+        let mut delta_mass = [0.0; N];
+        let mut kept_urdf = [false; N];
+        for i in 0..N {
+            let j = &self.base.joints[i];
+            let mut d = Basis {
+                m: 0.0,
+                h: Vector3::zeros(),
+                io: Matrix3::zeros(),
+            };
+            for k in 0..PER_BODY {
+                let (_, b) = unit(k);
+                let w = x[i * PER_BODY + k] * scale(k, j.mass);
+                d.m += w * b.m;
+                d.h += b.h * w;
+                d.io += b.io * w;
+            }
+            let m1 = j.mass + d.m;
+            let h1 = j.com * j.mass + d.h;
+            let io1 = j.inertia + parallel_axis(j.mass, &j.com) + d.io;
+            if !(m1 > 0.5 * j.mass) {
+                kept_urdf[i] = true;
+                continue;
+            }
+            let c1 = h1 / m1;
+            let mut icom = io1 - parallel_axis(m1, &c1);
+            let physical = |i: &Matrix3<f64>| {
+                let e = i.symmetric_eigenvalues();
+                e.iter().all(|&v| v > 0.0 && v.is_finite())
+            };
+            if !physical(&icom) {
+                // The rotational part is the least observable: keep the URDF's, scaled with the
+                // mass, and the fitted mass and centre of mass.
+                icom = j.inertia * (m1 / j.mass);
+                if !physical(&icom) || !c1.iter().all(|v| v.is_finite()) {
+                    kept_urdf[i] = true;
+                    continue;
+                }
+            }
+            let b = &mut model.joints[i];
+            b.mass = m1;
+            b.com = c1;
+            b.inertia = icom;
+            delta_mass[i] = d.m;
+        }
+        Some(InertialCorrection {
+            model,
+            delta_mass,
+            kept_urdf,
+            rms_before: (self.sum_sq / self.rows as f64).sqrt(),
+            rms_after: (after.max(0.0) / self.rows as f64).sqrt(),
+            rows: self.rows,
+        })
+    }
+}

@@ -1,0 +1,243 @@
+//! Log replay as a user does it offline: identify friction from sweeps, calibrate the detector on
+//! collision-free and labeled push logs, then replay test logs into episodes.
+//!
+//! The monitor is the paper's (LPOB 19.5 Hz, BPOB 4.6–19.5 Hz) on a [`ChainDynamics`] model with
+//! Coulomb + viscous friction compensation ([`SmoothStribeck`] with no Stribeck term).
+
+use filters::paper::{paper_monitor, ObserverError, PaperMonitor};
+use nalgebra::SVector;
+use observer_core::{
+    Calibration, CalibrationError, CalibrationOptions, Calibrator, Episode, JointStateOptions,
+    JointStates, ObserverOptions, SampleFault, SampleRole, SupervisorOptions,
+};
+use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::friction_id::{identify_coulomb_viscous, CoulombViscousFit, SweepError, SweepOptions};
+use robots::inertial_id::{InertialCorrection, InertialFit};
+use robots::ChainDynamics;
+
+use crate::log::{Label, Sample};
+
+/// Velocity scale of the friction compensation's smoothed sign, rad/s: the compensation reaches
+/// 76 % of F_c at 5e-3 rad/s, ten times the velocity noise of the logs, so a joint at rest is
+/// not compensated by its noise (at rest the friction is static and unknown, which the rest
+/// thresholds absorb).
+pub const FRICTION_SIGN_SCALE: f64 = 5e-3;
+
+/// The compensation model for identified Coulomb + viscous coefficients.
+pub fn friction_model<const N: usize>(
+    coulomb: &[f64; N],
+    viscous: &[f64; N],
+) -> SmoothStribeck<f64, N> {
+    let mut joints = [StribeckParams::zero(); N];
+    for i in 0..N {
+        joints[i].coulomb = coulomb[i];
+        joints[i].viscous = viscous[i];
+    }
+    SmoothStribeck {
+        joints,
+        epsilon: FRICTION_SIGN_SCALE,
+    }
+}
+
+/// No friction compensation.
+pub fn no_friction<const N: usize>() -> SmoothStribeck<f64, N> {
+    friction_model(&[0.0; N], &[0.0; N])
+}
+
+/// Identifies joint `joint` (0-based) from its sweep log (Eq. 40, then the linear fit).
+///
+/// # Errors
+/// [`SweepError`] when too few constant-velocity levels are found.
+pub fn identify_joint<const N: usize>(
+    log: &[Sample<N>],
+    joint: usize,
+    dt: f64,
+) -> Result<CoulombViscousFit, SweepError> {
+    let q: Vec<f64> = log.iter().map(|s| s.q[joint]).collect();
+    let qd: Vec<f64> = log.iter().map(|s| s.qd[joint]).collect();
+    let tau: Vec<f64> = log.iter().map(|s| s.tau[joint]).collect();
+    identify_coulomb_viscous(&q, &qd, &tau, dt, &SweepOptions::default())
+}
+
+/// The monitor type every replay uses.
+pub type Monitor6 = PaperMonitor<f64, ChainDynamics<f64, 6>, SmoothStribeck<f64, 6>, 6>;
+
+/// Builds the paper monitor for an arm model, friction model and supervisor settings.
+///
+/// # Errors
+/// [`ObserverError`] for an invalid period or setting.
+pub fn build_monitor(
+    model: robots::SerialChain<f64, 6>,
+    friction: SmoothStribeck<f64, 6>,
+    dt: f64,
+    supervisor: SupervisorOptions<f64, 6>,
+) -> Result<Monitor6, ObserverError> {
+    paper_monitor(
+        ChainDynamics::new(model),
+        friction,
+        ObserverOptions::new(dt),
+        supervisor,
+    )
+}
+
+/// The role of the sample at `t` in a calibration log with these labels: inside a push, the
+/// decay after one (`guard` s), or collision-free.
+pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
+    for l in labels {
+        if t >= l.t_start && t <= l.t_end {
+            return SampleRole::Push;
+        }
+        if t > l.t_end && t <= l.t_end + guard {
+            return SampleRole::Ignore;
+        }
+    }
+    SampleRole::CollisionFree
+}
+
+/// How long after a labeled push its samples are ignored by calibration, s: the LPOB decays in
+/// 8 ms and the BPOB in 35 ms, so 0.3 s leaves nothing of the push.
+pub const PUSH_GUARD_S: f64 = 0.3;
+
+/// Calibrates on logs, each with its labels (empty for a collision-free log): every log is
+/// replayed through a monitor with placeholder thresholds, and its residuals go to a
+/// [`Calibrator`].
+///
+/// Why a calibration replay failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReplayError {
+    /// The monitor could not be built.
+    #[error(transparent)]
+    Observer(#[from] ObserverError),
+    /// The calibration rule could not be applied.
+    #[error(transparent)]
+    Calibration(#[from] CalibrationError),
+}
+
+/// The outcome of [`calibrate`].
+#[derive(Clone, Debug)]
+pub struct Calibrated {
+    /// The arm model with its masses and centres of mass corrected from the collision-free
+    /// samples (the model the monitor should run).
+    pub model: robots::SerialChain<f64, 6>,
+    /// The inertial correction applied, if there were moving samples to fit it.
+    pub inertial: Option<InertialCorrection<6>>,
+    /// The thresholds, computed with the corrected model.
+    pub calibration: Calibration<f64, 6>,
+}
+
+/// Fits the inertial correction ([`robots::inertial_id`]) on the collision-free samples of the
+/// logs: LPOB residual rows of joints that have been moving for longer than the transition
+/// hold.
+///
+/// # Errors
+/// [`ReplayError::Observer`] for an invalid period.
+pub fn fit_inertial(
+    model: robots::SerialChain<f64, 6>,
+    friction: SmoothStribeck<f64, 6>,
+    dt: f64,
+    logs: &[(&[Sample<6>], &[Label])],
+    states: JointStateOptions<f64>,
+) -> Result<Option<InertialCorrection<6>>, ReplayError> {
+    let placeholder = SupervisorOptions::new(SVector::repeat(1e6), SVector::repeat(1e6));
+    let lp = filters::LowPass1::from_cutoff_hz(filters::paper::LPOB_CUTOFF_HZ, dt)
+        .map_err(ObserverError::from)?;
+    let mut fit = InertialFit::new(
+        &model,
+        lp,
+        dt,
+        ObserverOptions::<f64, 6>::new(dt).discretization,
+    )
+    .map_err(ObserverError::from)?;
+    for (log, labels) in logs {
+        let mut m = build_monitor(model, friction, dt, placeholder)?;
+        fit.start_log();
+        let mut js = JointStates::<f64, 6>::new(states);
+        for s in log.iter() {
+            let out = m.step(&s.q, &s.qd, &s.tau);
+            js.step(&s.qd, s.t);
+            let free = out.fault.is_none()
+                && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
+            let rows: [bool; 6] = core::array::from_fn(|i| free && js.settled_moving(i));
+            fit.add(&s.q, &s.qd, &out.lpob, &rows);
+        }
+    }
+    Ok(fit.solve())
+}
+
+/// The whole calibration: the inertial correction from the collision-free samples, then the
+/// thresholds from every log replayed with the corrected model.
+///
+/// # Errors
+/// [`ReplayError`]: an invalid period, no collision-free samples, a non-finite residual.
+pub fn calibrate(
+    model: robots::SerialChain<f64, 6>,
+    friction: SmoothStribeck<f64, 6>,
+    dt: f64,
+    logs: &[(&[Sample<6>], &[Label])],
+    options: CalibrationOptions<f64>,
+) -> Result<Calibrated, ReplayError> {
+    let inertial = fit_inertial(model, friction, dt, logs, options.joint_states)?;
+    let corrected = inertial.as_ref().map_or(model, |g| g.model);
+    let calibration = calibrate_thresholds(corrected, friction, dt, logs, options)?;
+    Ok(Calibrated {
+        model: corrected,
+        inertial,
+        calibration,
+    })
+}
+
+/// The thresholds alone, on `model` as given.
+///
+/// # Errors
+/// As [`calibrate`].
+pub fn calibrate_thresholds(
+    model: robots::SerialChain<f64, 6>,
+    friction: SmoothStribeck<f64, 6>,
+    dt: f64,
+    logs: &[(&[Sample<6>], &[Label])],
+    options: CalibrationOptions<f64>,
+) -> Result<Calibration<f64, 6>, ReplayError> {
+    let mut cal = Calibrator::<f64, 6>::new(options).map_err(CalibrationError::from)?;
+    let placeholder = SupervisorOptions::new(SVector::repeat(1e6), SVector::repeat(1e6));
+    for (log, labels) in logs {
+        let mut m = build_monitor(model, friction, dt, placeholder)?;
+        cal.start_log();
+        for s in log.iter() {
+            let out = m.step(&s.q, &s.qd, &s.tau);
+            if out.fault.is_some() {
+                continue;
+            }
+            let role = role_at(s.t, labels, PUSH_GUARD_S);
+            cal.observe(s.t, &s.qd, &out.lpob, &out.impact, role);
+        }
+    }
+    Ok(cal.finish()?)
+}
+
+/// What a replay produced.
+#[derive(Clone, Debug, Default)]
+pub struct Replay {
+    /// Every episode, in order (one still open at the end of the log is closed there).
+    pub episodes: Vec<Episode<f64, 6>>,
+    /// Rejected samples: (sample index, fault).
+    pub faults: Vec<(usize, SampleFault)>,
+}
+
+/// Replays a log through a monitor.
+pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
+    let mut out = Replay::default();
+    for (k, s) in log.iter().enumerate() {
+        let o = monitor.step(&s.q, &s.qd, &s.tau);
+        if let Some(f) = o.fault {
+            out.faults.push((k, f));
+        }
+        if let Some(e) = o.closed {
+            out.episodes.push(e);
+        }
+    }
+    if let Some(e) = monitor.finish() {
+        out.episodes.push(e);
+    }
+    out
+}

@@ -1,0 +1,90 @@
+//! The user's workflow on one session folder, as the README describes it: identify friction
+//! from the sweeps (if any), calibrate on `calib_free` and the labeled `calib_push`, replay the
+//! test logs, score them against their truth. Only the calibration logs and labels feed the
+//! settings; the test logs are only replayed.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use observer_core::{Calibration, CalibrationOptions, Episode};
+use robots::builtin;
+use tauwatch::log::{read_labels, read_log};
+use tauwatch::replay::{
+    build_monitor, calibrate, friction_model, identify_joint, no_friction, replay,
+};
+
+use super::scoring::{read_truth, Score};
+
+pub const DT: f64 = 1e-3;
+
+/// `name.csv.gz` if present (vendored fixtures), else `name.csv` (the shared originals).
+pub fn log_path(dir: &Path, name: &str) -> PathBuf {
+    let gz = dir.join(format!("{name}.csv.gz"));
+    if gz.exists() {
+        gz
+    } else {
+        dir.join(format!("{name}.csv"))
+    }
+}
+
+pub struct SessionResult {
+    pub score: Score,
+    pub gravity: Option<robots::inertial_id::InertialCorrection<6>>,
+    pub model: robots::SerialChain<f64, 6>,
+    pub calibration: Calibration<f64, 6>,
+    pub friction: Option<([f64; 6], [f64; 6])>,
+    pub episodes: Vec<(String, Vec<Episode<f64, 6>>)>,
+}
+
+pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
+    let mut coulomb = [0.0; 6];
+    let mut viscous = [0.0; 6];
+    let mut have = false;
+    for j in 0..6 {
+        let p = log_path(dir, &format!("sweep_j{}", j + 1));
+        if !p.exists() {
+            continue;
+        }
+        have = true;
+        let log = read_log::<6>(&p).unwrap();
+        let fit = identify_joint(&log, j, DT).unwrap();
+        coulomb[j] = fit.coulomb;
+        viscous[j] = fit.viscous;
+    }
+    let friction = if have {
+        friction_model(&coulomb, &viscous)
+    } else {
+        no_friction()
+    };
+    let free = read_log::<6>(&log_path(dir, "calib_free")).unwrap();
+    let push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
+    let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
+    let calibrated = calibrate(
+        builtin::UR5,
+        friction,
+        DT,
+        &[(&free, &[]), (&push, &labels)],
+        CalibrationOptions::default(),
+    )
+    .unwrap();
+    let calibration = calibrated.calibration;
+    let model = calibrated.model;
+    let mut score = Score::default();
+    let mut episodes = Vec::new();
+    for name in tests {
+        let log = read_log::<6>(&log_path(dir, name)).unwrap();
+        let mut m = build_monitor(model, friction, DT, calibration.supervisor_options()).unwrap();
+        let r = replay(&mut m, &log);
+        let truth = read_truth(&dir.join(format!("{name}.json")));
+        score.add(name, &truth, &r.episodes);
+        episodes.push((name.to_string(), r.episodes));
+    }
+    SessionResult {
+        score,
+        gravity: calibrated.inertial,
+        model,
+        calibration,
+        friction: have.then_some((coulomb, viscous)),
+        episodes,
+    }
+}
