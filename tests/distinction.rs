@@ -3,6 +3,9 @@
 //! timings; the full LPOB + BPOB monitor on simulated UR5 runs; the start-of-motion correction
 //! of Eq. 34.
 
+#[path = "common/finite.rs"]
+mod finite;
+use finite::{amax, nan_max};
 #[path = "common/sim.rs"]
 mod sim;
 
@@ -475,7 +478,7 @@ fn startup_correction_removes_onset_false_alarm_only() {
             let out = m.step(&s.q, &s.qd, &s.tau_motor);
             if s.t < 0.65 {
                 assert!(out.lpob.iter().all(|v| v.is_finite()));
-                peak = peak.max(out.lpob.abs().max());
+                peak = nan_max(peak, amax(&out.lpob));
                 if first_event.is_none() {
                     first_event = out.event.map(|e| e.detection_time);
                 }

@@ -7,6 +7,8 @@
 
 mod common;
 
+use common::finite::nan_max;
+
 use common::{fixture, mat_f64, rel_err, vec_f64};
 use nalgebra::{SMatrix, SVector};
 use robots::{builtin, crba::crba, observer_terms, rnea, ChainData, SerialChain};
@@ -52,7 +54,7 @@ fn check_model(model: &SerialChain<f64, 6>, label: &str) -> [f64; 5] {
             "{label} state {k}: P"
         );
         for (w, e) in worst.iter_mut().zip(errs) {
-            *w = w.max(e);
+            *w = nan_max(*w, e);
         }
         for (name, e) in ["M", "CT_qd", "C_qd", "g", "nle"].iter().zip(errs) {
             assert!(e <= 1e-9, "{label} state {k}: {name} relative error {e:e}");
@@ -131,7 +133,7 @@ fn coriolis_matrix_matches_pinocchio() {
         );
         let c_ref: Vec<f64> = mat_f64(&s["C"]).into_iter().flatten().collect();
         let got: Vec<f64> = (0..36).map(|k| c[(k / 6, k % 6)]).collect();
-        worst = worst.max(rel_err(&got, &c_ref, 0.0));
+        worst = nan_max(worst, rel_err(&got, &c_ref, 0.0));
     }
     println!("C vs Pinocchio: worst relative error {worst:e}");
     assert!(worst <= 1e-9, "{worst}");

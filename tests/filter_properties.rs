@@ -2,6 +2,10 @@
 //! filter-bank behaviour. Expected values come from the paper's closed forms (Eq. 17, 19, 20,
 //! 22–25) and from elementary control theory; each assertion states its tolerance.
 
+#[path = "common/finite.rs"]
+mod finite;
+use finite::amax;
+
 use filters::{BandPass2, ButterworthLowPass2, CutoffError, HighPass1, LowPass1};
 use nalgebra::SVector;
 use observer_core::{
@@ -247,8 +251,8 @@ fn reset_to_steady_state_has_no_transient() {
         a.reset_to_steady_state(&u).unwrap();
         b.reset_to_steady_state(&u).unwrap();
         for _ in 0..100 {
-            assert!((a.step(&u) - u).abs().max() < 1e-12);
-            assert!(b.step(&u).abs().max() < 1e-12);
+            assert!(amax(&(a.step(&u) - u)) < 1e-12);
+            assert!(amax(&b.step(&u)) < 1e-12);
         }
     }
     // A series resets both sections: LowPass1 · LowPass1 passes the constant through.
@@ -258,7 +262,7 @@ fn reset_to_steady_state_has_no_transient() {
         FilterBank::<f64, 1, 6>::new(d),
     );
     s.reset_to_steady_state(&u).unwrap();
-    assert!((s.step(&u) - u).abs().max() < 1e-12);
+    assert!(amax(&(s.step(&u) - u)) < 1e-12);
 }
 
 transfer_function! {

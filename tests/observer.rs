@@ -2,6 +2,9 @@
 //! Expected values come from the simulator's ground truth τ_ext = Jᵀ F and from an independent
 //! implementation of De Luca's momentum observer inside this file.
 
+#[path = "common/finite.rs"]
+mod finite;
+use finite::{amax, nan_max};
 #[path = "common/sim.rs"]
 mod sim;
 
@@ -82,8 +85,8 @@ fn lpob_equals_de_luca_momentum_observer() {
             r
         };
         prev = Some((u, r, s.tau_motor));
-        worst = worst.max((r_obs - r).abs().max());
-        peak = peak.max(r.abs().max());
+        worst = nan_max(worst, amax(&(r_obs - r)));
+        peak = nan_max(peak, amax(&r));
     }
     println!("LPOB vs De Luca: max difference {worst:.3e} N·m, residual peak {peak:.2} N·m, ratio {:.2e}", worst / peak);
     assert!(peak > 5.0, "the run must excite the observer");
@@ -113,9 +116,9 @@ fn residual_tracks_filtered_external_torque() {
     let mut peak = 0.0f64;
     for (s, want) in samples.iter().zip(&truth) {
         let r = obs.step(&s.q, &s.qd, &s.tau_motor);
-        err_filtered = err_filtered.max((r - want).abs().max());
-        err_raw = err_raw.max((r - s.tau_ext).abs().max());
-        peak = peak.max(want.abs().max());
+        err_filtered = nan_max(err_filtered, amax(&(r - want)));
+        err_raw = nan_max(err_raw, amax(&(r - s.tau_ext)));
+        peak = nan_max(peak, amax(want));
     }
     println!(
         "LPOB vs f*tau_ext: {err_filtered:.3e} N·m; vs raw tau_ext: {err_raw:.3}; peak {peak:.2}"
@@ -137,8 +140,8 @@ fn bpob_separates_slow_push_from_impact() {
         let mut pl = 0.0f64;
         let mut pb = 0.0f64;
         for s in &samples {
-            pl = pl.max(l.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
-            pb = pb.max(b.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
+            pl = nan_max(pl, l.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
+            pb = nan_max(pb, b.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
         }
         (pl, pb)
     };
@@ -198,7 +201,7 @@ fn start_while_moving_has_no_transient() {
     let samples = run(&[], 2.0);
     let tail = &samples[1500..];
     assert!(
-        tail[0].qd.abs().max() > 0.1,
+        amax(&tail[0].qd) > 0.1,
         "the arm must be moving at the start"
     );
     let moving = ObserverOptions {
@@ -208,7 +211,7 @@ fn start_while_moving_has_no_transient() {
     let mut obs = lpob(dynamics(), NoFriction, moving).unwrap();
     let good = max_abs(
         tail.iter()
-            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+            .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
     );
     let mut naive = ResidualFilter::<f64, _, 1, 6>::new(
         LowPass1::new(2.0 * std::f64::consts::PI * 19.5),
@@ -221,12 +224,10 @@ fn start_while_moving_has_no_transient() {
     let mut d = dynamics();
     // The same filters started as if the arm were at rest (P(0) and the input history zero).
     naive.start(&V6::zeros(), &V6::zeros(), &V6::zeros());
-    let bad = max_abs(tail.iter().map(|s| {
-        naive
-            .step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau_motor)
-            .abs()
-            .max()
-    }));
+    let bad =
+        max_abs(tail.iter().map(|s| {
+            amax(&naive.step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau_motor))
+        }));
     println!("start mid-motion: with P(0) term {good:.2e} N·m, without {bad:.2} N·m");
     assert!(good < 1e-3);
     assert!(bad > 1.0);
@@ -246,14 +247,14 @@ fn friction_compensation_is_switchable() {
     let on = max_abs(
         samples
             .iter()
-            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+            .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
     );
     obs.reset();
     obs.set_friction_compensation(false);
     let off = max_abs(
         samples
             .iter()
-            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+            .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
     );
     println!("collision-free residual with friction compensation {on:.3e}, without {off:.3} N·m");
     assert!(on < 0.01);
@@ -282,7 +283,7 @@ fn motor_current_input() {
             .component_div(&motor.gear_ratio.component_mul(&motor.torque_constant));
         let a = by_torque.step(&s.q, &s.qd, &s.tau_motor);
         let b = by_current.step_current(&s.q, &s.qd, &current);
-        assert!((a - b).abs().max() <= 1e-12 * a.abs().max().max(1.0));
+        assert!(amax(&(a - b)) <= 1e-12 * amax(&a).max(1.0));
     }
 }
 
@@ -297,8 +298,8 @@ fn butterworth_observer_without_new_code() {
     let mut err = 0.0f64;
     let mut peak = 0.0f64;
     for (s, want) in samples.iter().zip(&truth) {
-        err = err.max((obs.step(&s.q, &s.qd, &s.tau_motor) - want).abs().max());
-        peak = peak.max(want.abs().max());
+        err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
+        peak = nan_max(peak, amax(want));
     }
     println!("Butterworth observer vs f*tau_ext: {err:.3e} (peak {peak:.2})");
     assert!(err < 0.01 * peak);
@@ -326,9 +327,9 @@ fn bpob_tracks_and_f32_runs() {
             &s.qd.map(|v| v as f32),
             &s.tau_motor.map(|v| v as f32),
         );
-        err = err.max((r - want).abs().max());
-        err32 = err32.max((r - r32.map(f64::from)).abs().max());
-        peak = peak.max(want.abs().max());
+        err = nan_max(err, amax(&(r - want)));
+        err32 = nan_max(err32, amax(&(r - r32.map(f64::from))));
+        peak = nan_max(peak, amax(want));
     }
     println!("BPOB vs f*tau_ext: {err:.3e} (peak {peak:.2}); f32 vs f64: {err32:.3e} N·m");
     assert!(err < 0.01 * peak);
@@ -375,14 +376,14 @@ fn every_discretization_works_and_foh_is_most_accurate() {
         let quiet_peak = max_abs(
             quiet
                 .iter()
-                .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor).abs().max()),
+                .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
         );
         obs.reset();
         let mut err = 0.0f64;
         let mut peak = 0.0f64;
         for (s, want) in pushed.iter().zip(&truth) {
-            err = err.max((obs.step(&s.q, &s.qd, &s.tau_motor) - want).abs().max());
-            peak = peak.max(want.abs().max());
+            err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
+            peak = nan_max(peak, amax(want));
         }
         println!("{method:?}: collision-free peak {quiet_peak:.2e} N·m, tracking error {:.2}% of {peak:.1}", 100.0 * err / peak);
         assert!(quiet_peak < 0.5);

@@ -522,6 +522,27 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         Some(a.episode)
     }
 
+    fn open_contact(
+        &mut self,
+        t: T,
+        onset: T,
+        lpob: &SVector<T, N>,
+        bpob: &SVector<T, N>,
+        n1: &SVector<T, N>,
+        paused: bool,
+    ) -> Event<T, N> {
+        let mut a = Active::new(EpisodeKind::Contact, onset, t);
+        a.paused = paused;
+        track_peak(&mut a.episode.peak_lpob, lpob);
+        track_peak(&mut a.episode.peak_bpob, bpob);
+        a.isolator.update(lpob, n1);
+        let (link, direction) = a.isolator.decide(&self.options.isolation);
+        a.episode.link = link;
+        a.episode.direction = direction;
+        self.active = Some(a);
+        Self::event(&a, EventKind::ContactStart, t, Reaction::None)
+    }
+
     fn open_collision(
         &mut self,
         t: T,
@@ -631,15 +652,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             if impact_hit {
                 out.event = Some(self.open_collision(t, lpob, bpob, &n1, None));
             } else if above {
-                let mut a = Active::new(EpisodeKind::Contact, onset.unwrap_or(t), t);
-                track_peak(&mut a.episode.peak_lpob, lpob);
-                track_peak(&mut a.episode.peak_bpob, bpob);
-                a.isolator.update(lpob, &n1);
-                let (link, direction) = a.isolator.decide(&o.isolation);
-                a.episode.link = link;
-                a.episode.direction = direction;
-                out.event = Some(Self::event(&a, EventKind::ContactStart, t, Reaction::None));
-                self.active = Some(a);
+                out.event = Some(self.open_contact(t, onset.unwrap_or(t), lpob, bpob, &n1, false));
             }
             return out;
         };
@@ -667,16 +680,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
                     // it went; this one is a new episode, and the task stays paused.
                     self.active = Some(a);
                     out.closed = self.close(t);
-                    let mut b = Active::new(EpisodeKind::Contact, onset.unwrap_or(t), t);
-                    b.paused = true;
-                    track_peak(&mut b.episode.peak_lpob, lpob);
-                    track_peak(&mut b.episode.peak_bpob, bpob);
-                    b.isolator.update(lpob, &n1);
-                    let (link, direction) = b.isolator.decide(&o.isolation);
-                    b.episode.link = link;
-                    b.episode.direction = direction;
-                    out.event = Some(Self::event(&b, EventKind::ContactStart, t, Reaction::None));
-                    self.active = Some(b);
+                    out.event =
+                        Some(self.open_contact(t, onset.unwrap_or(t), lpob, bpob, &n1, true));
                     return out;
                 }
                 if above {

@@ -16,7 +16,7 @@ use nalgebra::{Matrix1, SMatrix, SVector};
 use crate::config::{positive, ConfigError};
 use crate::distinction::{Event, Priority, Supervisor, SupervisorOptions};
 use crate::episode::Episode;
-use crate::observer::{ObserverOptions, ResidualFilter};
+use crate::observer::{ObserverOptions, ObserverStart, ResidualFilter};
 use crate::startup::{StartupCorrection, StartupOptions};
 use crate::{
     ChannelFilter, ContinuousStateSpace, ConvolutionFilter, Discretization, FilterBank,
@@ -290,9 +290,18 @@ where
             (None, _) => {
                 self.faults_in_row = 0;
                 if self.stopped {
+                    // Restart after an outage: an arm that moves restarts with the convolutions
+                    // beginning now (exact for its momentum), one at rest in the steady state;
+                    // detection re-arms after the warm-up either way.
                     self.stopped = false;
-                    self.lpob.reset();
-                    self.bpob.reset();
+                    let moving = qd.iter().any(|v| v.abs() >= T::of_f64(1e-3));
+                    let start = if moving {
+                        ObserverStart::Moving
+                    } else {
+                        self.options.start
+                    };
+                    self.lpob.reset_with(start);
+                    self.bpob.reset_with(start);
                     self.impact.reset();
                     self.supervisor.rearm(t);
                 }

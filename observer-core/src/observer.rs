@@ -133,6 +133,8 @@ pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     /// ḟ * P.
     fdot_bank: FilterBank<T, ORDER, N>,
     start_mode: ObserverStart,
+    /// Overrides `start_mode` for the next start only (a restart mid-motion).
+    next_start: Option<ObserverStart>,
     /// f(0⁺).
     f0: T,
     /// Continuous input column B of f: the state f leaves after a unit impulse.
@@ -184,6 +186,7 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             torque_bank: FilterBank::new(ft),
             fdot_bank: FilterBank::new(gd),
             start_mode: start,
+            next_start: None,
             b_cont: f_ss.b,
             started: false,
             residual: SVector::zeros(),
@@ -194,7 +197,7 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
     /// motor torque τ(0), as the [`ObserverStart`] mode says. [`step`](Self::step) calls it on
     /// the first sample after a reset.
     pub fn start(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>, tau0: &SVector<T, N>) {
-        match self.start_mode {
+        match self.next_start.take().unwrap_or(self.start_mode) {
             ObserverStart::SteadyState => {
                 // Constant inputs forever: every bank at its steady state (a strictly stable
                 // filter always has one). ḟ has DC gain −f(0⁺), so ḟ*P + f(0⁺)P = 0 and the
@@ -258,6 +261,13 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
     /// The filter f.
     pub fn filter(&self) -> &F {
         &self.filter
+    }
+
+    /// Forgets the state; the next step starts afresh with `start` instead of the configured
+    /// mode (once).
+    pub fn reset_with(&mut self, start: ObserverStart) {
+        self.reset();
+        self.next_start = Some(start);
     }
 
     /// Forgets the state; the next step starts afresh.

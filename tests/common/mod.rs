@@ -3,6 +3,10 @@
 
 use std::path::PathBuf;
 
+pub mod finite;
+pub mod pipeline;
+pub mod scoring;
+
 /// Parses a JSON fixture from `tests/fixtures/`.
 pub fn fixture(name: &str) -> serde_json::Value {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -27,13 +31,31 @@ pub fn mat_f64(v: &serde_json::Value) -> Vec<Vec<f64>> {
     v.as_array().expect("rows").iter().map(vec_f64).collect()
 }
 
-/// max |a − b| / max(|b|_∞, floor): a normwise relative error.
+/// max |a − b| / max(|b|_∞, floor): a normwise relative error. Infinite when any value of
+/// either side is NaN or infinite, so that every `rel_err(..) < tol` check fails on them
+/// (`f64::max` folds drop NaN, which would let an all-NaN result pass).
 pub fn rel_err(a: &[f64], b: &[f64], floor: f64) -> f64 {
     assert_eq!(a.len(), b.len(), "length mismatch");
+    if !a.iter().chain(b).all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
     let scale = b.iter().fold(floor, |m, v| m.max(v.abs()));
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
         / scale
+}
+
+/// max |x| over `xs`, infinite as soon as one value is NaN or infinite (a NaN-blind
+/// `fold(0.0, f64::max)` would report 0 for an all-NaN series).
+pub fn max_abs_finite(xs: impl IntoIterator<Item = f64>) -> f64 {
+    let mut m = 0.0f64;
+    for x in xs {
+        if !x.is_finite() {
+            return f64::INFINITY;
+        }
+        m = m.max(x.abs());
+    }
+    m
 }

@@ -68,8 +68,17 @@ pub fn run(forces: &[ExternalForce], duration: f64) -> Vec<Sample<6>> {
     run_with(observer_core::NoFriction, forces, duration)
 }
 
+/// max |x|, or +∞ as soon as one value is NaN or infinite (so `max_abs(..) < tol` fails on
+/// them; a plain `f64::max` fold would drop the NaN).
 pub fn max_abs(xs: impl Iterator<Item = f64>) -> f64 {
-    xs.fold(0.0, |m, x| m.max(x.abs()))
+    let mut m = 0.0f64;
+    for x in xs {
+        if !x.is_finite() {
+            return f64::INFINITY;
+        }
+        m = m.max(x.abs());
+    }
+    m
 }
 
 /// Stribeck friction (Coulomb 2 N·m, viscous 1.5 N·m·s/rad, Stribeck `stribeck` N·m at

@@ -1,0 +1,185 @@
+//! The detection goals on the vendored public UR5 sessions (`tests/fixtures/sessions/`), run as
+//! a user would: friction identified from the sweeps (friction session), the model's inertial
+//! parameters and the thresholds calibrated on `calib_free` and the labeled `calib_push`, then
+//! the four test logs replayed. The test logs never feed a setting.
+//!
+//! Goals (detection issue), per condition: every event found, zero false alarms (anything
+//! outside an event, or a second episode inside one), contact/collision ≥ 97 %, link ≥ 98 %,
+//! collision delay median ≤ 5 ms and max ≤ 10 ms.
+
+mod common;
+
+use common::finite::{amax, nan_max};
+
+use std::path::PathBuf;
+
+use common::pipeline::{log_path, run_session, DT};
+use common::scoring::TABLE_HEADER;
+use observer_core::ObserverOptions;
+use robots::builtin;
+use tauwatch::log::read_log;
+
+fn session(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/sessions")
+        .join(name)
+}
+
+const TESTS: [&str; 4] = ["test_00", "test_01", "test_02", "test_03"];
+
+fn check(name: &str) {
+    let r = run_session(&session(name), &TESTS);
+    let s = &r.score;
+    println!("{TABLE_HEADER}\n{}", s.row(name));
+    for p in &s.problems {
+        println!("  {p}");
+    }
+    assert!(s.events > 0);
+    assert_eq!(s.found, s.events, "every event found");
+    assert_eq!(s.false_alarms, 0, "no false alarm");
+    assert!(s.kind_right as f64 >= 0.97 * s.found as f64, "distinction");
+    assert!(s.link_right as f64 >= 0.98 * s.found as f64, "isolation");
+    assert_eq!(s.collisions_found, s.collisions);
+    let (median, max) = (s.median_delay_ms(), s.max_delay_ms());
+    assert!(
+        median.is_finite() && median <= 5.0,
+        "median delay {median} ms"
+    );
+    assert!(max.is_finite() && max <= 10.0, "max delay {max} ms");
+}
+
+#[test]
+fn clean_session_meets_the_goals() {
+    check("clean");
+}
+
+#[test]
+fn noise_and_mismatch_session_meets_the_goals() {
+    check("noise_mismatch");
+}
+
+#[test]
+fn friction_session_meets_the_goals() {
+    check("friction");
+}
+
+/// Eq. 40 on the sweeps, then the linear fit: the Coulomb and viscous coefficients of every
+/// joint match the simulated arm's (`session.json`, MuJoCo's frictionloss and damping): Coulomb
+/// within 0.02 N·m, viscous within 5 %.
+#[test]
+fn friction_identified_from_the_sweeps_matches_the_simulated_arm() {
+    let dir = session("friction");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap();
+    for j in 0..6 {
+        let log = read_log::<6>(&log_path(&dir, &format!("sweep_j{}", j + 1))).unwrap();
+        let fit = tauwatch::replay::identify_joint(&log, j, DT).unwrap();
+        let fc = meta["robot"]["friction"]["coulomb_Nm"][j].as_f64().unwrap();
+        let fv = meta["robot"]["friction"]["viscous_Nms_per_rad"][j]
+            .as_f64()
+            .unwrap();
+        println!(
+            "joint {}: Fc {:.4} (true {fc:.4}), Fv {:.4} (true {fv:.4}), {} levels, rms {:.4} N·m",
+            j + 1,
+            fit.coulomb,
+            fit.viscous,
+            fit.levels.len(),
+            fit.rms_residual
+        );
+        assert_eq!(fit.levels.len(), 10, "all ten velocity levels found");
+        assert!((fit.coulomb - fc).abs() < 0.02, "joint {}", j + 1);
+        assert!((fit.viscous - fv).abs() < 0.05 * fv, "joint {}", j + 1);
+    }
+}
+
+/// Item 5: after the 313 N impact of `clean/test_00` the LPOB floor returns to the reference
+/// momentum observer's level (the forward-Euler observer of the scenarios' README, computed
+/// here on the same log) with the torque held (zero-order, the default), below the floor with the
+/// torque interpolated (first-order hold).
+#[test]
+fn residual_floor_after_a_large_impact_returns_to_the_reference_level() {
+    let dir = session("clean");
+    let log = read_log::<6>(&log_path(&dir, "test_00")).unwrap();
+    let t_after = 3.66 + 0.1; // the impact ends at 3.660 s
+    let k = 2.0 * std::f64::consts::PI * 19.5;
+    // Reference: r_{k+1} = K (p_{k+1} − p_0 − Σ_{i≤k} (τ_i + Cᵀq̇_i − g_i + r_i) dt).
+    let mut d = robots::ChainDynamics::new(builtin::UR5);
+    use observer_core::ObserverDynamics;
+    let mut sum = nalgebra::SVector::<f64, 6>::zeros();
+    let mut p0 = None;
+    let mut reference = 0.0f64;
+    for s in &log {
+        let terms = d.observer_terms(&s.q, &s.qd);
+        let p0 = *p0.get_or_insert(terms.momentum);
+        let r = (terms.momentum - p0 - sum) * k;
+        sum += (s.tau + terms.coriolis_transpose - terms.gravity + r) * DT;
+        if s.t > t_after {
+            assert!(r.iter().all(|v| v.is_finite()));
+            reference = nan_max(reference, amax(&r));
+        }
+    }
+    let floor = |hold| {
+        let mut o = ObserverOptions::new(DT);
+        o.torque_hold = hold;
+        let mut obs = filters::paper::lpob(
+            robots::ChainDynamics::new(builtin::UR5),
+            observer_core::NoFriction,
+            o,
+        )
+        .unwrap();
+        let mut peak = 0.0f64;
+        for s in &log {
+            let r = obs.step(&s.q, &s.qd, &s.tau);
+            assert!(r.iter().all(|v| v.is_finite()));
+            if s.t > t_after {
+                peak = nan_max(peak, amax(&r));
+            }
+        }
+        peak
+    };
+    let held = floor(observer_core::Discretization::ZeroOrderHold);
+    let interpolated = floor(observer_core::Discretization::FirstOrderHold);
+    println!("floor after the impact: reference {reference:.4}, held torque {held:.4}, interpolated torque {interpolated:.4} N·m");
+    assert!(held <= reference, "held {held} vs reference {reference}");
+    assert!(interpolated > held);
+}
+
+/// Item 4: a residual offset at the first sample. The `noise_mismatch` arm differs from its
+/// URDF, and here it also carries a payload the model lacks (a constant 2, 1 and 0.3 N·m more
+/// motor torque on joints 2–4 from the first sample on). Started in the steady state (the
+/// default), the BPOB over the first 0.4 s at rest stays at its noise level (its peak over the
+/// later rests of the log); started with a zero residual, the offset enters as a step and the
+/// BPOB shows a transient well above it.
+#[test]
+fn a_residual_offset_at_the_first_sample_gives_no_bandpass_transient() {
+    let dir = session("noise_mismatch");
+    let log = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let run = |start| {
+        let mut o = ObserverOptions::new(DT);
+        o.start = start;
+        let mut obs = filters::paper::bpob(
+            robots::ChainDynamics::new(builtin::UR5),
+            observer_core::NoFriction,
+            o,
+        )
+        .unwrap();
+        let mut first = 0.0f64;
+        let mut rest = 0.0f64;
+        let payload = nalgebra::SVector::<f64, 6>::from([0.0, 2.0, 1.0, 0.3, 0.0, 0.0]);
+        for s in &log {
+            let r = obs.step(&s.q, &s.qd, &(s.tau + payload));
+            assert!(r.iter().all(|v| v.is_finite()));
+            if s.t < 0.4 {
+                first = nan_max(first, amax(&r));
+            } else if amax(&s.qd) < 1e-3 {
+                rest = nan_max(rest, amax(&r));
+            }
+        }
+        (first, rest)
+    };
+    let (steady, noise) = run(observer_core::ObserverStart::SteadyState);
+    let (moving, _) = run(observer_core::ObserverStart::Moving);
+    println!("BPOB over the first 0.4 s: steady-state start {steady:.3}, zero start {moving:.3}; noise level at rest {noise:.3} N·m");
+    assert!(steady <= noise, "steady {steady} vs noise {noise}");
+    assert!(moving > 3.0 * noise);
+}
