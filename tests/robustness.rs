@@ -403,6 +403,8 @@ fn sup_error(o: SupervisorOptions<f64, 6>) -> String {
     }
 }
 
+type Options = SupervisorOptions<f64, 6>;
+
 /// Item 8: thresholds 0, negative, NaN or infinite, negative or NaN timings, out-of-range
 /// fractions are rejected with the field, the joint and the value in the message.
 #[test]
@@ -424,7 +426,7 @@ fn bad_supervisor_options_are_rejected_by_name() {
         assert!(msg.contains("impact_thresholds[4]"), "{msg}");
     }
     let base = SupervisorOptions::new(V6::repeat(1.0), V6::repeat(1.0));
-    let cases: [(&str, Box<dyn Fn(&mut SupervisorOptions<f64, 6>)>); 6] = [
+    let cases: [(&str, Box<dyn Fn(&mut Options)>); 6] = [
         ("pause_after", Box::new(|o| o.pause_after = f64::NAN)),
         ("pause_after", Box::new(|o| o.pause_after = -0.5)),
         ("resume_after", Box::new(|o| o.resume_after = f64::INFINITY)),
