@@ -403,7 +403,7 @@ fn sup_error(o: SupervisorOptions<f64, 6>) -> String {
     }
 }
 
-type Options = SupervisorOptions<f64, 6>;
+type Setter = Box<dyn Fn(&mut SupervisorOptions<f64, 6>)>;
 
 /// Item 8: thresholds 0, negative, NaN or infinite, negative or NaN timings, out-of-range
 /// fractions are rejected with the field, the joint and the value in the message.
@@ -426,7 +426,7 @@ fn bad_supervisor_options_are_rejected_by_name() {
         assert!(msg.contains("impact_thresholds[4]"), "{msg}");
     }
     let base = SupervisorOptions::new(V6::repeat(1.0), V6::repeat(1.0));
-    let cases: [(&str, Box<dyn Fn(&mut Options)>); 6] = [
+    let cases: [(&str, Setter); 6] = [
         ("pause_after", Box::new(|o| o.pause_after = f64::NAN)),
         ("pause_after", Box::new(|o| o.pause_after = -0.5)),
         ("resume_after", Box::new(|o| o.resume_after = f64::INFINITY)),
