@@ -1,5 +1,7 @@
-//! Issue 4 benchmark: one full LPOB + BPOB + supervisor step for the UR5, dynamics (one fused
-//! evaluation) and the paper's friction model included, f64 and f32.
+//! One full monitor step for the UR5 — dynamics (one fused evaluation), the paper's friction
+//! model, LPOB, BPOB, the impact band, sample checks, joint states and the episode supervisor —
+//! in f64 and f32, and, in the same process, the baseline it is measured against: the fused
+//! dynamics evaluation alone (`observer_terms_f64`), so the decision layer's cost is a ratio.
 #![allow(missing_docs)] // criterion_group! generates undocumented functions
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -39,7 +41,22 @@ fn monitor<T: Scalar>(c: &mut Criterion, name: &str) {
     });
 }
 
+fn terms(c: &mut Criterion) {
+    use observer_core::ObserverDynamics;
+    let states = states::states(1024);
+    let mut d = ChainDynamics::new(builtin::UR5);
+    let mut i = 0usize;
+    c.bench_function("observer_terms_f64", |b| {
+        b.iter(|| {
+            let (q, qd, _) = &states[i & 1023];
+            i += 1;
+            black_box(d.observer_terms(q, qd))
+        })
+    });
+}
+
 fn monitors(c: &mut Criterion) {
+    terms(c);
     monitor::<f64>(c, "lpob_bpob_supervisor_step_f64");
     monitor::<f32>(c, "lpob_bpob_supervisor_step_f32");
 }

@@ -8,7 +8,7 @@ use filters::paper::{paper_monitor, ObserverError, PaperMonitor};
 use nalgebra::SVector;
 use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, Episode, JointStateOptions,
-    JointStates, ObserverOptions, SampleFault, SampleRole, SupervisorOptions,
+    JointStates, ObserverOptions, SampleFault, SampleRole, StartupOptions, SupervisorOptions,
 };
 use robots::friction::{SmoothStribeck, StribeckParams};
 use robots::friction_id::{identify_coulomb_viscous, CoulombViscousFit, SweepError, SweepOptions};
@@ -240,4 +240,154 @@ pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
         out.episodes.push(e);
     }
     out
+}
+
+/// The start-of-motion correction of Eq. 34, calibrated from collision-free logs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartupFit {
+    /// The options to pass to the monitor's `with_startup_correction`.
+    pub options: StartupOptions<f64, 6>,
+    /// The fitted a (dimensionless, after the margin).
+    pub a: f64,
+    /// The fitted b, rad/s² (after the margin).
+    pub b: f64,
+    /// Motion onsets found in the logs.
+    pub onsets: usize,
+    /// Per joint, the largest excess of |LPOB| over the moving threshold N1 in an onset window,
+    /// N·m.
+    pub worst_excess: [f64; 6],
+}
+
+/// Calibrates Eq. 34, Δτ_i = a·W_i + b·G_i, from the motion onsets of collision-free logs.
+///
+/// * W_i (N·m) is the drive's breakaway torque, taken as the identified Coulomb friction F_c,i;
+/// * G_i (kg·m²) is the joint's inertia M_ii at the onset poses (the largest seen);
+/// * at every onset (the arm leaves a rest of at least 0.2 s) the excess of |LPOB_i| over the
+///   moving threshold N1 during `window` seconds is measured; a (dimensionless) and b (rad/s²,
+///   the acceleration the servo demands at onset) are the non-negative least-squares fit of
+///   excess ≈ a·W + b·G over all joints and onsets, scaled up until a·W + b·G covers every
+///   measured excess, then multiplied by `margin`.
+///
+/// `None` when the logs have no onset.
+///
+/// # Errors
+/// [`ReplayError`] for an invalid period.
+pub fn calibrate_startup(
+    model: robots::SerialChain<f64, 6>,
+    friction: SmoothStribeck<f64, 6>,
+    dt: f64,
+    logs: &[&[Sample<6>]],
+    calibration: &Calibration<f64, 6>,
+    window: f64,
+    margin: f64,
+) -> Result<Option<StartupFit>, ReplayError> {
+    use observer_core::Inertia;
+    let placeholder = SupervisorOptions::new(SVector::repeat(1e6), SVector::repeat(1e6));
+    let still = calibration.joint_states.standstill_speed;
+    let n1 = calibration.lpob.moving;
+    let w: [f64; 6] = core::array::from_fn(|i| friction.joints[i].coulomb.abs());
+    let mut g = [0.0f64; 6];
+    let mut rows: Vec<(f64, usize)> = Vec::new(); // (excess, joint)
+    let mut worst = [0.0f64; 6];
+    let mut onsets = 0;
+    let mut dynamics = ChainDynamics::new(model);
+    for log in logs {
+        let mut m = build_monitor(model, friction, dt, placeholder)?;
+        let mut rest_since: Option<f64> = None;
+        let mut window_end: Option<f64> = None;
+        let mut excess = [0.0f64; 6];
+        for s in log.iter() {
+            let out = m.step(&s.q, &s.qd, &s.tau);
+            let resting = s.qd.iter().all(|v| v.abs() < still);
+            if let Some(end) = window_end {
+                for i in 0..6 {
+                    excess[i] = excess[i].max(out.lpob[i].abs() - n1[i]);
+                }
+                if s.t >= end {
+                    for i in 0..6 {
+                        rows.push((excess[i].max(0.0), i));
+                        worst[i] = worst[i].max(excess[i]);
+                    }
+                    window_end = None;
+                }
+            }
+            if resting {
+                rest_since.get_or_insert(s.t);
+            } else {
+                if window_end.is_none() && rest_since.is_some_and(|r| s.t - r >= 0.2) {
+                    onsets += 1;
+                    excess = [0.0; 6];
+                    window_end = Some(s.t + window);
+                    let mm = dynamics.mass_matrix(&s.q);
+                    for i in 0..6 {
+                        g[i] = g[i].max(mm[(i, i)]);
+                    }
+                }
+                rest_since = None;
+            }
+        }
+    }
+    if onsets == 0 {
+        return Ok(None);
+    }
+    // Non-negative least squares in two unknowns: the unconstrained solution, else the best of
+    // the two one-parameter fits.
+    let (mut sww, mut sgg, mut swg, mut sew, mut seg) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(e, i) in &rows {
+        sww += w[i] * w[i];
+        sgg += g[i] * g[i];
+        swg += w[i] * g[i];
+        sew += e * w[i];
+        seg += e * g[i];
+    }
+    let cost = |a: f64, b: f64| -> f64 {
+        rows.iter()
+            .map(|&(e, i)| (e - a * w[i] - b * g[i]).powi(2))
+            .sum()
+    };
+    let det = sww * sgg - swg * swg;
+    let mut best = (0.0, 0.0);
+    let mut candidates = vec![
+        (if sww > 0.0 { (sew / sww).max(0.0) } else { 0.0 }, 0.0),
+        (0.0, if sgg > 0.0 { (seg / sgg).max(0.0) } else { 0.0 }),
+    ];
+    if det.abs() > 1e-12 {
+        let a = (sew * sgg - seg * swg) / det;
+        let b = (seg * sww - sew * swg) / det;
+        if a >= 0.0 && b >= 0.0 {
+            candidates.push((a, b));
+        }
+    }
+    let mut best_cost = cost(0.0, 0.0);
+    for (a, b) in candidates {
+        let c = cost(a, b);
+        if c < best_cost {
+            best_cost = c;
+            best = (a, b);
+        }
+    }
+    // Scale the fitted shape so that it covers every onset of the calibration logs, then apply
+    // the margin: a bound on the calibration data, not only a fit.
+    let mut cover = 1.0f64;
+    for &(e, i) in &rows {
+        let d = best.0 * w[i] + best.1 * g[i];
+        if e > 0.0 && d > 0.0 {
+            cover = cover.max(e / d);
+        }
+    }
+    let (a, b) = (best.0 * cover * margin, best.1 * cover * margin);
+    Ok(Some(StartupFit {
+        options: StartupOptions {
+            a: SVector::repeat(a),
+            b: SVector::repeat(b),
+            w: SVector::from(w),
+            g: SVector::from(g),
+            window,
+            standstill_speed: still,
+        },
+        a,
+        b,
+        onsets,
+        worst_excess: worst,
+    }))
 }

@@ -183,3 +183,72 @@ fn a_residual_offset_at_the_first_sample_gives_no_bandpass_transient() {
     assert!(steady <= noise, "steady {steady} vs noise {noise}");
     assert!(moving > 3.0 * noise);
 }
+
+/// Item 6: the start-of-motion correction (Eq. 34) calibrated from the friction session's
+/// collision-free logs: W = the identified Coulomb friction (N·m), G = M_ii at the onsets
+/// (kg·m²), a and b fitted over the onsets. With it enabled the session still meets every goal.
+#[test]
+fn startup_correction_is_calibrated_from_the_logs() {
+    use tauwatch::replay::{calibrate, calibrate_startup, friction_model, identify_joint};
+    let dir = session("friction");
+    let mut fc = [0.0; 6];
+    let mut fv = [0.0; 6];
+    for j in 0..6 {
+        let log = read_log::<6>(&log_path(&dir, &format!("sweep_j{}", j + 1))).unwrap();
+        let fit = identify_joint(&log, j, DT).unwrap();
+        fc[j] = fit.coulomb;
+        fv[j] = fit.viscous;
+    }
+    let friction = friction_model(&fc, &fv);
+    let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let push = read_log::<6>(&log_path(&dir, "calib_push")).unwrap();
+    let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
+    let cal = calibrate(
+        builtin::UR5,
+        friction,
+        DT,
+        &[(&free, &[]), (&push, &labels)],
+        observer_core::CalibrationOptions::default(),
+    )
+    .unwrap();
+    let fit = calibrate_startup(
+        cal.model,
+        friction,
+        DT,
+        &[&free],
+        &cal.calibration,
+        0.3,
+        1.5,
+    )
+    .unwrap()
+    .expect("calib_free has motion onsets");
+    println!(
+        "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s², W = {:.2?} N·m, G = {:.3?} kg·m², worst onset excess {:.2?} N·m",
+        fit.onsets, fit.a, fit.b, fit.options.w, fit.options.g, fit.worst_excess
+    );
+    assert!(fit.onsets >= 4);
+    assert!(fit.a.is_finite() && fit.b.is_finite() && fit.a >= 0.0 && fit.b >= 0.0);
+    let mut score = common::scoring::Score::default();
+    for name in TESTS {
+        let log = read_log::<6>(&log_path(&dir, name)).unwrap();
+        let mut m = tauwatch::replay::build_monitor(
+            cal.model,
+            friction,
+            DT,
+            cal.calibration.supervisor_options(),
+        )
+        .unwrap()
+        .with_startup_correction(fit.options)
+        .unwrap();
+        let r = tauwatch::replay::replay(&mut m, &log);
+        let truth = common::scoring::read_truth(&dir.join(format!("{name}.json")));
+        score.add(name, &truth, &r.episodes);
+    }
+    println!("{TABLE_HEADER}\n{}", score.row("friction + Eq. 34"));
+    for p in &score.problems {
+        println!("  {p}");
+    }
+    assert_eq!(score.found, score.events);
+    assert_eq!(score.false_alarms, 0);
+    assert_eq!(score.kind_right, score.found);
+}
