@@ -59,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
 
     println!(
-        "UR5, 1 kHz, LPOB 19.5 Hz + BPOB 4.6–19.5 Hz, thresholds N1 = N2 = {:?} N·m",
+        "UR5, 1 kHz, LPOB 19.5 Hz + BPOB 4.6–19.5 Hz, thresholds N1 (LPOB) = N2 (impact band) = {:?} N·m",
         thresholds.as_slice()
     );
     println!(
@@ -67,8 +67,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let (mut peak_l, mut peak_b) = (V6::zeros(), V6::zeros());
     let (mut push_l, mut push_b) = (0.0f64, 0.0f64);
+    let mut episodes = Vec::new();
     for s in sim.run(3.4)? {
         let out = monitor.step(&s.q, &s.qd, &s.tau_motor);
+        episodes.extend(out.closed);
         peak_l = peak_l.zip_map(&out.lpob, |p, r| p.max(r.abs()));
         peak_b = peak_b.zip_map(&out.bpob, |p, r| p.max(r.abs()));
         if s.t < 2.5 {
@@ -87,6 +89,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             println!("  {json}");
         }
+    }
+    episodes.extend(monitor.finish());
+    println!("\nepisodes (one line per incident):");
+    for e in &episodes {
+        println!("  {e}");
     }
     println!("\npeak |residual| per joint over the run (N·m):");
     println!("  LPOB {:.2?}", peak_l.as_slice());
