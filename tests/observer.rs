@@ -283,7 +283,8 @@ fn motor_current_input() {
             .component_div(&motor.gear_ratio.component_mul(&motor.torque_constant));
         let a = by_torque.step(&s.q, &s.qd, &s.tau_motor);
         let b = by_current.step_current(&s.q, &s.qd, &current);
-        assert!(amax(&(a - b)) <= 1e-12 * amax(&a).max(1.0));
+        let (d, scale) = (amax(&(a - b)), amax(&a));
+        assert!(scale.is_finite() && d <= 1e-12 * scale.max(1.0), "{d} vs {scale}");
     }
 }
 
