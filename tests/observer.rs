@@ -284,7 +284,10 @@ fn motor_current_input() {
         let a = by_torque.step(&s.q, &s.qd, &s.tau_motor);
         let b = by_current.step_current(&s.q, &s.qd, &current);
         let (d, scale) = (amax(&(a - b)), amax(&a));
-        assert!(scale.is_finite() && d <= 1e-12 * scale.max(1.0), "{d} vs {scale}");
+        assert!(
+            scale.is_finite() && d <= 1e-12 * scale.max(1.0),
+            "{d} vs {scale}"
+        );
     }
 }
 
