@@ -97,6 +97,7 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         SupervisorOptions::new(SVector::repeat(5.0f32), SVector::repeat(5.0f32)),
     )
     .unwrap();
+    let mut paths = (0usize, 0usize, 0usize); // events, closed episodes, faults
     let (n, acc) = count(|| {
         let mut acc = 0.0;
         for k in 0..2000 {
@@ -104,13 +105,20 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
             let q = SVector::<f64, 6>::from_fn(|i, _| (t + i as f64).sin());
             let qd = SVector::<f64, 6>::from_fn(|i, _| (2.0 * t + i as f64).cos());
             // Large torques on some samples so that the supervisor takes its event paths too.
-            let tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
+            let mut tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
+            let tau_fd = tau;
+            if k % 333 == 0 {
+                tau[1] = f64::NAN; // the fault path too
+            }
             acc += dynamics.observer_terms(&q, &qd).momentum[0];
             acc += crba(&model, &mut data, &q)[(1, 1)];
             acc += rnea(&model, &mut data, &q, &qd, &qd)[2];
-            acc += forward_dynamics(&model, &mut data, &q, &qd, &tau).unwrap()[3];
+            acc += forward_dynamics(&model, &mut data, &q, &qd, &tau_fd).unwrap()[3];
             let out = monitor.step(&q, &qd, &tau);
             acc += out.lpob[1] + out.bpob[2] + f64::from(u8::from(out.event.is_some()));
+            paths.0 += usize::from(out.event.is_some());
+            paths.1 += usize::from(out.closed.is_some());
+            paths.2 += usize::from(out.fault.is_some());
             let out32 = monitor32.step(
                 &q.map(|v| v as f32),
                 &qd.map(|v| v as f32),
@@ -124,5 +132,9 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         acc
     });
     assert!(acc.is_finite());
+    assert!(
+        paths.0 > 0 && paths.1 > 0 && paths.2 > 0,
+        "events, episodes and faults must all occur: {paths:?}"
+    );
     assert_eq!(n, 0, "dynamics and monitor steps allocated {n} times");
 }
