@@ -9,3 +9,4 @@ pub use robots;
 
 pub mod log;
 pub mod replay;
+pub mod settings;

@@ -1,7 +1,23 @@
-//! Joint logs as the sessions and most loggers write them: a CSV with a header
-//! `t,q1..qN,qd1..qdN,tau1..tauN` (SI units), plain or gzip-compressed (`.gz`).
+//! Joint logs: read as a stream (memory flat in the log length), from plain or gzip-compressed
+//! (`.gz`) files, in any column layout.
 //!
-//! Every error names the file, the line and the column, and what was expected.
+//! * `csv` (the sessions'): comma separated, `t,q1..qN,qd1..qdN,tau1..tauN`, SI units;
+//! * `rtde` (the Universal Robots RTDE recorder): space separated, `timestamp`,
+//!   `actual_q_0..`, `actual_qd_0..`, `actual_current_0..` (motor currents, A, turned into joint
+//!   torques by the motor model τ = n_har·K_dri·i_m);
+//! * any other logger through a [`ColumnMap`]: the time column, and column-name patterns for
+//!   q, q̇ (optional) and τ or current, with `{j}` for the 1-based and `{i}` for the 0-based
+//!   joint index.
+//!
+//! A log without q̇ gets it by central differences, q̇_k = (q_{k+1} − q_{k−1})/(2·dt) (one sample
+//! of look-ahead; the first and last samples use one-sided differences). That costs noise: a
+//! position noise σ_q becomes σ_q/(√2·dt) of velocity noise — 7e-3 rad/s for σ_q = 1e-5 rad at
+//! 1 kHz, 35× the velocity noise of the UR5 sessions — and the observer's f(0⁺)·P term passes it
+//! at gain K, so thresholds calibrated on such logs come out higher.
+//!
+//! The sample period is read from the time column and must stay constant: every step within
+//! `dt_tolerance` (relative) of the first one. Every error names the file, the line, the column
+//! and what was expected.
 
 use std::fs::File;
 use std::io::{BufReader, Read};
@@ -18,8 +34,81 @@ pub struct Sample<const N: usize> {
     pub q: SVector<f64, N>,
     /// Joint velocities, rad/s.
     pub qd: SVector<f64, N>,
-    /// Measured joint (motor) torques, N·m.
+    /// Joint (motor) torques, N·m.
     pub tau: SVector<f64, N>,
+}
+
+/// What the effort columns hold.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Effort {
+    /// Joint torques, N·m.
+    Torque(String),
+    /// Motor currents, A: τ = gear_ratio · torque_constant · i.
+    Current {
+        /// Column-name pattern.
+        pattern: String,
+        /// n_har per joint.
+        gear_ratio: Vec<f64>,
+        /// K_dri per joint, N·m/A.
+        torque_constant: Vec<f64>,
+    },
+}
+
+/// Where the quantities are in a log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColumnMap {
+    /// Field delimiter.
+    pub delimiter: u8,
+    /// The time column.
+    pub time: String,
+    /// Multiplies the time column to give seconds (1 for s, 1e-3 for ms).
+    pub time_scale: f64,
+    /// Position column pattern (`{j}` 1-based, `{i}` 0-based joint index).
+    pub q: String,
+    /// Velocity column pattern; `None`: q̇ is derived from q.
+    pub qd: Option<String>,
+    /// Torque or current columns.
+    pub effort: Effort,
+    /// Largest relative deviation of a time step from the first one.
+    pub dt_tolerance: f64,
+}
+
+impl ColumnMap {
+    /// The sessions' layout: `t,q1..,qd1..,tau1..`.
+    pub fn csv() -> Self {
+        Self {
+            delimiter: b',',
+            time: "t".into(),
+            time_scale: 1.0,
+            q: "q{j}".into(),
+            qd: Some("qd{j}".into()),
+            effort: Effort::Torque("tau{j}".into()),
+            dt_tolerance: 0.01,
+        }
+    }
+
+    /// The UR RTDE recorder's layout, with the motor model turning currents into torques.
+    pub fn rtde(gear_ratio: Vec<f64>, torque_constant: Vec<f64>) -> Self {
+        Self {
+            delimiter: b' ',
+            time: "timestamp".into(),
+            time_scale: 1.0,
+            q: "actual_q_{i}".into(),
+            qd: Some("actual_qd_{i}".into()),
+            effort: Effort::Current {
+                pattern: "actual_current_{i}".into(),
+                gear_ratio,
+                torque_constant,
+            },
+            dt_tolerance: 0.05,
+        }
+    }
+}
+
+fn column_name(pattern: &str, joint: usize) -> String {
+    pattern
+        .replace("{j}", &(joint + 1).to_string())
+        .replace("{i}", &joint.to_string())
 }
 
 /// Why a log could not be read.
@@ -35,14 +124,14 @@ pub enum LogError {
         source: std::io::Error,
     },
     /// A column the log needs is not in the header.
-    #[error("{file}: line 1: missing column `{column}` (expected a header t,q1..q{n},qd1..qd{n},tau1..tau{n})")]
+    #[error("{file}: line 1: missing column `{column}` (header has: {header})")]
     MissingColumn {
         /// The file.
         file: PathBuf,
         /// The column.
         column: String,
-        /// The arm's DOF.
-        n: usize,
+        /// The header's columns.
+        header: String,
     },
     /// A column appears twice in the header.
     #[error("{file}: line 1: column `{column}` appears twice")]
@@ -51,6 +140,20 @@ pub enum LogError {
         file: PathBuf,
         /// The column.
         column: String,
+    },
+    /// A column for a joint beyond the arm's DOF: the log is of another arm.
+    #[error(
+        "{file}: line 1: column `{column}` is for joint {joint}, but the arm has {dof} joints"
+    )]
+    ExtraJoint {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+        /// Its joint, 1-based.
+        joint: usize,
+        /// The arm's DOF.
+        dof: usize,
     },
     /// A cell is not a finite number.
     #[error("{file}: line {line}: column `{column}`: `{value}` is not a finite number")]
@@ -64,7 +167,7 @@ pub enum LogError {
         /// The cell's text.
         value: String,
     },
-    /// A row has the wrong number of cells or is malformed.
+    /// A row is malformed (wrong cell count, a truncated last line, bad UTF-8).
     #[error("{file}: line {line}: {message}")]
     Malformed {
         /// The file.
@@ -86,11 +189,39 @@ pub enum LogError {
         /// The previous time.
         previous: f64,
     },
-    /// The log has no samples.
-    #[error("{file}: no samples")]
-    Empty {
+    /// The sample period changes.
+    #[error("{file}: line {line}: time step {step} s differs from the log's period {dt} s by more than {tolerance}× (expected a constant sample rate; resample the log)")]
+    IrregularTime {
         /// The file.
         file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// This step.
+        step: f64,
+        /// The first step.
+        dt: f64,
+        /// The relative tolerance.
+        tolerance: f64,
+    },
+    /// The log has too few samples.
+    #[error("{file}: {found} samples; a log needs at least {needed}")]
+    TooShort {
+        /// The file.
+        file: PathBuf,
+        /// Samples found.
+        found: usize,
+        /// Samples needed.
+        needed: usize,
+    },
+    /// The motor model does not match the arm.
+    #[error("{file}: the motor model has {found} gear ratios or torque constants; the arm has {dof} joints")]
+    MotorModel {
+        /// The file.
+        file: PathBuf,
+        /// Entries given.
+        found: usize,
+        /// The arm's DOF.
+        dof: usize,
     },
 }
 
@@ -99,108 +230,317 @@ fn open(path: &Path) -> Result<Box<dyn Read>, LogError> {
         file: path.to_path_buf(),
         source,
     })?;
-    let r = BufReader::new(f);
+    let r = BufReader::with_capacity(1 << 16, f);
     if path.extension().is_some_and(|e| e == "gz") {
-        Ok(Box::new(flate2::read::GzDecoder::new(r)))
+        Ok(Box::new(flate2::read::MultiGzDecoder::new(r)))
     } else {
         Ok(Box::new(r))
     }
 }
 
-/// Reads a whole `t,q..,qd..,tau..` log of an `N`-joint arm.
-///
-/// # Errors
-/// [`LogError`] naming the file, line and column.
-pub fn read_log<const N: usize>(path: &Path) -> Result<Vec<Sample<N>>, LogError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .trim(csv::Trim::All)
-        .from_reader(open(path)?);
-    let file = || path.to_path_buf();
-    let header = rdr
-        .headers()
-        .map_err(|e| LogError::Malformed {
-            file: file(),
-            line: 1,
-            message: e.to_string(),
-        })?
-        .clone();
-    let find = |name: &str| -> Result<usize, LogError> {
-        let mut hits = header.iter().enumerate().filter(|(_, h)| *h == name);
-        let first = hits.next().ok_or_else(|| LogError::MissingColumn {
-            file: file(),
-            column: name.to_string(),
-            n: N,
-        })?;
-        if hits.next().is_some() {
-            return Err(LogError::DuplicateColumn {
-                file: file(),
-                column: name.to_string(),
-            });
-        }
-        Ok(first.0)
-    };
-    let t_col = find("t")?;
-    let mut cols = [[0usize; N]; 3];
-    for (k, prefix) in ["q", "qd", "tau"].iter().enumerate() {
-        for i in 0..N {
-            cols[k][i] = find(&format!("{prefix}{}", i + 1))?;
-        }
-    }
-    let mut out = Vec::new();
-    let mut record = csv::StringRecord::new();
-    let mut previous = f64::NEG_INFINITY;
-    loop {
-        let more = rdr
-            .read_record(&mut record)
+/// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
+#[derive(Clone, Copy)]
+struct Raw<const N: usize> {
+    t: f64,
+    q: SVector<f64, N>,
+    qd: Option<SVector<f64, N>>,
+    tau: SVector<f64, N>,
+    line: u64,
+}
+
+/// A streaming reader of an `N`-joint log: an iterator of samples that stops at the first
+/// error (returned as the last item).
+pub struct LogReader<const N: usize> {
+    file: PathBuf,
+    rdr: csv::Reader<Box<dyn Read>>,
+    header: csv::StringRecord,
+    record: csv::StringRecord,
+    time_col: usize,
+    time_scale: f64,
+    cols: [[usize; N]; 3],
+    has_qd: bool,
+    torque_gain: SVector<f64, N>,
+    dt_tolerance: f64,
+    dt: Option<f64>,
+    /// Look-ahead for derived velocities: the previous and the current raw rows.
+    prev: Option<Raw<N>>,
+    cur: Option<Raw<N>>,
+    done: bool,
+    count: usize,
+}
+
+impl<const N: usize> LogReader<N> {
+    /// Opens `path` with the column layout `map`.
+    ///
+    /// # Errors
+    /// [`LogError`] for an unreadable file, a header without the needed columns, duplicate
+    /// columns, columns for more joints than the arm has, or a bad motor model.
+    pub fn open(path: &Path, map: &ColumnMap) -> Result<Self, LogError> {
+        let file = path.to_path_buf();
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .delimiter(map.delimiter)
+            .trim(csv::Trim::All)
+            .flexible(false)
+            .from_reader(open(path)?);
+        let header = rdr
+            .headers()
             .map_err(|e| LogError::Malformed {
-                file: file(),
-                line: e.position().map_or(0, |p| p.line()),
+                file: file.clone(),
+                line: 1,
                 message: e.to_string(),
+            })?
+            .clone();
+        let mut seen = std::collections::HashSet::new();
+        for h in header.iter() {
+            if !h.is_empty() && !seen.insert(h) {
+                return Err(LogError::DuplicateColumn {
+                    file,
+                    column: h.to_string(),
+                });
+            }
+        }
+        let find = |name: &str| -> Result<usize, LogError> {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| LogError::MissingColumn {
+                    file: path.to_path_buf(),
+                    column: name.to_string(),
+                    header: header.iter().collect::<Vec<_>>().join(","),
+                })
+        };
+        let (effort_pattern, torque_gain) = match &map.effort {
+            Effort::Torque(p) => (p.clone(), SVector::repeat(1.0)),
+            Effort::Current {
+                pattern,
+                gear_ratio,
+                torque_constant,
+            } => {
+                if gear_ratio.len() != N || torque_constant.len() != N {
+                    return Err(LogError::MotorModel {
+                        file,
+                        found: gear_ratio.len().min(torque_constant.len()),
+                        dof: N,
+                    });
+                }
+                (
+                    pattern.clone(),
+                    SVector::from_fn(|i, _| gear_ratio[i] * torque_constant[i]),
+                )
+            }
+        };
+        let patterns = [
+            map.q.clone(),
+            map.qd.clone().unwrap_or_default(),
+            effort_pattern,
+        ];
+        let mut cols = [[0usize; N]; 3];
+        for (k, p) in patterns.iter().enumerate() {
+            if k == 1 && map.qd.is_none() {
+                continue;
+            }
+            for i in 0..N {
+                cols[k][i] = find(&column_name(p, i))?;
+            }
+            // A column for joint N+1 means the log is of a bigger arm.
+            let extra = column_name(p, N);
+            if header.iter().any(|h| h == extra) {
+                return Err(LogError::ExtraJoint {
+                    file,
+                    column: extra,
+                    joint: N + 1,
+                    dof: N,
+                });
+            }
+        }
+        Ok(Self {
+            time_col: find(&map.time)?,
+            file,
+            rdr,
+            header,
+            record: csv::StringRecord::new(),
+            time_scale: map.time_scale,
+            cols,
+            has_qd: map.qd.is_some(),
+            torque_gain,
+            dt_tolerance: map.dt_tolerance,
+            dt: None,
+            prev: None,
+            cur: None,
+            done: false,
+            count: 0,
+        })
+    }
+
+    /// The sample period, once two samples have been read.
+    pub fn dt(&self) -> Option<f64> {
+        self.dt
+    }
+
+    /// Samples returned so far.
+    pub fn samples_read(&self) -> usize {
+        self.count
+    }
+
+    fn read_raw(&mut self) -> Result<Option<Raw<N>>, LogError> {
+        let more = self
+            .rdr
+            .read_record(&mut self.record)
+            .map_err(|e| LogError::Malformed {
+                file: self.file.clone(),
+                line: e.position().map_or(0, |p| p.line()),
+                message: match e.kind() {
+                    csv::ErrorKind::UnequalLengths {
+                        expected_len, len, ..
+                    } => format!(
+                        "{len} fields, expected {expected_len} (a truncated or malformed line)"
+                    ),
+                    _ => e.to_string(),
+                },
             })?;
         if !more {
-            break;
+            return Ok(None);
         }
-        let line = record.position().map_or(0, |p| p.line());
+        let line = self.record.position().map_or(0, |p| p.line());
         let cell = |c: usize| -> Result<f64, LogError> {
-            let text = record.get(c).unwrap_or("");
+            let text = self.record.get(c).unwrap_or("");
             match text.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
                 _ => Err(LogError::BadValue {
-                    file: file(),
+                    file: self.file.clone(),
                     line,
-                    column: header.get(c).unwrap_or("?").to_string(),
+                    column: self.header.get(c).unwrap_or("?").to_string(),
                     value: text.to_string(),
                 }),
             }
         };
-        let t = cell(t_col)?;
-        if !(t > previous) {
-            return Err(LogError::NonMonotonic {
-                file: file(),
-                line,
-                t,
-                previous,
-            });
-        }
-        previous = t;
+        let t = cell(self.time_col)? * self.time_scale;
         let mut v = [SVector::<f64, N>::zeros(); 3];
         for k in 0..3 {
+            if k == 1 && !self.has_qd {
+                continue;
+            }
             for i in 0..N {
-                v[k][i] = cell(cols[k][i])?;
+                v[k][i] = cell(self.cols[k][i])?;
             }
         }
-        out.push(Sample {
+        Ok(Some(Raw {
             t,
             q: v[0],
-            qd: v[1],
-            tau: v[2],
-        });
+            qd: self.has_qd.then_some(v[1]),
+            tau: v[2].component_mul(&self.torque_gain),
+            line,
+        }))
     }
-    if out.is_empty() {
-        return Err(LogError::Empty { file: file() });
+
+    fn check_time(&mut self, prev: &Raw<N>, next: &Raw<N>) -> Result<(), LogError> {
+        let step = next.t - prev.t;
+        if !(step > 0.0) {
+            return Err(LogError::NonMonotonic {
+                file: self.file.clone(),
+                line: next.line,
+                t: next.t,
+                previous: prev.t,
+            });
+        }
+        match self.dt {
+            None => self.dt = Some(step),
+            Some(dt) => {
+                if (step - dt).abs() > self.dt_tolerance * dt {
+                    return Err(LogError::IrregularTime {
+                        file: self.file.clone(),
+                        line: next.line,
+                        step,
+                        dt,
+                        tolerance: self.dt_tolerance,
+                    });
+                }
+            }
+        }
+        Ok(())
     }
-    Ok(out)
+
+    fn next_sample(&mut self) -> Result<Option<Sample<N>>, LogError> {
+        if self.cur.is_none() && self.prev.is_none() {
+            // First call: fill the look-ahead.
+            self.cur = self.read_raw()?;
+        }
+        let Some(cur) = self.cur else {
+            return Ok(None);
+        };
+        let next = self.read_raw()?;
+        if let Some(n) = &next {
+            self.check_time(&cur, n)?;
+        }
+        let qd = match cur.qd {
+            Some(qd) => qd,
+            None => match (&self.prev, &next) {
+                (Some(p), Some(n)) => (n.q - p.q) / (n.t - p.t),
+                (None, Some(n)) => (n.q - cur.q) / (n.t - cur.t),
+                (Some(p), None) => (cur.q - p.q) / (cur.t - p.t),
+                (None, None) => SVector::zeros(),
+            },
+        };
+        self.prev = Some(cur);
+        self.cur = next;
+        Ok(Some(Sample {
+            t: cur.t,
+            q: cur.q,
+            qd,
+            tau: cur.tau,
+        }))
+    }
+}
+
+impl<const N: usize> Iterator for LogReader<N> {
+    type Item = Result<Sample<N>, LogError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        match self.next_sample() {
+            Ok(Some(s)) => {
+                self.count += 1;
+                Some(Ok(s))
+            }
+            Ok(None) => {
+                self.done = true;
+                (self.count < 2).then(|| {
+                    Err(LogError::TooShort {
+                        file: self.file.clone(),
+                        found: self.count,
+                        needed: 2,
+                    })
+                })
+            }
+            Err(e) => {
+                self.done = true;
+                Some(Err(e))
+            }
+        }
+    }
+}
+
+/// Reads a whole `t,q..,qd..,tau..` log of an `N`-joint arm (for tests and small logs; the
+/// command-line tools stream with [`LogReader`]).
+///
+/// # Errors
+/// [`LogError`] naming the file, line and column.
+pub fn read_log<const N: usize>(path: &Path) -> Result<Vec<Sample<N>>, LogError> {
+    read_log_with(path, &ColumnMap::csv())
+}
+
+/// As [`read_log`] with another column layout.
+///
+/// # Errors
+/// [`LogError`] naming the file, line and column.
+pub fn read_log_with<const N: usize>(
+    path: &Path,
+    map: &ColumnMap,
+) -> Result<Vec<Sample<N>>, LogError> {
+    LogReader::<N>::open(path, map)?.collect()
 }
 
 /// One labeled intentional push (`push,kind,link,t_start,t_end`).
@@ -240,7 +580,7 @@ pub fn read_labels(path: &Path) -> Result<Vec<Label>, LogError> {
             .ok_or_else(|| LogError::MissingColumn {
                 file: file(),
                 column: name.to_string(),
-                n: 0,
+                header: header.iter().collect::<Vec<_>>().join(","),
             })
     };
     let (ck, cl, cs, ce) = (
@@ -278,11 +618,20 @@ pub fn read_labels(path: &Path) -> Result<Vec<Label>, LogError> {
                 value: rec.get(cl).unwrap_or("").to_string(),
             });
         }
+        let (t_start, t_end) = (num(cs)?, num(ce)?);
+        if !(t_end > t_start) {
+            return Err(LogError::BadValue {
+                file: file(),
+                line,
+                column: "t_end".into(),
+                value: format!("{t_end} (not after t_start = {t_start})"),
+            });
+        }
         out.push(Label {
             kind: rec.get(ck).unwrap_or("").to_string(),
             link: link as usize,
-            t_start: num(cs)?,
-            t_end: num(ce)?,
+            t_start,
+            t_end,
         });
     }
     Ok(out)

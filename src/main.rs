@@ -1,28 +1,53 @@
-//! The `tauwatch` command-line program. Its subcommands (`simulate`, replay, calibration) arrive
-//! with their issues; until then it prints what the project offers and how to run it.
+//! The `tauwatch` command-line program: a thin shell over the library. It parses the command
+//! line, dispatches to one module per subcommand (`commands/`), and reports an error once, on
+//! one line naming the file, line and column, with exit code 2.
+//!
+//! Exit codes: 0 success; 2 bad input (a log, a settings file, a URDF, an argument).
 
-const USAGE: &str = "\
-tauwatch — sensorless collision detection and contact/collision distinction for robot arms
-(Li, Ye, Wu 2019: convolution-filtering dynamic model, LPOB + BPOB observers)
+mod commands;
 
-usage: tauwatch [--help | --version]
+use std::process::ExitCode;
 
-No subcommands yet. The library crates are usable today:
-  observer-core   transfer functions, discretization, filter banks, dynamics traits, observer
-  filters         LowPass1, BandPass2, Butterworth filters declared with transfer_function!
-  robots          SerialChain<T, N> arm models, URDF loading, built-in arms, friction models
+use clap::{Parser, Subcommand};
 
-Try:  cargo run --release --example paper_in_one_minute
-";
+/// Sensorless collision detection and contact/collision distinction for robot arms
+/// (Li, Ye, Wu 2019: convolution-filtering dynamic model, LPOB + BPOB observers).
+#[derive(Parser, Debug)]
+#[command(name = "tauwatch", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-fn main() {
-    let arg = std::env::args().nth(1);
-    match arg.as_deref() {
-        None | Some("--help") | Some("-h") => print!("{USAGE}"),
-        Some("--version") | Some("-V") => println!("tauwatch {}", env!("CARGO_PKG_VERSION")),
-        Some(other) => {
-            eprintln!("tauwatch: unknown argument `{other}`\n\n{USAGE}");
-            std::process::exit(2);
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Identify joint friction from constant-velocity sweep logs (Sect. 4.2, Eq. 37–41).
+    IdentifyFriction(commands::identify_friction::Args),
+    /// Calibrate thresholds (and the model) on collision-free and labeled push logs.
+    Calibrate(commands::calibrate::Args),
+    /// Replay logs through the detector and report episodes.
+    Observe(commands::observe::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match &cli.command {
+        Command::IdentifyFriction(a) => commands::identify_friction::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Observe(a) => commands::observe::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tauwatch: {e}");
+            ExitCode::from(2)
         }
     }
 }

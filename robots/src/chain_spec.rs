@@ -170,6 +170,29 @@ pub enum UrdfError {
         /// The principal moments found.
         moments: [f64; 3],
     },
+    /// The XML nests deeper than any URDF does (a guard against stack exhaustion in the
+    /// parser).
+    #[error("the XML nests {depth} elements deep (more than {limit}): not a URDF")]
+    TooDeep {
+        /// The depth reached.
+        depth: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The XML's root element is not `<robot>`.
+    #[error("the XML's root element is <{root}>, not <robot>: not a URDF")]
+    NotARobot {
+        /// The root element's name.
+        root: String,
+    },
+    /// Two links or two joints share a name (URDF names are unique).
+    #[error("two {kind}s are named `{name}`: URDF {kind} names must be unique")]
+    DuplicateName {
+        /// `link` or `joint`.
+        kind: &'static str,
+        /// The name.
+        name: String,
+    },
     /// A NaN or an infinity.
     #[error("{element} `{name}` has a non-finite {field}")]
     NotFinite {
@@ -384,6 +407,24 @@ fn link_mass_props(link: &urdf_rs::Link) -> Result<MassProps, UrdfError> {
 /// joints in two branches, an unsupported joint type, a bad axis, a moving body without
 /// positive mass, a non-physical inertia, or a non-finite value.
 pub fn chain_from_urdf(robot: &urdf_rs::Robot) -> Result<ChainSpec, UrdfError> {
+    let mut seen = std::collections::HashSet::new();
+    for l in &robot.links {
+        if !seen.insert(l.name.as_str()) {
+            return Err(UrdfError::DuplicateName {
+                kind: "link",
+                name: l.name.clone(),
+            });
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for j in &robot.joints {
+        if !seen.insert(j.name.as_str()) {
+            return Err(UrdfError::DuplicateName {
+                kind: "joint",
+                name: j.name.clone(),
+            });
+        }
+    }
     let links: HashMap<&str, &urdf_rs::Link> =
         robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
     let mut parent_of: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
@@ -571,8 +612,65 @@ fn finish_body(joint: &mut JointSpec, acc: MassProps) -> Result<(), UrdfError> {
 /// # Errors
 /// [`UrdfError::Parse`] for malformed XML, otherwise as [`chain_from_urdf`].
 pub fn chain_from_urdf_str(text: &str) -> Result<ChainSpec, UrdfError> {
+    check_xml_shape(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
         message: e.to_string(),
     })?;
     chain_from_urdf(&robot)
+}
+
+/// Deepest element nesting accepted; real URDFs nest about 6 deep.
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Streams the XML once (quick-xml) before the recursive parser sees it: the root must be
+/// `<robot>` and the nesting at most [`MAX_XML_DEPTH`], so that a hostile or broken file is an
+/// error instead of a stack overflow.
+fn check_xml_shape(text: &str) -> Result<(), UrdfError> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut depth = 0usize;
+    let mut root_seen = false;
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(e)) => {
+                if !root_seen {
+                    root_seen = true;
+                    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                    if name != "robot" {
+                        return Err(UrdfError::NotARobot { root: name });
+                    }
+                }
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return Err(UrdfError::TooDeep {
+                        depth,
+                        limit: MAX_XML_DEPTH,
+                    });
+                }
+            }
+            Ok(Event::Empty(e)) => {
+                if !root_seen {
+                    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                    if name != "robot" {
+                        return Err(UrdfError::NotARobot { root: name });
+                    }
+                    root_seen = true;
+                }
+            }
+            Ok(Event::End(_)) => depth = depth.saturating_sub(1),
+            Ok(Event::Eof) => break,
+            Ok(_) => {}
+            Err(e) => {
+                return Err(UrdfError::Parse {
+                    message: format!("at byte {}: {e}", reader.error_position()),
+                })
+            }
+        }
+    }
+    if !root_seen {
+        return Err(UrdfError::Parse {
+            message: "no XML element found".into(),
+        });
+    }
+    Ok(())
 }

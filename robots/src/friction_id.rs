@@ -259,3 +259,120 @@ pub fn identify_coulomb_viscous(
 ) -> Result<CoulombViscousFit, SweepError> {
     fit_coulomb_viscous(&friction_levels(q, qd, tau, dt, options)?)
 }
+
+/// The paper's Stribeck model (Eq. 36) fitted to the levels by Levenberg–Marquardt:
+/// τ_f(v) = λ₁ + λ₂·v + λ₃·e^{−λ₄·v} for v > 0 (odd-symmetric for v < 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StribeckFit {
+    /// λ₁, N·m.
+    pub lambda1: f64,
+    /// λ₂, N·m·s/rad.
+    pub lambda2: f64,
+    /// λ₃, N·m.
+    pub lambda3: f64,
+    /// λ₄, s/rad.
+    pub lambda4: f64,
+    /// Root-mean-square residual over the levels, N·m.
+    pub rms_residual: f64,
+    /// Whether the minimizer reported convergence.
+    pub converged: bool,
+}
+
+struct Eq36<'a> {
+    levels: &'a [FrictionLevel],
+    p: nalgebra::Vector4<f64>,
+}
+
+impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U4> for Eq36<'_> {
+    type ResidualStorage = nalgebra::storage::Owned<f64, nalgebra::Dyn>;
+    type JacobianStorage = nalgebra::storage::Owned<f64, nalgebra::Dyn, nalgebra::U4>;
+    type ParameterStorage = nalgebra::storage::Owned<f64, nalgebra::U4>;
+
+    fn set_params(&mut self, p: &nalgebra::Vector4<f64>) {
+        self.p = *p;
+    }
+
+    fn params(&self) -> nalgebra::Vector4<f64> {
+        self.p
+    }
+
+    fn residuals(&self) -> Option<nalgebra::DVector<f64>> {
+        let p = &self.p;
+        Some(nalgebra::DVector::from_iterator(
+            self.levels.len(),
+            self.levels
+                .iter()
+                .map(|l| p[0] + p[1] * l.velocity + p[2] * (-p[3] * l.velocity).exp() - l.friction),
+        ))
+    }
+
+    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U4>> {
+        let p = &self.p;
+        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U4>::zeros(self.levels.len());
+        for (r, l) in self.levels.iter().enumerate() {
+            let e = (-p[3] * l.velocity).exp();
+            j[(r, 0)] = 1.0;
+            j[(r, 1)] = l.velocity;
+            j[(r, 2)] = e;
+            j[(r, 3)] = -p[2] * l.velocity * e;
+        }
+        Some(j)
+    }
+}
+
+/// Fits Eq. 36 to the levels, started from the Coulomb + viscous fit with a small Stribeck term
+/// decaying over the lowest measured speed.
+///
+/// # Errors
+/// [`SweepError::TooFewLevels`] with fewer than five levels (four parameters need more).
+pub fn fit_stribeck(
+    levels: &[FrictionLevel],
+    linear: &CoulombViscousFit,
+) -> Result<StribeckFit, SweepError> {
+    if levels.len() < 5 {
+        return Err(SweepError::TooFewLevels {
+            found: levels.len(),
+        });
+    }
+    let vmin = levels
+        .iter()
+        .map(|l| l.velocity)
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-3);
+    let start = nalgebra::Vector4::new(
+        linear.coulomb,
+        linear.viscous,
+        0.1 * linear.coulomb.abs().max(1e-3),
+        1.0 / vmin,
+    );
+    let (fit, report) =
+        levenberg_marquardt::LevenbergMarquardt::new().minimize(Eq36 { levels, p: start });
+    let p = fit.p;
+    let rms = (levels
+        .iter()
+        .map(|l| {
+            (p[0] + p[1] * l.velocity + p[2] * (-p[3] * l.velocity).exp() - l.friction).powi(2)
+        })
+        .sum::<f64>()
+        / levels.len() as f64)
+        .sqrt();
+    Ok(StribeckFit {
+        lambda1: p[0],
+        lambda2: p[1],
+        lambda3: p[2],
+        lambda4: p[3],
+        rms_residual: rms,
+        converged: report.termination.was_successful() && p.iter().all(|v| v.is_finite()),
+    })
+}
+
+/// Which model the observer should use: the Stribeck fit only when it converged, is physical
+/// (λ₃ ≥ 0, λ₄ > 0), lowers the RMS residual by more than a third, and its low-speed excess λ₃
+/// is more than twice the linear fit's RMS (a real effect, not a fit to noise).
+pub fn prefer_stribeck(linear: &CoulombViscousFit, stribeck: &StribeckFit) -> bool {
+    stribeck.converged
+        && stribeck.lambda3 >= 0.0
+        && stribeck.lambda4 > 0.0
+        && stribeck.rms_residual < (2.0 / 3.0) * linear.rms_residual
+        && stribeck.lambda3 > 2.0 * linear.rms_residual
+}

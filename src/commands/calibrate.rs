@@ -1,0 +1,222 @@
+//! `tauwatch calibrate`: the library's calibration over the user's logs, written as
+//! `detector.toml` for `tauwatch observe`.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args as ClapArgs;
+use observer_core::{CalibrationOptions, SupervisorOptions};
+use tauwatch::log::{read_labels, read_log_with, Label, Sample};
+use tauwatch::replay::{calibrate, calibrate_startup, PUSH_GUARD_S};
+use tauwatch::settings::{
+    model_section, CalibrationSection, DecisionSection, DetectorFile, FilterSection, FrictionFile,
+    FrictionSection, RobotSection, StartupSection, ThresholdSection,
+};
+
+use super::common::{write_atomic, CliError, CliResult, InputArgs, RobotArgs};
+
+/// Calibrate the detector on collision-free logs (and labeled push logs): correct the model's
+/// inertial parameters, set every threshold by the documented rule, write detector.toml.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Collision-free logs.
+    #[arg(long, required = true, num_args = 1.., value_name = "LOG")]
+    pub free: Vec<PathBuf>,
+    /// Logs with intentional pushes, each followed by its labels file (--labels).
+    #[arg(long, value_name = "LOG", requires = "labels")]
+    pub push: Vec<PathBuf>,
+    /// Labels (`push,kind,link,t_start,t_end`) of each --push log, in the same order.
+    #[arg(long, value_name = "LABELS.csv")]
+    pub labels: Vec<PathBuf>,
+    /// Friction model from `tauwatch identify-friction` (default: no compensation).
+    #[arg(long, value_name = "friction.toml")]
+    pub friction: Option<PathBuf>,
+    /// Also calibrate the start-of-motion correction (Eq. 34) from the motion onsets.
+    #[arg(long)]
+    pub startup: bool,
+    /// Output file.
+    #[arg(short, long, default_value = "detector.toml")]
+    pub output: PathBuf,
+}
+
+fn read_all(path: &Path, map: &tauwatch::log::ColumnMap) -> CliResult<(Vec<Sample<6>>, f64)> {
+    let log = read_log_with::<6>(path, map)?;
+    let dt = log[1].t - log[0].t;
+    Ok((log, dt))
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> CliResult<()> {
+    if !args.robot.given() {
+        return Err(CliError(
+            "calibrate needs --robot ur5|ur10|puma560 or --urdf FILE".into(),
+        ));
+    }
+    let base = args
+        .robot
+        .model()?
+        .ok_or_else(|| CliError("calibrate needs --robot or --urdf".into()))?;
+    if args.push.len() != args.labels.len() {
+        return Err(CliError(format!(
+            "{} --push logs but {} --labels files: give one labels file per push log",
+            args.push.len(),
+            args.labels.len()
+        )));
+    }
+    let section = args.input.section(None);
+    let map = args.input.column_map(None)?;
+    let friction = match &args.friction {
+        Some(p) => FrictionFile::read(p)?.model(),
+        None => FrictionSection::none(),
+    };
+    let mut logs: Vec<(Vec<Sample<6>>, Vec<Label>, PathBuf)> = Vec::new();
+    for p in &args.free {
+        logs.push((read_all(p, &map)?.0, Vec::new(), p.clone()));
+    }
+    for (p, l) in args.push.iter().zip(&args.labels) {
+        let labels = read_labels(l)?;
+        logs.push((read_all(p, &map)?.0, labels, p.clone()));
+    }
+    let dt = logs[0].0[1].t - logs[0].0[0].t;
+    for (log, _, p) in &logs {
+        let d = log[1].t - log[0].t;
+        if (d - dt).abs() > 0.01 * dt {
+            return Err(CliError(format!(
+                "{}: sample period {d} s differs from the first log's {dt} s; calibrate logs of one rate",
+                p.display()
+            )));
+        }
+    }
+    let refs: Vec<(&[Sample<6>], &[Label])> = logs
+        .iter()
+        .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
+        .collect();
+    let options = CalibrationOptions::default();
+    let fr = friction.model();
+    let cal = calibrate(base, fr, dt, &refs, options)?;
+    let startup = if args.startup {
+        let free: Vec<&[Sample<6>]> = logs
+            .iter()
+            .filter(|(_, l, _)| l.is_empty())
+            .map(|(s, _, _)| s.as_slice())
+            .collect();
+        calibrate_startup(cal.model, fr, dt, &free, &cal.calibration, 0.3, 1.5)?
+    } else {
+        None
+    };
+    let c = &cal.calibration;
+    let margins = c.margins();
+    let defaults = SupervisorOptions::<f64, 6>::new(
+        nalgebra::SVector::repeat(1.0),
+        nalgebra::SVector::repeat(1.0),
+    );
+    let finite = |v: nalgebra::SVector<f64, 6>| -> [f64; 6] {
+        std::array::from_fn(|i| {
+            if v[i].is_finite() && v[i] < 1e9 {
+                v[i]
+            } else {
+                1e9
+            }
+        })
+    };
+    let file = DetectorFile {
+        robot: RobotSection {
+            builtin: args.robot.robot.map(|r| r.name().to_string()),
+            urdf: args
+                .robot
+                .urdf
+                .as_ref()
+                .map(|u| std::fs::canonicalize(u).unwrap_or_else(|_| u.clone())),
+        },
+        dt,
+        filters: FilterSection {
+            lpob_hz: filters::paper::LPOB_CUTOFF_HZ,
+            bpob_low_hz: filters::paper::BPOB_LOW_HZ,
+            bpob_high_hz: filters::paper::BPOB_HIGH_HZ,
+            impact_band_hz: observer_core::IMPACT_BAND_HZ,
+        },
+        friction,
+        model: cal.inertial.as_ref().map(|_| model_section(&cal.model)),
+        thresholds: ThresholdSection {
+            lpob_rest: c.lpob.rest.into(),
+            lpob_moving: c.lpob.moving.into(),
+            impact_rest: c.impact.rest.into(),
+            impact_moving: c.impact.moving.into(),
+        },
+        decision: DecisionSection {
+            impact_ratio: defaults.impact_ratio,
+            upgrade_window: defaults.upgrade_window,
+            release_fraction: defaults.release_fraction,
+            release_time: defaults.release_time,
+            warmup: c.warmup,
+            standstill_speed: c.joint_states.standstill_speed,
+            transition_hold: c.joint_states.transition_hold,
+            isolation_window: defaults.isolation.window,
+            isolation_margin: defaults.isolation.margin,
+            isolation_relative: defaults.isolation.relative,
+            isolation_min_torque: defaults.isolation.min_torque,
+            pause_after: defaults.pause_after,
+            resume_after: defaults.resume_after,
+            reaction: "stop".into(),
+        },
+        startup: startup.as_ref().map(|s| StartupSection {
+            a: s.a,
+            b: s.b,
+            w: s.options.w.into(),
+            g: s.options.g.into(),
+            window: s.options.window,
+        }),
+        input: (section.format != "csv").then_some(section),
+        calibration: Some(CalibrationSection {
+            logs: logs
+                .iter()
+                .map(|(_, _, p)| p.display().to_string())
+                .collect(),
+            lpob_margin_rest: finite(margins.lpob.rest),
+            lpob_margin_moving: finite(margins.lpob.moving),
+            impact_margin_rest: finite(margins.impact.rest),
+            impact_margin_moving: finite(margins.impact.moving),
+        }),
+    };
+    let text = file.to_toml();
+    write_atomic(&args.output, text.as_bytes())?;
+    DetectorFile::read(&args.output)?; // what observe will read must load
+    println!(
+        "calibrated on {} logs ({} collision-free, {} with pushes; samples within {PUSH_GUARD_S} s after a push ignored)",
+        logs.len(),
+        args.free.len(),
+        args.push.len()
+    );
+    if let Some(i) = &cal.inertial {
+        println!(
+            "model correction: residual RMS on moving joints {:.3} -> {:.3} N·m ({} rows)",
+            i.rms_before, i.rms_after, i.rows
+        );
+    }
+    let row = |name: &str, v: &[f64]| {
+        let cells: Vec<String> = v.iter().map(|x| format!("{x:8.3}")).collect();
+        println!("  {name:<22}{}", cells.join(""));
+    };
+    println!(
+        "  {:<22}{}",
+        "joint",
+        (1..=6).map(|j| format!("{j:>8}")).collect::<String>()
+    );
+    row("N1 rest (N·m)", c.lpob.rest.as_slice());
+    row("N1 moving (N·m)", c.lpob.moving.as_slice());
+    row("N2 rest (N·m)", c.impact.rest.as_slice());
+    row("N2 moving (N·m)", c.impact.moving.as_slice());
+    row("margin N1 rest", &finite(margins.lpob.rest));
+    row("margin N1 moving", &finite(margins.lpob.moving));
+    if let Some(s) = &startup {
+        println!(
+            "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s²",
+            s.onsets, s.a, s.b
+        );
+    }
+    println!("wrote {}", args.output.display());
+    Ok(())
+}

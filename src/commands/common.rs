@@ -1,0 +1,199 @@
+//! What the subcommands share: the arm, the log layout, the error type, atomic output files.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use robots::{builtin, SerialChain};
+use tauwatch::log::ColumnMap;
+use tauwatch::settings::InputSection;
+
+/// A command-line error: one line, already naming the file, line and column where it applies.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+macro_rules! from_error {
+    ($($t:ty),*) => {$(
+        impl From<$t> for CliError {
+            fn from(e: $t) -> Self {
+                CliError(e.to_string())
+            }
+        }
+    )*};
+}
+from_error!(
+    tauwatch::log::LogError,
+    tauwatch::settings::SettingsError,
+    tauwatch::replay::ReplayError,
+    filters::paper::ObserverError,
+    observer_core::ConfigError,
+    robots::friction_id::SweepError
+);
+
+/// The result of a subcommand.
+pub type CliResult<T> = Result<T, CliError>;
+
+/// Built-in arms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Robot {
+    /// Universal Robots UR5.
+    Ur5,
+    /// Universal Robots UR10.
+    Ur10,
+    /// PUMA 560 (Armstrong, Khatib, Burdick 1986).
+    Puma560,
+}
+
+impl Robot {
+    pub fn name(self) -> &'static str {
+        match self {
+            Robot::Ur5 => "ur5",
+            Robot::Ur10 => "ur10",
+            Robot::Puma560 => "puma560",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "ur5" => Some(Robot::Ur5),
+            "ur10" => Some(Robot::Ur10),
+            "puma560" => Some(Robot::Puma560),
+            _ => None,
+        }
+    }
+
+    pub fn model(self) -> SerialChain<f64, 6> {
+        match self {
+            Robot::Ur5 => builtin::UR5,
+            Robot::Ur10 => builtin::UR10,
+            Robot::Puma560 => builtin::puma560(),
+        }
+    }
+}
+
+/// `--robot` or `--urdf`.
+#[derive(Args, Clone, Debug)]
+pub struct RobotArgs {
+    /// A built-in arm.
+    #[arg(long, value_enum, conflicts_with = "urdf")]
+    pub robot: Option<Robot>,
+    /// A URDF file of a 6-joint serial arm.
+    #[arg(long, value_name = "FILE")]
+    pub urdf: Option<PathBuf>,
+}
+
+impl RobotArgs {
+    pub fn given(&self) -> bool {
+        self.robot.is_some() || self.urdf.is_some()
+    }
+
+    /// The model; `None` when neither flag is given.
+    pub fn model(&self) -> CliResult<Option<SerialChain<f64, 6>>> {
+        if let Some(r) = self.robot {
+            return Ok(Some(r.model()));
+        }
+        if let Some(u) = &self.urdf {
+            return SerialChain::<f64, 6>::from_urdf_file(u)
+                .map(Some)
+                .map_err(|e| CliError(format!("{}: {e}", u.display())));
+        }
+        Ok(None)
+    }
+}
+
+/// Log layouts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// `t,q1..q6,qd1..qd6,tau1..tau6` (comma separated).
+    Csv,
+    /// The UR RTDE recorder: space separated, timestamp, actual_q_i, actual_qd_i,
+    /// actual_current_i (needs --gear-ratio and --torque-constant).
+    Rtde,
+}
+
+/// How to read the logs.
+#[derive(Args, Clone, Debug)]
+pub struct InputArgs {
+    /// Log layout (a config's [input] section can also give a custom column mapping).
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Gear ratios n_har of joints 1..6, comma separated (logs of motor currents).
+    #[arg(long, value_delimiter = ',', num_args = 6)]
+    pub gear_ratio: Option<Vec<f64>>,
+    /// Torque constants K_dri of joints 1..6 in N·m/A, comma separated.
+    #[arg(long, value_delimiter = ',', num_args = 6)]
+    pub torque_constant: Option<Vec<f64>>,
+}
+
+impl InputArgs {
+    /// The input section: the flags over `base` (a config's section), over the CSV default.
+    pub fn section(&self, base: Option<&InputSection>) -> InputSection {
+        let mut s = base.cloned().unwrap_or_else(InputSection::csv);
+        if let Some(f) = self.format {
+            s.format = match f {
+                Format::Csv => "csv",
+                Format::Rtde => "rtde",
+            }
+            .into();
+        }
+        let six = |v: &Option<Vec<f64>>| {
+            v.as_ref()
+                .filter(|v| v.len() == 6)
+                .map(|v| std::array::from_fn(|i| v[i]))
+        };
+        if let Some(g) = six(&self.gear_ratio) {
+            s.gear_ratio = Some(g);
+        }
+        if let Some(k) = six(&self.torque_constant) {
+            s.torque_constant = Some(k);
+        }
+        s
+    }
+
+    pub fn column_map(&self, base: Option<&InputSection>) -> CliResult<ColumnMap> {
+        self.section(base)
+            .column_map()
+            .map_err(|e| CliError(format!("input: {e}")))
+    }
+}
+
+/// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an
+/// interrupted run never leaves a file that looks complete.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
+        CliError(format!(
+            "{}: cannot create a temporary file: {e}",
+            dir.display()
+        ))
+    })?;
+    tmp.write_all(contents)
+        .and_then(|_| tmp.as_file().sync_all())
+        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    tmp.persist(path)
+        .map_err(|e| CliError(format!("{}: {}", path.display(), e.error)))?;
+    Ok(())
+}
+
+/// A log's name for reports: the file name without `.csv`/`.gz`.
+pub fn log_name(path: &Path) -> String {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    for ext in [".gz", ".csv", ".txt"] {
+        if let Some(s) = name.strip_suffix(ext) {
+            name = s.to_string();
+        }
+    }
+    name
+}

@@ -1,0 +1,155 @@
+//! `tauwatch identify-friction`: the paper's friction identification (Sect. 4.2, Eq. 37–41)
+//! from constant-velocity sweeps of single joints.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args as ClapArgs;
+use robots::friction_id::{
+    fit_coulomb_viscous, fit_stribeck, friction_levels, prefer_stribeck, FrictionLevel,
+    SweepOptions,
+};
+use tauwatch::log::LogReader;
+
+use super::common::{log_name, write_atomic, CliError, CliResult, InputArgs, RobotArgs};
+
+/// Identify joint friction from sweep logs: Eq. 40 per constant-velocity level, then a
+/// Coulomb + viscous fit (linear least squares) and the Stribeck model of Eq. 36
+/// (Levenberg–Marquardt).
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Sweep logs; each moves one joint through forward and backward passes at constant
+    /// velocities (the swept joint is found from the logged motion).
+    #[arg(required = true, value_name = "SWEEP")]
+    pub sweeps: Vec<PathBuf>,
+    /// Output file.
+    #[arg(short, long, default_value = "friction.toml")]
+    pub output: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> CliResult<()> {
+    let _ = args.robot.model()?; // a bad URDF is an error even though Eq. 40 needs no model
+    let map = args.input.column_map(None)?;
+    let mut by_joint: BTreeMap<usize, (Vec<FrictionLevel>, Vec<String>)> = BTreeMap::new();
+    for path in &args.sweeps {
+        let mut cols: [Vec<f64>; 18] = Default::default();
+        let mut reader = LogReader::<6>::open(path, &map)?;
+        for s in reader.by_ref() {
+            let s = s?;
+            for i in 0..6 {
+                cols[i].push(s.q[i]);
+                cols[6 + i].push(s.qd[i]);
+                cols[12 + i].push(s.tau[i]);
+            }
+        }
+        let dt = reader.dt().unwrap_or(1e-3);
+        // The swept joint moves the most; a sweep moves one joint.
+        let range = |v: &Vec<f64>| {
+            v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                - v.iter().cloned().fold(f64::INFINITY, f64::min)
+        };
+        let mut ranges: Vec<(usize, f64)> = (0..6).map(|i| (i, range(&cols[i]))).collect();
+        ranges.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let (joint, r0) = ranges[0];
+        if !(r0 > 1e-3) || ranges[1].1 > 0.2 * r0 {
+            return Err(CliError(format!(
+                "{}: a sweep moves one joint; joint {} moved {:.4} rad and joint {} {:.4} rad",
+                path.display(),
+                ranges[0].0 + 1,
+                r0,
+                ranges[1].0 + 1,
+                ranges[1].1
+            )));
+        }
+        let levels = friction_levels(
+            &cols[joint],
+            &cols[6 + joint],
+            &cols[12 + joint],
+            dt,
+            &SweepOptions::default(),
+        )?;
+        if levels.is_empty() {
+            return Err(CliError(format!(
+                "{}: joint {} moves, but no pair of constant-velocity passes (forward and back at the same speed) was found",
+                path.display(),
+                joint + 1
+            )));
+        }
+        let e = by_joint.entry(joint).or_default();
+        e.0.extend(levels);
+        e.1.push(log_name(path));
+    }
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "# tauwatch friction model, written by `tauwatch identify-friction` (paper Sect. 4.2)."
+    );
+    let _ = writeln!(text, "# Per joint: Eq. 40 on each constant-velocity level (half the forward − backward mean torque),");
+    let _ = writeln!(
+        text,
+        "# then Coulomb + viscous by linear least squares and Eq. 36 by Levenberg–Marquardt."
+    );
+    println!(
+        "{:>5} {:>6} {:>10} {:>12} {:>9}   {:>8} {:>8} {:>8} {:>8} {:>9}   kept",
+        "joint", "levels", "F_c N·m", "F_v N·m·s", "rms N·m", "λ1", "λ2", "λ3", "λ4", "rms N·m"
+    );
+    for (joint, (levels, logs)) in &by_joint {
+        let lin = fit_coulomb_viscous(levels)?;
+        let st = fit_stribeck(levels, &lin).ok();
+        let keep = st.as_ref().is_some_and(|s| prefer_stribeck(&lin, s));
+        let model = if keep { "stribeck" } else { "coulomb_viscous" };
+        let (l, r) = match &st {
+            Some(s) => ([s.lambda1, s.lambda2, s.lambda3, s.lambda4], s.rms_residual),
+            None => ([f64::NAN; 4], f64::NAN),
+        };
+        println!(
+            "{:>5} {:>6} {:>10.4} {:>12.4} {:>9.4}   {:>8.4} {:>8.4} {:>8.4} {:>8.3} {:>9.4}   {model}",
+            joint + 1,
+            levels.len(),
+            lin.coulomb,
+            lin.viscous,
+            lin.rms_residual,
+            l[0],
+            l[1],
+            l[2],
+            l[3],
+            r
+        );
+        let _ = writeln!(text, "\n[[joint]]  # from {}", logs.join(", "));
+        let _ = writeln!(text, "joint = {}  # 1-based", joint + 1);
+        let _ = writeln!(text, "model = \"{model}\"  # the model the observer compensates with: coulomb_viscous or stribeck");
+        let _ = writeln!(text, "coulomb = {:?}  # F_c, N·m", lin.coulomb);
+        let _ = writeln!(text, "viscous = {:?}  # F_v, N·m·s/rad", lin.viscous);
+        let _ = writeln!(
+            text,
+            "rms_linear = {:?}  # RMS residual of the Coulomb + viscous fit over the levels, N·m",
+            lin.rms_residual
+        );
+        if let Some(s) = &st {
+            if l.iter().all(|v| v.is_finite()) && s.rms_residual.is_finite() {
+                let _ = writeln!(text, "stribeck = [{:?}, {:?}, {:?}, {:?}]  # Eq. 36 λ1 (N·m), λ2 (N·m·s/rad), λ3 (N·m), λ4 (s/rad)", l[0], l[1], l[2], l[3]);
+                let _ = writeln!(
+                    text,
+                    "rms_stribeck = {:?}  # RMS residual of the Eq. 36 fit, N·m",
+                    s.rms_residual
+                );
+            }
+        }
+        let _ = writeln!(
+            text,
+            "levels = {}  # constant-velocity levels used",
+            levels.len()
+        );
+    }
+    write_atomic(&args.output, text.as_bytes())?;
+    // Read back what was written: the file must load as `calibrate --friction` will load it.
+    tauwatch::settings::FrictionFile::read(&args.output)?;
+    println!("wrote {}", args.output.display());
+    Ok(())
+}

@@ -1,0 +1,330 @@
+//! `tauwatch observe`: replays logs through LPOB + BPOB + supervisor and reports one line per
+//! episode, a summary, and optionally JSON and per-log output files.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::Args as ClapArgs;
+use filters::{BandPass2, LowPass1};
+use nalgebra::SVector;
+use observer_core::{CollisionMonitor, Episode, EpisodeKind, ObserverOptions, SupervisorOptions};
+use robots::ChainDynamics;
+use tauwatch::log::{ColumnMap, LogReader};
+use tauwatch::replay::Monitor6;
+use tauwatch::settings::{DetectorFile, FrictionFile, FrictionSection};
+
+use super::common::{log_name, write_atomic, CliError, CliResult, InputArgs, Robot, RobotArgs};
+
+/// Replay logs through the detector: one line per episode (kind, start, detection and end
+/// times, link, direction, peak residuals), then a summary.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// Settings from `tauwatch calibrate`; the flags below override them.
+    #[arg(long, value_name = "detector.toml")]
+    pub config: Option<PathBuf>,
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Friction model from `tauwatch identify-friction` (overrides the config's).
+    #[arg(long, value_name = "friction.toml")]
+    pub friction: Option<PathBuf>,
+    /// N1 on every joint and state, N·m (without --config: required).
+    #[arg(long, value_name = "N·m")]
+    pub lpob_threshold: Option<f64>,
+    /// N2 on every joint and state, N·m (without --config: required).
+    #[arg(long, value_name = "N·m")]
+    pub impact_threshold: Option<f64>,
+    /// Print the episodes as JSON: {"events": [...]} (one entry per episode).
+    #[arg(long)]
+    pub json: bool,
+    /// Write per log <name>.residuals.csv and <name>.events.json into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Logs to replay.
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<PathBuf>,
+}
+
+/// Everything a replay needs, resolved from the config and the flags.
+struct Setup {
+    model: robots::SerialChain<f64, 6>,
+    friction: FrictionSection,
+    dt: Option<f64>,
+    lowpass_hz: f64,
+    band: (f64, f64),
+    impact_hz: f64,
+    supervisor: SupervisorOptions<f64, 6>,
+    startup: Option<observer_core::StartupOptions<f64, 6>>,
+    map: ColumnMap,
+}
+
+fn setup(args: &Args) -> CliResult<Setup> {
+    let cfg = match &args.config {
+        Some(p) => Some(DetectorFile::read(p)?),
+        None => None,
+    };
+    let base = match (args.robot.model()?, &cfg) {
+        (Some(m), _) => m,
+        (None, Some(c)) => match (&c.robot.builtin, &c.robot.urdf) {
+            (Some(b), _) => Robot::parse(b)
+                .ok_or_else(|| CliError(format!("config robot.builtin = `{b}`: expected ur5, ur10 or puma560")))?
+                .model(),
+            (None, Some(u)) => robots::SerialChain::<f64, 6>::from_urdf_file(u)
+                .map_err(|e| CliError(format!("{}: {e}", u.display())))?,
+            (None, None) => return Err(CliError("config has no robot".into())),
+        },
+        (None, None) => return Err(CliError("observe needs --config detector.toml, or --robot/--urdf with --lpob-threshold and --impact-threshold".into())),
+    };
+    // A model correction belongs to the arm it was calibrated on: not applied when the flags
+    // name another arm.
+    let model = match &cfg {
+        Some(c) if !args.robot.given() => c.apply_model(&base),
+        _ => base,
+    };
+    let friction = match (&args.friction, &cfg) {
+        (Some(p), _) => FrictionFile::read(p)?.model(),
+        (None, Some(c)) => c.friction,
+        (None, None) => FrictionSection::none(),
+    };
+    let mut supervisor = match &cfg {
+        Some(c) => c.supervisor_options().map_err(CliError)?,
+        None => match (args.lpob_threshold, args.impact_threshold) {
+            (Some(a), Some(b)) => SupervisorOptions::new(SVector::repeat(a), SVector::repeat(b)),
+            _ => {
+                return Err(CliError(
+                    "without --config, give --lpob-threshold and --impact-threshold".into(),
+                ))
+            }
+        },
+    };
+    if cfg.is_some() {
+        if let Some(a) = args.lpob_threshold {
+            supervisor.lpob_thresholds =
+                observer_core::JointThresholds::uniform(SVector::repeat(a));
+        }
+        if let Some(b) = args.impact_threshold {
+            supervisor.impact_thresholds =
+                observer_core::JointThresholds::uniform(SVector::repeat(b));
+        }
+    }
+    let map = args
+        .input
+        .column_map(cfg.as_ref().and_then(|c| c.input.as_ref()))?;
+    Ok(Setup {
+        model,
+        friction,
+        dt: cfg.as_ref().map(|c| c.dt),
+        lowpass_hz: cfg
+            .as_ref()
+            .map_or(filters::paper::LPOB_CUTOFF_HZ, |c| c.filters.lpob_hz),
+        band: cfg.as_ref().map_or(
+            (filters::paper::BPOB_LOW_HZ, filters::paper::BPOB_HIGH_HZ),
+            |c| (c.filters.bpob_low_hz, c.filters.bpob_high_hz),
+        ),
+        impact_hz: cfg
+            .as_ref()
+            .map_or(observer_core::IMPACT_BAND_HZ, |c| c.filters.impact_band_hz),
+        supervisor,
+        startup: cfg.as_ref().and_then(|c| c.startup_options()),
+        map,
+    })
+}
+
+fn monitor(s: &Setup, dt: f64) -> CliResult<Monitor6> {
+    let l = LowPass1::from_cutoff_hz(s.lowpass_hz, dt)
+        .map_err(|e| CliError(format!("filters.lpob_hz: {e}")))?;
+    let b = BandPass2::from_band_hz(s.band.0, s.band.1, dt)
+        .map_err(|e| CliError(format!("filters.bpob: {e}")))?;
+    let m = CollisionMonitor::new(
+        ChainDynamics::new(s.model),
+        s.friction.model(),
+        l,
+        b,
+        ObserverOptions::new(dt),
+        s.supervisor,
+    )?
+    .with_impact_band_hz(s.impact_hz)?;
+    Ok(match s.startup {
+        Some(o) => m.with_startup_correction(o)?,
+        None => m,
+    })
+}
+
+/// What one log gave.
+struct Outcome {
+    name: String,
+    samples: usize,
+    dt: f64,
+    episodes: Vec<Episode<f64, 6>>,
+    faults: usize,
+}
+
+fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError(format!("{}: {e}", path.display()))
+}
+
+fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> {
+    let name = log_name(path);
+    let mut reader = LogReader::<6>::open(path, &s.map)?;
+    // The first sample alone does not give the period: read two, then build the monitor.
+    let first = reader
+        .next()
+        .ok_or_else(|| CliError(format!("{}: no samples", path.display())))??;
+    let second = reader.next().transpose()?;
+    let dt = match (&second, s.dt) {
+        (Some(b), _) => b.t - first.t,
+        (None, Some(d)) => d,
+        (None, None) => 1e-3,
+    };
+    if let Some(cfg_dt) = s.dt {
+        if (dt - cfg_dt).abs() > 0.01 * cfg_dt {
+            return Err(CliError(format!(
+                "{}: sample period {dt} s, but the detector was calibrated at {cfg_dt} s",
+                path.display()
+            )));
+        }
+    }
+    let mut m = monitor(s, dt)?;
+    let residuals = out.map(|dir| dir.join(format!("{name}.residuals.csv")));
+    let tmp = match &residuals {
+        Some(p) => {
+            let dir = p.parent().unwrap_or(Path::new("."));
+            Some(tempfile::NamedTempFile::new_in(dir).map_err(|e| csv_error(dir, e))?)
+        }
+        None => None,
+    };
+    let mut writer = match &tmp {
+        Some(f) => {
+            let file = f.reopen().map_err(|e| csv_error(path, e))?;
+            let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+            let mut header = vec!["t".to_string()];
+            for p in ["lpob", "bpob", "impact", "n1"] {
+                header.extend((1..=6).map(|j| format!("{p}{j}")));
+            }
+            header.push("priority".into());
+            w.write_record(&header).map_err(|e| csv_error(path, e))?;
+            Some(w)
+        }
+        None => None,
+    };
+    let mut episodes = Vec::new();
+    let mut faults = 0;
+    let mut samples = 0;
+    let mut row: Vec<String> = Vec::with_capacity(26);
+    let mut handle = |smp: tauwatch::log::Sample<6>| -> CliResult<()> {
+        let o = m.step(&smp.q, &smp.qd, &smp.tau);
+        samples += 1;
+        faults += usize::from(o.fault.is_some());
+        if let Some(e) = o.closed {
+            episodes.push(e);
+        }
+        if let Some(w) = writer.as_mut() {
+            row.clear();
+            row.push(format!("{}", smp.t));
+            let n1 = m.supervisor().lpob_thresholds();
+            for v in [&o.lpob, &o.bpob, &o.impact, &n1] {
+                row.extend(v.iter().map(|x| format!("{x:.5}")));
+            }
+            row.push(format!("{:?}", o.priority).to_lowercase());
+            w.write_record(&row).map_err(|e| csv_error(path, e))?;
+        }
+        Ok(())
+    };
+    handle(first)?;
+    if let Some(b) = second {
+        handle(b)?;
+    }
+    for smp in reader.by_ref() {
+        handle(smp?)?;
+    }
+    episodes.extend(m.finish());
+    if let Some(w) = writer {
+        w.into_inner()
+            .map_err(|e| csv_error(path, e))?
+            .flush()
+            .map_err(|e| csv_error(path, e))?;
+    }
+    if let (Some(t), Some(p)) = (tmp, &residuals) {
+        t.persist(p).map_err(|e| csv_error(p, e.error))?;
+    }
+    if let Some(dir) = out {
+        let json = events_json(&[(name.clone(), episodes.clone())]);
+        write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
+    }
+    Ok(Outcome {
+        name,
+        samples,
+        dt,
+        episodes,
+        faults,
+    })
+}
+
+/// `{"events": [...]}`, one entry per episode, each with its log's name.
+fn events_json(logs: &[(String, Vec<Episode<f64, 6>>)]) -> String {
+    let mut events = Vec::new();
+    for (name, eps) in logs {
+        for e in eps {
+            let mut s = String::new();
+            let _ = e.write_json(&mut s);
+            let mut v: serde_json::Value =
+                serde_json::from_str(&s).unwrap_or(serde_json::Value::Null);
+            if let Some(o) = v.as_object_mut() {
+                o.insert("log".into(), serde_json::Value::String(name.clone()));
+            }
+            events.push(v);
+        }
+    }
+    let doc = serde_json::json!({ "events": events });
+    serde_json::to_string_pretty(&doc).unwrap_or_else(|_| "{\"events\":[]}".into()) + "\n"
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> CliResult<()> {
+    let s = setup(args)?;
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).map_err(|e| csv_error(dir, e))?;
+    }
+    let mut all = Vec::new();
+    for path in &args.logs {
+        let o = replay_log(&s, path, args.out.as_deref())?;
+        if !args.json {
+            for e in &o.episodes {
+                println!("{}: {e}", o.name);
+            }
+        }
+        all.push(o);
+    }
+    if args.json {
+        let logs: Vec<(String, Vec<Episode<f64, 6>>)> = all
+            .iter()
+            .map(|o| (o.name.clone(), o.episodes.clone()))
+            .collect();
+        print!("{}", events_json(&logs));
+        return Ok(());
+    }
+    println!("\nsummary");
+    let (mut contacts, mut collisions, mut faults) = (0, 0, 0);
+    for o in &all {
+        let c = o
+            .episodes
+            .iter()
+            .filter(|e| e.kind == EpisodeKind::Contact)
+            .count();
+        let k = o.episodes.len() - c;
+        println!(
+            "  {}: {} samples at {:.4} s ({:.1} s), {c} contact(s), {k} collision(s), {} rejected sample(s)",
+            o.name,
+            o.samples,
+            o.dt,
+            o.samples as f64 * o.dt,
+            o.faults
+        );
+        contacts += c;
+        collisions += k;
+        faults += o.faults;
+    }
+    println!("  total: {} log(s), {contacts} contact(s), {collisions} collision(s), {faults} rejected sample(s)", all.len());
+    Ok(())
+}
