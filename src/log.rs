@@ -71,6 +71,9 @@ pub struct ColumnMap {
     pub effort: Effort,
     /// Largest relative deviation of a time step from the first one.
     pub dt_tolerance: f64,
+    /// Reject columns the layout does not name (the sessions' fixed layout); loggers that
+    /// record more than the arm's state (RTDE) are read leniently.
+    pub strict: bool,
 }
 
 impl ColumnMap {
@@ -84,6 +87,7 @@ impl ColumnMap {
             qd: Some("qd{j}".into()),
             effort: Effort::Torque("tau{j}".into()),
             dt_tolerance: 0.01,
+            strict: true,
         }
     }
 
@@ -101,6 +105,7 @@ impl ColumnMap {
                 torque_constant,
             },
             dt_tolerance: 0.05,
+            strict: false,
         }
     }
 }
@@ -132,6 +137,22 @@ pub enum LogError {
         column: String,
         /// The header's columns.
         header: String,
+    },
+    /// A column the layout does not name.
+    #[error("{file}: line 1: unknown column `{column}` (expected {expected}; another layout needs an [input] section in the settings)")]
+    UnknownColumn {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+        /// The layout's columns.
+        expected: String,
+    },
+    /// The file is empty.
+    #[error("{file}: line 1: the file is empty (expected a header line, then one row per sample)")]
+    EmptyFile {
+        /// The file.
+        file: PathBuf,
     },
     /// A column appears twice in the header.
     #[error("{file}: line 1: column `{column}` appears twice")]
@@ -291,6 +312,9 @@ impl<const N: usize> LogReader<N> {
                 message: e.to_string(),
             })?
             .clone();
+        if header.is_empty() || header.iter().all(|h| h.is_empty()) {
+            return Err(LogError::EmptyFile { file });
+        }
         let mut seen = std::collections::HashSet::new();
         for h in header.iter() {
             if !h.is_empty() && !seen.insert(h) {
@@ -354,8 +378,37 @@ impl<const N: usize> LogReader<N> {
                 });
             }
         }
+        let time_col = find(&map.time)?;
+        if map.strict {
+            let mut used: Vec<usize> = vec![time_col];
+            for (k, row) in cols.iter().enumerate() {
+                if k == 1 && map.qd.is_none() {
+                    continue;
+                }
+                used.extend(row.iter());
+            }
+            if let Some((_, h)) = header.iter().enumerate().find(|(c, _)| !used.contains(c)) {
+                let expected = std::iter::once(map.time.clone())
+                    .chain(
+                        patterns
+                            .iter()
+                            .enumerate()
+                            .filter(|(k, _)| *k != 1 || map.qd.is_some())
+                            .map(|(_, p)| {
+                                format!("{}..{}", column_name(p, 0), column_name(p, N - 1))
+                            }),
+                    )
+                    .collect::<Vec<_>>()
+                    .join(",");
+                return Err(LogError::UnknownColumn {
+                    file,
+                    column: h.to_string(),
+                    expected,
+                });
+            }
+        }
         Ok(Self {
-            time_col: find(&map.time)?,
+            time_col,
             file,
             rdr,
             header,

@@ -239,6 +239,12 @@ pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
     if let Some(e) = monitor.finish() {
         out.episodes.push(e);
     }
+    // The monitor counts time from 0; report in the log's time.
+    if let Some(first) = log.first() {
+        for e in out.episodes.iter_mut() {
+            e.shift_time(first.t);
+        }
+    }
     out
 }
 

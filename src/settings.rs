@@ -426,6 +426,7 @@ impl InputSection {
                     qd: self.qd.clone(),
                     effort,
                     dt_tolerance: 0.01,
+                    strict: false,
                 }
             }
             other => return Err(format!("format `{other}`: expected csv, rtde or custom")),

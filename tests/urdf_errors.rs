@@ -266,3 +266,41 @@ fn fixed_links_are_merged() {
     );
     assert!((ga - gb).norm() < 1e-12 * gb.norm());
 }
+
+/// URDF link and joint names are unique; a repeated one is an error naming it (urdf-rs keeps
+/// both, and a later lookup by name would silently take one).
+#[test]
+fn duplicate_names_are_rejected() {
+    let text = two_link(
+        &good_inertial(),
+        "revolute",
+        "0 1 0",
+        &format!("<link name=\"l1\">{}</link>", good_inertial()),
+    );
+    let (e, m) = err_msg(load2(&text));
+    assert!(
+        matches!(e, UrdfError::DuplicateName { kind: "link", .. }),
+        "{m}"
+    );
+    assert!(m.contains("`l1`"), "{m}");
+}
+
+/// A file nested 20 000 elements deep is an error, not a stack overflow in the parser.
+#[test]
+fn deep_nesting_is_an_error() {
+    let text = format!(
+        "<robot name=\"r\">{}{}</robot>",
+        "<a>".repeat(20_000),
+        "</a>".repeat(20_000)
+    );
+    let (e, m) = err_msg(load2(&text));
+    assert!(matches!(e, UrdfError::TooDeep { .. }), "{m}");
+}
+
+/// An XML file that is not a robot says so (instead of reporting a cycle or a missing root).
+#[test]
+fn xml_that_is_not_a_robot_says_so() {
+    let (e, m) = err_msg(load2("<?xml version=\"1.0\"?><svg><rect/></svg>"));
+    assert!(matches!(e, UrdfError::NotARobot { .. }), "{m}");
+    assert!(m.contains("<svg>"), "{m}");
+}

@@ -137,6 +137,19 @@ impl<T: Scalar, const N: usize> Episode<T, N> {
         self.actions.iter().flatten()
     }
 
+    /// Moves every time of the episode by `offset` s (the monitor counts from 0; a log may
+    /// start at any time stamp).
+    pub fn shift_time(&mut self, offset: T) {
+        self.t_start += offset;
+        self.t_detect += offset;
+        if let Some(t) = self.t_end.as_mut() {
+            *t += offset;
+        }
+        for a in self.actions.iter_mut().flatten() {
+            a.time += offset;
+        }
+    }
+
     /// Duration, s, if ended.
     pub fn duration(&self) -> Option<T> {
         self.t_end.map(|e| e - self.t_start)

@@ -124,10 +124,10 @@ pub struct InputArgs {
     #[arg(long, value_enum)]
     pub format: Option<Format>,
     /// Gear ratios n_har of joints 1..6, comma separated (logs of motor currents).
-    #[arg(long, value_delimiter = ',', num_args = 6)]
+    #[arg(long, value_delimiter = ',')]
     pub gear_ratio: Option<Vec<f64>>,
     /// Torque constants K_dri of joints 1..6 in N·m/A, comma separated.
-    #[arg(long, value_delimiter = ',', num_args = 6)]
+    #[arg(long, value_delimiter = ',')]
     pub torque_constant: Option<Vec<f64>>,
 }
 
@@ -157,6 +157,18 @@ impl InputArgs {
     }
 
     pub fn column_map(&self, base: Option<&InputSection>) -> CliResult<ColumnMap> {
+        for (name, v) in [
+            ("--gear-ratio", &self.gear_ratio),
+            ("--torque-constant", &self.torque_constant),
+        ] {
+            if let Some(v) = v {
+                if v.len() != 6 || v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                    return Err(CliError(format!(
+                        "{name}: expected 6 positive numbers separated by commas, got {v:?}"
+                    )));
+                }
+            }
+        }
         self.section(base)
             .column_map()
             .map_err(|e| CliError(format!("input: {e}")))

@@ -186,6 +186,7 @@ fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> 
         }
     }
     let mut m = monitor(s, dt)?;
+    let t0 = first.t;
     let residuals = out.map(|dir| dir.join(format!("{name}.residuals.csv")));
     let tmp = match &residuals {
         Some(p) => {
@@ -239,6 +240,9 @@ fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> 
         handle(smp?)?;
     }
     episodes.extend(m.finish());
+    for e in episodes.iter_mut() {
+        e.shift_time(t0);
+    }
     if let Some(w) = writer {
         w.into_inner()
             .map_err(|e| csv_error(path, e))?
