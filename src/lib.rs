@@ -8,5 +8,6 @@ pub use observer_core;
 pub use robots;
 
 pub mod log;
+pub mod plot;
 pub mod replay;
 pub mod settings;

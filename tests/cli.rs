@@ -570,7 +570,14 @@ fn outputs_are_complete_or_absent() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["test_02.events.json", "test_02.residuals.csv"]);
+    assert_eq!(
+        names,
+        [
+            "test_02.events.json",
+            "test_02.png",
+            "test_02.residuals.csv"
+        ]
+    );
     let csv = std::fs::read_to_string(out.join("test_02.residuals.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 6116, "header + every sample");
     serde_json::from_str::<serde_json::Value>(

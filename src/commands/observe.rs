@@ -209,6 +209,7 @@ fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> 
         }
         None => None,
     };
+    let mut envelope = out.map(|_| tauwatch::plot::Envelope::new());
     let mut episodes = Vec::new();
     let mut faults = 0;
     let mut samples = 0;
@@ -219,6 +220,10 @@ fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> 
         faults += usize::from(o.fault.is_some());
         if let Some(e) = o.closed {
             episodes.push(e);
+        }
+        if let Some(env) = envelope.as_mut() {
+            let n1 = m.supervisor().lpob_thresholds();
+            env.push(smp.t, &o.lpob.into(), &o.impact.into(), &n1.into());
         }
         if let Some(w) = writer.as_mut() {
             row.clear();
@@ -255,6 +260,17 @@ fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> 
     if let Some(dir) = out {
         let json = events_json(&[(name.clone(), episodes.clone())]);
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
+        if let Some(env) = &envelope {
+            // Drawn under a temporary name, then renamed: never a half-written PNG.
+            let partial = dir.join(format!(".{name}.partial.png"));
+            let png = dir.join(format!("{name}.png"));
+            let drawn = tauwatch::plot::plot(&partial, &name, env, &episodes);
+            if let Err(e) = drawn {
+                let _ = std::fs::remove_file(&partial);
+                return Err(CliError(e.to_string()));
+            }
+            std::fs::rename(&partial, &png).map_err(|e| csv_error(&png, e))?;
+        }
     }
     Ok(Outcome {
         name,
