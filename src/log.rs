@@ -275,7 +275,7 @@ pub struct LogReader<const N: usize> {
     file: PathBuf,
     rdr: csv::Reader<Box<dyn Read>>,
     header: csv::StringRecord,
-    record: csv::StringRecord,
+    record: csv::ByteRecord,
     time_col: usize,
     time_scale: f64,
     cols: [[usize; N]; 3],
@@ -301,7 +301,7 @@ impl<const N: usize> LogReader<N> {
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(true)
             .delimiter(map.delimiter)
-            .trim(csv::Trim::All)
+            .trim(csv::Trim::Headers)
             .flexible(false)
             .from_reader(open(path)?);
         let header = rdr
@@ -412,7 +412,7 @@ impl<const N: usize> LogReader<N> {
             file,
             rdr,
             header,
-            record: csv::StringRecord::new(),
+            record: csv::ByteRecord::new(),
             time_scale: map.time_scale,
             cols,
             has_qd: map.qd.is_some(),
@@ -437,34 +437,37 @@ impl<const N: usize> LogReader<N> {
     }
 
     fn read_raw(&mut self) -> Result<Option<Raw<N>>, LogError> {
-        let more = self
-            .rdr
-            .read_record(&mut self.record)
-            .map_err(|e| LogError::Malformed {
-                file: self.file.clone(),
-                line: e.position().map_or(0, |p| p.line()),
-                message: match e.kind() {
-                    csv::ErrorKind::UnequalLengths {
-                        expected_len, len, ..
-                    } => format!(
-                        "{len} fields, expected {expected_len} (a truncated or malformed line)"
-                    ),
-                    _ => e.to_string(),
-                },
-            })?;
+        let more =
+            self.rdr
+                .read_byte_record(&mut self.record)
+                .map_err(|e| LogError::Malformed {
+                    file: self.file.clone(),
+                    line: e.position().map_or(0, |p| p.line()),
+                    message: match e.kind() {
+                        csv::ErrorKind::UnequalLengths {
+                            expected_len, len, ..
+                        } => format!(
+                            "{len} fields, expected {expected_len} (a truncated or malformed line)"
+                        ),
+                        _ => e.to_string(),
+                    },
+                })?;
         if !more {
             return Ok(None);
         }
         let line = self.record.position().map_or(0, |p| p.line());
+        // Byte records and fast-float2: no UTF-8 validation and a correctly rounded parse at a
+        // fraction of `str::parse`'s cost (parsing is most of a replay's time).
         let cell = |c: usize| -> Result<f64, LogError> {
-            let text = self.record.get(c).unwrap_or("");
-            match text.parse::<f64>() {
+            let bytes = self.record.get(c).unwrap_or(b"");
+            let text = bytes.trim_ascii();
+            match fast_float2::parse::<f64, _>(text) {
                 Ok(v) if v.is_finite() => Ok(v),
                 _ => Err(LogError::BadValue {
                     file: self.file.clone(),
                     line,
                     column: self.header.get(c).unwrap_or("?").to_string(),
-                    value: text.to_string(),
+                    value: String::from_utf8_lossy(bytes).into_owned(),
                 }),
             }
         };

@@ -33,9 +33,20 @@ impl<T: Scalar> StribeckParams<T> {
     }
 
     /// Eq. 35 with `sign` standing for sgn(q̇) (exact or smoothed).
+    #[inline]
     fn eval(&self, qd: T, sign: T) -> T {
-        let decay = (-(qd / self.stribeck_velocity).abs().powf(self.shape)).exp();
-        self.coulomb * sign + self.viscous * qd + self.stribeck * decay * sign
+        let base = self.coulomb * sign + self.viscous * qd;
+        if self.stribeck == T::zero() {
+            // Coulomb + viscous (what a linear identification gives): no exp/powf in the loop.
+            return base;
+        }
+        let x = (qd / self.stribeck_velocity).abs();
+        let decay = if self.shape == T::one() {
+            (-x).exp()
+        } else {
+            (-x.powf(self.shape)).exp()
+        };
+        base + self.stribeck * decay * sign
     }
 }
 
@@ -75,7 +86,13 @@ pub struct SmoothStribeck<T, const N: usize> {
 
 impl<T: Scalar, const N: usize> JointFriction<T, N> for SmoothStribeck<T, N> {
     fn friction(&self, qd: &SVector<T, N>) -> SVector<T, N> {
-        SVector::from_fn(|i, _| self.joints[i].eval(qd[i], (qd[i] / self.epsilon).tanh()))
+        SVector::from_fn(|i, _| {
+            let p = &self.joints[i];
+            if p.coulomb == T::zero() && p.stribeck == T::zero() {
+                return p.viscous * qd[i];
+            }
+            p.eval(qd[i], (qd[i] / self.epsilon).tanh())
+        })
     }
 }
 

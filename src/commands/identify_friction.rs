@@ -104,22 +104,34 @@ pub fn run(args: &Args) -> CliResult<()> {
         let st = fit_stribeck(levels, &lin).ok();
         let keep = st.as_ref().is_some_and(|s| prefer_stribeck(&lin, s));
         let model = if keep { "stribeck" } else { "coulomb_viscous" };
+        // A Stribeck fit with λ3 < 0 or λ4 ≤ 0 (or a runaway λ3) says the data has no low-speed
+        // excess: it is reported as such, not as numbers.
+        let physical = |s: &robots::friction_id::StribeckFit| {
+            s.converged
+                && s.lambda3 >= 0.0
+                && s.lambda4 > 0.0
+                && s.lambda3 < 10.0 * lin.coulomb.abs().max(1.0)
+        };
+        let st = st.filter(physical);
         let (l, r) = match &st {
             Some(s) => ([s.lambda1, s.lambda2, s.lambda3, s.lambda4], s.rms_residual),
             None => ([f64::NAN; 4], f64::NAN),
         };
+        let stribeck_cols = if st.is_some() {
+            format!(
+                "{:>8.4} {:>8.4} {:>8.4} {:>8.3} {:>9.4}",
+                l[0], l[1], l[2], l[3], r
+            )
+        } else {
+            format!("{:>45}", "no Stribeck effect (Eq. 36 fit unphysical)")
+        };
         println!(
-            "{:>5} {:>6} {:>10.4} {:>12.4} {:>9.4}   {:>8.4} {:>8.4} {:>8.4} {:>8.3} {:>9.4}   {model}",
+            "{:>5} {:>6} {:>10.4} {:>12.4} {:>9.4}   {stribeck_cols}   {model}",
             joint + 1,
             levels.len(),
             lin.coulomb,
             lin.viscous,
             lin.rms_residual,
-            l[0],
-            l[1],
-            l[2],
-            l[3],
-            r
         );
         let _ = writeln!(text, "\n[[joint]]  # from {}", logs.join(", "));
         let _ = writeln!(text, "joint = {}  # 1-based", joint + 1);
