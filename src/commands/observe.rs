@@ -164,7 +164,12 @@ fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError(format!("{}: {e}", path.display()))
 }
 
-fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> {
+fn replay_log(
+    s: &Setup,
+    path: &Path,
+    out: Option<&Path>,
+    progress: &indicatif::ProgressBar,
+) -> CliResult<Outcome> {
     let name = log_name(path);
     let mut reader = LogReader::<6>::open(path, &s.map)?;
     // The first sample alone does not give the period: read two, then build the monitor.
@@ -217,6 +222,9 @@ fn replay_log(s: &Setup, path: &Path, out: Option<&Path>) -> CliResult<Outcome> 
     let mut handle = |smp: tauwatch::log::Sample<6>| -> CliResult<()> {
         let o = m.step(&smp.q, &smp.qd, &smp.tau);
         samples += 1;
+        if samples % 65_536 == 0 {
+            progress.inc(65_536);
+        }
         faults += usize::from(o.fault.is_some());
         if let Some(e) = o.closed {
             episodes.push(e);
@@ -306,9 +314,23 @@ pub fn run(args: &Args) -> CliResult<()> {
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| csv_error(dir, e))?;
     }
+    // Logs replay in parallel (one per core, rayon); results are reported in the order given.
+    // Progress (samples replayed) goes to stderr, and only when it is a terminal.
+    let progress = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        indicatif::ProgressBar::new_spinner().with_message("samples replayed")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    use rayon::prelude::*;
+    let results: Vec<CliResult<Outcome>> = args
+        .logs
+        .par_iter()
+        .map(|path| replay_log(&s, path, args.out.as_deref(), &progress))
+        .collect();
+    progress.finish_and_clear();
     let mut all = Vec::new();
-    for path in &args.logs {
-        let o = replay_log(&s, path, args.out.as_deref())?;
+    for r in results {
+        let o = r?;
         if !args.json {
             for e in &o.episodes {
                 println!("{}: {e}", o.name);
