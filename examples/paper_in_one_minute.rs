@@ -25,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         kp: V6::from([400.0, 400.0, 300.0, 50.0, 50.0, 20.0]),
         kd: V6::from([40.0, 40.0, 30.0, 5.0, 5.0, 2.0]),
     };
-    let mut sim = Simulator::new(builtin::UR5, NoFriction, gains, motion, dt, 10);
+    let mut sim = Simulator::new(builtin::UR5, NoFriction, gains, motion, dt, 10)?;
     let down = Vector3::new(0.0, 0.0, -1.0);
     sim.push(ExternalForce {
         link: 3,
@@ -36,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             duration: 1.5,
             peak: 30.0,
         },
-    });
+    })?;
     sim.push(ExternalForce {
         link: 2,
         point: Vector3::new(0.0, 0.0, 0.2),
@@ -46,7 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             duration: 0.02,
             peak: 120.0,
         },
-    });
+    })?;
 
     let thresholds = V6::from([5.0, 5.0, 5.0, 2.0, 2.0, 2.0]);
     let mut sup = SupervisorOptions::new(thresholds, thresholds);

@@ -101,9 +101,10 @@ fn simulate(
     seconds: f64,
     seed: u64,
 ) -> (Vec<Sample<6>>, Vec<SimSample<6>>) {
-    let mut sim = Simulator::new(plant_model(), plant_friction(), gains(), trajectory, DT, 10);
+    let mut sim =
+        Simulator::new(plant_model(), plant_friction(), gains(), trajectory, DT, 10).unwrap();
     for f in forces {
-        sim.push(*f);
+        sim.push(*f).unwrap();
     }
     let truth = sim.run(seconds).expect("the simulation stays physical");
     let mut noise = Noise(seed);
@@ -273,7 +274,8 @@ fn impact_run() -> Vec<SimSample<6>> {
         ),
         DT,
         10,
-    );
+    )
+    .unwrap();
     sim.push(force(
         2,
         0.2,
@@ -283,7 +285,8 @@ fn impact_run() -> Vec<SimSample<6>> {
             duration: 0.02,
             peak: 150.0,
         },
-    ));
+    ))
+    .unwrap();
     sim.run(3.0).unwrap()
 }
 
@@ -486,4 +489,49 @@ fn unstable_filters_are_rejected() {
     unstable(ConvolutionObserver::new(d(), NoFriction, Unstable::new(100.0), o).map(|_| ()));
     unstable(ConvolutionObserver::new(d(), NoFriction, Integrator::new(100.0), o).map(|_| ()));
     assert!(ConvolutionObserver::new(d(), NoFriction, LowPass1::new(100.0), o).is_ok());
+}
+
+/// The simulator validates its arguments (the simulate issue): a force on link 0 or 7 of a
+/// 6-joint arm, dt = 0 or < 0, no substeps, a zero direction, a negative duration are typed
+/// errors, not a panic, an endless loop or an empty run.
+#[test]
+fn simulator_arguments_are_validated() {
+    use robots::simulation::SimError;
+    let traj = motion([0.0; 6], [0.1; 6], 0.1, 1.0);
+    let new =
+        |dt: f64, sub: usize| Simulator::new(builtin::UR5, NoFriction, gains(), traj, dt, sub);
+    assert!(matches!(new(0.0, 10), Err(SimError::Period(_))));
+    assert!(matches!(new(-1e-3, 10), Err(SimError::Period(_))));
+    assert!(matches!(new(f64::NAN, 10), Err(SimError::Period(_))));
+    assert!(matches!(new(1e-3, 0), Err(SimError::Substeps)));
+    let mut sim = new(1e-3, 10).unwrap();
+    let hit = |link: usize, dir: [f64; 3], duration: f64| ExternalForce {
+        link,
+        point: Vector3::new(0.0, 0.0, 0.1),
+        direction: Vector3::from(dir),
+        profile: ForceProfile::HalfSine {
+            start: 0.5,
+            duration,
+            peak: 100.0,
+        },
+    };
+    assert!(matches!(
+        sim.push(hit(0, [0.0, 0.0, 1.0], 0.02)),
+        Err(SimError::Link { link: 0, links: 6 })
+    ));
+    assert!(matches!(
+        sim.push(hit(7, [0.0, 0.0, 1.0], 0.02)),
+        Err(SimError::Link { link: 7, .. })
+    ));
+    assert!(sim.push(hit(3, [0.0, 0.0, 0.0], 0.02)).is_err());
+    assert!(sim.push(hit(3, [0.0, 0.0, 1.0], -0.02)).is_err());
+    assert!(sim.push(hit(3, [0.0, 0.0, 1.0], 0.02)).is_ok());
+    assert!(sim.run(-1.0).is_err());
+    assert!(sim.run(f64::INFINITY).is_err());
+    assert_eq!(sim.run(0.01).unwrap().len(), 10);
+    let bad_gains = PdGains {
+        kp: V6::repeat(f64::NAN),
+        kd: V6::zeros(),
+    };
+    assert!(Simulator::new(builtin::UR5, NoFriction, bad_gains, traj, 1e-3, 10).is_err());
 }

@@ -38,6 +38,48 @@ impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
     pub fn split_mut(&mut self) -> (&SerialChain<T, N>, &mut ChainData<T, N>) {
         (&self.model, &mut self.data)
     }
+
+    /// Inverse dynamics τ = M(q)q̈ + C(q,q̇)q̇ + G(q) (RNEA).
+    pub fn rnea(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        crate::rnea::rnea(&self.model, &mut self.data, q, qd, qdd)
+    }
+
+    /// C(q,q̇)q̇ + G(q): the torque at zero acceleration (Pinocchio's `nonLinearEffects`).
+    pub fn nonlinear_effects(&mut self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        crate::rnea::nonlinear_effects(&self.model, &mut self.data, q, qd)
+    }
+
+    /// The Christoffel Coriolis matrix C(q, q̇) (Ṁ = C + Cᵀ).
+    pub fn coriolis_matrix(&mut self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SMatrix<T, N, N> {
+        crate::coriolis::coriolis_matrix(&self.model, &mut self.data, q, qd)
+    }
+
+    /// C(q,q̇)·q̇, the Coriolis and centrifugal torque.
+    pub fn coriolis_times_velocity(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        self.nonlinear_effects(q, qd) - observer_terms::gravity(&self.model, &mut self.data, q)
+    }
+
+    /// Forward dynamics q̈ = M⁻¹(τ − C q̇ − G).
+    ///
+    /// # Errors
+    /// [`crate::SingularMassMatrix`] if M(q) is not positive definite.
+    pub fn forward_dynamics(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, crate::SingularMassMatrix> {
+        crate::forward_dynamics(&self.model, &mut self.data, q, qd, tau)
+    }
 }
 
 impl<T: Scalar, const N: usize> Inertia<T, N> for ChainDynamics<T, N> {

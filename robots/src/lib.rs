@@ -27,3 +27,8 @@ pub use chain_dynamics::ChainDynamics;
 pub use chain_spec::{JointKind, UrdfError};
 pub use data::ChainData;
 pub use forward_dynamics::{forward_dynamics, SingularMassMatrix};
+/// The dynamics traits [`ChainDynamics`] implements, so that a user of this crate alone can call
+/// `dynamics.mass_matrix(&q)` without naming observer-core.
+pub use observer_core::{
+    CoriolisTranspose, Gravity, Inertia, JointFriction, ObserverDynamics, ObserverTerms, Scalar,
+};

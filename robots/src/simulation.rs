@@ -127,6 +127,56 @@ pub struct Sample<const N: usize> {
     pub tau_ext: SVector<f64, N>,
 }
 
+/// Why a simulation could not be set up or run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The sample period is not finite and positive.
+    #[error("sample period dt = {0} s: expected a finite value > 0")]
+    Period(f64),
+    /// No substep.
+    #[error("substeps = 0: expected at least one RK4 step per sample")]
+    Substeps,
+    /// A force on a link the arm does not have.
+    #[error("a force on link {link}: the arm's links are 1..={links}")]
+    Link {
+        /// The link given.
+        link: usize,
+        /// The arm's links.
+        links: usize,
+    },
+    /// A force or trajectory value out of range.
+    #[error("{field} = {value}: expected {expected}")]
+    Invalid {
+        /// The field.
+        field: &'static str,
+        /// The value.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The state became non-physical (it diverged).
+    #[error(transparent)]
+    Singular(#[from] SingularMassMatrix),
+}
+
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SimError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::Invalid {
+            field,
+            value,
+            expected,
+        })
+    }
+}
+
 /// The simulator: model, plant friction, controller, trajectory and forces.
 #[derive(Clone, Debug)]
 pub struct Simulator<Fr, const N: usize> {
@@ -146,6 +196,10 @@ pub struct Simulator<Fr, const N: usize> {
 impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
     /// Starts at rest at the trajectory's start, sampling every `dt` s with `substeps` RK4 steps
     /// in between.
+    ///
+    /// # Errors
+    /// [`SimError`] for a period that is not finite and positive, no substep, gains or a
+    /// trajectory with non-finite or negative values.
     pub fn new(
         model: SerialChain<f64, N>,
         friction: Fr,
@@ -153,8 +207,32 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
         trajectory: PointToPoint<N>,
         dt: f64,
         substeps: usize,
-    ) -> Self {
-        Self {
+    ) -> Result<Self, SimError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(SimError::Period(dt));
+        }
+        if substeps == 0 {
+            return Err(SimError::Substeps);
+        }
+        for v in gains.kp.iter().chain(gains.kd.iter()) {
+            check("gain", *v, *v >= 0.0, "a finite gain ≥ 0")?;
+        }
+        for v in trajectory.from.iter().chain(trajectory.to.iter()) {
+            check("trajectory position", *v, true, "a finite angle")?;
+        }
+        check(
+            "trajectory.start",
+            trajectory.start,
+            trajectory.start >= 0.0,
+            "a finite time ≥ 0",
+        )?;
+        check(
+            "trajectory.duration",
+            trajectory.duration,
+            trajectory.duration > 0.0,
+            "a finite duration > 0",
+        )?;
+        Ok(Self {
             model,
             data: ChainData::new(),
             friction,
@@ -164,14 +242,58 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
             trajectory,
             forces: Vec::new(),
             dt,
-            substeps: substeps.max(1),
+            substeps,
             t: 0.0,
-        }
+        })
     }
 
     /// Adds an external force.
-    pub fn push(&mut self, f: ExternalForce) {
-        self.forces.push(f);
+    ///
+    /// # Errors
+    /// [`SimError`] for a link outside 1..=N, a zero or non-finite direction or point, or a
+    /// profile with a negative or non-finite start, duration or peak.
+    pub fn push(&mut self, f: ExternalForce) -> Result<(), SimError> {
+        if !(1..=N).contains(&f.link) {
+            return Err(SimError::Link {
+                link: f.link,
+                links: N,
+            });
+        }
+        for v in f.point.iter().chain(f.direction.iter()) {
+            check("force point/direction", *v, true, "finite coordinates")?;
+        }
+        let norm = f.direction.norm();
+        check(
+            "force direction norm",
+            norm,
+            norm > 0.0,
+            "a non-zero direction",
+        )?;
+        let (start, duration, peak) = match f.profile {
+            ForceProfile::RaisedCosine {
+                start,
+                duration,
+                peak,
+            }
+            | ForceProfile::HalfSine {
+                start,
+                duration,
+                peak,
+            } => (start, duration, peak),
+        };
+        check("force start", start, start >= 0.0, "a finite time ≥ 0")?;
+        check(
+            "force duration",
+            duration,
+            duration > 0.0,
+            "a finite duration > 0",
+        )?;
+        check("force peak", peak, true, "a finite force, N")?;
+        self.forces.push(ExternalForce {
+            direction: f.direction / norm,
+            ..f
+        });
+        Ok(())
     }
 
     fn control(&mut self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
@@ -226,8 +348,8 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
     /// it), while the external force and friction act continuously.
     ///
     /// # Errors
-    /// [`SingularMassMatrix`] if the state became non-physical (e.g. it diverged).
-    pub fn step(&mut self) -> Result<Sample<N>, SingularMassMatrix> {
+    /// [`SimError::Singular`] if the state became non-physical (e.g. it diverged).
+    pub fn step(&mut self) -> Result<Sample<N>, SimError> {
         let s = self.sample();
         let h = self.dt / self.substeps as f64;
         for _ in 0..self.substeps {
@@ -250,8 +372,14 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
     /// Runs for `duration` s and returns the samples.
     ///
     /// # Errors
-    /// As [`step`](Self::step).
-    pub fn run(&mut self, duration: f64) -> Result<Vec<Sample<N>>, SingularMassMatrix> {
+    /// [`SimError::Invalid`] for a negative or non-finite duration; as [`step`](Self::step).
+    pub fn run(&mut self, duration: f64) -> Result<Vec<Sample<N>>, SimError> {
+        check(
+            "duration",
+            duration,
+            duration >= 0.0,
+            "a finite duration ≥ 0 s",
+        )?;
         let n = (duration / self.dt).round() as usize;
         (0..n).map(|_| self.step()).collect()
     }

@@ -57,9 +57,9 @@ pub fn run_with<Fr: JointFriction<f64, 6>>(
     forces: &[ExternalForce],
     duration: f64,
 ) -> Vec<Sample<6>> {
-    let mut sim = Simulator::new(builtin::UR5, friction, gains(), motion(), DT, 10);
+    let mut sim = Simulator::new(builtin::UR5, friction, gains(), motion(), DT, 10).unwrap();
     for f in forces {
-        sim.push(*f);
+        sim.push(*f).unwrap();
     }
     sim.run(duration).expect("simulation stays physical")
 }
