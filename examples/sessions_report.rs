@@ -4,8 +4,7 @@
 //! (each DIR one session, e.g. `../shared/scenarios/sessions/clean`).
 #[path = "../tests/common/pipeline.rs"]
 mod pipeline;
-#[path = "../tests/common/scoring.rs"]
-mod scoring;
+use tauwatch::scoring;
 
 use std::path::Path;
 

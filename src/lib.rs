@@ -10,4 +10,6 @@ pub use robots;
 pub mod log;
 pub mod plot;
 pub mod replay;
+pub mod scenarios;
+pub mod scoring;
 pub mod settings;

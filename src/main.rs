@@ -27,6 +27,8 @@ enum Command {
     Calibrate(commands::calibrate::Args),
     /// Replay logs through the detector and report episodes.
     Observe(commands::observe::Args),
+    /// Reproduce the paper's experiments on a simulated arm, with a report folder.
+    Simulate(commands::simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::IdentifyFriction(a) => commands::identify_friction::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Observe(a) => commands::observe::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

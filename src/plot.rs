@@ -14,7 +14,7 @@ use plotters::prelude::*;
 /// Most bins kept per trace.
 pub const MAX_BINS: usize = 4096;
 
-const SERIES: usize = 3; // LPOB, impact band, N1
+const SERIES: usize = 4; // LPOB, impact band, N1, true external torque (NaN: unknown)
 const N: usize = 6;
 
 #[derive(Clone, Copy)]
@@ -48,13 +48,34 @@ impl Envelope {
 
     /// One sample: time, LPOB, impact band, the N1 in force.
     pub fn push(&mut self, t: f64, lpob: &[f64; N], impact: &[f64; N], n1: &[f64; N]) {
-        let v = [*lpob, *impact, *n1];
+        self.push_with_truth(t, lpob, impact, n1, &[f64::NAN; N]);
+    }
+
+    /// One sample with the true external torque (simulations).
+    pub fn push_with_truth(
+        &mut self,
+        t: f64,
+        lpob: &[f64; N],
+        impact: &[f64; N],
+        n1: &[f64; N],
+        truth: &[f64; N],
+    ) {
+        let v = [*lpob, *impact, *n1, *truth];
         match self.bins.last_mut() {
             Some(b) if b.count < self.width => {
                 for s in 0..SERIES {
                     for j in 0..N {
-                        b.lo[s][j] = b.lo[s][j].min(v[s][j]);
-                        b.hi[s][j] = b.hi[s][j].max(v[s][j]);
+                        // NaN-aware: a NaN bin stays NaN only until a number arrives.
+                        b.lo[s][j] = if b.lo[s][j].is_nan() {
+                            v[s][j]
+                        } else {
+                            b.lo[s][j].min(v[s][j])
+                        };
+                        b.hi[s][j] = if b.hi[s][j].is_nan() {
+                            v[s][j]
+                        } else {
+                            b.hi[s][j].max(v[s][j])
+                        };
                     }
                 }
                 b.count += 1;
@@ -138,7 +159,7 @@ pub fn plot(
     let (header, body) = root.split_vertically(40);
     header
         .draw_text(
-            &format!("{title}: LPOB residual (blue), impact band (orange), ±N1 (grey); contacts green, collisions red"),
+            &format!("{title}: LPOB residual (blue), impact band (orange), true external torque (black, simulations), ±N1 (grey); contacts green, collisions red"),
             &("sans-serif", 18).into_font().color(&BLACK),
             (10, 10),
         )
@@ -198,6 +219,11 @@ pub fn plot(
                     .draw_series(LineSeries::new(line(s, lo), color.stroke_width(1)))
                     .map_err(|e| err(&e))?;
             }
+        }
+        for lo in [false, true] {
+            chart
+                .draw_series(LineSeries::new(line(3, lo), BLACK.stroke_width(1)))
+                .map_err(|e| err(&e))?;
         }
         for sign in [1.0, -1.0] {
             chart

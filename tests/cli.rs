@@ -599,3 +599,48 @@ fn outputs_are_complete_or_absent() {
     assert_eq!(code, 2);
     assert_eq!(std::fs::read_to_string(&detector).unwrap(), "previous");
 }
+
+/// `tauwatch simulate` on one of the paper's scenarios: exit 0, the summary table, and the
+/// report folder with the trace CSV, the events JSON (one collision, link 3) and the PNG plot;
+/// an unknown scenario is an error naming the known ones.
+#[test]
+fn simulate_writes_a_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    let (code, stdout, err) = run(&[
+        "simulate",
+        "--scenario",
+        "collision-reaction",
+        "--out",
+        s(&out),
+    ]);
+    println!("{stdout}{err}");
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("| collision-reaction | 1/1 | 1/1 | 0 |"),
+        "{stdout}"
+    );
+    for f in [
+        "collision-reaction.csv",
+        "collision-reaction.events.json",
+        "collision-reaction.png",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("collision-reaction.events.json")).unwrap(),
+    )
+    .unwrap();
+    let events = v["events"].as_array().unwrap();
+    assert_eq!(events.len(), 1);
+    assert_eq!(events[0]["kind"], "collision");
+    assert_eq!(events[0]["link"], 3);
+    fails_with(
+        &["simulate", "--scenario", "nope", "--out", s(&out)],
+        &["nope", "collision-reaction"],
+    );
+    fails_with(
+        &["simulate", "--noise", "-1", "--out", s(&out)],
+        &["--noise"],
+    );
+}

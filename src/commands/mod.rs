@@ -4,3 +4,4 @@ pub mod calibrate;
 pub mod common;
 pub mod identify_friction;
 pub mod observe;
+pub mod simulate;

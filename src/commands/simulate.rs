@@ -1,0 +1,297 @@
+//! `tauwatch simulate`: the paper's experiments (Sect. 5.3–5.5) on a simulated arm that differs
+//! from its model, calibrated and replayed as a user would, with a report folder; `--suite N`
+//! adds a seeded randomized evaluation.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::Args as ClapArgs;
+use observer_core::EpisodeKind;
+use tauwatch::replay::{build_monitor, calibrate, friction_model};
+use tauwatch::scenarios::{
+    paper_scenarios, perturbed, random_scenario, run_scenario, simulate, Noise, Scenario,
+    SimSettings,
+};
+use tauwatch::scoring::{Score, TABLE_HEADER};
+
+use super::common::{write_atomic, CliError, CliResult, Robot};
+
+/// Reproduce the paper's experiments on a simulated arm (with noise and model mismatch) and
+/// write a report folder: CSV traces, events JSON and PNG plots per scenario.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// Built-in arm (its joint layout must suit the scenarios' poses; the UR5's does).
+    #[arg(long, value_enum, default_value = "ur5")]
+    pub robot: Robot,
+    /// Scenarios to run (default: all); `--list` shows them.
+    #[arg(long, value_name = "NAME")]
+    pub scenario: Vec<String>,
+    /// List the scenarios and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Also run N seeded randomized runs (a third collision-free, a third pushes, a third
+    /// impacts) and report delay percentiles, accuracies and false alarms per hour.
+    #[arg(long, value_name = "N")]
+    pub suite: Option<usize>,
+    /// Torque noise σ, N·m.
+    #[arg(long, default_value_t = 0.1)]
+    pub noise: f64,
+    /// Relative mass and centre-of-mass error of the simulated arm.
+    #[arg(long, default_value_t = 0.05)]
+    pub mismatch: f64,
+    /// Coulomb friction of the simulated heavy joints, N·m (the observer knows it to 10 %).
+    #[arg(long, default_value_t = 0.0)]
+    pub friction: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Report folder.
+    #[arg(long, default_value = "tauwatch-report")]
+    pub out: PathBuf,
+}
+
+fn settings(args: &Args, seed: u64) -> CliResult<SimSettings> {
+    for (name, v, max) in [
+        ("--noise", args.noise, 10.0),
+        ("--mismatch", args.mismatch, 0.5),
+        ("--friction", args.friction, 20.0),
+    ] {
+        if !(v >= 0.0 && v <= max) {
+            return Err(CliError(format!(
+                "{name} {v}: expected a value in [0, {max}]"
+            )));
+        }
+    }
+    Ok(SimSettings {
+        tau_noise: args.noise,
+        mismatch: args.mismatch,
+        friction: args.friction,
+        seed,
+        ..SimSettings::default()
+    })
+}
+
+/// Replays a scenario's test run again to write its traces and plot.
+fn report(
+    dir: &Path,
+    model: &robots::SerialChain<f64, 6>,
+    sc: &Scenario,
+    s: &SimSettings,
+) -> CliResult<()> {
+    let err = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", sc.name));
+    let mut rng = Noise::new(s.seed);
+    let plant = perturbed(model, s.mismatch, &mut rng);
+    let free = simulate(&plant, sc.motion, &[], sc.seconds, s, &mut rng).map_err(|e| err(&e))?;
+    let fc = [1.0, 1.0, 1.0, 0.3, 0.3, 0.3].map(|x: f64| x * s.friction * 0.9);
+    let friction = friction_model(&fc, &fc);
+    let cal = calibrate(
+        *model,
+        friction,
+        1e-3,
+        &[(&free.log, &[])],
+        Default::default(),
+    )?;
+    let run =
+        simulate(&plant, sc.motion, &sc.forces, sc.seconds, s, &mut rng).map_err(|e| err(&e))?;
+    let mut m = build_monitor(
+        cal.model,
+        friction,
+        1e-3,
+        cal.calibration.supervisor_options(),
+    )?;
+    let mut env = tauwatch::plot::Envelope::new();
+    let mut csv = String::from("t");
+    for p in ["lpob", "bpob", "impact", "tau_ext"] {
+        for j in 1..=6 {
+            let _ = write!(csv, ",{p}{j}");
+        }
+    }
+    csv.push('\n');
+    let mut episodes = Vec::new();
+    for (smp, truth) in run.log.iter().zip(&run.tau_ext) {
+        let o = m.step(&smp.q, &smp.qd, &smp.tau);
+        episodes.extend(o.closed);
+        let n1 = m.supervisor().lpob_thresholds();
+        env.push_with_truth(
+            smp.t,
+            &o.lpob.into(),
+            &o.impact.into(),
+            &n1.into(),
+            &(*truth).into(),
+        );
+        let _ = write!(csv, "{}", smp.t);
+        for v in [&o.lpob, &o.bpob, &o.impact, truth] {
+            for x in v.iter() {
+                let _ = write!(csv, ",{x:.5}");
+            }
+        }
+        csv.push('\n');
+    }
+    episodes.extend(m.finish());
+    write_atomic(&dir.join(format!("{}.csv", sc.name)), csv.as_bytes())?;
+    let mut events = Vec::new();
+    for e in &episodes {
+        let mut j = String::new();
+        let _ = e.write_json(&mut j);
+        events.push(serde_json::from_str::<serde_json::Value>(&j).unwrap_or_default());
+    }
+    let doc = serde_json::json!({ "events": events });
+    write_atomic(
+        &dir.join(format!("{}.events.json", sc.name)),
+        (serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n").as_bytes(),
+    )?;
+    let partial = dir.join(format!(".{}.partial.png", sc.name));
+    tauwatch::plot::plot(&partial, &sc.name, &env, &episodes).map_err(|e| err(&e))?;
+    std::fs::rename(&partial, dir.join(format!("{}.png", sc.name))).map_err(|e| err(&e))?;
+    Ok(())
+}
+
+fn row(name: &str, score: &Score) -> String {
+    score.row(name)
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> CliResult<()> {
+    let all = paper_scenarios();
+    if args.list {
+        for s in &all {
+            println!("{:<26} {}", s.name, s.description);
+        }
+        return Ok(());
+    }
+    let chosen: Vec<&Scenario> = if args.scenario.is_empty() {
+        all.iter().collect()
+    } else {
+        let mut v = Vec::new();
+        for name in &args.scenario {
+            let s = all.iter().find(|s| &s.name == name).ok_or_else(|| {
+                CliError(format!(
+                    "--scenario {name}: unknown; expected one of {}",
+                    all.iter()
+                        .map(|s| s.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?;
+            v.push(s);
+        }
+        v
+    };
+    let model = args.robot.model();
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError(format!("{}: {e}", args.out.display())))?;
+    let s = settings(args, args.seed)?;
+    println!(
+        "{} on a simulated arm: torque noise {} N·m, mass/COM mismatch {} %, joint friction {} N·m; seed {}\n",
+        args.robot.name(),
+        s.tau_noise,
+        100.0 * s.mismatch,
+        s.friction,
+        s.seed
+    );
+    println!("{TABLE_HEADER}");
+    let mut total = Score::default();
+    for sc in &chosen {
+        let o = run_scenario(&model, sc, &s).map_err(|e| CliError(format!("{}: {e}", sc.name)))?;
+        println!("{}", row(&sc.name, &o.score));
+        for p in &o.score.problems {
+            eprintln!("  {p}");
+        }
+        report(&args.out, &model, sc, &s)?;
+        total.merge(&o.score);
+    }
+    println!("{}", row("all scenarios", &total));
+    if let Some(n) = args.suite {
+        suite(args, &model, n)?;
+    }
+    println!("\nreport: {}", args.out.display());
+    Ok(())
+}
+
+fn percentile(v: &[f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = v.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[((p / 100.0) * (v.len() - 1) as f64).round() as usize]
+}
+
+fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResult<()> {
+    let mut rng = Noise::new(args.seed ^ 0x5eed);
+    let mut total = Score::default();
+    let mut free_seconds = 0.0;
+    let mut free_alarms = 0;
+    let mut skipped = 0;
+    let mut impacts = 0;
+    let mut impacts_found = 0;
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        indicatif::ProgressBar::new(n as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    // Draw every scenario first (one generator, so a seed gives the same suite), then run them
+    // in parallel (rayon).
+    let drawn: Vec<Scenario> = (0..n).map(|i| random_scenario(i, &mut rng)).collect();
+    use rayon::prelude::*;
+    let outcomes: Vec<CliResult<tauwatch::scenarios::Outcome>> = drawn
+        .par_iter()
+        .enumerate()
+        .map(|(i, sc)| {
+            let s = settings(args, args.seed.wrapping_add(1000 + i as u64))?;
+            let o = run_scenario(model, sc, &s).map_err(|e| CliError(format!("{}: {e}", sc.name)));
+            bar.inc(1);
+            o
+        })
+        .collect();
+    for (sc, o) in drawn.iter().zip(outcomes) {
+        let o = o?;
+        // As in the sessions: a force whose torque stays below 3 N·m on every joint (its line
+        // passes near the axes) is not an event a detector can be asked to see.
+        if o.run
+            .truth
+            .iter()
+            .any(|t| t.peak_tau.iter().cloned().fold(0.0, f64::max) < 3.0)
+        {
+            skipped += 1;
+            continue;
+        }
+        for t in &o.run.truth {
+            if t.kind == EpisodeKind::Collision {
+                impacts += 1;
+            }
+        }
+        impacts_found += o.score.collisions_found;
+        if sc.forces.is_empty() {
+            free_seconds += 2.0 * sc.seconds;
+            free_alarms += o.score.false_alarms;
+        } else {
+            free_seconds += sc.seconds; // the collision-free twin
+        }
+        total.merge(&o.score);
+    }
+    bar.finish_and_clear();
+    let d = &total.delays_ms;
+    println!("\nsuite: {n} seeded runs ({skipped} redrawn-out: < 3 N·m on every joint)");
+    println!("| impacts detected | delay p50 / p90 / max (ms) | distinction | isolation | false alarms | collision-free motion |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    println!(
+        "| {impacts_found}/{impacts} | {:.1} / {:.1} / {:.1} | {}/{} ({:.1} %) | {}/{} ({:.1} %) | {} ({:.1} per hour; {free_alarms} in collision-free runs) | {:.2} h |",
+        percentile(d, 50.0),
+        percentile(d, 90.0),
+        percentile(d, 100.0),
+        total.kind_right,
+        total.found,
+        100.0 * total.kind_right as f64 / total.found.max(1) as f64,
+        total.link_right,
+        total.found,
+        100.0 * total.link_right as f64 / total.found.max(1) as f64,
+        total.false_alarms,
+        total.false_alarms as f64 / (free_seconds / 3600.0).max(1e-9),
+        free_seconds / 3600.0
+    );
+    for p in total.problems.iter().take(20) {
+        eprintln!("  {p}");
+    }
+    Ok(())
+}

@@ -1,0 +1,497 @@
+//! The paper's experiments (Sect. 5.3–5.5) as named, seeded simulations on the built-in UR5,
+//! and a randomized evaluation suite, behind `tauwatch simulate`.
+//!
+//! Every run follows the same path a user's arm does: a simulated arm that differs from the
+//! model (masses and centres of mass perturbed by `mismatch`), measured with noise, is first
+//! run collision-free on the scenario's motion; the library calibrates the detector on that
+//! log; then the run with the scenario's forces is replayed and scored against its truth.
+
+use nalgebra::{SVector, Vector3};
+use observer_core::{CalibrationOptions, EpisodeKind};
+use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::simulation::{ExternalForce, ForceProfile, PdGains, PointToPoint, SimError, Simulator};
+use robots::SerialChain;
+
+use crate::log::Sample;
+use crate::replay::{build_monitor, calibrate, friction_model, replay, ReplayError};
+use crate::scoring::{Score, TruthEvent};
+
+/// A deterministic normal generator (xorshift64* and Box–Muller): runs repeat for a seed.
+#[derive(Clone, Debug)]
+pub struct Noise(u64);
+
+impl Noise {
+    /// From a seed (any value).
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
+    }
+    /// Uniform in (0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    /// Standard normal.
+    pub fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    }
+    /// A vector of N(0, σ²).
+    pub fn vector(&mut self, sigma: f64) -> SVector<f64, 6> {
+        SVector::from_fn(|_, _| sigma * self.normal())
+    }
+}
+
+/// Measurement and plant settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimSettings {
+    /// Torque (motor-current) noise σ, N·m.
+    pub tau_noise: f64,
+    /// Position noise σ, rad.
+    pub q_noise: f64,
+    /// Velocity noise σ, rad/s.
+    pub qd_noise: f64,
+    /// Torque quantization step, N·m (the current sensor's resolution × gear × K).
+    pub tau_step: f64,
+    /// Encoder resolution, rad.
+    pub q_step: f64,
+    /// Relative mass error of the simulated arm (and centre-of-mass shift, × 0.2 m).
+    pub mismatch: f64,
+    /// Coulomb friction of the simulated joints, N·m (viscous = the same number in N·m·s/rad);
+    /// the observer compensates it with a 10 % error.
+    pub friction: f64,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for SimSettings {
+    /// 0.1 N·m torque noise, 1e-5 rad and 2e-4 rad/s, 1 mN·m and 1 µrad resolution, 5 %
+    /// mass/COM mismatch, no joint friction.
+    fn default() -> Self {
+        Self {
+            tau_noise: 0.1,
+            q_noise: 1e-5,
+            qd_noise: 2e-4,
+            tau_step: 1e-3,
+            q_step: 1e-6,
+            mismatch: 0.05,
+            friction: 0.0,
+            seed: 1,
+        }
+    }
+}
+
+fn quantize(v: f64, step: f64) -> f64 {
+    if step > 0.0 {
+        (v / step).round() * step
+    } else {
+        v
+    }
+}
+
+/// The simulated arm: `model` with masses scaled by 1 ± `mismatch` and centres of mass shifted
+/// by up to ±0.2·`mismatch` m per coordinate.
+pub fn perturbed(
+    model: &SerialChain<f64, 6>,
+    mismatch: f64,
+    rng: &mut Noise,
+) -> SerialChain<f64, 6> {
+    let mut m = *model;
+    for j in m.joints.iter_mut() {
+        let s = 1.0 + mismatch * (2.0 * rng.uniform() - 1.0);
+        j.mass *= s;
+        j.inertia *= s;
+        j.com += Vector3::from_fn(|_, _| 0.2 * mismatch * (2.0 * rng.uniform() - 1.0));
+    }
+    m
+}
+
+fn plant_friction(level: f64) -> SmoothStribeck<f64, 6> {
+    let mut joints = [StribeckParams::zero(); 6];
+    for (i, j) in joints.iter_mut().enumerate() {
+        let scale = if i < 3 { 1.0 } else { 0.3 };
+        j.coulomb = level * scale;
+        j.viscous = level * scale;
+    }
+    SmoothStribeck {
+        joints,
+        epsilon: 0.02,
+    }
+}
+
+fn gains() -> PdGains<6> {
+    PdGains {
+        kp: SVector::from([900.0, 900.0, 600.0, 100.0, 100.0, 40.0]),
+        kd: SVector::from([60.0, 60.0, 45.0, 8.0, 8.0, 3.0]),
+    }
+}
+
+/// One simulated force with its truth.
+#[derive(Clone, Copy, Debug)]
+pub struct Force {
+    /// Contact (push) or collision (impact).
+    pub kind: EpisodeKind,
+    /// The force.
+    pub force: ExternalForce,
+}
+
+impl Force {
+    /// A raised-cosine push.
+    pub fn push(
+        link: usize,
+        start: f64,
+        duration: f64,
+        peak: f64,
+        point_z: f64,
+        dir: [f64; 3],
+    ) -> Self {
+        Self {
+            kind: EpisodeKind::Contact,
+            force: ExternalForce {
+                link,
+                point: Vector3::new(0.0, 0.0, point_z),
+                direction: Vector3::from(dir),
+                profile: ForceProfile::RaisedCosine {
+                    start,
+                    duration,
+                    peak,
+                },
+            },
+        }
+    }
+
+    /// A half-sine impact.
+    pub fn impact(
+        link: usize,
+        start: f64,
+        duration: f64,
+        peak: f64,
+        point_z: f64,
+        dir: [f64; 3],
+    ) -> Self {
+        Self {
+            kind: EpisodeKind::Collision,
+            force: ExternalForce {
+                link,
+                point: Vector3::new(0.0, 0.0, point_z),
+                direction: Vector3::from(dir),
+                profile: ForceProfile::HalfSine {
+                    start,
+                    duration,
+                    peak,
+                },
+            },
+        }
+    }
+
+    fn window(&self) -> (f64, f64) {
+        match self.force.profile {
+            ForceProfile::RaisedCosine {
+                start, duration, ..
+            }
+            | ForceProfile::HalfSine {
+                start, duration, ..
+            } => (start, start + duration),
+        }
+    }
+}
+
+/// A named experiment.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Its name.
+    pub name: String,
+    /// What it reproduces.
+    pub description: String,
+    /// The motion.
+    pub motion: PointToPoint<6>,
+    /// Simulated seconds.
+    pub seconds: f64,
+    /// The forces.
+    pub forces: Vec<Force>,
+}
+
+fn deg(v: [f64; 6]) -> SVector<f64, 6> {
+    SVector::from(v.map(f64::to_radians))
+}
+
+/// The paper's experiments on the UR5 (angles as in Sect. 5.3: joints 2–3 from [60°, −60°] to
+/// [120°, 0°], the others held).
+pub fn paper_scenarios() -> Vec<Scenario> {
+    let motion = PointToPoint {
+        from: deg([0.0, -120.0, 60.0, -60.0, 90.0, 0.0]),
+        to: deg([0.0, -60.0, 0.0, -60.0, 90.0, 0.0]),
+        start: 0.5,
+        duration: 4.0,
+    };
+    vec![
+        Scenario {
+            name: "lpob-vs-bpob-link2".into(),
+            description: "Sect. 5.3, Fig. 7: a 40 N push on link 2 during the joint 2–3 motion: the LPOB sees it, the BPOB hardly".into(),
+            motion,
+            seconds: 5.0,
+            forces: vec![Force::push(2, 1.5, 1.5, 40.0, 0.25, [0.0, 0.3, -1.0])],
+        },
+        Scenario {
+            name: "lpob-vs-bpob-link3".into(),
+            description: "Sect. 5.3, Fig. 8: the same push on link 3 (joints 2 and 3 see it)".into(),
+            motion,
+            seconds: 5.0,
+            forces: vec![Force::push(3, 1.5, 1.5, 40.0, 0.25, [0.0, 0.3, -1.0])],
+        },
+        Scenario {
+            name: "collision-reaction".into(),
+            description: "Sect. 5.4, Fig. 10–11: a 200 N, 15 ms impact on link 3 mid-motion: detected within a few ms, the arm is told to stop".into(),
+            motion,
+            seconds: 4.0,
+            forces: vec![Force::impact(3, 2.2, 0.015, 200.0, 0.3, [0.0, 1.0, -0.3])],
+        },
+        Scenario {
+            name: "human-robot-interaction".into(),
+            description: "Sect. 5.5, Fig. 13–15: a 30 N push on link 2 (contact: pause, resume), then a 250 N impact on link 3 (collision: stop)".into(),
+            motion: PointToPoint {
+                duration: 5.0,
+                ..motion
+            },
+            seconds: 6.0,
+            forces: vec![
+                Force::push(2, 0.8, 1.3, 30.0, 0.2, [0.2, 1.0, 0.0]),
+                Force::impact(3, 4.4, 0.02, 250.0, 0.3, [0.0, -1.0, 0.4]),
+            ],
+        },
+    ]
+}
+
+/// A simulated, measured run and its truth.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// What the controller logs (noisy, quantized).
+    pub log: Vec<Sample<6>>,
+    /// The true external torque per sample.
+    pub tau_ext: Vec<SVector<f64, 6>>,
+    /// The true events.
+    pub truth: Vec<TruthEvent>,
+}
+
+/// Simulates `forces` on `plant` along `motion`, logs with the measurement model.
+///
+/// # Errors
+/// [`SimError`] for an invalid argument or a diverging run.
+pub fn simulate(
+    plant: &SerialChain<f64, 6>,
+    motion: PointToPoint<6>,
+    forces: &[Force],
+    seconds: f64,
+    settings: &SimSettings,
+    rng: &mut Noise,
+) -> Result<Run, SimError> {
+    let mut sim = Simulator::new(
+        *plant,
+        plant_friction(settings.friction),
+        gains(),
+        motion,
+        1e-3,
+        10,
+    )?;
+    for f in forces {
+        sim.push(f.force)?;
+    }
+    let samples = sim.run(seconds)?;
+    let mut log = Vec::with_capacity(samples.len());
+    let mut tau_ext = Vec::with_capacity(samples.len());
+    for s in &samples {
+        let q = (s.q + rng.vector(settings.q_noise)).map(|v| quantize(v, settings.q_step));
+        let qd = s.qd + rng.vector(settings.qd_noise);
+        let tau =
+            (s.tau_motor + rng.vector(settings.tau_noise)).map(|v| quantize(v, settings.tau_step));
+        log.push(Sample { t: s.t, q, qd, tau });
+        tau_ext.push(s.tau_ext);
+    }
+    let truth = forces
+        .iter()
+        .map(|f| {
+            let (a, b) = f.window();
+            let mut peak = [0.0f64; 6];
+            for (s, e) in samples.iter().zip(&tau_ext) {
+                if s.t >= a && s.t <= b {
+                    for i in 0..6 {
+                        peak[i] = peak[i].max(e[i].abs());
+                    }
+                }
+            }
+            TruthEvent {
+                kind: f.kind,
+                link: f.force.link,
+                t_start: a,
+                t_end: b,
+                peak_tau: peak,
+            }
+        })
+        .collect();
+    Ok(Run {
+        log,
+        tau_ext,
+        truth,
+    })
+}
+
+/// Why a scenario could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The simulation failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Calibration or replay failed.
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+    /// The monitor could not be built.
+    #[error(transparent)]
+    Observer(#[from] filters::paper::ObserverError),
+}
+
+/// The outcome of one scenario.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The test run.
+    pub run: Run,
+    /// The detector's episodes on it.
+    pub episodes: Vec<observer_core::Episode<f64, 6>>,
+    /// The score against the truth.
+    pub score: Score,
+    /// Seconds of collision-free motion replayed (the calibration run's twin, replayed too).
+    pub free_seconds: f64,
+}
+
+/// Runs a scenario: simulate the arm collision-free and calibrate on it, simulate it again with
+/// the forces and replay that, and also replay a second collision-free run of another seed
+/// (false alarms there count as well).
+///
+/// # Errors
+/// [`ScenarioError`].
+pub fn run_scenario(
+    model: &SerialChain<f64, 6>,
+    scenario: &Scenario,
+    settings: &SimSettings,
+) -> Result<Outcome, ScenarioError> {
+    let mut rng = Noise::new(settings.seed);
+    let plant = perturbed(model, settings.mismatch, &mut rng);
+    let free = simulate(
+        &plant,
+        scenario.motion,
+        &[],
+        scenario.seconds,
+        settings,
+        &mut rng,
+    )?;
+    // The observer's friction model is the plant's with a 10 % error.
+    let fc = [1.0, 1.0, 1.0, 0.3, 0.3, 0.3].map(|s: f64| s * settings.friction * 0.9);
+    let friction = friction_model(&fc, &fc);
+    let cal = calibrate(
+        *model,
+        friction,
+        1e-3,
+        &[(&free.log, &[])],
+        CalibrationOptions::default(),
+    )?;
+    let run = simulate(
+        &plant,
+        scenario.motion,
+        &scenario.forces,
+        scenario.seconds,
+        settings,
+        &mut rng,
+    )?;
+    let mut m = build_monitor(
+        cal.model,
+        friction,
+        1e-3,
+        cal.calibration.supervisor_options(),
+    )?;
+    let r = replay(&mut m, &run.log);
+    let mut score = Score::default();
+    score.add(&scenario.name, &run.truth, &r.episodes);
+    let other = simulate(
+        &plant,
+        scenario.motion,
+        &[],
+        scenario.seconds,
+        settings,
+        &mut rng,
+    )?;
+    let mut m = build_monitor(
+        cal.model,
+        friction,
+        1e-3,
+        cal.calibration.supervisor_options(),
+    )?;
+    let quiet = replay(&mut m, &other.log);
+    score.add(
+        &format!("{} (collision-free twin)", scenario.name),
+        &[],
+        &quiet.episodes,
+    );
+    Ok(Outcome {
+        run,
+        episodes: r.episodes,
+        score,
+        free_seconds: scenario.seconds,
+    })
+}
+
+/// A random scenario of the suite: a quintic motion between random poses, then either nothing,
+/// a push (20–60 N, 1–2 s) or an impact (100–400 N, 10–30 ms) on a random link, at a random
+/// point and direction.
+pub fn random_scenario(index: usize, rng: &mut Noise) -> Scenario {
+    let pose = |rng: &mut Noise| {
+        SVector::<f64, 6>::from([
+            rng.uniform() * 2.0 - 1.0,
+            -1.6 + 0.8 * rng.uniform(),
+            0.6 + 1.2 * rng.uniform(),
+            -1.5 + rng.uniform(),
+            0.5 + rng.uniform(),
+            rng.uniform() - 0.5,
+        ])
+    };
+    let from = pose(rng);
+    let to = pose(rng);
+    let motion = PointToPoint {
+        from,
+        to,
+        start: 0.3,
+        duration: 2.0 + rng.uniform(),
+    };
+    let link = 1 + (rng.uniform() * 6.0) as usize % 6;
+    let dir = [rng.normal(), rng.normal(), rng.normal()];
+    let z = 0.05 + 0.25 * rng.uniform();
+    let start = 0.6 + 1.5 * rng.uniform();
+    let kind = index % 3;
+    let forces = match kind {
+        0 => vec![],
+        1 => vec![Force::push(
+            link,
+            start,
+            1.0 + rng.uniform(),
+            20.0 + 40.0 * rng.uniform(),
+            z,
+            dir,
+        )],
+        _ => vec![Force::impact(
+            link,
+            start,
+            0.01 + 0.02 * rng.uniform(),
+            150.0 + 250.0 * rng.uniform(),
+            z,
+            dir,
+        )],
+    };
+    Scenario {
+        name: format!("suite-{index:03}"),
+        description: "randomized".into(),
+        motion,
+        seconds: 4.0,
+        forces,
+    }
+}
