@@ -282,8 +282,10 @@ pub struct DecisionSection {
     pub isolation_window: f64,
     /// × N1.
     pub isolation_margin: f64,
-    /// Fraction of the largest peak.
+    /// Fraction of the largest peak (contacts).
     pub isolation_relative: f64,
+    /// Fraction of the largest peak (collisions).
+    pub isolation_collision_relative: f64,
     /// N·m.
     pub isolation_min_torque: f64,
     /// s.
@@ -550,6 +552,7 @@ impl DetectorFile {
             window: d.isolation_window,
             margin: d.isolation_margin,
             relative: d.isolation_relative,
+            collision_relative: d.isolation_collision_relative,
             min_torque: d.isolation_min_torque,
         };
         o.pause_after = d.pause_after;
@@ -728,8 +731,13 @@ impl DetectorFile {
         );
         let _ = writeln!(
             w,
-            "isolation_relative = {}  # … with at least this fraction of the largest peak …",
+            "isolation_relative = {}  # … with at least this fraction of the largest peak (contacts) …",
             d.isolation_relative
+        );
+        let _ = writeln!(
+            w,
+            "isolation_collision_relative = {}  # … (collisions) …",
+            d.isolation_collision_relative
         );
         let _ = writeln!(
             w,

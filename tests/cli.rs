@@ -639,8 +639,5 @@ fn simulate_writes_a_report() {
         &["simulate", "--scenario", "nope", "--out", s(&out)],
         &["nope", "collision-reaction"],
     );
-    fails_with(
-        &["simulate", "--noise", "-1", "--out", s(&out)],
-        &["--noise"],
-    );
+    fails_with(&["simulate", "--noise=-1", "--out", s(&out)], &["--noise"]);
 }

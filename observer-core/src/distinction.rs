@@ -44,8 +44,9 @@
 //! crossing only the proximal joints have risen, since the LPOB lags the force by its 8 ms time
 //! constant); for a contact over the whole episode. A joint *carries* the event when its LPOB
 //! exceeded `isolation.margin`·N1_i at some sample of the window and its peak is at least
-//! `isolation.relative` of the largest joint's and at least `isolation.min_torque` (model error
-//! couples a few % of the torque of an impact into every joint through ΔM·M⁻¹·τ_ext); the link is the most distal joint that
+//! `isolation.relative` of the largest joint's (`isolation.collision_relative` for a collision)
+//! and at least `isolation.min_torque` (model error couples a few % of the torque of an impact
+//! into every joint through ΔM·M⁻¹·τ_ext); the link is the most distal joint that
 //! carries it, scanning from the tip (Eq. 32). A force whose line passes through a joint's axis
 //! produces no torque on that joint: the joint sees nothing and the link is then named as the
 //! most distal one whose joint does see it. The direction is the sign of each carrying joint's
@@ -89,8 +90,13 @@ pub struct IsolationOptions<T> {
     pub window: T,
     /// A joint carries the event when its LPOB exceeded this multiple of N1 (1.0).
     pub margin: T,
-    /// … and its peak is at least this fraction of the largest joint's peak (0.1) …
+    /// … and its peak is at least this fraction of the largest joint's peak (0.1 for a
+    /// contact, whose LPOB follows the force) …
     pub relative: T,
+    /// … (for a collision, 0.1: the same as the "≥ 10 % of the peak" by which a blind hit joint
+    /// is excused; on the simulated suite 0.07 named more hit links, on the MuJoCo sessions it
+    /// named a joint carrying 8 % of the peak) …
+    pub collision_relative: T,
     /// … and at least this torque, N·m (1.0): below it a joint's share cannot be told from the
     /// model error at the accelerations of a hit.
     pub min_torque: T,
@@ -102,6 +108,7 @@ impl<T: Scalar> Default for IsolationOptions<T> {
             window: T::of_f64(0.03),
             margin: T::one(),
             relative: T::of_f64(0.1),
+            collision_relative: T::of_f64(0.1),
             min_torque: T::one(),
         }
     }
@@ -204,6 +211,13 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
         in_range(
             "isolation.relative",
             self.isolation.relative,
+            0.0,
+            1.0,
+            "a fraction in [0, 1]",
+        )?;
+        in_range(
+            "isolation.collision_relative",
+            self.isolation.collision_relative,
             0.0,
             1.0,
             "a fraction in [0, 1]",
@@ -358,14 +372,17 @@ impl<T: Scalar, const N: usize> Isolator<T, N> {
     }
 
     /// Eq. 32 from the tip over the window; Eq. 33 signs of the carrying joints.
-    fn decide(&self, o: &IsolationOptions<T>) -> (Option<usize>, [i8; N]) {
+    fn decide(&self, o: &IsolationOptions<T>, kind: EpisodeKind) -> (Option<usize>, [i8; N]) {
         let largest = self.peak.iter().fold(T::zero(), |m, x| m.max(x.abs()));
+        let relative = match kind {
+            EpisodeKind::Contact => o.relative,
+            EpisodeKind::Collision => o.collision_relative,
+        };
         let mut direction = [0i8; N];
         let mut link = None;
         for i in 0..N {
             let p = self.peak[i].abs();
-            let carries =
-                self.score[i] > o.margin && p >= o.relative * largest && p >= o.min_torque;
+            let carries = self.score[i] > o.margin && p >= relative * largest && p >= o.min_torque;
             if carries {
                 direction[i] = if self.peak[i] > T::zero() { 1 } else { -1 };
                 link = Some(i + 1);
@@ -515,7 +532,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     fn close(&mut self, t: T) -> Option<Episode<T, N>> {
         let mut a = self.active.take()?;
         let t_end = a.gone_since.unwrap_or(t);
-        let (link, direction) = a.isolator.decide(&self.options.isolation);
+        let (link, direction) = a.isolator.decide(&self.options.isolation, a.episode.kind);
         a.episode.link = link;
         a.episode.direction = direction;
         a.episode.t_end = Some(t_end);
@@ -536,7 +553,9 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         track_peak(&mut a.episode.peak_lpob, lpob);
         track_peak(&mut a.episode.peak_bpob, bpob);
         a.isolator.update(lpob, n1);
-        let (link, direction) = a.isolator.decide(&self.options.isolation);
+        let (link, direction) = a
+            .isolator
+            .decide(&self.options.isolation, EpisodeKind::Contact);
         a.episode.link = link;
         a.episode.direction = direction;
         self.active = Some(a);
@@ -571,7 +590,9 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         a.isolator.update(lpob, n1);
         // The reaction cannot wait for the window: the instantaneous Eq. 32 scan names the
         // joint to retreat; the episode's link is decided after the window.
-        let (link, direction) = a.isolator.decide(&self.options.isolation);
+        let (link, direction) = a
+            .isolator
+            .decide(&self.options.isolation, EpisodeKind::Collision);
         a.episode.link = link;
         a.episode.direction = direction;
         let reaction = match (self.options.reaction, link) {
@@ -672,7 +693,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
                     return out;
                 }
                 a.isolator.update(lpob, &n1);
-                let (link, direction) = a.isolator.decide(&o.isolation);
+                let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Contact);
                 a.episode.link = link;
                 a.episode.direction = direction;
                 if above && a.gone_since.is_some() {
@@ -729,7 +750,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
                     a.isolator.update(lpob, &n1);
                     if t - a.episode.t_detect >= o.isolation.window || a.isolator.past_peak(lpob) {
                         a.isolator.frozen = true;
-                        let (link, direction) = a.isolator.decide(&o.isolation);
+                        let (link, direction) =
+                            a.isolator.decide(&o.isolation, EpisodeKind::Collision);
                         a.episode.link = link;
                         a.episode.direction = direction;
                         out.event = Some(Self::event(

@@ -157,6 +157,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             isolation_window: defaults.isolation.window,
             isolation_margin: defaults.isolation.margin,
             isolation_relative: defaults.isolation.relative,
+            isolation_collision_relative: defaults.isolation.collision_relative,
             isolation_min_torque: defaults.isolation.min_torque,
             pause_after: defaults.pause_after,
             resume_after: defaults.resume_after,
