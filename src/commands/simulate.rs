@@ -153,17 +153,22 @@ fn row(name: &str, score: &Score) -> String {
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<()> {
     let all = paper_scenarios();
+    const FRICTION: &str = "friction";
     if args.list {
+        println!(
+            "{FRICTION:<26} Sect. 5.2, Fig. 4–6, Table 1: sweeps of joints 2–3 with the paper's friction, Eq. 40, linear and Eq. 36 fits; LPOB with and without compensation"
+        );
         for s in &all {
             println!("{:<26} {}", s.name, s.description);
         }
         return Ok(());
     }
+    let with_friction = args.scenario.is_empty() || args.scenario.iter().any(|n| n == FRICTION);
     let chosen: Vec<&Scenario> = if args.scenario.is_empty() {
         all.iter().collect()
     } else {
         let mut v = Vec::new();
-        for name in &args.scenario {
+        for name in args.scenario.iter().filter(|n| *n != FRICTION) {
             let s = all.iter().find(|s| &s.name == name).ok_or_else(|| {
                 CliError(format!(
                     "--scenario {name}: unknown; expected one of {}",
@@ -189,6 +194,38 @@ pub fn run(args: &Args) -> CliResult<()> {
         s.friction,
         s.seed
     );
+    if with_friction {
+        let f = tauwatch::scenarios::friction_experiment(&model, &s)
+            .map_err(|e| CliError(format!("friction: {e}")))?;
+        println!("friction (Sect. 5.2): joints 2–3 of the simulated arm carry the paper's Table 1 friction (Eq. 36)");
+        println!("| joint | true λ1, λ2, λ3, λ4 | Eq. 40 levels | Coulomb + viscous fit (rms) | Eq. 36 fit λ1..λ4 (rms) |");
+        println!("| --- | --- | --- | --- | --- |");
+        for j in &f.joints {
+            let st = match &j.stribeck {
+                Some(x) => format!(
+                    "{:.3}, {:.3}, {:.3}, {:.1} ({:.4} N·m)",
+                    x.lambda1, x.lambda2, x.lambda3, x.lambda4, x.rms_residual
+                ),
+                None => "did not converge".into(),
+            };
+            println!(
+                "| {} | {:.3}, {:.3}, {:.3}, {:.1} | {} | F_c {:.3} N·m, F_v {:.3} N·m·s/rad ({:.4} N·m) | {st} |",
+                j.joint,
+                j.truth[0],
+                j.truth[1],
+                j.truth[2],
+                j.truth[3],
+                j.linear.levels.len(),
+                j.linear.coulomb,
+                j.linear.viscous,
+                j.linear.rms_residual
+            );
+        }
+        println!(
+            "LPOB peak of the moving joints 2–3 on a collision-free motion (Fig. 6): {:.2} N·m without friction compensation, {:.2} N·m compensating Coulomb + viscous, {:.2} N·m compensating the kept (Eq. 36) model\n",
+            f.residual_uncompensated, f.residual_linear, f.residual_compensated
+        );
+    }
     println!("{TABLE_HEADER}");
     let mut total = Score::default();
     for sc in &chosen {

@@ -1,0 +1,84 @@
+//! The simulator's new pieces and the paper's friction experiment (Sect. 5.2): sweeps under
+//! computed-torque control, Eq. 40, the Eq. 36 fit, and compensation (Fig. 6).
+
+use nalgebra::SVector;
+use robots::builtin;
+use robots::simulation::{PdGains, PointToPoint, Sweep, Trajectory};
+use tauwatch::scenarios::{friction_experiment, SimSettings};
+
+/// A sweep trajectory is continuous and at rest between passes; its velocity is the derivative
+/// of its position (central differences, 1e-6); a multi-segment trajectory joins its moves.
+#[test]
+fn sweep_and_segments_are_consistent() {
+    let sweep = Sweep::paper(SVector::<f64, 6>::zeros(), 2);
+    let t = Trajectory::Sweep(sweep.clone());
+    let h = 1e-5;
+    let mut k = 0.0;
+    while k < sweep.duration() {
+        let (q0, _, _) = t.at(k - h);
+        let (q1, qd, qdd) = t.at(k);
+        let (q2, qd2, _) = t.at(k + h);
+        assert!((q2 - q0)
+            .iter()
+            .zip(qd.iter())
+            .all(|(d, v)| (d / (2.0 * h) - v).abs() < 1e-6));
+        assert!((qd2 - qd)
+            .iter()
+            .zip(qdd.iter())
+            .all(|(d, a)| (d / h - a).abs() < 1e-2 * (1.0 + a.abs())));
+        assert!(q1.iter().all(|v| v.is_finite()));
+        k += 0.0137;
+    }
+    let (end, qd, _) = t.at(sweep.duration() + 1.0);
+    assert!(
+        end[1].abs() < 1e-12 && qd.norm() == 0.0,
+        "back at the start, at rest"
+    );
+    let a = PointToPoint::<6> {
+        from: SVector::zeros(),
+        to: SVector::repeat(0.5),
+        start: 0.0,
+        duration: 1.0,
+    };
+    let b = PointToPoint {
+        from: a.to,
+        to: SVector::repeat(-0.2),
+        start: 1.5,
+        duration: 1.0,
+    };
+    let s = Trajectory::Segments(vec![a, b]);
+    assert!((s.at(1.2).0 - a.to).norm() < 1e-12);
+    assert!((s.at(3.0).0 - b.to).norm() < 1e-12);
+    let _ = PdGains::<6> {
+        kp: SVector::zeros(),
+        kd: SVector::zeros(),
+    };
+}
+
+/// Sect. 5.2 on the simulated UR5 with the paper's Table 1 friction on joints 2–3: the Eq. 36
+/// fit recovers λ1..λ3 within 5 % and λ4 within 10 %; compensating the kept model cuts the
+/// moving joints' LPOB peak on a collision-free motion by more than 5×.
+#[test]
+fn friction_experiment_recovers_table1() {
+    let f = friction_experiment(&builtin::UR5, &SimSettings::default()).unwrap();
+    for j in &f.joints {
+        let st = j.stribeck.as_ref().expect("the Eq. 36 fit converges");
+        let got = [st.lambda1, st.lambda2, st.lambda3, st.lambda4];
+        println!("joint {}: true {:?}, fitted {got:?}", j.joint, j.truth);
+        for k in 0..4 {
+            let tol = if k == 3 { 0.10 } else { 0.05 };
+            assert!(
+                got[k].is_finite() && ((got[k] - j.truth[k]) / j.truth[k]).abs() < tol,
+                "joint {} λ{}",
+                j.joint,
+                k + 1
+            );
+        }
+    }
+    println!(
+        "LPOB peak: {:.2} uncompensated, {:.2} linear, {:.2} kept model (N·m)",
+        f.residual_uncompensated, f.residual_linear, f.residual_compensated
+    );
+    assert!(f.residual_compensated.is_finite());
+    assert!(f.residual_compensated * 5.0 < f.residual_uncompensated);
+}
