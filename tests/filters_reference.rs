@@ -214,3 +214,54 @@ fn butterworth_bandpass_8_poles_state_space() {
     check_filter("butter_bp_N4_order8", &f, false);
     check_foh("butter_bp_N4_order8", &f);
 }
+
+/// The scipy-speaking API (the filter-design issue, item 4) against the same fixtures:
+/// `scipy_tf` gives scipy's continuous (b, a) layout, `Discretization::Bilinear` is scipy's
+/// 'bilinear', `scipy_tf_discrete` gives `cont2discrete`'s (num_z, den_z), and
+/// `Filter::filter`/`process_slice` reproduce the reference outputs (scipy's `lfilter`
+/// semantics: zero initial state) — all to 1e-9 relative.
+#[test]
+fn scipy_layout_and_single_channel_filter() {
+    use observer_core::filter::{scipy_tf, scipy_tf_discrete, Filter};
+    let (_, k1, k2) = k_values();
+    let f = BandPass2::new(k1, k2);
+    let data = fixture("filters.json");
+    let reff = &data["filters"]["f3"];
+    let (b, a) = scipy_tf(&f);
+    assert!(rel_err(&b, &vec_f64(&reff["num_s"]), 0.0) <= TOL);
+    assert!(rel_err(&a, &vec_f64(&reff["den_s"]), 0.0) <= TOL);
+    for (key, disc) in reff["discrete"].as_object().unwrap() {
+        let dt = disc["dt"].as_f64().unwrap();
+        let method = match disc["method"].as_str().unwrap() {
+            "zoh" => Discretization::ZeroOrderHold,
+            _ => Discretization::Bilinear,
+        };
+        let d = f.state_space().discretize(dt, method).unwrap();
+        if method == Discretization::Bilinear {
+            let t = f
+                .state_space()
+                .discretize(dt, Discretization::Tustin { prewarp_hz: None })
+                .unwrap();
+            assert_eq!(d, t, "Bilinear is Tustin without prewarping");
+        }
+        let (num, den) = scipy_tf_discrete(&d);
+        assert!(
+            rel_err(&num, &vec_f64(&disc["num_z"]), 0.0) <= TOL,
+            "{key}: num_z"
+        );
+        assert!(
+            rel_err(&den, &vec_f64(&disc["den_z"]), 0.0) <= TOL,
+            "{key}: den_z"
+        );
+        let u = vec_f64(&data["inputs"][format!("{dt}").as_str()]);
+        let y = Filter::new(d).filter(&u);
+        assert!(
+            rel_err(&y, &vec_f64(&disc["y"]), 0.0) <= TOL,
+            "{key}: lfilter output"
+        );
+        let mut out = vec![0.0; u.len()];
+        let mut g = Filter::design(&f, dt, method).unwrap();
+        assert_eq!(g.process_slice(&u, &mut out), u.len());
+        assert_eq!(out, y);
+    }
+}

@@ -19,8 +19,11 @@ use crate::{matrix_exp, ContinuousStateSpace, DiscreteStateSpace, Scalar};
 pub enum Discretization<T> {
     /// Zero-order hold ('zoh'): the input is held constant over each period; exact for steps.
     ZeroOrderHold,
+    /// The bilinear map ('bilinear' in scipy's `cont2discrete`): Tustin without prewarping.
+    Bilinear,
     /// Tustin / bilinear ('bilinear'), optionally prewarped so that the discrete frequency
-    /// response equals the continuous one exactly at `prewarp_hz`.
+    /// response equals the continuous one exactly at `prewarp_hz` (scipy's
+    /// `cont2discrete(…, method='bilinear')` is `prewarp_hz: None`, i.e. [`Self::Bilinear`]).
     Tustin {
         /// Frequency (Hz) at which the response is matched; `None` for the plain bilinear map.
         prewarp_hz: Option<T>,
@@ -110,7 +113,11 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
                     input_map: ms13,
                 }
             }
-            Discretization::Tustin { prewarp_hz } => {
+            Discretization::Bilinear | Discretization::Tustin { .. } => {
+                let prewarp_hz = match method {
+                    Discretization::Tustin { prewarp_hz } => prewarp_hz,
+                    _ => None,
+                };
                 // With prewarping the map s = ω/tan(ω dt/2)·(z−1)/(z+1) is the bilinear map of
                 // an effective period dt' = 2 tan(ω dt/2)/ω.
                 let two = T::of_f64(2.0);

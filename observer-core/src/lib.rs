@@ -14,6 +14,7 @@ pub mod discretize;
 pub mod distinction;
 pub mod dynamics;
 pub mod episode;
+pub mod filter;
 pub mod filter_bank;
 pub mod isolation;
 pub mod matrix_exp;
@@ -40,6 +41,7 @@ pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics, ObserverTerms,
 };
 pub use episode::{Action, Episode, EpisodeKind, Reaction};
+pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use monitor::{
     CollisionMonitor, MonitorOutput, SampleFault, SampleLimits, Signal, IMPACT_BAND_HZ,
