@@ -355,17 +355,50 @@ pub enum ScenarioError {
     Sweep(String),
 }
 
+/// The detector a scenario calibrated: the corrected model, the friction compensation and the
+/// supervisor settings.
+#[derive(Clone, Copy, Debug)]
+pub struct Detector {
+    /// The model with its inertial correction.
+    pub model: SerialChain<f64, 6>,
+    /// The friction compensation.
+    pub friction: SmoothStribeck<f64, 6>,
+    /// Thresholds and decision settings.
+    pub options: observer_core::SupervisorOptions<f64, 6>,
+}
+
+impl Detector {
+    /// A fresh monitor.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Observer`] for invalid settings.
+    pub fn monitor(&self) -> Result<crate::replay::Monitor6, ScenarioError> {
+        Ok(build_monitor(
+            self.model,
+            self.friction,
+            1e-3,
+            self.options,
+        )?)
+    }
+}
+
 /// The outcome of one scenario.
 #[derive(Clone, Debug)]
 pub struct Outcome {
     /// The test run.
     pub run: Run,
-    /// The detector's episodes on it.
+    /// The detector calibrated on the collision-free run.
+    pub detector: Detector,
+    /// The detector's episodes on the test run.
     pub episodes: Vec<observer_core::Episode<f64, 6>>,
-    /// The score against the truth.
+    /// The score against the truth (the test run and its collision-free twin).
     pub score: Score,
-    /// Seconds of collision-free motion replayed (the calibration run's twin, replayed too).
-    pub free_seconds: f64,
+}
+
+/// The observer's friction model: the simulated arm's with a 10 % error.
+fn observer_friction(settings: &SimSettings) -> SmoothStribeck<f64, 6> {
+    let fc = [1.0, 1.0, 1.0, 0.3, 0.3, 0.3].map(|s: f64| s * settings.friction * 0.9);
+    friction_model(&fc, &fc)
 }
 
 /// Runs a scenario: simulate the arm collision-free and calibrate on it, simulate it again with
@@ -381,17 +414,18 @@ pub fn run_scenario(
 ) -> Result<Outcome, ScenarioError> {
     let mut rng = Noise::new(settings.seed);
     let plant = perturbed(model, settings.mismatch, &mut rng);
-    let free = simulate(
-        &plant,
-        scenario.motion,
-        &[],
-        scenario.seconds,
-        settings,
-        &mut rng,
-    )?;
-    // The observer's friction model is the plant's with a 10 % error.
-    let fc = [1.0, 1.0, 1.0, 0.3, 0.3, 0.3].map(|s: f64| s * settings.friction * 0.9);
-    let friction = friction_model(&fc, &fc);
+    let sim = |forces: &[Force], rng: &mut Noise| {
+        simulate(
+            &plant,
+            scenario.motion,
+            forces,
+            scenario.seconds,
+            settings,
+            rng,
+        )
+    };
+    let free = sim(&[], &mut rng)?;
+    let friction = observer_friction(settings);
     let cal = calibrate(
         *model,
         friction,
@@ -399,38 +433,17 @@ pub fn run_scenario(
         &[(&free.log, &[])],
         CalibrationOptions::default(),
     )?;
-    let run = simulate(
-        &plant,
-        scenario.motion,
-        &scenario.forces,
-        scenario.seconds,
-        settings,
-        &mut rng,
-    )?;
-    let mut m = build_monitor(
-        cal.model,
+    let detector = Detector {
+        model: cal.model,
         friction,
-        1e-3,
-        cal.calibration.supervisor_options(),
-    )?;
-    let r = replay(&mut m, &run.log);
+        options: cal.calibration.supervisor_options(),
+    };
+    let run = sim(&scenario.forces, &mut rng)?;
+    let r = replay(&mut detector.monitor()?, &run.log);
     let mut score = Score::default();
     score.add(&scenario.name, &run.truth, &r.episodes);
-    let other = simulate(
-        &plant,
-        scenario.motion,
-        &[],
-        scenario.seconds,
-        settings,
-        &mut rng,
-    )?;
-    let mut m = build_monitor(
-        cal.model,
-        friction,
-        1e-3,
-        cal.calibration.supervisor_options(),
-    )?;
-    let quiet = replay(&mut m, &other.log);
+    let other = sim(&[], &mut rng)?;
+    let quiet = replay(&mut detector.monitor()?, &other.log);
     score.add(
         &format!("{} (collision-free twin)", scenario.name),
         &[],
@@ -438,9 +451,9 @@ pub fn run_scenario(
     );
     Ok(Outcome {
         run,
+        detector,
         episodes: r.episodes,
         score,
-        free_seconds: scenario.seconds,
     })
 }
 

@@ -175,20 +175,25 @@ impl Score {
         }
     }
 
+    /// The `p`-th percentile (0–100, nearest rank) of the collision delays, ms (NaN without
+    /// collisions).
+    pub fn delay_percentile_ms(&self, p: f64) -> f64 {
+        let mut d = self.delays_ms.clone();
+        if d.is_empty() {
+            return f64::NAN;
+        }
+        d.sort_by(|a, b| a.total_cmp(b));
+        d[((p.clamp(0.0, 100.0) / 100.0) * (d.len() - 1) as f64).round() as usize]
+    }
+
     /// Median collision delay, ms (NaN without collisions).
     pub fn median_delay_ms(&self) -> f64 {
-        let mut d = self.delays_ms.clone();
-        d.sort_by(|a, b| a.total_cmp(b));
-        if d.is_empty() {
-            f64::NAN
-        } else {
-            d[d.len() / 2]
-        }
+        self.delay_percentile_ms(50.0)
     }
 
     /// Largest collision delay, ms (NaN without collisions).
     pub fn max_delay_ms(&self) -> f64 {
-        self.delays_ms.iter().cloned().fold(f64::NAN, f64::max)
+        self.delay_percentile_ms(100.0)
     }
 
     /// Adds another tally.

@@ -641,3 +641,151 @@ fn simulate_writes_a_report() {
     );
     fails_with(&["simulate", "--noise=-1", "--out", s(&out)], &["--noise"]);
 }
+
+/// The other inputs of calibrate and observe: a labels file with a bad row, a friction file
+/// with an unknown model or joint, a motor model of the wrong length, a --push without its
+/// --labels. Each is a one-line error naming the file (and line) and what was expected.
+#[test]
+fn bad_labels_friction_and_motor_model_are_one_line_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let dir = session("clean");
+    let free = dir.join("calib_free.csv.gz");
+    let push = dir.join("calib_push.csv.gz");
+    let out = d.join("detector.toml");
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let labels = write(
+        "labels.csv",
+        "push,kind,link,t_start,t_end\n1,contact,1,6.196,7.611\n2,contact,4,9.5,9.4\n",
+    );
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "--push",
+            s(&push),
+            "--labels",
+            s(&labels),
+            "-o",
+            s(&out),
+        ],
+        &["labels.csv", "line 3", "t_end", "not after"],
+    );
+    let labels = write(
+        "link.csv",
+        "push,kind,link,t_start,t_end\n1,contact,2.5,6.2,7.6\n",
+    );
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "--push",
+            s(&push),
+            "--labels",
+            s(&labels),
+            "-o",
+            s(&out),
+        ],
+        &["link.csv", "line 2", "link"],
+    );
+    let good_labels = dir.join("calib_push.labels.csv");
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "--push",
+            s(&push),
+            "--push",
+            s(&push),
+            "--labels",
+            s(&good_labels),
+            "-o",
+            s(&out),
+        ],
+        &["2 --push logs but 1 --labels"],
+    );
+    let friction = write(
+        "friction.toml",
+        "[[joint]]\njoint = 2\nmodel = \"magic\"\ncoulomb = 1.0\nviscous = 1.0\nrms_linear = 0.0\nlevels = 10\n",
+    );
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "--friction",
+            s(&friction),
+            "-o",
+            s(&out),
+        ],
+        &["friction.toml", "magic", "coulomb_viscous"],
+    );
+    let friction = write(
+        "joint9.toml",
+        "[[joint]]\njoint = 9\nmodel = \"coulomb_viscous\"\ncoulomb = 1.0\nviscous = 1.0\nrms_linear = 0.0\nlevels = 10\n",
+    );
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "--friction",
+            s(&friction),
+            "-o",
+            s(&out),
+        ],
+        &["joint9.toml", "joint 9"],
+    );
+    fails_with(
+        &[
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            "--format",
+            "rtde",
+            "--gear-ratio",
+            "101,101",
+            "--torque-constant",
+            "0.1,0.1,0.1,0.1,0.1,0.1",
+            s(&free),
+        ],
+        &["--gear-ratio", "6 positive numbers"],
+    );
+    fails_with(
+        &[
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            "--format",
+            "rtde",
+            s(&free),
+        ],
+        &["gear_ratio", "torque_constant"],
+    );
+    assert!(!out.exists(), "no failed calibrate leaves a detector.toml");
+}

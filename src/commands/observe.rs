@@ -218,7 +218,8 @@ fn replay_log(
     let mut episodes = Vec::new();
     let mut faults = 0;
     let mut samples = 0;
-    let mut row: Vec<String> = Vec::with_capacity(26);
+    // One reused buffer for every cell: no allocation per sample while writing the CSV.
+    let mut cell = String::with_capacity(32);
     let mut handle = |smp: tauwatch::log::Sample<6>| -> CliResult<()> {
         let o = m.step(&smp.q, &smp.qd, &smp.tau);
         samples += 1;
@@ -229,19 +230,31 @@ fn replay_log(
         if let Some(e) = o.closed {
             episodes.push(e);
         }
+        let n1 = m.supervisor().lpob_thresholds();
         if let Some(env) = envelope.as_mut() {
-            let n1 = m.supervisor().lpob_thresholds();
             env.push(smp.t, &o.lpob.into(), &o.impact.into(), &n1.into());
         }
         if let Some(w) = writer.as_mut() {
-            row.clear();
-            row.push(format!("{}", smp.t));
-            let n1 = m.supervisor().lpob_thresholds();
+            use std::fmt::Write as _;
+            let mut field = |w: &mut csv::Writer<_>, args: std::fmt::Arguments| {
+                cell.clear();
+                let _ = cell.write_fmt(args);
+                w.write_field(cell.as_bytes())
+            };
+            field(w, format_args!("{}", smp.t)).map_err(|e| csv_error(path, e))?;
             for v in [&o.lpob, &o.bpob, &o.impact, &n1] {
-                row.extend(v.iter().map(|x| format!("{x:.5}")));
+                for x in v.iter() {
+                    field(w, format_args!("{x:.5}")).map_err(|e| csv_error(path, e))?;
+                }
             }
-            row.push(format!("{:?}", o.priority).to_lowercase());
-            w.write_record(&row).map_err(|e| csv_error(path, e))?;
+            let priority = match o.priority {
+                observer_core::Priority::Normal => "normal",
+                observer_core::Priority::Contact => "contact",
+                observer_core::Priority::Collision => "collision",
+            };
+            w.write_field(priority).map_err(|e| csv_error(path, e))?;
+            w.write_record(None::<&[u8]>)
+                .map_err(|e| csv_error(path, e))?;
         }
         Ok(())
     };

@@ -7,10 +7,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use observer_core::EpisodeKind;
-use tauwatch::replay::{build_monitor, calibrate, friction_model};
 use tauwatch::scenarios::{
-    paper_scenarios, perturbed, random_scenario, run_scenario, simulate, Noise, Scenario,
-    SimSettings,
+    paper_scenarios, random_scenario, run_scenario, Noise, Scenario, SimSettings,
 };
 use tauwatch::scoring::{Score, TABLE_HEADER};
 
@@ -71,34 +69,12 @@ fn settings(args: &Args, seed: u64) -> CliResult<SimSettings> {
     })
 }
 
-/// Replays a scenario's test run again to write its traces and plot.
-fn report(
-    dir: &Path,
-    model: &robots::SerialChain<f64, 6>,
-    sc: &Scenario,
-    s: &SimSettings,
-) -> CliResult<()> {
+/// Replays a scenario's test run through its calibrated detector to write its traces, events
+/// and plot.
+fn report(dir: &Path, sc: &Scenario, o: &tauwatch::scenarios::Outcome) -> CliResult<()> {
     let err = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", sc.name));
-    let mut rng = Noise::new(s.seed);
-    let plant = perturbed(model, s.mismatch, &mut rng);
-    let free = simulate(&plant, sc.motion, &[], sc.seconds, s, &mut rng).map_err(|e| err(&e))?;
-    let fc = [1.0, 1.0, 1.0, 0.3, 0.3, 0.3].map(|x: f64| x * s.friction * 0.9);
-    let friction = friction_model(&fc, &fc);
-    let cal = calibrate(
-        *model,
-        friction,
-        1e-3,
-        &[(&free.log, &[])],
-        Default::default(),
-    )?;
-    let run =
-        simulate(&plant, sc.motion, &sc.forces, sc.seconds, s, &mut rng).map_err(|e| err(&e))?;
-    let mut m = build_monitor(
-        cal.model,
-        friction,
-        1e-3,
-        cal.calibration.supervisor_options(),
-    )?;
+    let run = &o.run;
+    let mut m = o.detector.monitor().map_err(|e| err(&e))?;
     let mut env = tauwatch::plot::Envelope::new();
     let mut csv = String::from("t");
     for p in ["lpob", "bpob", "impact", "tau_ext"] {
@@ -144,10 +120,6 @@ fn report(
     tauwatch::plot::plot(&partial, &sc.name, &env, &episodes).map_err(|e| err(&e))?;
     std::fs::rename(&partial, dir.join(format!("{}.png", sc.name))).map_err(|e| err(&e))?;
     Ok(())
-}
-
-fn row(name: &str, score: &Score) -> String {
-    score.row(name)
 }
 
 /// Runs the command.
@@ -230,28 +202,19 @@ pub fn run(args: &Args) -> CliResult<()> {
     let mut total = Score::default();
     for sc in &chosen {
         let o = run_scenario(&model, sc, &s).map_err(|e| CliError(format!("{}: {e}", sc.name)))?;
-        println!("{}", row(&sc.name, &o.score));
+        println!("{}", o.score.row(&sc.name));
         for p in &o.score.problems {
             eprintln!("  {p}");
         }
-        report(&args.out, &model, sc, &s)?;
+        report(&args.out, sc, &o)?;
         total.merge(&o.score);
     }
-    println!("{}", row("all scenarios", &total));
+    println!("{}", total.row("all scenarios"));
     if let Some(n) = args.suite {
         suite(args, &model, n)?;
     }
     println!("\nreport: {}", args.out.display());
     Ok(())
-}
-
-fn percentile(v: &[f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut v = v.to_vec();
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[((p / 100.0) * (v.len() - 1) as f64).round() as usize]
 }
 
 fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResult<()> {
@@ -308,15 +271,14 @@ fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResul
         total.merge(&o.score);
     }
     bar.finish_and_clear();
-    let d = &total.delays_ms;
     println!("\nsuite: {n} seeded runs ({skipped} redrawn-out: < 3 N·m on every joint)");
     println!("| impacts detected | delay p50 / p90 / max (ms) | distinction | isolation | false alarms | collision-free motion |");
     println!("| --- | --- | --- | --- | --- | --- |");
     println!(
         "| {impacts_found}/{impacts} | {:.1} / {:.1} / {:.1} | {}/{} ({:.1} %) | {}/{} ({:.1} %) | {} ({:.1} per hour; {free_alarms} in collision-free runs) | {:.2} h |",
-        percentile(d, 50.0),
-        percentile(d, 90.0),
-        percentile(d, 100.0),
+        total.delay_percentile_ms(50.0),
+        total.delay_percentile_ms(90.0),
+        total.delay_percentile_ms(100.0),
         total.kind_right,
         total.found,
         100.0 * total.kind_right as f64 / total.found.max(1) as f64,
