@@ -1,5 +1,6 @@
 //! `transfer_function!` rejects bad declarations with errors spanned on the offending token
-//! (issue 2). One case per file in `tests/ui/`, named for the mistake; the `.stderr` files hold
+//! (issue 2; the design functions of issue 10: `design_*.rs`). One case per file in `tests/ui/`,
+//! named for the mistake; the `.stderr` files hold
 //! the exact messages, which are the macro's own and so stable across compiler versions.
 
 #[test]

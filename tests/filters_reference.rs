@@ -60,7 +60,8 @@ fn check_filter<const N: usize>(name: &str, f: &impl TransferFunction<f64, N>, c
     let e = rel_err(&den_s(f), &vec_f64(&reff["den_s"]), 0.0);
     assert!(e <= TOL, "{name}: den_s rel err {e:e}");
 
-    let ss: ContinuousStateSpace<f64, N> = f.state_space();
+    // scipy's tf2ss is the controller canonical form.
+    let ss: ContinuousStateSpace<f64, N> = f.companion_state_space();
     let css = &reff["continuous_ss"];
     let flat_ref = |k: &str, j: &serde_json::Value| -> Vec<f64> {
         mat_f64(&j[k]).into_iter().flatten().collect()

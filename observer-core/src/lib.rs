@@ -21,6 +21,7 @@ pub mod matrix_exp;
 pub mod monitor;
 pub mod observer;
 pub mod polynomial;
+pub mod realization;
 pub mod series;
 pub mod startup;
 pub mod state_space;

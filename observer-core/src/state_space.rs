@@ -82,12 +82,29 @@ impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
         DiscreteTransferFunction { num_lead, num, den }
     }
 
-    /// H(e^{jωdt}).
+    /// H(e^{jωdt}) = C (zI − A)⁻¹ B + D at z = e^{jωdt}, from the state space itself: the
+    /// characteristic polynomials of a high-order filter at a short period have clustered roots
+    /// near z = 1 and lose digits, the resolvent does not. NaN when z is a pole.
     pub fn frequency_response(&self, omega: T) -> Complex<T> {
-        let tf = self.transfer_function();
         let z = Complex::new((omega * self.dt).cos(), (omega * self.dt).sin());
-        polynomial::eval_with_lead(tf.num_lead, &tf.num, z)
-            / polynomial::eval_with_lead(T::one(), &tf.den, z)
+        let mut m = SMatrix::<Complex<T>, N, N>::from_fn(|i, j| {
+            let a = Complex::new(-self.a[(i, j)], T::zero());
+            if i == j {
+                a + z
+            } else {
+                a
+            }
+        });
+        let mut x = SVector::<Complex<T>, N>::from_fn(|i, _| Complex::new(self.b[i], T::zero()));
+        if !solve_in_place(&mut m, &mut x) {
+            let nan = T::zero() / T::zero();
+            return Complex::new(nan, nan);
+        }
+        let mut y = Complex::new(self.d, T::zero());
+        for i in 0..N {
+            y += x[i] * self.c[(0, i)];
+        }
+        y
     }
 
     /// The state after a long constant input u: x = (I − A)⁻¹ B u, as a gain vector (u = 1).
@@ -144,6 +161,49 @@ fn ss_to_tf<T: Scalar, const N: usize>(
         num[i] = p[i] + (d - T::one()) * den[i];
     }
     (d, num, den)
+}
+
+/// Solves m·x = rhs in place by Gaussian elimination with partial pivoting (no allocation, no
+/// const-generic bounds beyond N); false when m is singular.
+pub(crate) fn solve_in_place<T: Scalar, const N: usize>(
+    m: &mut SMatrix<Complex<T>, N, N>,
+    rhs: &mut SVector<Complex<T>, N>,
+) -> bool {
+    // |re| + |im|: a pivot size without the square root.
+    let size = |c: Complex<T>| c.re.abs() + c.im.abs();
+    for col in 0..N {
+        let mut pivot = col;
+        for r in col + 1..N {
+            if size(m[(r, col)]) > size(m[(pivot, col)]) {
+                pivot = r;
+            }
+        }
+        let p = m[(pivot, col)];
+        if size(p) == T::zero() || !size(p).is_finite() {
+            return false;
+        }
+        if pivot != col {
+            m.swap_rows(pivot, col);
+            rhs.swap_rows(pivot, col);
+        }
+        for r in col + 1..N {
+            let f = m[(r, col)] / p;
+            for c in col..N {
+                let v = m[(col, c)];
+                m[(r, c)] -= f * v;
+            }
+            let v = rhs[col];
+            rhs[r] -= f * v;
+        }
+    }
+    for col in (0..N).rev() {
+        let mut acc = rhs[col];
+        for c in col + 1..N {
+            acc -= m[(col, c)] * rhs[c];
+        }
+        rhs[col] = acc / m[(col, col)];
+    }
+    true
 }
 
 #[cfg(test)]

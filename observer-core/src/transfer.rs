@@ -34,9 +34,36 @@ pub trait TransferFunction<T: Scalar, const N: usize> {
         }
     }
 
+    /// The realization filters are discretized from: for N ≤ 2 the controller canonical form
+    /// ([`companion_state_space`](Self::companion_state_space), scipy's `tf2ss`); from N = 3 a
+    /// cascade of first- and second-order sections built from the poles and zeros
+    /// ([`realization`](crate::realization)), whose discretization stays accurate at high orders
+    /// where the canonical form's does not (its entries are the polynomial coefficients, up to
+    /// ωc¹⁰ for ten poles). The canonical form is kept if the cascade cannot be built to 1e-9.
+    fn state_space(&self) -> ContinuousStateSpace<T, N> {
+        if N <= 2 {
+            return self.companion_state_space();
+        }
+        // The full numerator D·den + b, descending from s^N, in f64.
+        let den = self.denominator();
+        let num = self.numerator();
+        let d = self.feedthrough().as_f64();
+        let mut full = [0.0f64; 33];
+        if N < full.len() {
+            full[0] = d;
+            for k in 0..N {
+                full[k + 1] = num[k].as_f64() + d * den[k].as_f64();
+            }
+            if let Some(ss) = crate::realization::cascade(&den, &full[..=N]) {
+                return ss;
+            }
+        }
+        self.companion_state_space()
+    }
+
     /// The controller canonical form of `scipy.signal.tf2ss`:
     /// A = [[−a₀, −a₁, …, −a_{N−1}], [1, 0, …], …, [0, …, 1, 0]], B = e₁, C = b, D.
-    fn state_space(&self) -> ContinuousStateSpace<T, N> {
+    fn companion_state_space(&self) -> ContinuousStateSpace<T, N> {
         let den = self.denominator();
         let num = self.numerator();
         let mut a = SMatrix::<T, N, N>::zeros();
@@ -58,10 +85,11 @@ pub trait TransferFunction<T: Scalar, const N: usize> {
         }
     }
 
-    /// The observer canonical form, the transpose (dual) of [`state_space`](Self::state_space):
+    /// The observer canonical form, the transpose (dual) of
+    /// [`companion_state_space`](Self::companion_state_space):
     /// the same transfer function by a different realization.
     fn observable_state_space(&self) -> ContinuousStateSpace<T, N> {
-        let c = self.state_space();
+        let c = self.companion_state_space();
         ContinuousStateSpace {
             a: c.a.transpose(),
             b: c.c.transpose(),

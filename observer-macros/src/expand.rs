@@ -78,6 +78,12 @@ impl Gen<'_> {
                 let d = self.coef(den);
                 quote!(<T as ::observer_core::__private::nalgebra::ComplexField>::#f(#n / #d))
             }
+            Atom::Const(bits) => scalar(f64::from_bits(*bits)),
+            Atom::Value { num, den } => {
+                let n = self.coef(num);
+                let d = self.coef(den);
+                quote!((#n / #d))
+            }
         }
     }
 
@@ -118,6 +124,15 @@ impl Gen<'_> {
                     format!("{func}({})", self.render_coef(num))
                 } else {
                     format!("{func}({} / {d})", self.render_coef(num))
+                }
+            }
+            Atom::Const(bits) => format!("{:.6}", f64::from_bits(*bits)),
+            Atom::Value { num, den } => {
+                let d = self.render_coef(den);
+                if d == "1" {
+                    format!("({})", self.render_coef(num))
+                } else {
+                    format!("({} / {d})", self.render_coef(num))
                 }
             }
         }

@@ -6,6 +6,7 @@
 //! See the `observer-core` documentation of `transfer_function!` for the language.
 
 mod ast;
+mod design;
 mod expand;
 mod rational;
 mod valid;

@@ -94,6 +94,10 @@ impl Q {
         self.n as f64 / self.d as f64
     }
 
+    pub fn is_integer(self) -> bool {
+        self.d == 1
+    }
+
     pub fn is_one(self) -> bool {
         self.n == 1 && self.d == 1
     }

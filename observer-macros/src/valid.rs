@@ -6,6 +6,7 @@ use quote::quote;
 use syn::Ident;
 
 use crate::ast::{Declaration, Kind, Node, Op};
+use crate::design;
 use crate::rational::{derivative_numerator, Coef, Overflow, Poly, Ratio, Q};
 
 /// Functions allowed on parameter-only expressions, with the method of the scalar they become.
@@ -22,6 +23,13 @@ pub enum Atom {
         num: Coef,
         den: Coef,
     },
+    /// A number computed at compile time by a design function (its `f64` bits): the
+    /// coefficients of the designs are irrational, so they cannot be exact rationals.
+    Const(u64),
+    /// The value `num / den` of a parameter-only expression, kept as one factor so that its
+    /// powers are not expanded (the band-pass width w2 − w1 raised to the n-th power would lose
+    /// precision to cancellation if expanded into monomials of w1 and w2).
+    Value { num: Coef, den: Coef },
 }
 
 /// A checked declaration: F(s) = num/den of order `order`, with optional feedthrough.
@@ -52,6 +60,9 @@ struct Ctx<'a> {
     params: &'a [Ident],
     atoms: Vec<Atom>,
     errors: Vec<syn::Error>,
+    /// Inside a denominator (the right of `/` or a negative power), where a design function
+    /// is refused: 1/F of a filter is not a filter.
+    in_denominator: bool,
 }
 
 impl Ctx<'_> {
@@ -117,7 +128,10 @@ impl Ctx<'_> {
             Kind::Neg(inner) => self.eval(inner).neg(),
             Kind::Bin(op, lhs, rhs) => {
                 let a = self.eval(lhs);
+                let outer = self.in_denominator;
+                self.in_denominator |= *op == Op::Div;
                 let b = self.eval(rhs);
+                self.in_denominator = outer;
                 match op {
                     Op::Add => {
                         let r = a.add(&b);
@@ -145,7 +159,10 @@ impl Ctx<'_> {
                 }
             }
             Kind::Pow(base, e, span) => {
+                let outer = self.in_denominator;
+                self.in_denominator |= *e < 0;
                 let b = self.eval(base);
+                self.in_denominator = outer;
                 if *e < 0 && b.has_s() {
                     self.errors.push(syn::Error::new(
                         *span,
@@ -169,13 +186,17 @@ impl Ctx<'_> {
                     Err(e) => self.overflow(node, Err(e)),
                 }
             }
+            Kind::Call(func, args) if design_function(func).is_some() => {
+                self.design(node, func, args)
+            }
             Kind::Call(func, args) => {
                 let Some(name) = FUNCTIONS.iter().copied().find(|f| func == f) else {
                     self.errors.push(syn::Error::new(
                         func.span(),
                         format!(
-                            "unknown function `{func}`: allowed are {}",
-                            FUNCTIONS.join(", ")
+                            "unknown function `{func}`: allowed are {} on parameter expressions, and the designs {}",
+                            FUNCTIONS.join(", "),
+                            DESIGNS.join(", ")
                         ),
                     ));
                     return Self::one();
@@ -219,6 +240,233 @@ fn first_s(node: &Node) -> Option<&Node> {
     }
 }
 
+/// The design functions (`crate::design`), usable as a whole body or as a factor.
+pub const DESIGNS: &[&str] = &[
+    "butterworth",
+    "bessel",
+    "chebyshev1",
+    "butterworth_bandpass",
+];
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Design {
+    Butterworth,
+    Bessel,
+    Chebyshev1,
+    ButterworthBandpass,
+}
+
+impl Design {
+    fn signature(self) -> &'static str {
+        match self {
+            Design::Butterworth => "butterworth(n, wc)",
+            Design::Bessel => "bessel(n, wc)",
+            Design::Chebyshev1 => "chebyshev1(n, rp_db, wc)",
+            Design::ButterworthBandpass => "butterworth_bandpass(n, w1, w2)",
+        }
+    }
+}
+
+fn design_function(func: &Ident) -> Option<Design> {
+    Some(match func.to_string().as_str() {
+        "butterworth" => Design::Butterworth,
+        "bessel" => Design::Bessel,
+        "chebyshev1" => Design::Chebyshev1,
+        "butterworth_bandpass" => Design::ButterworthBandpass,
+        _ => return None,
+    })
+}
+
+impl Ctx<'_> {
+    /// A compile-time number as a coefficient: exact when it is 1, else an opaque constant.
+    fn number(&mut self, x: f64) -> Ratio {
+        if x == 1.0 {
+            return Self::one();
+        }
+        let a = self.intern(Atom::Const(x.to_bits()));
+        Ratio::constant(Coef::atom(a))
+    }
+
+    /// A parameter expression kept as one factor unless it already is one (a number, a
+    /// parameter or a monomial), so that its powers stay products.
+    fn factor(&mut self, r: Ratio) -> Ratio {
+        let num = r.num.coef(0);
+        let den = r.den.coef(0);
+        if den == Coef::constant(Q::ONE) && num.0.len() <= 1 {
+            return r;
+        }
+        let a = self.intern(Atom::Value { num, den });
+        Ratio::constant(Coef::atom(a))
+    }
+
+    fn design_order(&mut self, d: Design, arg: &Node) -> Option<usize> {
+        let msg = format!(
+            "the order n of `{}` must be an integer literal from 1 to {}: it is the filter's order, a compile-time constant",
+            d.signature(),
+            design::MAX_ORDER
+        );
+        match &arg.kind {
+            Kind::Num(q) if q.is_integer() => {
+                let n = q.to_f64();
+                if n < 1.0 {
+                    self.errors
+                        .push(node_error(arg, format!("order {n} is not a filter: {msg}")));
+                    None
+                } else if n > design::MAX_ORDER as f64 {
+                    self.errors.push(node_error(
+                        arg,
+                        format!(
+                            "order {n} is above the supported {}: {msg}; cascade designs for more (`butterworth(10, wc) * butterworth(…)`)",
+                            design::MAX_ORDER
+                        ),
+                    ));
+                    None
+                } else {
+                    Some(n as usize)
+                }
+            }
+            _ => {
+                self.errors.push(node_error(arg, msg));
+                None
+            }
+        }
+    }
+
+    fn design_ripple(&mut self, arg: &Node) -> Option<f64> {
+        match &arg.kind {
+            Kind::Num(q) if !q.is_zero() => Some(q.to_f64()),
+            _ => {
+                self.errors.push(node_error(
+                    arg,
+                    "the pass-band ripple rp_db of `chebyshev1(n, rp_db, wc)` must be a positive literal in dB, e.g. `1` or `0.5`",
+                ));
+                None
+            }
+        }
+    }
+
+    fn design_frequency(&mut self, d: Design, arg: &Node) -> Option<Ratio> {
+        let r = self.eval(arg);
+        if r.has_s() {
+            let at = first_s(arg).unwrap_or(arg);
+            self.errors.push(node_error(
+                at,
+                format!(
+                    "`s` in a frequency of `{}`: frequencies are parameter expressions in rad/s",
+                    d.signature()
+                ),
+            ));
+            return None;
+        }
+        Some(r)
+    }
+
+    /// `butterworth(n, wc)`, `bessel(n, wc)`, `chebyshev1(n, rp_db, wc)`,
+    /// `butterworth_bandpass(n, w1, w2)`: the prototype of `crate::design` under p = s/wc, or
+    /// under the band-pass substitution p = (s² + w1·w2)/((w2 − w1)·s) (scipy `lp2bp`).
+    fn design(&mut self, node: &Node, func: &Ident, args: &[Node]) -> Ratio {
+        let Some(d) = design_function(func) else {
+            return Self::one();
+        };
+        if self.in_denominator {
+            self.errors.push(node_error(
+                node,
+                format!(
+                    "a design in a denominator: `{}` is a filter F(s), and 1/F(s) is improper, not a filter; multiply designs and sections instead",
+                    d.signature()
+                ),
+            ));
+            return Self::one();
+        }
+        let arity = match d {
+            Design::Butterworth | Design::Bessel => 2,
+            Design::Chebyshev1 | Design::ButterworthBandpass => 3,
+        };
+        if args.len() != arity {
+            self.errors.push(node_error(
+                node,
+                format!(
+                    "`{func}` takes {arity} arguments: `{}`, frequencies in rad/s",
+                    d.signature()
+                ),
+            ));
+            return Self::one();
+        }
+        let n = self.design_order(d, &args[0]);
+        let rp = match d {
+            Design::Chebyshev1 => self.design_ripple(&args[1]),
+            _ => Some(0.0),
+        };
+        let freqs: Vec<Option<Ratio>> = args[arity
+            - if d == Design::ButterworthBandpass {
+                2
+            } else {
+                1
+            }..]
+            .iter()
+            .map(|a| self.design_frequency(d, a))
+            .collect();
+        let (Some(n), Some(rp)) = (n, rp) else {
+            return Self::one();
+        };
+        let Some(freqs) = freqs.into_iter().collect::<Option<Vec<Ratio>>>() else {
+            return Self::one();
+        };
+        let proto = match d {
+            Design::Butterworth | Design::ButterworthBandpass => design::butterworth(n),
+            Design::Bessel => design::bessel(n),
+            Design::Chebyshev1 => design::chebyshev1(n, rp),
+        };
+        let gain = self.number(proto.gain);
+        let coefs: Vec<Ratio> = proto.den.iter().map(|&c| self.number(c)).collect();
+        let r = if d == Design::ButterworthBandpass {
+            let w0sq = freqs[0].mul(&freqs[1]);
+            let bw = freqs[1].sub(&freqs[0]);
+            match (w0sq, bw) {
+                (Ok(w0sq), Ok(bw)) => {
+                    let bw = self.factor(bw);
+                    bandpass(&gain, &coefs, &w0sq, &bw)
+                }
+                (Err(e), _) | (_, Err(e)) => Err(e),
+            }
+        } else {
+            let wc = self.factor(freqs[0].clone());
+            lowpass(&gain, &coefs, &wc)
+        };
+        self.overflow(node, r)
+    }
+}
+
+/// gain·wc^n / Σ c_k wc^(n−k) s^k: the prototype under p = s/wc.
+fn lowpass(gain: &Ratio, c: &[Ratio], wc: &Ratio) -> Result<Ratio, Overflow> {
+    let n = c.len() - 1;
+    let mut den = Ratio::constant(Coef::default());
+    for (k, ck) in c.iter().enumerate() {
+        let wk = wc.pow((n - k) as i64)?.ok_or(Overflow)?;
+        let sk = Ratio::s().pow(k as i64)?.ok_or(Overflow)?;
+        den = den.add(&ck.mul(&wk)?.mul(&sk)?)?;
+    }
+    let num = gain.mul(&wc.pow(n as i64)?.ok_or(Overflow)?)?;
+    num.div(&den)?.ok_or(Overflow)
+}
+
+/// gain·(bw·s)^n / Σ c_k (s² + w0²)^k (bw·s)^(n−k): the prototype under
+/// p = (s² + w0²)/(bw·s), multiplied through by (bw·s)^n.
+fn bandpass(gain: &Ratio, c: &[Ratio], w0sq: &Ratio, bw: &Ratio) -> Result<Ratio, Overflow> {
+    let n = c.len() - 1;
+    let bws = bw.mul(&Ratio::s())?;
+    let quad = Ratio::s().pow(2)?.ok_or(Overflow)?.add(w0sq)?;
+    let mut den = Ratio::constant(Coef::default());
+    for (k, ck) in c.iter().enumerate() {
+        let term = ck
+            .mul(&quad.pow(k as i64)?.ok_or(Overflow)?)?
+            .mul(&bws.pow((n - k) as i64)?.ok_or(Overflow)?)?;
+        den = den.add(&term)?;
+    }
+    let num = gain.mul(&bws.pow(n as i64)?.ok_or(Overflow)?)?;
+    num.div(&den)?.ok_or(Overflow)
+}
+
 /// Is the declaration marked `#[biproper]`?
 pub fn is_marked_biproper(decl: &Declaration) -> bool {
     decl.attrs.iter().any(|a| a.path().is_ident("biproper"))
@@ -245,6 +493,7 @@ pub fn analyse(decl: &Declaration) -> Result<Analysed, syn::Error> {
         params: &decl.params,
         atoms: Vec::new(),
         errors: Vec::new(),
+        in_denominator: false,
     };
     let f = ctx.eval(&decl.body);
     errors.append(&mut ctx.errors);
