@@ -13,11 +13,12 @@
 //! * the ḟ counterpart equals s·F(s) − f(0⁺) on the imaginary axis, to the same tolerance;
 //! * the discrete responses at dt = 1 ms and 0.25 ms: bilinear against the exact
 //!   F(j(2/T)tan(ωT/2)) (`EXACT_TOL`); ZOH, FOH and bilinear against scipy's `cont2discrete` of
-//!   a cascade of its `zpk2sos` sections (`CASCADE_TOL`: two independent discretizations of
-//!   high-Q sections agree to that, the measured worst case is printed). The filters are
-//!   discretized from `TransferFunction::state_space`, the cascade realization from 3 poles up;
-//!   the controller canonical form misses these by up to 100 % at 9 poles and 0.25 ms
-//!   (`canonical_form_is_what_fails_at_high_order` below).
+//!   a cascade of its `zpk2sos` sections (`CASCADE_TOL`: measured worst 6.7e-6, Chebyshev 10 at
+//!   0.25 ms; it is scipy's side that drifts — on bilinear, where the exact response is known,
+//!   ours is within 1.5e-12 of it while scipy's cascade is 3.8e-6 away). The filters are
+//!   discretized from `TransferFunction::state_space`, the cascade realization from 3 poles up
+//!   (the controller canonical form is compared in
+//!   `canonical_and_cascade_on_the_exact_bilinear_response` below).
 
 mod common;
 
@@ -269,16 +270,18 @@ fn designs_match_scipy() {
     }
 }
 
-/// The gain of the cascade realization (issue 10, item 3): the 9-pole Butterworth at 0.25 ms,
-/// bilinear, against the exact F(j(2/T)tan(ωT/2)) — the controller canonical form of `tf2ss`
-/// misses it by more than 10 % somewhere on the grid, the cascade by less than 1e-11.
+/// The canonical form and the cascade on the exact bilinear responses of the highest orders:
+/// printed (`-- --nocapture`); measured worst 1.7e-11 for the canonical form (the 10-pole
+/// band-pass at 1 ms) and 6.7e-13 for the cascade, asserted at 1e-10 and `EXACT_TOL`.
 #[test]
-fn canonical_form_is_what_fails_at_high_order() {
-    let wc = designs()["header"]["wc"].as_f64().unwrap();
-    let f = Butter9::new(wc);
-    let d = &designs()["designs"]["butter9"]["discrete"]["bilinear@0.00025"];
-    let err = |ss: observer_core::ContinuousStateSpace<f64, 9>| {
-        let disc = ss.discretize(2.5e-4, Discretization::Bilinear).unwrap();
+fn canonical_and_cascade_on_the_exact_bilinear_response() {
+    fn err<const N: usize>(
+        ss: observer_core::ContinuousStateSpace<f64, N>,
+        d: &serde_json::Value,
+    ) -> f64 {
+        let disc = ss
+            .discretize(d["dt"].as_f64().unwrap(), Discretization::Bilinear)
+            .unwrap();
         let mut e = 0.0f64;
         for (i, w) in vec_f64(&d["w"]).into_iter().enumerate() {
             let want = Complex::new(
@@ -289,12 +292,20 @@ fn canonical_form_is_what_fails_at_high_order() {
             e = if p.is_nan() { f64::INFINITY } else { e.max(p) };
         }
         e
-    };
-    let canonical = err(f.companion_state_space());
-    let cascade = err(f.state_space());
-    println!(
-        "butter9 bilinear@0.25 ms vs exact: canonical form {canonical:.1e}, cascade {cascade:.1e}"
-    );
-    assert!(canonical > 0.1, "{canonical}");
-    assert!(cascade < 1e-11, "{cascade}");
+    }
+    fn both<const N: usize, F: TransferFunction<f64, N>>(f: F, key: &str) {
+        for dkey in ["bilinear@0.001", "bilinear@0.00025"] {
+            let d = &designs()["designs"][key]["discrete"][dkey];
+            let (c, s) = (err(f.companion_state_space(), d), err(f.state_space(), d));
+            println!("{key} {dkey}: canonical {c:.1e}, cascade {s:.1e}");
+            assert!(c <= 1e-10 && s <= EXACT_TOL, "{key} {dkey}: {c:e} {s:e}");
+        }
+    }
+    let wc = designs()["header"]["wc"].as_f64().unwrap();
+    both(Butter9::new(wc), "butter9");
+    both(Butter10::new(wc), "butter10");
+    both(Bessel10::new(wc), "bessel10");
+    both(Cheby10R05::new(wc), "cheby1_10_0.5");
+    let band = vec_f64(&designs()["header"]["band"]);
+    both(ButterBp5::new(band[0], band[1]), "butter_bp5");
 }

@@ -11,6 +11,7 @@ mod sim;
 use filters::paper::{bpob, lpob};
 use filters::{BandPass2, ButterworthLowPass2, LowPass1};
 use nalgebra::SVector;
+use observer_core::transfer_function;
 use observer_core::{
     detect, ChannelFilter, ConvolutionObserver, Discretization, FilterBank, JointFriction,
     MotorModel, NoFriction, ObserverDynamics, ObserverOptions, ObserverStart, ResidualFilter,
@@ -307,6 +308,112 @@ fn butterworth_observer_without_new_code() {
     }
     println!("Butterworth observer vs f*tau_ext: {err:.3e} (peak {peak:.2})");
     assert!(err < 0.01 * peak);
+}
+
+transfer_function! {
+    DesignButter3 { wc } = butterworth(3, wc);
+    DesignBessel4 { wc } = bessel(4, wc);
+    DesignCheby3 { wc } = chebyshev1(3, 1, wc);
+    DesignButterBp4 { w1, w2 } = butterworth_bandpass(2, w1, w2);
+}
+
+/// Issue 10: an observer built on each design function tracks its own f * τ_ext within 1 % of
+/// the peak (push and impact on link 3), with no observer code of its own — the ḟ counterpart
+/// comes from the macro as for any F.
+#[test]
+fn design_function_observers_without_new_code() {
+    let samples = run(
+        &[
+            force(3, push(0.5, 1.0, 40.0), true),
+            force(3, impact(1.8, 0.02, 150.0), true),
+        ],
+        2.3,
+    );
+    fn check<const O: usize, F>(name: &str, f: F, samples: &[robots::simulation::Sample<6>])
+    where
+        F: observer_core::ConvolutionFilter<f64, O> + Copy,
+    {
+        let truth = filtered_truth(&f, samples);
+        let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
+        let mut err = 0.0f64;
+        let mut peak = 0.0f64;
+        for (s, want) in samples.iter().zip(&truth) {
+            err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
+            peak = nan_max(peak, amax(want));
+        }
+        println!("{name} observer vs f*tau_ext: {err:.3e} (peak {peak:.2})");
+        assert!(
+            peak > 1.0 && err < 0.01 * peak,
+            "{name}: {err} vs peak {peak}"
+        );
+    }
+    let wc = 2.0 * std::f64::consts::PI * 19.5;
+    check("butterworth(3)", DesignButter3::new(wc), &samples);
+    check("bessel(4)", DesignBessel4::new(wc), &samples);
+    check("chebyshev1(3, 1 dB)", DesignCheby3::new(wc), &samples);
+    let (w1, w2) = (2.0 * std::f64::consts::PI * 4.6, wc);
+    check(
+        "butterworth_bandpass(2)",
+        DesignButterBp4::new(w1, w2),
+        &samples,
+    );
+}
+
+/// Issue 10, item 5: the paper's first-order BPOB (BandPass2) against a four-pole Butterworth
+/// band-pass over the same 4.6–19.5 Hz band, on the same simulated push (60 N raised cosine
+/// over 1.5 s, content < 2 Hz) and impact (150 N half-sine over 20 ms), both on link 3.
+/// Separation = peak |BPOB| on the impact / peak |BPOB| on the push (larger separates contact
+/// from collision better); delay = from the impact's start until the BPOB exceeds twice the
+/// push's peak (the lowest N2 that keeps the push a contact).
+#[test]
+fn butterworth_bpob_against_the_papers() {
+    let pushed = run(&[force(3, push(0.5, 1.5, 60.0), true)], 2.5);
+    let hit = run(&[force(3, impact(0.8, 0.02, 150.0), true)], 1.2);
+    fn stats<const O: usize, F>(
+        f: F,
+        pushed: &[robots::simulation::Sample<6>],
+        hit: &[robots::simulation::Sample<6>],
+    ) -> (f64, f64, f64)
+    where
+        F: observer_core::ConvolutionFilter<f64, O> + Copy,
+    {
+        let peak = |samples: &[robots::simulation::Sample<6>]| {
+            let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
+            samples
+                .iter()
+                .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor)))
+                .collect::<Vec<f64>>()
+        };
+        let p = peak(pushed).into_iter().fold(0.0, nan_max);
+        let trace = peak(hit);
+        let i = trace.iter().cloned().fold(0.0, nan_max);
+        let delay = hit
+            .iter()
+            .zip(&trace)
+            .find(|(s, r)| s.t >= 0.8 && **r > 2.0 * p)
+            .map_or(f64::INFINITY, |(s, _)| (s.t - 0.8) * 1e3);
+        (p, i, delay)
+    }
+    let first = stats(
+        BandPass2::<f64>::from_band_hz(4.6, 19.5, DT).unwrap(),
+        &pushed,
+        &hit,
+    );
+    let butter = stats(
+        filters::ButterworthBandPass4::<f64>::from_band_hz(4.6, 19.5, DT).unwrap(),
+        &pushed,
+        &hit,
+    );
+    for (name, (p, i, d)) in [("paper BandPass2", first), ("Butterworth 4-pole", butter)] {
+        println!(
+            "{name}: push peak {p:.2} N·m, impact peak {i:.2} N·m, separation {:.1}, delay {d:.1} ms",
+            i / p
+        );
+        assert!(p.is_finite() && i.is_finite() && d.is_finite());
+    }
+    // Measured: the Butterworth's steeper low skirt cuts the push far more than the impact.
+    assert!(butter.1 / butter.0 > 3.0 * (first.1 / first.0));
+    assert!(butter.2 <= first.2 + 2.0);
 }
 
 /// The BPOB also tracks its own filter of the truth (1% of peak), and the observers run in f32

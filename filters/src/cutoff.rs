@@ -4,7 +4,10 @@ use core::f64::consts::PI;
 
 use observer_core::Scalar;
 
-use crate::{BandPass2, ButterworthBandPass4, ButterworthLowPass2, HighPass1, LowPass1};
+use crate::{
+    BandPass2, ButterworthBandPass4, ButterworthLowPass2, ButterworthLowPass3, ButterworthLowPass4,
+    HighPass1, LowPass1,
+};
 
 /// A cut-off frequency that would give a useless or silently unstable filter.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -107,6 +110,26 @@ impl<T: Scalar> BandPass2<T> {
 }
 
 impl<T: Scalar> ButterworthLowPass2<T> {
+    /// ω = 2π·`hz`.
+    ///
+    /// # Errors
+    /// [`CutoffError`] unless 0 < `hz` < 1/(2 `dt`).
+    pub fn from_cutoff_hz(hz: f64, dt: f64) -> Result<Self, CutoffError> {
+        Ok(Self::new(T::of_f64(check("cutoff", hz, dt)?)))
+    }
+}
+
+impl<T: Scalar> ButterworthLowPass3<T> {
+    /// ω = 2π·`hz`.
+    ///
+    /// # Errors
+    /// [`CutoffError`] unless 0 < `hz` < 1/(2 `dt`).
+    pub fn from_cutoff_hz(hz: f64, dt: f64) -> Result<Self, CutoffError> {
+        Ok(Self::new(T::of_f64(check("cutoff", hz, dt)?)))
+    }
+}
+
+impl<T: Scalar> ButterworthLowPass4<T> {
     /// ω = 2π·`hz`.
     ///
     /// # Errors

@@ -1,12 +1,15 @@
 //! The paper's observers as ready types: the LPOB (LowPass1 at 19.5 Hz) and the BPOB
-//! (BandPass2 over 4.6–19.5 Hz), alone or together with the supervisor (Sect. 4.3, 5.3).
+//! (BandPass2 over 4.6–19.5 Hz), alone or together with the supervisor (Sect. 4.3, 5.3); and
+//! the same pair with a four-pole Butterworth BPOB over the same band
+//! ([`butterworth_bpob`], [`butterworth_monitor`]), compared with the paper's in
+//! `tests/observer.rs` (`butterworth_bpob_against_the_papers`).
 
 use observer_core::{
     CollisionMonitor, ConfigError, ConvolutionObserver, JointFriction, ObserverDynamics,
     ObserverOptions, Scalar, SupervisorOptions,
 };
 
-use crate::{BandPass2, CutoffError, LowPass1};
+use crate::{BandPass2, ButterworthBandPass4, CutoffError, LowPass1};
 
 /// LPOB cut-off, Hz (Sect. 5.2).
 pub const LPOB_CUTOFF_HZ: f64 = 19.5;
@@ -22,6 +25,13 @@ pub type Bpob<T, D, Fr, const N: usize> = ConvolutionObserver<T, D, Fr, BandPass
 /// LPOB + BPOB + supervisor on one dynamics evaluation.
 pub type PaperMonitor<T, D, Fr, const N: usize> =
     CollisionMonitor<T, D, Fr, LowPass1<T>, BandPass2<T>, 1, 2, N>;
+
+/// The band-pass observer on a four-pole Butterworth band-pass over the paper's band.
+pub type ButterworthBpob<T, D, Fr, const N: usize> =
+    ConvolutionObserver<T, D, Fr, ButterworthBandPass4<T>, 4, N>;
+/// LPOB + Butterworth BPOB + supervisor.
+pub type ButterworthMonitor<T, D, Fr, const N: usize> =
+    CollisionMonitor<T, D, Fr, LowPass1<T>, ButterworthBandPass4<T>, 1, 4, N>;
 
 /// Why an observer could not be built.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -79,6 +89,48 @@ pub fn paper_monitor<
     let dt = options.dt.as_f64();
     let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, dt)?;
     let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, dt)?;
+    Ok(CollisionMonitor::new(
+        dynamics, friction, l, b, options, supervisor,
+    )?)
+}
+
+/// The BPOB on `butterworth_bandpass(2, 2π·4.6, 2π·19.5)`: the same band as the paper's, with
+/// 40 dB/decade skirts on each side instead of 20.
+///
+/// # Errors
+/// As [`lpob`].
+pub fn butterworth_bpob<
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    const N: usize,
+>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+) -> Result<ButterworthBpob<T, D, Fr, N>, ObserverError> {
+    let f = ButterworthBandPass4::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
+    Ok(ConvolutionObserver::new(dynamics, friction, f, options)?)
+}
+
+/// LPOB + Butterworth BPOB + supervisor.
+///
+/// # Errors
+/// As [`lpob`].
+pub fn butterworth_monitor<
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    const N: usize,
+>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+    supervisor: SupervisorOptions<T, N>,
+) -> Result<ButterworthMonitor<T, D, Fr, N>, ObserverError> {
+    let dt = options.dt.as_f64();
+    let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, dt)?;
+    let b = ButterworthBandPass4::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, dt)?;
     Ok(CollisionMonitor::new(
         dynamics, friction, l, b, options, supervisor,
     )?)

@@ -86,6 +86,45 @@ pub use transfer::{ConvolutionFilter, TransferFunction};
 /// (binding tighter than `*`, `/` and unary minus: `-s^2 = -(s^2)`; negative `n` only on
 /// parameter expressions), and `sqrt exp ln sin cos tan` on parameter-only expressions.
 ///
+/// # Designs
+/// Four design functions give the classic analog filters by name, as a whole body or as a
+/// factor (`butterworth(2, wc) * s / (s + k)`); `n` is an integer literal 1..=10, frequencies are
+/// parameter expressions in rad/s, `rp_db` a positive literal. The prototype is computed at
+/// compile time in closed form and scaled, so the order is still a literal and the ḟ
+/// counterpart is derived as for any F. Each equals scipy.signal's design with `analog=True`
+/// (1e-12 relative, `tests/designs_reference.rs`):
+///
+/// | in the macro | scipy.signal | poles |
+/// | --- | --- | --- |
+/// | `butterworth(n, wc)` | `butter(n, wc, analog=True)` | n |
+/// | `bessel(n, wc)` | `bessel(n, wc, analog=True, norm='phase')` | n |
+/// | `chebyshev1(n, rp_db, wc)` | `cheby1(n, rp_db, wc, analog=True)` | n |
+/// | `butterworth_bandpass(n, w1, w2)` | `butter(n, [w1, w2], 'bandpass', analog=True)` | 2n |
+///
+/// ```
+/// use observer_core::{transfer_function, ConvolutionFilter, TransferFunction};
+///
+/// transfer_function! {
+///     /// 4th-order Butterworth at ωc: the hand-derived form would be
+///     /// ωc⁴/((s² + 2 sin(π/8) ωc s + ωc²)(s² + 2 sin(3π/8) ωc s + ωc²)).
+///     pub Butter4 { wc } = butterworth(4, wc);
+///     pub Cheby { wc } = chebyshev1(3, 1, wc);
+///     pub Band { w1, w2 } = butterworth_bandpass(2, w1, w2);
+/// }
+///
+/// let wc = 2.0 * core::f64::consts::PI * 19.5;
+/// let f = Butter4::new(wc);
+/// assert!((f.frequency_response(wc).norm() - 0.5f64.sqrt()).abs() < 1e-12); // −3 dB at ωc
+/// assert!((f.dc_gain() - 1.0).abs() < 1e-12);
+/// let _fdot = f.derivative(); // L{ḟ} = s·F(s), since f(0⁺) = 0 for four poles
+/// assert_eq!(Band::new(10.0, 40.0).denominator().len(), 4);
+/// # let _ = Cheby::new(wc);
+/// ```
+///
+/// Filters of three poles and more are realized as a cascade of first- and second-order
+/// sections when discretized ([`TransferFunction::state_space`]), which keeps f32 filters within
+/// 1e-5 where the controller canonical form is not; see [`realization`] for the measurements.
+///
 /// # What it generates
 /// For `pub LowPass { k } = k / (s + k);` the macro computes, exactly and at compile time,
 /// F = (k)/(s + k): order 1, strictly proper, f(0⁺) = k; and s·F − f(0⁺) = (−k²)/(s + k). It
@@ -111,7 +150,9 @@ pub use transfer::{ConvolutionFilter, TransferFunction};
 /// # Errors (at compile time, spanned on the offending tokens)
 /// Improper F; biproper F without `#[biproper]`; a denominator without `s`; an identically zero
 /// F; unknown identifiers or functions; non-integer powers, negative powers of expressions in `s`;
-/// `s` inside a function call; duplicate parameters or a parameter named `s`; an empty body.
+/// `s` inside a function call; duplicate parameters or a parameter named `s`; an empty body; a
+/// design order that is not an integer literal in 1..=10, a ripple that is not a positive
+/// literal, a design in a denominator, a frequency with `s`, the wrong number of arguments.
 pub use observer_macros::transfer_function;
 
 /// The scalar every numerical type of tauwatch is generic over: `f64` on a PC, `f32` on a

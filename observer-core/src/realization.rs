@@ -3,15 +3,31 @@
 //!
 //! The controller canonical form of `tf2ss` carries the polynomial coefficients themselves, which
 //! for a high-order filter span many decades (a 10-pole Butterworth at 19.5 Hz has a₁₀ = ωc¹⁰ ≈
-//! 7.6·10²⁰); its discretization at 1 ms or 0.25 ms loses most digits, up to the whole response
-//! at 9 poles (measured in `tests/designs_reference.rs`). A cascade of sections, each realized
-//! with states scaled to its natural frequency, has entries of the size of the poles, and its
-//! discretization keeps the response to ~1e-12 (same test).
+//! 7.6·10²⁰). With the balanced matrix exponential of [`discretize`](crate::discretize) it still
+//! discretizes well in f64, but rounded to f32 it loses more than 1e-5 of the output; a cascade
+//! of sections, each realized with states scaled to its natural frequency, has entries of the
+//! size of the poles.
+//!
+//! # Accuracy (issue 10)
+//! Every design up to 8 poles (Butterworth, Bessel, Chebyshev 1 dB, Butterworth band-pass), ZOH
+//! at 1 ms and 0.25 ms, on 100 + 10 sin 2π·3t + 5 sin 2π·15t plus a step, against the exact
+//! mode-by-mode response (`tests/design_precision.rs`, max error / max output):
+//!
+//! | realization | f64 | f32 (designed in f64, then [`cast`](crate::DiscreteStateSpace::cast)) | f32 throughout |
+//! | --- | --- | --- | --- |
+//! | controller canonical form | 6.0e-14 | 1.3e-5 (chebyshev1(8), 0.25 ms) | 1.5e-5 |
+//! | cascade of sections | 3.5e-14 | 7.2e-6 | 1.0e-5 |
+//!
+//! On the exact bilinear responses of 9–10 poles (`tests/designs_reference.rs`) the canonical
+//! form is within 1.7e-11 (10-pole band-pass, 1 ms), the cascade within 6.7e-13. For f32
+//! controllers, design and discretize in f64 and cast the discrete filter. What f32 error
+//! remains is the rounding of poles near z = 1 (e^{pT} ≈ 0.97 at 0.25 ms): ε_f32/(1 − e^{pT}) ≈
+//! 2e-6 of the DC gain, which only a delta-operator form (x ← x + T·(…)) would remove.
 //!
 //! The roots are found in f64 whatever the scalar (Aberth–Ehrlich iteration on the polynomial
-//! scaled to unit root size, then Newton polishing); the result is rejected — and the caller
-//! falls back to the canonical form — when the sections do not multiply back to the polynomial
-//! within 1e-10, or when a zero cannot be placed.
+//! scaled to unit root size); the result is rejected — and the caller falls back to the
+//! canonical form — when the cascade's response differs from num/den by more than 1e-9 at any
+//! of four frequencies around the poles, or when a zero cannot be placed.
 
 use nalgebra::{Complex, ComplexField, SMatrix, SVector};
 
@@ -117,6 +133,26 @@ fn roots(c: &[f64], out: &mut [Complex<f64>; MAX]) -> Option<usize> {
         *r *= rho;
     }
     Some(m)
+}
+
+/// The poles of F (the roots of its denominator), in f64; `None` if the iteration fails.
+/// For references and studies (a modal form), not for a control loop.
+pub fn poles<T: Scalar, const N: usize>(
+    f: &impl crate::TransferFunction<T, N>,
+) -> Option<[Complex<f64>; N]> {
+    if N > MAX {
+        return None;
+    }
+    let mut d = [0.0f64; MAX + 1];
+    d[0] = 1.0;
+    for (k, a) in f.denominator().iter().enumerate() {
+        d[k + 1] = a.as_f64();
+    }
+    let mut out = [Complex::new(0.0, 0.0); MAX];
+    roots(&d[..=N], &mut out)?;
+    let mut p = [Complex::new(0.0, 0.0); N];
+    p.copy_from_slice(&out[..N]);
+    Some(p)
 }
 
 /// One section of the cascade: den = s² + a1 s + a0 (order 2) or s + a0 (order 1), and the

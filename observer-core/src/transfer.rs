@@ -37,9 +37,10 @@ pub trait TransferFunction<T: Scalar, const N: usize> {
     /// The realization filters are discretized from: for N ≤ 2 the controller canonical form
     /// ([`companion_state_space`](Self::companion_state_space), scipy's `tf2ss`); from N = 3 a
     /// cascade of first- and second-order sections built from the poles and zeros
-    /// ([`realization`](crate::realization)), whose discretization stays accurate at high orders
-    /// where the canonical form's does not (its entries are the polynomial coefficients, up to
-    /// ωc¹⁰ for ten poles). The canonical form is kept if the cascade cannot be built to 1e-9.
+    /// ([`realization`](crate::realization)), whose entries are of the size of the poles, where
+    /// the canonical form carries the polynomial coefficients (up to ωc¹⁰ for ten poles): in f32
+    /// it keeps every design up to 8 poles within 1e-5, the canonical form does not. The
+    /// canonical form is kept if the cascade cannot be built to 1e-9.
     fn state_space(&self) -> ContinuousStateSpace<T, N> {
         if N <= 2 {
             return self.companion_state_space();

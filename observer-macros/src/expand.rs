@@ -78,7 +78,12 @@ impl Gen<'_> {
                 let d = self.coef(den);
                 quote!(<T as ::observer_core::__private::nalgebra::ComplexField>::#f(#n / #d))
             }
-            Atom::Const(bits) => scalar(f64::from_bits(*bits)),
+            // The exact bits of the compile-time value (a decimal literal could also trip
+            // clippy's `approx_constant` in the user's crate, e.g. √2 in a Butterworth).
+            Atom::Const(bits) => {
+                let lit = Literal::u64_suffixed(*bits);
+                quote!(<T as ::observer_core::__private::Scalar>::of_f64(f64::from_bits(#lit)))
+            }
             Atom::Value { num, den } => {
                 let n = self.coef(num);
                 let d = self.coef(den);
