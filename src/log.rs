@@ -74,7 +74,16 @@ pub struct ColumnMap {
     /// Reject columns the layout does not name (the sessions' fixed layout); loggers that
     /// record more than the arm's state (RTDE) are read leniently.
     pub strict: bool,
+    /// Resample onto this period, s, instead of rejecting irregular time stamps: each sample
+    /// of the output is the linear interpolation of q, q̇ and τ between the two logged samples
+    /// around it (time stamps must still increase; a gap longer than `MAX_GAP_PERIODS` output
+    /// periods is an error, since nothing can be interpolated across it).
+    pub resample: Option<f64>,
 }
+
+/// The longest gap between logged samples that resampling interpolates across, in output
+/// periods.
+pub const MAX_GAP_PERIODS: f64 = 10.0;
 
 impl ColumnMap {
     /// The sessions' layout: `t,q1..,qd1..,tau1..`.
@@ -88,6 +97,7 @@ impl ColumnMap {
             effort: Effort::Torque("tau{j}".into()),
             dt_tolerance: 0.01,
             strict: true,
+            resample: None,
         }
     }
 
@@ -106,6 +116,7 @@ impl ColumnMap {
             },
             dt_tolerance: 0.05,
             strict: false,
+            resample: None,
         }
     }
 }
@@ -224,6 +235,26 @@ pub enum LogError {
         /// The relative tolerance.
         tolerance: f64,
     },
+    /// A gap in the time stamps too long to resample across.
+    #[error("{file}: line {line}: {gap} s without a sample, more than {max} s (10 resampling periods): cannot interpolate across it")]
+    ResampleGap {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line of the sample after the gap.
+        line: u64,
+        /// The gap.
+        gap: f64,
+        /// The longest gap interpolated.
+        max: f64,
+    },
+    /// A resampling period that is not finite and positive.
+    #[error("{file}: resampling period {period} s: expected a finite value > 0")]
+    ResamplePeriod {
+        /// The file.
+        file: PathBuf,
+        /// The period given.
+        period: f64,
+    },
     /// The log has too few samples.
     #[error("{file}: {found} samples; a log needs at least {needed}")]
     TooShort {
@@ -288,6 +319,12 @@ pub struct LogReader<const N: usize> {
     cur: Option<Raw<N>>,
     done: bool,
     count: usize,
+    /// Resampling: the output period, the logged samples around the next output time (with
+    /// the line of the later one) and the index of the next output sample.
+    resample: Option<f64>,
+    bracket: Option<(Sample<N>, Sample<N>, u64)>,
+    grid_t0: f64,
+    grid_k: u64,
 }
 
 impl<const N: usize> LogReader<N> {
@@ -417,8 +454,16 @@ impl<const N: usize> LogReader<N> {
             cols,
             has_qd: map.qd.is_some(),
             torque_gain,
-            dt_tolerance: map.dt_tolerance,
+            dt_tolerance: if map.resample.is_some() {
+                f64::INFINITY
+            } else {
+                map.dt_tolerance
+            },
             dt: None,
+            resample: map.resample,
+            bracket: None,
+            grid_t0: 0.0,
+            grid_k: 0,
             prev: None,
             cur: None,
             done: false,
@@ -426,9 +471,13 @@ impl<const N: usize> LogReader<N> {
         })
     }
 
-    /// The sample period, once two samples have been read.
+    /// The sample period, once two samples have been read (the resampling period when
+    /// resampling).
     pub fn dt(&self) -> Option<f64> {
-        self.dt
+        match self.resample {
+            Some(p) if self.count > 0 => Some(p),
+            _ => self.dt,
+        }
     }
 
     /// Samples returned so far.
@@ -517,6 +566,64 @@ impl<const N: usize> LogReader<N> {
         Ok(())
     }
 
+    /// The next output sample on the resampling grid t0 + k·period.
+    fn next_resampled(&mut self, period: f64) -> Result<Option<Sample<N>>, LogError> {
+        if !(period.is_finite() && period > 0.0) {
+            return Err(LogError::ResamplePeriod {
+                file: self.file.clone(),
+                period,
+            });
+        }
+        if self.bracket.is_none() {
+            let Some(a) = self.next_sample()? else {
+                return Ok(None);
+            };
+            let line = self.prev.map_or(0, |r| r.line);
+            self.grid_t0 = a.t;
+            self.bracket = Some((a, a, line));
+        }
+        let t = self.grid_t0 + self.grid_k as f64 * period;
+        loop {
+            let Some((a, b, _)) = self.bracket else {
+                return Ok(None);
+            };
+            if t <= b.t {
+                let w = if b.t > a.t {
+                    (t - a.t) / (b.t - a.t)
+                } else {
+                    0.0
+                };
+                let lerp = |x: &SVector<f64, N>, y: &SVector<f64, N>| x + (y - x) * w;
+                self.grid_k += 1;
+                return Ok(Some(Sample {
+                    t,
+                    q: lerp(&a.q, &b.q),
+                    qd: lerp(&a.qd, &b.qd),
+                    tau: lerp(&a.tau, &b.tau),
+                }));
+            }
+            match self.next_sample()? {
+                Some(c) => {
+                    let line = self.prev.map_or(0, |r| r.line);
+                    let max = MAX_GAP_PERIODS * period;
+                    if c.t - b.t > max {
+                        return Err(LogError::ResampleGap {
+                            file: self.file.clone(),
+                            line,
+                            gap: c.t - b.t,
+                            max,
+                        });
+                    }
+                    self.bracket = Some((b, c, line));
+                }
+                None => {
+                    self.bracket = None;
+                    return Ok(None);
+                }
+            }
+        }
+    }
+
     fn next_sample(&mut self) -> Result<Option<Sample<N>>, LogError> {
         if self.cur.is_none() && self.prev.is_none() {
             // First call: fill the look-ahead.
@@ -556,7 +663,11 @@ impl<const N: usize> Iterator for LogReader<N> {
         if self.done {
             return None;
         }
-        match self.next_sample() {
+        let next = match self.resample {
+            Some(p) => self.next_resampled(p),
+            None => self.next_sample(),
+        };
+        match next {
             Ok(Some(s)) => {
                 self.count += 1;
                 Some(Ok(s))

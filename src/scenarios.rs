@@ -16,45 +16,25 @@ use crate::log::Sample;
 use crate::replay::{build_monitor, calibrate, friction_model, replay, ReplayError};
 use crate::scoring::{Score, TruthEvent};
 
-/// A deterministic normal generator (xorshift64* and Box–Muller): runs repeat for a seed.
-#[derive(Clone, Debug)]
-pub struct Noise(u64);
-
-impl Noise {
-    /// From a seed (any value).
-    pub fn new(seed: u64) -> Self {
-        Self(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
-    }
-    /// Uniform in (0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    /// Standard normal.
-    pub fn normal(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
-    /// A vector of N(0, σ²).
-    pub fn vector(&mut self, sigma: f64) -> SVector<f64, 6> {
-        SVector::from_fn(|_, _| sigma * self.normal())
-    }
-}
+pub use robots::measurement::Noise;
+use robots::measurement::{Measurement, MotorCurrentSensor};
 
 /// Measurement and plant settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimSettings {
-    /// Torque (motor-current) noise σ, N·m.
+    /// Motor-current noise σ, as the torque it makes at the joint (n_har·K_dri·σ_i), N·m.
     pub tau_noise: f64,
     /// Position noise σ, rad.
     pub q_noise: f64,
     /// Velocity noise σ, rad/s.
     pub qd_noise: f64,
-    /// Torque quantization step, N·m (the current sensor's resolution × gear × K).
+    /// Current-sensor resolution, as the torque step it makes at the joint (resolution ×
+    /// n_har × K_dri), N·m.
     pub tau_step: f64,
+    /// Gear ratio n_har of every joint (the UR5's harmonic drives: 101).
+    pub gear_ratio: f64,
+    /// Motor torque constant K_dri, N·m/A.
+    pub torque_constant: f64,
     /// Encoder resolution, rad.
     pub q_step: f64,
     /// Relative mass error of the simulated arm (and centre-of-mass shift, × 0.2 m).
@@ -67,14 +47,17 @@ pub struct SimSettings {
 }
 
 impl Default for SimSettings {
-    /// 0.1 N·m torque noise, 1e-5 rad and 2e-4 rad/s, 1 mN·m and 1 µrad resolution, 5 %
-    /// mass/COM mismatch, no joint friction.
+    /// Current noise of 0.1 N·m and resolution of 1 mN·m at the joint (7.9 mA and 79 µA at
+    /// the motor through n_har = 101, K_dri = 0.125 N·m/A), encoders of 1 µrad with 1e-5 rad
+    /// noise, 2e-4 rad/s velocity noise, 5 % mass/COM mismatch, no joint friction.
     fn default() -> Self {
         Self {
             tau_noise: 0.1,
             q_noise: 1e-5,
             qd_noise: 2e-4,
             tau_step: 1e-3,
+            gear_ratio: 101.0,
+            torque_constant: 0.125,
             q_step: 1e-6,
             mismatch: 0.05,
             friction: 0.0,
@@ -83,11 +66,26 @@ impl Default for SimSettings {
     }
 }
 
-fn quantize(v: f64, step: f64) -> f64 {
-    if step > 0.0 {
-        (v / step).round() * step
-    } else {
-        v
+impl SimSettings {
+    /// The measurement chain these settings describe: currents through n_har·K_dri with the
+    /// noise and resolution given as joint torques, encoders, velocities.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] for a negative or non-finite level, a gear or constant ≤ 0.
+    pub fn measurement(&self) -> Result<Measurement<6>, SimError> {
+        let m = Measurement {
+            current: MotorCurrentSensor::with_torque_equivalents(
+                SVector::repeat(self.gear_ratio),
+                SVector::repeat(self.torque_constant),
+                self.tau_noise,
+                self.tau_step,
+            ),
+            position_noise: self.q_noise,
+            position_resolution: self.q_step,
+            velocity_noise: self.qd_noise,
+        };
+        m.validate()?;
+        Ok(m)
     }
 }
 
@@ -298,15 +296,19 @@ pub fn simulate(
     for f in forces {
         sim.push(f.force)?;
     }
+    let measurement = settings.measurement()?;
     let samples = sim.run(seconds)?;
     let mut log = Vec::with_capacity(samples.len());
     let mut tau_ext = Vec::with_capacity(samples.len());
     for s in &samples {
-        let q = (s.q + rng.vector(settings.q_noise)).map(|v| quantize(v, settings.q_step));
-        let qd = s.qd + rng.vector(settings.qd_noise);
-        let tau =
-            (s.tau_motor + rng.vector(settings.tau_noise)).map(|v| quantize(v, settings.tau_step));
-        log.push(Sample { t: s.t, q, qd, tau });
+        // The controller logs currents and reports τ = n_har·K_dri·i_m.
+        let m = measurement.measure(s, rng);
+        log.push(Sample {
+            t: m.t,
+            q: m.q,
+            qd: m.qd,
+            tau: m.tau,
+        });
         tau_ext.push(s.tau_ext);
     }
     let truth = forces
@@ -537,6 +539,9 @@ pub struct FrictionExperiment {
     pub residual_linear: f64,
     /// The same compensating the model identify-friction keeps (Eq. 36 where it is real), N·m.
     pub residual_compensated: f64,
+    /// Fig. 6 traces: t and the LPOB of joints 2–3 without compensation, with the
+    /// Coulomb + viscous fit, with the kept model.
+    pub fig6: Vec<(f64, [[f64; 2]; 3])>,
 }
 
 /// Sect. 5.2 on a simulated UR5 whose joints 2 and 3 have the paper's Table 1 friction
@@ -576,6 +581,7 @@ pub fn friction_experiment(
     });
     let mut rng = Noise::new(settings.seed);
     let plant = perturbed(model, settings.mismatch, &mut rng);
+    let measurement = settings.measurement()?;
     let pose = SVector::<f64, 6>::from([0.0, -1.3, 1.33, -1.36, 0.04, -0.17]);
     let log_run = |traj: Trajectory<6>,
                    seconds: f64,
@@ -586,11 +592,14 @@ pub fn friction_experiment(
         let samples = sim.run(seconds)?;
         Ok(samples
             .iter()
-            .map(|s| Sample {
-                t: s.t,
-                q: s.q + rng.vector(settings.q_noise),
-                qd: s.qd + rng.vector(settings.qd_noise),
-                tau: s.tau_motor + rng.vector(settings.tau_noise),
+            .map(|s| {
+                let m = measurement.measure(s, rng);
+                Sample {
+                    t: m.t,
+                    q: m.q,
+                    qd: m.qd,
+                    tau: m.tau,
+                }
             })
             .collect())
     };
@@ -637,13 +646,15 @@ pub fn friction_experiment(
     let log = log_run(Trajectory::PointToPoint(motion), 4.0, &mut rng)?;
     // Peaks over joints 2–3 while they have been moving for 50 ms: at rest a joint is held by
     // static friction with any torque up to its breakaway value, which no F(q̇) can model.
-    let peak = |friction: SmoothStribeck<f64, 6>| -> Result<f64, ScenarioError> {
+    let peak = |friction: SmoothStribeck<f64, 6>| -> Result<(f64, Vec<[f64; 2]>), ScenarioError> {
         let sup = observer_core::SupervisorOptions::new(SVector::repeat(1e6), SVector::repeat(1e6));
         let mut m = build_monitor(*model, friction, 1e-3, sup)?;
         let mut states = observer_core::JointStates::<f64, 6>::new(Default::default());
         let mut p = 0.0f64;
+        let mut trace = Vec::with_capacity(log.len());
         for s in &log {
             let o = m.step(&s.q, &s.qd, &s.tau);
+            trace.push([o.lpob[1], o.lpob[2]]);
             states.step(&s.qd, s.t);
             for i in [1usize, 2] {
                 if states.settled_moving(i) {
@@ -656,7 +667,7 @@ pub fn friction_experiment(
                 }
             }
         }
-        Ok(p)
+        Ok((p, trace))
     };
     let mut kept_model = friction_model(&fc, &fv);
     for (i, k) in kept.iter().enumerate() {
@@ -667,10 +678,19 @@ pub fn friction_experiment(
             kept_model.joints[i].stribeck_velocity = 1.0 / l[3];
         }
     }
+    let (uncompensated, t0) = peak(friction_model(&[0.0; 6], &[0.0; 6]))?;
+    let (linear, t1) = peak(friction_model(&fc, &fv))?;
+    let (compensated, t2) = peak(kept_model)?;
+    let fig6 = log
+        .iter()
+        .enumerate()
+        .map(|(k, s)| (s.t, [t0[k], t1[k], t2[k]]))
+        .collect();
     Ok(FrictionExperiment {
         joints: out,
-        residual_uncompensated: peak(friction_model(&[0.0; 6], &[0.0; 6]))?,
-        residual_linear: peak(friction_model(&fc, &fv))?,
-        residual_compensated: peak(kept_model)?,
+        residual_uncompensated: uncompensated,
+        residual_linear: linear,
+        residual_compensated: compensated,
+        fig6,
     })
 }

@@ -348,6 +348,9 @@ pub struct InputSection {
     /// Largest relative deviation of a time step.
     #[serde(default)]
     pub dt_tolerance: Option<f64>,
+    /// Resample irregular logs onto this period, s (linear interpolation).
+    #[serde(default)]
+    pub resample: Option<f64>,
 }
 
 impl InputSection {
@@ -365,6 +368,7 @@ impl InputSection {
             gear_ratio: None,
             torque_constant: None,
             dt_tolerance: None,
+            resample: None,
         }
     }
 
@@ -429,6 +433,7 @@ impl InputSection {
                     effort,
                     dt_tolerance: 0.01,
                     strict: false,
+                    resample: None,
                 }
             }
             other => return Err(format!("format `{other}`: expected csv, rtde or custom")),
@@ -438,6 +443,12 @@ impl InputSection {
                 return Err(format!("dt_tolerance = {t}: expected a fraction in (0, 1)"));
             }
             map.dt_tolerance = t;
+        }
+        if let Some(p) = self.resample {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(format!("resample = {p}: expected a period in s > 0"));
+            }
+            map.resample = Some(p);
         }
         Ok(map)
     }
@@ -805,6 +816,12 @@ impl DetectorFile {
                 let _ = writeln!(
                     w,
                     "dt_tolerance = {t}  # largest relative deviation of a time step"
+                );
+            }
+            if let Some(p) = i.resample {
+                let _ = writeln!(
+                    w,
+                    "resample = {p}  # s: logs are linearly interpolated onto this period"
                 );
             }
         }

@@ -413,6 +413,35 @@ fn bad_logs_are_one_line_errors() {
         lines.join("\n")
     });
     observe_bad(&log, &["irregular.csv", "line 51", "time step", "constant"]);
+    // … unless resampling is asked for: the missing sample is interpolated.
+    let (code, out, err) = run(&[
+        "observe",
+        "--robot",
+        "ur5",
+        "--lpob-threshold",
+        "1",
+        "--impact-threshold",
+        "1",
+        "--resample",
+        "0.001",
+        s(&log),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    fails_with(
+        &[
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            "--resample",
+            "0",
+            s(&log),
+        ],
+        &["resample", "0"],
+    );
     let log = edited_log(d, "empty.csv", |_| String::new());
     observe_bad(&log, &["empty.csv", "empty"]);
     let log = edited_log(d, "truncated.csv", |t| {
@@ -640,6 +669,39 @@ fn simulate_writes_a_report() {
         &["nope", "collision-reaction"],
     );
     fails_with(&["simulate", "--noise=-1", "--out", s(&out)], &["--noise"]);
+}
+
+/// `tauwatch simulate --urdf` runs the scenarios on an arm loaded from a URDF (the UR10 of
+/// robots/urdf, its license beside it) and `--robot ur10` on the built-in one: exit 0 and the
+/// collision found on link 3 either way; a URDF that fails to load is a one-line error.
+#[test]
+fn simulate_runs_other_arms() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/urdf/ur10_robot.urdf");
+    for arm in [vec!["--urdf", s(&urdf)], vec!["--robot", "ur10"]] {
+        let mut args = vec![
+            "simulate",
+            "--scenario",
+            "collision-reaction",
+            "--out",
+            s(&out),
+        ];
+        args.extend(arm.iter().copied());
+        let (code, stdout, err) = run(&args);
+        println!("{stdout}{err}");
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            stdout.contains("| collision-reaction | 1/1 | 1/1 | 0 |"),
+            "{stdout}"
+        );
+    }
+    let bad = tmp.path().join("bad.urdf");
+    std::fs::write(&bad, "<robot name='x'><link name='a'/>").unwrap();
+    fails_with(
+        &["simulate", "--urdf", s(&bad), "--out", s(&out)],
+        &["bad.urdf"],
+    );
 }
 
 /// The other inputs of calibrate and observe: a labels file with a bad row, a friction file

@@ -82,3 +82,37 @@ fn friction_experiment_recovers_table1() {
     assert!(f.residual_compensated.is_finite());
     assert!(f.residual_compensated * 5.0 < f.residual_uncompensated);
 }
+
+/// The measurement chain (robots::measurement) behind every simulated log: a gear ratio or
+/// torque constant ≤ 0, or a negative noise level, is a typed error before anything runs; the
+/// defaults log the UR5's currents through n_har = 101, K_dri = 0.125 N·m/A.
+#[test]
+fn measurement_settings_are_validated() {
+    let ok = SimSettings::default().measurement().unwrap();
+    let k = ok.current.torque_per_amp();
+    assert!(k.iter().all(|v| (v - 12.625).abs() < 1e-12));
+    // 0.1 N·m of torque noise is 7.9 mA at the motor.
+    assert!((ok.current.noise[0] - 0.1 / 12.625).abs() < 1e-15);
+    for bad in [
+        SimSettings {
+            gear_ratio: 0.0,
+            ..SimSettings::default()
+        },
+        SimSettings {
+            torque_constant: f64::NAN,
+            ..SimSettings::default()
+        },
+        SimSettings {
+            tau_noise: -0.1,
+            ..SimSettings::default()
+        },
+        SimSettings {
+            q_step: f64::INFINITY,
+            ..SimSettings::default()
+        },
+    ] {
+        let e = bad.measurement().unwrap_err();
+        assert!(e.to_string().contains("expected"), "{e}");
+        assert!(friction_experiment(&builtin::UR5, &bad).is_err());
+    }
+}

@@ -3,8 +3,10 @@
 //!
 //! | scipy.signal | tauwatch |
 //! | --- | --- |
-//! | `b, a = butter(2, wc, analog=True)` | `transfer_function! { B2 { wc } = wc^2 / (s^2 + sqrt(2) * wc * s + wc^2); }` |
-//! | `A, B, C, D = tf2ss(b, a)` | `f.state_space()` (the same controller canonical form) |
+//! | `b, a = butter(4, wc, analog=True)` | `transfer_function! { B4 { wc } = butterworth(4, wc); }` |
+//! | `bessel(n, wc, analog=True, norm='phase')`, `cheby1(n, rp, wc, analog=True)` | `bessel(n, wc)`, `chebyshev1(n, rp, wc)` in the macro |
+//! | `butter(n, [w1, w2], 'bandpass', analog=True)` | `butterworth_bandpass(n, w1, w2)` in the macro |
+//! | `A, B, C, D = tf2ss(b, a)` | `f.companion_state_space()` (the same controller canonical form); `f.state_space()` is what filters are discretized from (the same form up to 2 poles, a cascade of sections from 3) |
 //! | `cont2discrete((b, a), dt, method="bilinear")` | `f.state_space().discretize(dt, Discretization::Bilinear)` |
 //! | `num_z, den_z` of `cont2discrete` | [`scipy_tf_discrete`](crate::filter::scipy_tf_discrete) (highest power first, leading 1) |
 //! | `b, a` of a continuous F | [`scipy_tf`](crate::filter::scipy_tf) |
@@ -16,12 +18,12 @@
 //!
 //! transfer_function! {
 //!     /// scipy: b, a = butter(2, wc, analog=True)
-//!     pub Butter2 { wc } = wc^2 / (s^2 + sqrt(2) * wc * s + wc^2);
+//!     pub Butter2 { wc } = butterworth(2, wc);
 //! }
 //! let f = Butter2::new(2.0 * std::f64::consts::PI * 19.5);
 //! let (b, a) = scipy_tf(&f);                         // [wc²], [1, √2·wc, wc²]
 //! assert_eq!(a[0], 1.0);
-//! let ss = f.state_space();                          // tf2ss(b, a)
+//! let ss = f.companion_state_space();                // tf2ss(b, a)
 //! let d = ss.discretize(1e-3, Discretization::Bilinear).unwrap(); // cont2discrete(…, "bilinear")
 //! let (num_z, den_z) = scipy_tf_discrete(&d);
 //! assert_eq!((num_z.len(), den_z.len()), (3, 3));

@@ -17,9 +17,16 @@
 //! Only rows of joints that have been moving for a while are used: a resting joint is held by
 //! static friction with any torque up to its breakaway value, which no inertial parameter
 //! explains. The parameters are scaled (a mass by the body's mass, a first moment by the mass
-//! times 0.1 m, an inertia by the mass times 0.01 m²) and the fit is ridge-regularized, so the
-//! directions the data cannot see (some parameters appear only in combinations; the first
-//! joint's vertical axis carries no gravity) stay at the URDF's values. A body whose corrected
+//! times 0.1 m, an inertia by the mass times 0.01 m²) and the fit is the maximum a posteriori
+//! estimate under a prior that the URDF is right to within `PRIOR_SCALE` (10 %) of those
+//! scales: the ridge weight is λ = σ_r²/(c·σ_θ²), with σ_r² the residual variance left by the
+//! fit (a first, lightly regularized pass), σ_θ = `PRIOR_SCALE` and c = ω_f·dt/2 the share of
+//! samples that are independent after the observer's filter (bandwidth ω_f). So a direction is
+//! corrected only as far as the data outweighs the prior: directions the data cannot see (some
+//! parameters appear only in combinations; the first joint's vertical axis carries no gravity)
+//! stay at the URDF's values, and so do those one calibration motion barely excites — fitting
+//! those to noise makes the model worse on other motions, and moves the residual an impact
+//! leaves on the distal joints, on which isolation depends. A body whose corrected
 //! parameters are not physical (mass ≤ half the URDF's, an inertia about the centre of mass that
 //! is not positive definite) keeps its URDF parameters.
 
@@ -33,6 +40,10 @@ use crate::{ChainData, SerialChain};
 
 /// Parameters per body.
 pub const PER_BODY: usize = 10;
+
+/// Prior standard deviation of each scaled parameter about the URDF's value (10 % of a body's
+/// mass, of its mass × 0.1 m, of its mass × 0.01 m²).
+pub const PRIOR_SCALE: f64 = 0.1;
 
 /// The symmetric unit matrices E_ab of the inertia units, in the order xx yy zz xy xz yz.
 const INERTIA_UNITS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
@@ -109,6 +120,8 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     atb: DVector<f64>,
     rows: usize,
     sum_sq: f64,
+    /// Share of samples independent after the observer's filter, ω_f·dt/2 (at most 1).
+    independent: f64,
 }
 
 /// The fitted correction.
@@ -164,7 +177,16 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             }
         }
         let p = N * PER_BODY;
+        // The filter's bandwidth: the geometric mean of its pole magnitudes, |a_O|^(1/O).
+        let den = filter.denominator();
+        let bandwidth = if O == 0 {
+            1.0 / dt
+        } else {
+            den[O - 1].abs().powf(1.0 / O as f64)
+        };
+        let independent = (bandwidth * dt / 2.0).clamp(1e-6, 1.0);
         Ok(Self {
+            independent,
             base: *model,
             units,
             data: ChainData::new(),
@@ -225,17 +247,25 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         self.rows
     }
 
-    /// Solves the ridge-regularized fit and builds the corrected model; `None` without data.
+    /// Solves the regularized fit (see the module documentation) and builds the corrected
+    /// model; `None` without data.
     pub fn solve(&self) -> Option<InertialCorrection<N>> {
         if self.rows == 0 {
             return None;
         }
         let p = N * PER_BODY;
+        let ridge = |lambda: f64| {
+            let a = &self.ata + DMatrix::identity(p, p) * lambda;
+            let x = a.cholesky()?.solve(&self.atb);
+            let after = self.sum_sq - 2.0 * x.dot(&self.atb) + (x.transpose() * &self.ata * &x)[0];
+            Some((x, after.max(0.0)))
+        };
+        // First pass, barely regularized: what the model leaves unexplained is the noise level.
         let mean_diag = self.ata.trace() / p as f64;
-        let lambda = 1e-4 * mean_diag.max(1e-12);
-        let a = &self.ata + DMatrix::identity(p, p) * lambda;
-        let x = a.cholesky()?.solve(&self.atb);
-        let after = self.sum_sq - 2.0 * x.dot(&self.atb) + (x.transpose() * &self.ata * &x)[0];
+        let (_, after0) = ridge(1e-4 * mean_diag.max(1e-12))?;
+        let noise = (after0 / self.rows as f64).max(1e-12);
+        let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
+        let (x, after) = ridge(lambda)?;
         let mut model = self.base;
         let mut delta_mass = [0.0; N];
         let mut kept_urdf = [false; N];
@@ -286,7 +316,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             delta_mass,
             kept_urdf,
             rms_before: (self.sum_sq / self.rows as f64).sqrt(),
-            rms_after: (after.max(0.0) / self.rows as f64).sqrt(),
+            rms_after: (after / self.rows as f64).sqrt(),
             rows: self.rows,
         })
     }

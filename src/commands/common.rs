@@ -129,6 +129,10 @@ pub struct InputArgs {
     /// Torque constants K_dri of joints 1..6 in N·m/A, comma separated.
     #[arg(long, value_delimiter = ',')]
     pub torque_constant: Option<Vec<f64>>,
+    /// Resample logs with irregular time stamps onto this period, s (linear interpolation of
+    /// q, q̇ and τ; without it an irregular log is rejected).
+    #[arg(long, value_name = "SECONDS")]
+    pub resample: Option<f64>,
 }
 
 impl InputArgs {
@@ -152,6 +156,9 @@ impl InputArgs {
         }
         if let Some(k) = six(&self.torque_constant) {
             s.torque_constant = Some(k);
+        }
+        if self.resample.is_some() {
+            s.resample = self.resample;
         }
         s
     }

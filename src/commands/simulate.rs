@@ -12,15 +12,16 @@ use tauwatch::scenarios::{
 };
 use tauwatch::scoring::{Score, TABLE_HEADER};
 
-use super::common::{write_atomic, CliError, CliResult, Robot};
+use super::common::{write_atomic, CliError, CliResult, Robot, RobotArgs};
 
 /// Reproduce the paper's experiments on a simulated arm (with noise and model mismatch) and
 /// write a report folder: CSV traces, events JSON and PNG plots per scenario.
 #[derive(ClapArgs, Debug)]
 pub struct Args {
-    /// Built-in arm (its joint layout must suit the scenarios' poses; the UR5's does).
-    #[arg(long, value_enum, default_value = "ur5")]
-    pub robot: Robot,
+    /// The arm: `--robot ur5|ur10|puma560` or `--urdf FILE` (default: the UR5). The scenarios'
+    /// poses and gains are the paper's UR5 experiments; other arms run the same joint motions.
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Scenarios to run (default: all); `--list` shows them.
     #[arg(long, value_name = "NAME")]
     pub scenario: Vec<String>,
@@ -122,6 +123,37 @@ fn report(dir: &Path, sc: &Scenario, o: &tauwatch::scenarios::Outcome) -> CliRes
     Ok(())
 }
 
+/// The friction experiment's CSV (Eq. 40 levels, Fig. 6 traces) and plot.
+fn friction_report(dir: &Path, f: &tauwatch::scenarios::FrictionExperiment) -> CliResult<()> {
+    let mut csv = String::from("joint,velocity,friction,forward_samples,backward_samples\n");
+    for j in &f.joints {
+        for l in &j.linear.levels {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{}",
+                j.joint, l.velocity, l.friction, l.samples.0, l.samples.1
+            );
+        }
+    }
+    write_atomic(&dir.join("friction-levels.csv"), csv.as_bytes())?;
+    let mut csv = String::from(
+        "t,lpob2_uncompensated,lpob3_uncompensated,lpob2_linear,lpob3_linear,lpob2_kept,lpob3_kept\n",
+    );
+    for (t, c) in &f.fig6 {
+        let _ = writeln!(
+            csv,
+            "{t},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}",
+            c[0][0], c[0][1], c[1][0], c[1][1], c[2][0], c[2][1]
+        );
+    }
+    write_atomic(&dir.join("friction-fig6.csv"), csv.as_bytes())?;
+    let partial = dir.join(".friction.partial.png");
+    tauwatch::plot::plot_friction(&partial, f).map_err(|e| CliError(format!("friction: {e}")))?;
+    std::fs::rename(&partial, dir.join("friction.png"))
+        .map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<()> {
     let all = paper_scenarios();
@@ -154,13 +186,18 @@ pub fn run(args: &Args) -> CliResult<()> {
         }
         v
     };
-    let model = args.robot.model();
+    let model = args.robot.model()?.unwrap_or(Robot::Ur5.model());
+    let arm = match (&args.robot.robot, &args.robot.urdf) {
+        (Some(r), _) => r.name().to_string(),
+        (None, Some(u)) => u.display().to_string(),
+        (None, None) => Robot::Ur5.name().to_string(),
+    };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("{}: {e}", args.out.display())))?;
     let s = settings(args, args.seed)?;
     println!(
         "{} on a simulated arm: torque noise {} N·m, mass/COM mismatch {} %, joint friction {} N·m; seed {}\n",
-        args.robot.name(),
+        arm,
         s.tau_noise,
         100.0 * s.mismatch,
         s.friction,
@@ -197,6 +234,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             "LPOB peak of the moving joints 2–3 on a collision-free motion (Fig. 6): {:.2} N·m without friction compensation, {:.2} N·m compensating Coulomb + viscous, {:.2} N·m compensating the kept (Eq. 36) model\n",
             f.residual_uncompensated, f.residual_linear, f.residual_compensated
         );
+        friction_report(&args.out, &f)?;
     }
     println!("{TABLE_HEADER}");
     let mut total = Score::default();
