@@ -119,10 +119,32 @@ fn plant_friction(level: f64) -> SmoothStribeck<f64, 6> {
     }
 }
 
-fn gains() -> PdGains<6> {
-    PdGains {
+/// The PD gains of the paper's UR5 experiments; for another arm the same closed-loop
+/// bandwidths: each joint's gains scaled by its inertia M_ii relative to the UR5's at the
+/// motion's start pose (a heavier or lighter link keeps the UR5's ω_n and damping ratio, and
+/// the loop closed at 1 ms stays as stable as on the UR5).
+fn gains(model: &SerialChain<f64, 6>, pose: &SVector<f64, 6>) -> PdGains<6> {
+    let ur5 = PdGains {
         kp: SVector::from([900.0, 900.0, 600.0, 100.0, 100.0, 40.0]),
         kd: SVector::from([60.0, 60.0, 45.0, 8.0, 8.0, 3.0]),
+    };
+    if *model == robots::builtin::UR5 {
+        return ur5;
+    }
+    use observer_core::Inertia as _;
+    let m = robots::ChainDynamics::new(*model).mass_matrix(pose);
+    let m_ur5 = robots::ChainDynamics::new(robots::builtin::UR5).mass_matrix(pose);
+    let ratio = SVector::<f64, 6>::from_fn(|i, _| {
+        let r = m[(i, i)] / m_ur5[(i, i)];
+        if r.is_finite() && r > 0.0 {
+            r
+        } else {
+            1.0
+        }
+    });
+    PdGains {
+        kp: ur5.kp.component_mul(&ratio),
+        kd: ur5.kd.component_mul(&ratio),
     }
 }
 
@@ -273,11 +295,13 @@ pub struct Run {
     pub truth: Vec<TruthEvent>,
 }
 
-/// Simulates `forces` on `plant` along `motion`, logs with the measurement model.
+/// Simulates `forces` on `plant` along `motion` under the PD controller designed for `model`
+/// (the arm the user knows), logs with the measurement model.
 ///
 /// # Errors
 /// [`SimError`] for an invalid argument or a diverging run.
 pub fn simulate(
+    model: &SerialChain<f64, 6>,
     plant: &SerialChain<f64, 6>,
     motion: PointToPoint<6>,
     forces: &[Force],
@@ -288,7 +312,7 @@ pub fn simulate(
     let mut sim = Simulator::new(
         *plant,
         plant_friction(settings.friction),
-        gains(),
+        gains(model, &motion.from),
         motion,
         1e-3,
         10,
@@ -418,6 +442,7 @@ pub fn run_scenario(
     let plant = perturbed(model, settings.mismatch, &mut rng);
     let sim = |forces: &[Force], rng: &mut Noise| {
         simulate(
+            model,
             &plant,
             scenario.motion,
             forces,
@@ -587,8 +612,8 @@ pub fn friction_experiment(
                    seconds: f64,
                    rng: &mut Noise|
      -> Result<Vec<Sample<6>>, ScenarioError> {
-        let mut sim =
-            Simulator::new(plant, plant_friction, gains(), traj, 1e-3, 20)?.with_controller(ct)?;
+        let mut sim = Simulator::new(plant, plant_friction, gains(model, &pose), traj, 1e-3, 20)?
+            .with_controller(ct)?;
         let samples = sim.run(seconds)?;
         Ok(samples
             .iter()

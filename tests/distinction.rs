@@ -373,7 +373,11 @@ fn strong_pushes_stay_contacts_and_weak_impacts_are_collisions() {
 
 /// The full monitor on a simulated UR5 run: a 1.5 s push on link 3 (30 N) is a contact that
 /// pauses the task; a 20 ms, 120 N impact on link 2 at 2.6 s is a collision detected within
-/// 10 ms and isolated to link 2, with an immediate stop.
+/// 10 ms and isolated to link 2, with an immediate stop. With the Butterworth BPOB pair
+/// (`filters::paper::butterworth_monitor`, issue 10) and the same thresholds the episodes are the
+/// same, but the 4-pole band-pass lags: the LPOB opens a contact at 2.604 s and the band
+/// upgrades it to the collision at 2.612 s (measured; within 15 ms, inside the 50 ms upgrade
+/// window, so it stays one collision episode).
 #[test]
 fn monitor_on_simulated_push_then_impact() {
     let samples = run(
@@ -387,20 +391,46 @@ fn monitor_on_simulated_push_then_impact() {
         V6::from([2.0, 2.0, 2.0, 1.0, 1.0, 1.0]),
         V6::from([1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
     );
-    let mut m = paper_monitor(
-        ChainDynamics::new(builtin::UR5),
+    let dynamics = || ChainDynamics::new(builtin::UR5);
+    let opts = ObserverOptions::new(DT);
+    check_push_then_impact(
+        "paper",
+        paper_monitor(dynamics(), NoFriction, opts, sup).unwrap(),
+        &samples,
+        0.010,
+    );
+    check_push_then_impact(
+        "Butterworth BPOB",
+        filters::paper::butterworth_monitor(dynamics(), NoFriction, opts, sup).unwrap(),
+        &samples,
+        0.015,
+    );
+}
+
+fn check_push_then_impact<B, const O: usize>(
+    name: &str,
+    mut m: observer_core::CollisionMonitor<
+        f64,
+        ChainDynamics<f64, 6>,
         NoFriction,
-        ObserverOptions::new(DT),
-        sup,
-    )
-    .unwrap();
+        filters::LowPass1<f64>,
+        B,
+        1,
+        O,
+        6,
+    >,
+    samples: &[robots::simulation::Sample<6>],
+    latency: f64,
+) where
+    B: observer_core::ConvolutionFilter<f64, O> + Copy,
+{
     let mut events = Vec::new();
     let mut closed = Vec::new();
-    for s in &samples {
+    for s in samples {
         let out = m.step(&s.q, &s.qd, &s.tau_motor);
         if let Some(e) = out.event {
             println!(
-                "{:>6.3} s {:?} link {:?} start {:.3}",
+                "{name}: {:>6.3} s {:?} link {:?} start {:.3}",
                 e.detection_time, e.kind, e.link, e.start_time
             );
             events.push(e);
@@ -410,22 +440,22 @@ fn monitor_on_simulated_push_then_impact() {
     closed.extend(m.finish());
     let k: Vec<EventKind> = events.iter().map(|e| e.kind).collect();
     assert_eq!(
-        &k[..3],
-        [
-            EventKind::ContactStart,
-            EventKind::ContactPause,
-            EventKind::Collision
-        ]
+        &k[..2],
+        [EventKind::ContactStart, EventKind::ContactPause],
+        "{name}"
     );
     assert!((events[1].detection_time - events[0].detection_time - 0.5).abs() <= 1.5 * DT);
-    let hit = &events[2];
+    let hit = events
+        .iter()
+        .find(|e| e.kind == EventKind::Collision)
+        .unwrap_or_else(|| panic!("{name}: no collision in {k:?}"));
     assert!(
-        hit.detection_time >= 2.6 && hit.detection_time - 2.6 < 0.010,
-        "latency {}",
+        hit.detection_time >= 2.6 && hit.detection_time - 2.6 < latency,
+        "{name}: latency {}",
         hit.detection_time - 2.6
     );
     assert_eq!(hit.reaction, Reaction::Stop);
-    assert_eq!(closed.len(), 2, "{closed:?}");
+    assert_eq!(closed.len(), 2, "{name}: {closed:?}");
     assert_eq!(closed[0].kind, EpisodeKind::Contact);
     assert_eq!(closed[0].link, Some(3));
     assert_eq!(closed[1].kind, EpisodeKind::Collision);

@@ -44,6 +44,22 @@ fn filtered_truth<const O: usize>(
     samples.iter().map(|s| bank.step(&s.tau_ext)).collect()
 }
 
+/// An observer on `f` over `samples`: (largest |r − f * τ_ext|, peak |f * τ_ext|), NaN-aware.
+fn tracking<const O: usize, F>(f: F, samples: &[robots::simulation::Sample<6>]) -> (f64, f64)
+where
+    F: observer_core::ConvolutionFilter<f64, O> + Copy,
+{
+    let truth = filtered_truth(&f, samples);
+    let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
+    let mut err = 0.0f64;
+    let mut peak = 0.0f64;
+    for (s, want) in samples.iter().zip(&truth) {
+        err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
+        peak = nan_max(peak, amax(want));
+    }
+    (err, peak)
+}
+
 /// Item 3: the LPOB residual equals De Luca's generalized-momentum observer
 /// r = K[P − P(0) − ∫(τ + Cᵀq̇ − G − F + r)dt], here integrated with the implicit trapezoid
 /// rule for the sampled model terms and the residual, and exactly for the motor torque, which
@@ -298,14 +314,7 @@ fn motor_current_input() {
 fn butterworth_observer_without_new_code() {
     let samples = run(&[force(3, push(0.8, 1.0, 40.0), true)], 2.2);
     let f = ButterworthLowPass2::<f64>::from_cutoff_hz(19.5, DT).unwrap();
-    let truth = filtered_truth(&f, &samples);
-    let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
-    let mut err = 0.0f64;
-    let mut peak = 0.0f64;
-    for (s, want) in samples.iter().zip(&truth) {
-        err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
-        peak = nan_max(peak, amax(want));
-    }
+    let (err, peak) = tracking(f, &samples);
     println!("Butterworth observer vs f*tau_ext: {err:.3e} (peak {peak:.2})");
     assert!(err < 0.01 * peak);
 }
@@ -333,14 +342,7 @@ fn design_function_observers_without_new_code() {
     where
         F: observer_core::ConvolutionFilter<f64, O> + Copy,
     {
-        let truth = filtered_truth(&f, samples);
-        let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
-        let mut err = 0.0f64;
-        let mut peak = 0.0f64;
-        for (s, want) in samples.iter().zip(&truth) {
-            err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
-            peak = nan_max(peak, amax(want));
-        }
+        let (err, peak) = tracking(f, samples);
         println!("{name} observer vs f*tau_ext: {err:.3e} (peak {peak:.2})");
         assert!(
             peak > 1.0 && err < 0.01 * peak,

@@ -86,16 +86,36 @@ pub fn paper_monitor<
     options: ObserverOptions<T, N>,
     supervisor: SupervisorOptions<T, N>,
 ) -> Result<PaperMonitor<T, D, Fr, N>, ObserverError> {
-    let dt = options.dt.as_f64();
-    let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, dt)?;
-    let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, dt)?;
+    let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
+    monitor_with(dynamics, friction, options, supervisor, b)
+}
+
+/// The paper's LPOB, the band-pass `b` and the supervisor.
+fn monitor_with<
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    B: observer_core::ConvolutionFilter<T, O> + Copy,
+    const O: usize,
+    const N: usize,
+>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+    supervisor: SupervisorOptions<T, N>,
+    b: B,
+) -> Result<CollisionMonitor<T, D, Fr, LowPass1<T>, B, 1, O, N>, ObserverError> {
+    let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, options.dt.as_f64())?;
     Ok(CollisionMonitor::new(
         dynamics, friction, l, b, options, supervisor,
     )?)
 }
 
 /// The BPOB on `butterworth_bandpass(2, 2π·4.6, 2π·19.5)`: the same band as the paper's, with
-/// 40 dB/decade skirts on each side instead of 20.
+/// 40 dB/decade skirts on each side instead of 20. Measured on a simulated UR5
+/// (`tests/observer.rs`, `tests/distinction.rs`): a 150 N impact stands 117× above a 60 N push
+/// (16× with the paper's BPOB), but the 4-pole filter lags — at the same N2 the collision is
+/// called 12 ms after the impact starts instead of 4 ms — so calibrate N2 to its push level.
 ///
 /// # Errors
 /// As [`lpob`].
@@ -128,10 +148,6 @@ pub fn butterworth_monitor<
     options: ObserverOptions<T, N>,
     supervisor: SupervisorOptions<T, N>,
 ) -> Result<ButterworthMonitor<T, D, Fr, N>, ObserverError> {
-    let dt = options.dt.as_f64();
-    let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, dt)?;
-    let b = ButterworthBandPass4::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, dt)?;
-    Ok(CollisionMonitor::new(
-        dynamics, friction, l, b, options, supervisor,
-    )?)
+    let b = ButterworthBandPass4::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
+    monitor_with(dynamics, friction, options, supervisor, b)
 }
