@@ -442,6 +442,22 @@ fn bad_logs_are_one_line_errors() {
         ],
         &["resample", "0"],
     );
+    // calibrate keeps the choice in detector.toml, for observe to use.
+    let det = d.join("resampled.toml");
+    let (code, out, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&log),
+        "--resample",
+        "0.001",
+        "-o",
+        s(&det),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let text = std::fs::read_to_string(&det).unwrap();
+    assert!(text.contains("resample = 0.001"), "{text}");
     let log = edited_log(d, "empty.csv", |_| String::new());
     observe_bad(&log, &["empty.csv", "empty"]);
     let log = edited_log(d, "truncated.csv", |t| {

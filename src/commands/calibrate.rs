@@ -170,7 +170,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             g: s.options.g.into(),
             window: s.options.window,
         }),
-        input: (section.format != "csv").then_some(section),
+        input: (section.format != "csv" || section.resample.is_some()).then_some(section),
         calibration: Some(CalibrationSection {
             logs: logs
                 .iter()
