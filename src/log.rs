@@ -335,6 +335,11 @@ impl<const N: usize> LogReader<N> {
     /// columns, columns for more joints than the arm has, or a bad motor model.
     pub fn open(path: &Path, map: &ColumnMap) -> Result<Self, LogError> {
         let file = path.to_path_buf();
+        if let Some(period) = map.resample {
+            if !(period.is_finite() && period > 0.0) {
+                return Err(LogError::ResamplePeriod { file, period });
+            }
+        }
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(true)
             .delimiter(map.delimiter)
@@ -568,12 +573,6 @@ impl<const N: usize> LogReader<N> {
 
     /// The next output sample on the resampling grid t0 + k·period.
     fn next_resampled(&mut self, period: f64) -> Result<Option<Sample<N>>, LogError> {
-        if !(period.is_finite() && period > 0.0) {
-            return Err(LogError::ResamplePeriod {
-                file: self.file.clone(),
-                period,
-            });
-        }
         if self.bracket.is_none() {
             let Some(a) = self.next_sample()? else {
                 return Ok(None);

@@ -119,8 +119,8 @@ fn plant_friction(level: f64) -> SmoothStribeck<f64, 6> {
     }
 }
 
-/// The PD gains of the paper's UR5 experiments; for another arm the same closed-loop
-/// bandwidths: each joint's gains scaled by its inertia M_ii relative to the UR5's at the
+/// The PD gains of the paper's UR5 experiments (the ratio below is exactly 1 on the UR5); for
+/// another arm the same closed-loop bandwidths: each joint's gains scaled by its inertia M_ii relative to the UR5's at the
 /// motion's start pose (a heavier or lighter link keeps the UR5's ω_n and damping ratio, and
 /// the loop closed at 1 ms stays as stable as on the UR5).
 fn gains(model: &SerialChain<f64, 6>, pose: &SVector<f64, 6>) -> PdGains<6> {
@@ -128,9 +128,6 @@ fn gains(model: &SerialChain<f64, 6>, pose: &SVector<f64, 6>) -> PdGains<6> {
         kp: SVector::from([900.0, 900.0, 600.0, 100.0, 100.0, 40.0]),
         kd: SVector::from([60.0, 60.0, 45.0, 8.0, 8.0, 3.0]),
     };
-    if *model == robots::builtin::UR5 {
-        return ur5;
-    }
     use observer_core::Inertia as _;
     let m = robots::ChainDynamics::new(*model).mass_matrix(pose);
     let m_ur5 = robots::ChainDynamics::new(robots::builtin::UR5).mass_matrix(pose);

@@ -325,20 +325,24 @@ fn edited_log(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBu
     p
 }
 
+/// `observe` on the UR5 with fixed thresholds, `extra` flags, and `log`.
+fn observe_args<'a>(extra: &[&'a str], log: &'a Path) -> Vec<&'a str> {
+    let mut args = vec![
+        "observe",
+        "--robot",
+        "ur5",
+        "--lpob-threshold",
+        "1",
+        "--impact-threshold",
+        "1",
+    ];
+    args.extend_from_slice(extra);
+    args.push(s(log));
+    args
+}
+
 fn observe_bad(log: &Path, needles: &[&str]) {
-    fails_with(
-        &[
-            "observe",
-            "--robot",
-            "ur5",
-            "--lpob-threshold",
-            "1",
-            "--impact-threshold",
-            "1",
-            s(log),
-        ],
-        needles,
-    );
+    fails_with(&observe_args(&[], log), needles);
 }
 
 #[test]
@@ -414,32 +418,10 @@ fn bad_logs_are_one_line_errors() {
     });
     observe_bad(&log, &["irregular.csv", "line 51", "time step", "constant"]);
     // … unless resampling is asked for: the missing sample is interpolated.
-    let (code, out, err) = run(&[
-        "observe",
-        "--robot",
-        "ur5",
-        "--lpob-threshold",
-        "1",
-        "--impact-threshold",
-        "1",
-        "--resample",
-        "0.001",
-        s(&log),
-    ]);
+    let (code, out, err) = run(&observe_args(&["--resample", "0.001"], &log));
     assert_eq!(code, 0, "{out}{err}");
     fails_with(
-        &[
-            "observe",
-            "--robot",
-            "ur5",
-            "--lpob-threshold",
-            "1",
-            "--impact-threshold",
-            "1",
-            "--resample",
-            "0",
-            s(&log),
-        ],
+        &observe_args(&["--resample", "0"], &log),
         &["resample", "0"],
     );
     // calibrate keeps the choice in detector.toml, for observe to use.

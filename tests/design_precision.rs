@@ -101,11 +101,13 @@ fn modal<const N: usize>(f: &impl TransferFunction<f64, N>, dt: f64, u: &[f64]) 
         .collect()
 }
 
+/// max |y − want| / max |want|; infinite when either side has a non-finite value.
 fn error(y: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(y.len(), want.len());
     let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut e = 0.0f64;
     for (a, b) in y.iter().zip(want) {
-        if !a.is_finite() {
+        if !(a.is_finite() && b.is_finite()) {
             return f64::INFINITY;
         }
         e = e.max((a - b).abs());

@@ -105,10 +105,12 @@ fn resampling_refuses_gaps_and_bad_periods() {
             resample: Some(bad),
             ..ColumnMap::csv()
         };
-        let r: Result<Vec<_>, _> = LogReader::<6>::open(&path, &map).unwrap().collect();
+        // Refused when the log is opened, before any sample is read.
+        let r = LogReader::<6>::open(&path, &map);
         assert!(
             matches!(r, Err(LogError::ResamplePeriod { .. })),
-            "{bad}: {r:?}"
+            "{bad}: {:?}",
+            r.err()
         );
     }
 }

@@ -135,6 +135,16 @@ fn roots(c: &[f64], out: &mut [Complex<f64>; MAX]) -> Option<usize> {
     Some(m)
 }
 
+/// The monic denominator s^N + a[0] s^(N−1) + … in f64, descending (the first N + 1 entries).
+fn monic<T: Scalar, const N: usize>(den: &[T; N]) -> [f64; MAX + 1] {
+    let mut d = [0.0f64; MAX + 1];
+    d[0] = 1.0;
+    for (k, a) in den.iter().take(MAX).enumerate() {
+        d[k + 1] = a.as_f64();
+    }
+    d
+}
+
 /// The poles of F (the roots of its denominator), in f64; `None` if the iteration fails.
 /// For references and studies (a modal form), not for a control loop.
 pub fn poles<T: Scalar, const N: usize>(
@@ -143,11 +153,7 @@ pub fn poles<T: Scalar, const N: usize>(
     if N > MAX {
         return None;
     }
-    let mut d = [0.0f64; MAX + 1];
-    d[0] = 1.0;
-    for (k, a) in f.denominator().iter().enumerate() {
-        d[k + 1] = a.as_f64();
-    }
+    let d = monic(&f.denominator());
     let mut out = [Complex::new(0.0, 0.0); MAX];
     roots(&d[..=N], &mut out)?;
     let mut p = [Complex::new(0.0, 0.0); N];
@@ -207,21 +213,62 @@ impl Section {
     }
 }
 
-/// The cascade realization of `(num_full(s)) / (s^N + a[0] s^(N−1) + … + a[N−1])`, where
-/// `num_full` has N + 1 coefficients (descending, s^N first); `None` when it cannot be built
-/// accurately (the caller keeps the canonical form).
-pub fn cascade<T: Scalar, const N: usize>(
+/// The cascade realization of F; `None` when it cannot be built accurately (the caller keeps
+/// the canonical form).
+pub fn cascade<T: Scalar, const N: usize, F: crate::TransferFunction<T, N> + ?Sized>(
+    f: &F,
+) -> Option<ContinuousStateSpace<T, N>> {
+    if N == 0 || N > MAX {
+        return None;
+    }
+    // The full numerator D·den + b, descending from s^N.
+    let den = f.denominator();
+    let num = f.numerator();
+    let d = f.feedthrough().as_f64();
+    let mut full = [0.0f64; MAX + 1];
+    full[0] = d;
+    for k in 0..N {
+        full[k + 1] = num[k].as_f64() + d * den[k].as_f64();
+    }
+    cascade_of(&den, &full[..=N])
+}
+
+/// Whether a root is real (its imaginary part below 1e-9 of its size).
+fn is_real(z: Complex<f64>) -> bool {
+    abs(z.im) <= 1e-9 * norm(z).max(1e-300)
+}
+
+/// The conjugate partner of `roots[i]` among the unused ones (the closest to its conjugate,
+/// within 1e-6 of its size), marked used; returns the pair as one root (mean real part, mean
+/// |imaginary part|) so that the two are exactly conjugate. `None` without a partner.
+fn conjugate_pair(roots: &[Complex<f64>], used: &mut [bool], i: usize) -> Option<Complex<f64>> {
+    let z = roots[i];
+    let target = z.conj();
+    let j = (0..roots.len()).filter(|&j| !used[j]).min_by(|&a, &b| {
+        norm(roots[a] - target)
+            .partial_cmp(&norm(roots[b] - target))
+            .unwrap_or(core::cmp::Ordering::Equal)
+    })?;
+    if norm(roots[j] - target) > 1e-6 * norm(z) {
+        return None;
+    }
+    used[j] = true;
+    Some(Complex::new(
+        0.5 * (z.re + roots[j].re),
+        0.5 * (abs(z.im) + abs(roots[j].im)),
+    ))
+}
+
+/// The cascade of `num_full(s) / (s^N + a[0] s^(N−1) + … + a[N−1])`, `num_full` with N + 1
+/// coefficients (descending, s^N first).
+fn cascade_of<T: Scalar, const N: usize>(
     den: &[T; N],
     num_full: &[f64],
 ) -> Option<ContinuousStateSpace<T, N>> {
     if N == 0 || N > MAX || num_full.len() != N + 1 {
         return None;
     }
-    let mut d = [0.0f64; MAX + 1];
-    d[0] = 1.0;
-    for k in 0..N {
-        d[k + 1] = den[k].as_f64();
-    }
+    let d = monic(den);
     let d = &d[..=N];
     let mut poles = [Complex::new(0.0, 0.0); MAX];
     roots(d, &mut poles)?;
@@ -244,14 +291,13 @@ pub fn cascade<T: Scalar, const N: usize>(
     }; MAX];
     let mut ns = 0;
     let mut used = [false; MAX];
-    let tol = 1e-9;
     for i in 0..N {
         if used[i] {
             continue;
         }
         used[i] = true;
         let p = poles[i];
-        if abs(p.im) <= tol * norm(p).max(1e-300) {
+        if is_real(p) {
             sections[ns] = Section {
                 order: 1,
                 a0: -p.re,
@@ -260,23 +306,11 @@ pub fn cascade<T: Scalar, const N: usize>(
             ns += 1;
             continue;
         }
-        // Its conjugate partner: the closest unused root to conj(p).
-        let target = p.conj();
-        let j = (0..N).filter(|&j| !used[j]).min_by(|&a, &b| {
-            norm(poles[a] - target)
-                .partial_cmp(&norm(poles[b] - target))
-                .unwrap_or(core::cmp::Ordering::Equal)
-        })?;
-        if norm(poles[j] - target) > 1e-6 * norm(p) {
-            return None;
-        }
-        used[j] = true;
-        let re = 0.5 * (p.re + poles[j].re);
-        let im = 0.5 * (abs(p.im) + abs(poles[j].im));
+        let p = conjugate_pair(&poles[..N], &mut used[..N], i)?;
         sections[ns] = Section {
             order: 2,
-            a1: -2.0 * re,
-            a0: re * re + im * im,
+            a1: -2.0 * p.re,
+            a0: p.re * p.re + p.im * p.im,
             ..sections[ns]
         };
         ns += 1;
@@ -285,28 +319,11 @@ pub fn cascade<T: Scalar, const N: usize>(
     // Zeros: conjugate pairs into a quadratic with two free places, else merge two linears.
     let mut zused = [false; MAX];
     for i in 0..nz {
-        if zused[i] {
-            continue;
-        }
-        let z = zeros[i];
-        if abs(z.im) <= tol * norm(z).max(1e-300) {
+        if zused[i] || is_real(zeros[i]) {
             continue;
         }
         zused[i] = true;
-        let target = z.conj();
-        let j = (0..nz).filter(|&j| !zused[j]).min_by(|&a, &b| {
-            norm(zeros[a] - target)
-                .partial_cmp(&norm(zeros[b] - target))
-                .unwrap_or(core::cmp::Ordering::Equal)
-        })?;
-        if norm(zeros[j] - target) > 1e-6 * norm(z) {
-            return None;
-        }
-        zused[j] = true;
-        let zc = Complex::new(
-            0.5 * (z.re + zeros[j].re),
-            0.5 * (abs(z.im) + abs(zeros[j].im)),
-        );
+        let zc = conjugate_pair(&zeros[..nz], &mut zused[..nz], i)?;
         let k = match (0..ns).find(|&k| sections[k].order == 2 && sections[k].nzeros == 0) {
             Some(k) => k,
             None => {
@@ -412,31 +429,13 @@ pub fn cascade<T: Scalar, const N: usize>(
 
     // Accept only if the realization reproduces F at a few points around the poles.
     let check = |s: Complex<f64>| -> Option<f64> {
-        let mut m = SMatrix::<Complex<f64>, N, N>::from_fn(|i, j| {
-            let v = Complex::new(-a[(i, j)], 0.0);
-            if i == j {
-                v + s
-            } else {
-                v
-            }
-        });
-        let mut x = SVector::<Complex<f64>, N>::from_fn(|i, _| Complex::new(b[i], 0.0));
-        if !crate::state_space::solve_in_place(&mut m, &mut x) {
-            return None;
-        }
-        let mut y = Complex::new(dd, 0.0);
-        for i in 0..N {
-            y += x[i] * c[(0, i)];
-        }
-        let mut num = Complex::new(0.0, 0.0);
-        for v in num_full {
-            num = num * s + Complex::new(*v, 0.0);
-        }
-        let mut dv = Complex::new(0.0, 0.0);
-        for v in d {
-            dv = dv * s + Complex::new(*v, 0.0);
-        }
-        let want = num / dv;
+        let y = crate::state_space::resolvent(&a, &b, &c, dd, s)?;
+        let horner = |p: &[f64]| {
+            p.iter().fold(Complex::new(0.0, 0.0), |acc, v| {
+                acc * s + Complex::new(*v, 0.0)
+            })
+        };
+        let want = horner(num_full) / horner(d);
         Some(norm(y - want) / norm(want).max(1e-300))
     };
     let size = <f64 as ComplexField>::powf(abs(d[N]).max(1e-300), 1.0 / N as f64);
@@ -463,7 +462,7 @@ mod tests {
         let mut out = [Complex::new(0.0, 0.0); MAX];
         let m = roots(&[1.0, 2.0, 2.0, 1.0], &mut out).unwrap();
         assert_eq!(m, 3);
-        let ss = cascade::<f64, 3>(&[2.0, 2.0, 1.0], &[0.0, 0.0, 0.0, 1.0]);
+        let ss = cascade_of::<f64, 3>(&[2.0, 2.0, 1.0], &[0.0, 0.0, 0.0, 1.0]);
         assert!(ss.is_some(), "roots {:?}", &out[..3]);
     }
 }

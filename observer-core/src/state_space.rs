@@ -6,8 +6,10 @@ use crate::{matrix_exp, polynomial, Scalar};
 
 /// A continuous SISO system ẋ = A x + B u, y = C x + D u of order `N`.
 ///
-/// [`TransferFunction::state_space`](crate::TransferFunction::state_space) builds the controller
-/// canonical form that `scipy.signal.tf2ss` returns, so matrices compare element-wise with scipy.
+/// [`TransferFunction::companion_state_space`](crate::TransferFunction::companion_state_space)
+/// builds the controller canonical form that `scipy.signal.tf2ss` returns, so matrices compare
+/// element-wise with scipy; [`TransferFunction::state_space`](crate::TransferFunction::state_space)
+/// is that form up to two poles and a cascade of sections from three.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContinuousStateSpace<T: Scalar, const N: usize> {
     /// State matrix.
@@ -87,24 +89,10 @@ impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
     /// near z = 1 and lose digits, the resolvent does not. NaN when z is a pole.
     pub fn frequency_response(&self, omega: T) -> Complex<T> {
         let z = Complex::new((omega * self.dt).cos(), (omega * self.dt).sin());
-        let mut m = SMatrix::<Complex<T>, N, N>::from_fn(|i, j| {
-            let a = Complex::new(-self.a[(i, j)], T::zero());
-            if i == j {
-                a + z
-            } else {
-                a
-            }
-        });
-        let mut x = SVector::<Complex<T>, N>::from_fn(|i, _| Complex::new(self.b[i], T::zero()));
-        if !solve_in_place(&mut m, &mut x) {
+        resolvent(&self.a, &self.b, &self.c, self.d, z).unwrap_or_else(|| {
             let nan = T::zero() / T::zero();
-            return Complex::new(nan, nan);
-        }
-        let mut y = Complex::new(self.d, T::zero());
-        for i in 0..N {
-            y += x[i] * self.c[(0, i)];
-        }
-        y
+            Complex::new(nan, nan)
+        })
     }
 
     /// The state after a long constant input u: x = (I − A)⁻¹ B u, as a gain vector (u = 1).
@@ -163,9 +151,36 @@ fn ss_to_tf<T: Scalar, const N: usize>(
     (d, num, den)
 }
 
+/// C (sI − A)⁻¹ B + D at a complex point; `None` when s is an eigenvalue of A.
+pub(crate) fn resolvent<T: Scalar, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    b: &SVector<T, N>,
+    c: &SMatrix<T, 1, N>,
+    d: T,
+    s: Complex<T>,
+) -> Option<Complex<T>> {
+    let mut m = SMatrix::<Complex<T>, N, N>::from_fn(|i, j| {
+        let v = Complex::new(-a[(i, j)], T::zero());
+        if i == j {
+            v + s
+        } else {
+            v
+        }
+    });
+    let mut x = SVector::<Complex<T>, N>::from_fn(|i, _| Complex::new(b[i], T::zero()));
+    if !solve_in_place(&mut m, &mut x) {
+        return None;
+    }
+    let mut y = Complex::new(d, T::zero());
+    for i in 0..N {
+        y += x[i] * c[(0, i)];
+    }
+    Some(y)
+}
+
 /// Solves m·x = rhs in place by Gaussian elimination with partial pivoting (no allocation, no
 /// const-generic bounds beyond N); false when m is singular.
-pub(crate) fn solve_in_place<T: Scalar, const N: usize>(
+fn solve_in_place<T: Scalar, const N: usize>(
     m: &mut SMatrix<Complex<T>, N, N>,
     rhs: &mut SVector<Complex<T>, N>,
 ) -> bool {

@@ -45,21 +45,7 @@ pub trait TransferFunction<T: Scalar, const N: usize> {
         if N <= 2 {
             return self.companion_state_space();
         }
-        // The full numerator D·den + b, descending from s^N, in f64.
-        let den = self.denominator();
-        let num = self.numerator();
-        let d = self.feedthrough().as_f64();
-        let mut full = [0.0f64; 33];
-        if N < full.len() {
-            full[0] = d;
-            for k in 0..N {
-                full[k + 1] = num[k].as_f64() + d * den[k].as_f64();
-            }
-            if let Some(ss) = crate::realization::cascade(&den, &full[..=N]) {
-                return ss;
-            }
-        }
-        self.companion_state_space()
+        crate::realization::cascade(self).unwrap_or_else(|| self.companion_state_space())
     }
 
     /// The controller canonical form of `scipy.signal.tf2ss`:

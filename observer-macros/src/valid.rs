@@ -257,6 +257,23 @@ enum Design {
 }
 
 impl Design {
+    /// Arguments: the order, the ripple for Chebyshev, then the frequencies.
+    fn arity(self) -> usize {
+        match self {
+            Design::Butterworth | Design::Bessel => 2,
+            Design::Chebyshev1 | Design::ButterworthBandpass => 3,
+        }
+    }
+
+    /// How many of the arguments (the last ones) are frequencies.
+    fn frequencies(self) -> usize {
+        if self == Design::ButterworthBandpass {
+            2
+        } else {
+            1
+        }
+    }
+
     fn signature(self) -> &'static str {
         match self {
             Design::Butterworth => "butterworth(n, wc)",
@@ -378,10 +395,7 @@ impl Ctx<'_> {
             ));
             return Self::one();
         }
-        let arity = match d {
-            Design::Butterworth | Design::Bessel => 2,
-            Design::Chebyshev1 | Design::ButterworthBandpass => 3,
-        };
+        let arity = d.arity();
         if args.len() != arity {
             self.errors.push(node_error(
                 node,
@@ -397,12 +411,7 @@ impl Ctx<'_> {
             Design::Chebyshev1 => self.design_ripple(&args[1]),
             _ => Some(0.0),
         };
-        let freqs: Vec<Option<Ratio>> = args[arity
-            - if d == Design::ButterworthBandpass {
-                2
-            } else {
-                1
-            }..]
+        let freqs: Vec<Option<Ratio>> = args[arity - d.frequencies()..]
             .iter()
             .map(|a| self.design_frequency(d, a))
             .collect();

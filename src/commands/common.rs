@@ -182,6 +182,22 @@ impl InputArgs {
     }
 }
 
+/// Draws `dir/name.png` under a temporary name and renames it, so a failed or interrupted plot
+/// never leaves a half-written PNG (the temporary file is removed on failure).
+pub fn write_png_atomic(
+    dir: &Path,
+    name: &str,
+    draw: impl FnOnce(&Path) -> Result<(), tauwatch::plot::PlotError>,
+) -> CliResult<()> {
+    let partial = dir.join(format!(".{name}.partial.png"));
+    let png = dir.join(format!("{name}.png"));
+    if let Err(e) = draw(&partial) {
+        let _ = std::fs::remove_file(&partial);
+        return Err(CliError(e.to_string()));
+    }
+    std::fs::rename(&partial, &png).map_err(|e| CliError(format!("{}: {e}", png.display())))
+}
+
 /// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an
 /// interrupted run never leaves a file that looks complete.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult<()> {

@@ -13,7 +13,9 @@ use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::replay::Monitor6;
 use tauwatch::settings::{DetectorFile, FrictionFile, FrictionSection};
 
-use super::common::{log_name, write_atomic, CliError, CliResult, InputArgs, Robot, RobotArgs};
+use super::common::{
+    log_name, write_atomic, write_png_atomic, CliError, CliResult, InputArgs, Robot, RobotArgs,
+};
 
 /// Replay logs through the detector: one line per episode (kind, start, detection and end
 /// times, link, direction, peak residuals), then a summary.
@@ -282,15 +284,9 @@ fn replay_log(
         let json = events_json(&[(name.clone(), episodes.clone())]);
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
         if let Some(env) = &envelope {
-            // Drawn under a temporary name, then renamed: never a half-written PNG.
-            let partial = dir.join(format!(".{name}.partial.png"));
-            let png = dir.join(format!("{name}.png"));
-            let drawn = tauwatch::plot::plot(&partial, &name, env, &episodes);
-            if let Err(e) = drawn {
-                let _ = std::fs::remove_file(&partial);
-                return Err(CliError(e.to_string()));
-            }
-            std::fs::rename(&partial, &png).map_err(|e| csv_error(&png, e))?;
+            write_png_atomic(dir, &name, |p| {
+                tauwatch::plot::plot(p, &name, env, &episodes)
+            })?;
         }
     }
     Ok(Outcome {

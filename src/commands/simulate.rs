@@ -12,7 +12,7 @@ use tauwatch::scenarios::{
 };
 use tauwatch::scoring::{Score, TABLE_HEADER};
 
-use super::common::{write_atomic, CliError, CliResult, Robot, RobotArgs};
+use super::common::{write_atomic, write_png_atomic, CliError, CliResult, Robot, RobotArgs};
 
 /// Reproduce the paper's experiments on a simulated arm (with noise and model mismatch) and
 /// write a report folder: CSV traces, events JSON and PNG plots per scenario.
@@ -117,9 +117,10 @@ fn report(dir: &Path, sc: &Scenario, o: &tauwatch::scenarios::Outcome) -> CliRes
         &dir.join(format!("{}.events.json", sc.name)),
         (serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n").as_bytes(),
     )?;
-    let partial = dir.join(format!(".{}.partial.png", sc.name));
-    tauwatch::plot::plot(&partial, &sc.name, &env, &episodes).map_err(|e| err(&e))?;
-    std::fs::rename(&partial, dir.join(format!("{}.png", sc.name))).map_err(|e| err(&e))?;
+    write_png_atomic(dir, &sc.name, |p| {
+        tauwatch::plot::plot(p, &sc.name, &env, &episodes)
+    })
+    .map_err(|e| err(&e))?;
     Ok(())
 }
 
@@ -147,10 +148,8 @@ fn friction_report(dir: &Path, f: &tauwatch::scenarios::FrictionExperiment) -> C
         );
     }
     write_atomic(&dir.join("friction-fig6.csv"), csv.as_bytes())?;
-    let partial = dir.join(".friction.partial.png");
-    tauwatch::plot::plot_friction(&partial, f).map_err(|e| CliError(format!("friction: {e}")))?;
-    std::fs::rename(&partial, dir.join("friction.png"))
-        .map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
+    write_png_atomic(dir, "friction", |p| tauwatch::plot::plot_friction(p, f))
+        .map_err(|e| CliError(format!("friction: {e}")))?;
     Ok(())
 }
 
