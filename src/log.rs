@@ -290,6 +290,39 @@ fn open(path: &Path) -> Result<Box<dyn Read>, LogError> {
     }
 }
 
+/// A cell's number, NaN for anything but a number (blanks around it are allowed).
+#[inline(always)]
+fn number(text: &[u8]) -> f64 {
+    let padded = |b: Option<&u8>| b.is_some_and(u8::is_ascii_whitespace);
+    let text = if padded(text.first()) || padded(text.last()) {
+        text.trim_ascii()
+    } else {
+        text
+    };
+    fast_float2::parse::<f64, _>(text).unwrap_or(f64::NAN)
+}
+
+/// The 1-based line of the row the reader found when it started at byte `offset` of the
+/// (decompressed) stream: the lines before `offset`, then the blank lines the reader skipped.
+/// Only errors need a line, so the file is read again here rather than lines being counted on
+/// every row; 0 if the file can no longer be read.
+fn line_at(path: &Path, offset: u64) -> u64 {
+    let Ok(r) = open(path) else {
+        return 0;
+    };
+    let mut newlines = 0u64;
+    for (at, byte) in (0u64..).zip(BufReader::new(r).bytes()) {
+        let Ok(b) = byte else {
+            break;
+        };
+        if at >= offset && b != b'\n' && b != b'\r' {
+            break;
+        }
+        newlines += u64::from(b == b'\n');
+    }
+    newlines + 1
+}
+
 /// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
 #[derive(Clone, Copy)]
 struct Raw<const N: usize> {
@@ -297,16 +330,17 @@ struct Raw<const N: usize> {
     q: SVector<f64, N>,
     qd: Option<SVector<f64, N>>,
     tau: SVector<f64, N>,
-    line: u64,
+    /// Byte offset (in the decompressed stream) where the reader started looking for this row:
+    /// its line is worked out only when an error needs it ([`LogReader::line_at`]).
+    offset: u64,
 }
 
 /// A streaming reader of an `N`-joint log: an iterator of samples that stops at the first
 /// error (returned as the last item).
 pub struct LogReader<const N: usize> {
     file: PathBuf,
-    rdr: csv::Reader<Box<dyn Read>>,
-    header: csv::StringRecord,
-    record: csv::ByteRecord,
+    rdr: simd_csv::ZeroCopyReader<Box<dyn Read>>,
+    header: Vec<String>,
     time_col: usize,
     time_scale: f64,
     cols: [[usize; N]; 3],
@@ -320,7 +354,7 @@ pub struct LogReader<const N: usize> {
     done: bool,
     count: usize,
     /// Resampling: the output period, the logged samples around the next output time (with
-    /// the line of the later one) and the index of the next output sample.
+    /// the offset of the later one) and the index of the next output sample.
     resample: Option<f64>,
     bracket: Option<(Sample<N>, Sample<N>, u64)>,
     grid_t0: f64,
@@ -340,26 +374,29 @@ impl<const N: usize> LogReader<N> {
                 return Err(LogError::ResamplePeriod { file, period });
             }
         }
-        let mut rdr = csv::ReaderBuilder::new()
+        let mut rdr = simd_csv::ZeroCopyReaderBuilder::new()
             .has_headers(true)
             .delimiter(map.delimiter)
-            .trim(csv::Trim::Headers)
+            .buffer_capacity(1 << 16)
             .flexible(false)
             .from_reader(open(path)?);
-        let header = rdr
-            .headers()
-            .map_err(|e| LogError::Malformed {
+        let raw_header = rdr.byte_headers().map_err(|e| LogError::Malformed {
+            file: file.clone(),
+            line: 1,
+            message: e.to_string(),
+        })?;
+        let mut header = Vec::with_capacity(raw_header.len());
+        for (c, h) in raw_header.iter().enumerate() {
+            let name = std::str::from_utf8(h.trim_ascii()).map_err(|_| LogError::Malformed {
                 file: file.clone(),
                 line: 1,
-                message: e.to_string(),
-            })?
-            .clone();
-        if header.is_empty() || header.iter().all(|h| h.is_empty()) {
-            return Err(LogError::EmptyFile { file });
+                message: format!("column {} of the header is not UTF-8 text", c + 1),
+            })?;
+            header.push(name.to_string());
         }
         let mut seen = std::collections::HashSet::new();
         for h in header.iter() {
-            if !h.is_empty() && !seen.insert(h) {
+            if !h.is_empty() && !seen.insert(h.as_str()) {
                 return Err(LogError::DuplicateColumn {
                     file,
                     column: h.to_string(),
@@ -373,7 +410,7 @@ impl<const N: usize> LogReader<N> {
                 .ok_or_else(|| LogError::MissingColumn {
                     file: path.to_path_buf(),
                     column: name.to_string(),
-                    header: header.iter().collect::<Vec<_>>().join(","),
+                    header: header.join(","),
                 })
         };
         let (effort_pattern, torque_gain) = match &map.effort {
@@ -411,7 +448,7 @@ impl<const N: usize> LogReader<N> {
             }
             // A column for joint N+1 means the log is of a bigger arm.
             let extra = column_name(p, N);
-            if header.iter().any(|h| h == extra) {
+            if header.contains(&extra) {
                 return Err(LogError::ExtraJoint {
                     file,
                     column: extra,
@@ -454,7 +491,6 @@ impl<const N: usize> LogReader<N> {
             file,
             rdr,
             header,
-            record: csv::ByteRecord::new(),
             time_scale: map.time_scale,
             cols,
             has_qd: map.qd.is_some(),
@@ -491,56 +527,67 @@ impl<const N: usize> LogReader<N> {
     }
 
     fn read_raw(&mut self) -> Result<Option<Raw<N>>, LogError> {
-        let more =
-            self.rdr
-                .read_byte_record(&mut self.record)
-                .map_err(|e| LogError::Malformed {
-                    file: self.file.clone(),
-                    line: e.position().map_or(0, |p| p.line()),
-                    message: match e.kind() {
-                        csv::ErrorKind::UnequalLengths {
-                            expected_len, len, ..
-                        } => format!(
+        let offset = self.rdr.position();
+        let record = match self.rdr.read_byte_record() {
+            Ok(Some(r)) => r,
+            Ok(None) => return Ok(None),
+            Err(e) => {
+                let (at, message) = match e.kind() {
+                    simd_csv::ErrorKind::UnequalLengths {
+                        expected_len, len, ..
+                    } => (
+                        offset,
+                        format!(
                             "{len} fields, expected {expected_len} (a truncated or malformed line)"
                         ),
-                        _ => e.to_string(),
-                    },
-                })?;
-        if !more {
-            return Ok(None);
-        }
-        let line = self.record.position().map_or(0, |p| p.line());
-        // Byte records and fast-float2: no UTF-8 validation and a correctly rounded parse at a
-        // fraction of `str::parse`'s cost (parsing is most of a replay's time).
-        let cell = |c: usize| -> Result<f64, LogError> {
-            let bytes = self.record.get(c).unwrap_or(b"");
-            let text = bytes.trim_ascii();
-            match fast_float2::parse::<f64, _>(text) {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(LogError::BadValue {
+                    ),
+                    _ => (offset, e.to_string()),
+                };
+                return Err(LogError::Malformed {
                     file: self.file.clone(),
-                    line,
-                    column: self.header.get(c).unwrap_or("?").to_string(),
-                    value: String::from_utf8_lossy(bytes).into_owned(),
-                }),
+                    line: line_at(&self.file, at),
+                    message,
+                });
             }
         };
-        let t = cell(self.time_col)? * self.time_scale;
+        // Zero-copy records (SIMD field splitting) and fast-float2: no UTF-8 validation and a
+        // correctly rounded parse at a fraction of `str::parse`'s cost (parsing is most of a
+        // replay's time).
+        let mut bad: Option<usize> = None;
+        let mut cell = |c: usize| -> f64 {
+            let v = number(record.unquote(c).unwrap_or(b""));
+            if v.is_finite() {
+                v
+            } else {
+                bad.get_or_insert(c);
+                0.0
+            }
+        };
+        let t = cell(self.time_col) * self.time_scale;
         let mut v = [SVector::<f64, N>::zeros(); 3];
         for k in 0..3 {
             if k == 1 && !self.has_qd {
                 continue;
             }
             for i in 0..N {
-                v[k][i] = cell(self.cols[k][i])?;
+                v[k][i] = cell(self.cols[k][i]);
             }
+        }
+        if let Some(c) = bad {
+            let value = String::from_utf8_lossy(record.unquote(c).unwrap_or(b"")).into_owned();
+            return Err(LogError::BadValue {
+                file: self.file.clone(),
+                line: line_at(&self.file, offset),
+                column: self.header.get(c).map_or("?", String::as_str).to_string(),
+                value,
+            });
         }
         Ok(Some(Raw {
             t,
             q: v[0],
             qd: self.has_qd.then_some(v[1]),
             tau: v[2].component_mul(&self.torque_gain),
-            line,
+            offset,
         }))
     }
 
@@ -549,7 +596,7 @@ impl<const N: usize> LogReader<N> {
         if !(step > 0.0) {
             return Err(LogError::NonMonotonic {
                 file: self.file.clone(),
-                line: next.line,
+                line: line_at(&self.file, next.offset),
                 t: next.t,
                 previous: prev.t,
             });
@@ -560,7 +607,7 @@ impl<const N: usize> LogReader<N> {
                 if (step - dt).abs() > self.dt_tolerance * dt {
                     return Err(LogError::IrregularTime {
                         file: self.file.clone(),
-                        line: next.line,
+                        line: line_at(&self.file, next.offset),
                         step,
                         dt,
                         tolerance: self.dt_tolerance,
@@ -577,9 +624,9 @@ impl<const N: usize> LogReader<N> {
             let Some(a) = self.next_sample()? else {
                 return Ok(None);
             };
-            let line = self.prev.map_or(0, |r| r.line);
+            let offset = self.prev.map_or(0, |r| r.offset);
             self.grid_t0 = a.t;
-            self.bracket = Some((a, a, line));
+            self.bracket = Some((a, a, offset));
         }
         let t = self.grid_t0 + self.grid_k as f64 * period;
         loop {
@@ -603,17 +650,17 @@ impl<const N: usize> LogReader<N> {
             }
             match self.next_sample()? {
                 Some(c) => {
-                    let line = self.prev.map_or(0, |r| r.line);
+                    let offset = self.prev.map_or(0, |r| r.offset);
                     let max = MAX_GAP_PERIODS * period;
                     if c.t - b.t > max {
                         return Err(LogError::ResampleGap {
                             file: self.file.clone(),
-                            line,
+                            line: line_at(&self.file, offset),
                             gap: c.t - b.t,
                             max,
                         });
                     }
-                    self.bracket = Some((b, c, line));
+                    self.bracket = Some((b, c, offset));
                 }
                 None => {
                     self.bracket = None;

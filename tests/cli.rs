@@ -403,6 +403,27 @@ fn bad_logs_are_one_line_errors() {
         lines.join("\n")
     });
     observe_bad(&log, &["text.csv", "line 31", "q3", "abc"]);
+    // The line is the file's own, with Windows line ends and blank lines skipped by the
+    // reader still counted: the bad cell is on line 31 + 2 blank lines = 33.
+    let log = edited_log(d, "crlf.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[30].split(',').map(String::from).collect();
+        cells[3] = "abc".into();
+        lines[30] = cells.join(",");
+        lines.insert(5, String::new());
+        lines.insert(20, String::new());
+        lines.join("\r\n")
+    });
+    observe_bad(&log, &["crlf.csv", "line 33", "q3", "abc"]);
+    // … and of the decompressed text for a gzip-compressed log.
+    let gz = d.join("text.csv.gz");
+    let mut enc = flate2::write::GzEncoder::new(
+        std::fs::File::create(&gz).unwrap(),
+        flate2::Compression::fast(),
+    );
+    std::io::Write::write_all(&mut enc, &std::fs::read(d.join("text.csv")).unwrap()).unwrap();
+    enc.finish().unwrap();
+    observe_bad(&gz, &["text.csv.gz", "line 31", "q3", "abc"]);
     let log = edited_log(d, "backwards.csv", |t| {
         let mut lines: Vec<String> = t.lines().map(String::from).collect();
         let earlier = lines[38].split(',').next().unwrap().to_string();
