@@ -14,6 +14,7 @@ use nalgebra::SVector;
 use observer_core::{Inertia, ObserverDynamics, SupervisorOptions};
 use robots::{builtin, ChainDynamics};
 use tauwatch::log::{ColumnMap, LogReader, Sample};
+use tauwatch::read_ahead::ReadAhead;
 use tauwatch::replay::{build_monitor, no_friction};
 
 fn peak_rss_mb() -> f64 {
@@ -86,11 +87,17 @@ fn monitor() -> tauwatch::replay::Monitor6 {
     .unwrap()
 }
 
-fn end_to_end(path: &std::path::Path) -> usize {
+fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     let mut m = monitor();
     let mut n = 0;
     let mut episodes = 0;
-    for s in LogReader::<6>::open(path, &ColumnMap::csv()).unwrap() {
+    let reader = LogReader::<6>::open(path, &ColumnMap::csv()).unwrap();
+    let samples: Box<dyn Iterator<Item = _>> = if read_ahead {
+        Box::new(ReadAhead::new(reader))
+    } else {
+        Box::new(reader)
+    };
+    for s in samples {
         let s = s.unwrap();
         let o = m.step(&s.q, &s.qd, &s.tau);
         episodes += usize::from(o.closed.is_some());
@@ -149,15 +156,23 @@ fn main() {
 
     // End to end, one core.
     let t = Instant::now();
-    let e2e = end_to_end(&path);
+    let e2e = end_to_end(&path, false);
     let e2e_s = t.elapsed().as_secs_f64();
     let rss_e2e = peak_rss_mb();
+
+    // End to end, one log parsed ahead on a second thread (`observe` with a core to spare).
+    let t = Instant::now();
+    let ahead = end_to_end(&path, true);
+    let ahead_s = t.elapsed().as_secs_f64();
+    let rss_ahead = peak_rss_mb();
 
     // End to end, one log per core, in parallel.
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let t = Instant::now();
     let total: usize = std::thread::scope(|sc| {
-        let hs: Vec<_> = (0..cores).map(|_| sc.spawn(|| end_to_end(&path))).collect();
+        let hs: Vec<_> = (0..cores)
+            .map(|_| sc.spawn(|| end_to_end(&path, false)))
+            .collect();
         hs.into_iter().map(|h| h.join().unwrap()).sum()
     });
     let par_s = t.elapsed().as_secs_f64();
@@ -179,9 +194,14 @@ fn main() {
         bytes / e2e_s / 1e6
     );
     println!(
+        "end to end, 1 log read ahead on a 2nd thread: {:6.2} M samples/s ({:.0} MB/s)",
+        rate(ahead, ahead_s),
+        bytes / ahead_s / 1e6
+    );
+    println!(
         "end to end, {cores} logs on {cores} cores: {:6.2} M samples/s ({:.2}× one core)",
         rate(total, par_s),
         rate(total, par_s) / rate(e2e, e2e_s)
     );
-    println!("peak resident memory: {rss0:.0} MB after generating, {rss_parse:.0} MB after parsing, {rss_e2e:.0} MB after the end-to-end replay");
+    println!("peak resident memory: {rss0:.0} MB after generating, {rss_parse:.0} MB after parsing, {rss_e2e:.0} MB after the end-to-end replay, {rss_ahead:.0} MB after the read-ahead replay");
 }

@@ -277,7 +277,7 @@ pub enum LogError {
     },
 }
 
-fn open(path: &Path) -> Result<Box<dyn Read>, LogError> {
+fn open(path: &Path) -> Result<Box<dyn Read + Send>, LogError> {
     let f = File::open(path).map_err(|source| LogError::Io {
         file: path.to_path_buf(),
         source,
@@ -339,7 +339,7 @@ struct Raw<const N: usize> {
 /// error (returned as the last item).
 pub struct LogReader<const N: usize> {
     file: PathBuf,
-    rdr: simd_csv::ZeroCopyReader<Box<dyn Read>>,
+    rdr: simd_csv::ZeroCopyReader<Box<dyn Read + Send>>,
     header: Vec<String>,
     time_col: usize,
     time_scale: f64,

@@ -9,7 +9,8 @@ use filters::{BandPass2, LowPass1};
 use nalgebra::SVector;
 use observer_core::{CollisionMonitor, Episode, EpisodeKind, ObserverOptions, SupervisorOptions};
 use robots::ChainDynamics;
-use tauwatch::log::{ColumnMap, LogReader};
+use tauwatch::log::{ColumnMap, LogError, LogReader};
+use tauwatch::read_ahead::ReadAhead;
 use tauwatch::replay::Monitor6;
 use tauwatch::settings::{DetectorFile, FrictionFile, FrictionSection};
 
@@ -171,6 +172,7 @@ fn replay_log(
     path: &Path,
     out: Option<&Path>,
     progress: &indicatif::ProgressBar,
+    read_ahead: bool,
 ) -> CliResult<Outcome> {
     let name = log_name(path);
     let mut reader = LogReader::<6>::open(path, &s.map)?;
@@ -264,7 +266,12 @@ fn replay_log(
     if let Some(b) = second {
         handle(b)?;
     }
-    for smp in reader.by_ref() {
+    let rest: Box<dyn Iterator<Item = Result<tauwatch::log::Sample<6>, LogError>>> = if read_ahead {
+        Box::new(ReadAhead::new(reader))
+    } else {
+        Box::new(reader)
+    };
+    for smp in rest {
         handle(smp?)?;
     }
     episodes.extend(m.finish());
@@ -331,10 +338,13 @@ pub fn run(args: &Args) -> CliResult<()> {
         indicatif::ProgressBar::hidden()
     };
     use rayon::prelude::*;
+    // With a core to spare per log, each log is also parsed ahead on a thread of its own.
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let read_ahead = 2 * args.logs.len() <= cores;
     let results: Vec<CliResult<Outcome>> = args
         .logs
         .par_iter()
-        .map(|path| replay_log(&s, path, args.out.as_deref(), &progress))
+        .map(|path| replay_log(&s, path, args.out.as_deref(), &progress, read_ahead))
         .collect();
     progress.finish_and_clear();
     let mut all = Vec::new();

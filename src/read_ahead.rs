@@ -1,0 +1,124 @@
+//! A log read ahead on a second thread: parsing, most of a replay's time, overlaps with the
+//! monitor. For a single long log on a machine with a core to spare (`tauwatch observe` uses it
+//! when there are fewer logs than cores; with more logs, each core replays its own).
+//!
+//! The samples arrive in order, in blocks of [`BLOCK`] through a channel holding at most
+//! [`DEPTH`] blocks, and the emptied blocks go back to the reader: memory stays flat in the log
+//! length and nothing is allocated per block once the pipeline is full. An error arrives where
+//! the plain reader would give it, as the last item.
+
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender};
+use std::thread::JoinHandle;
+
+use crate::log::{LogError, LogReader, Sample};
+
+/// Samples per block.
+pub const BLOCK: usize = 1024;
+/// Blocks read ahead of the consumer.
+pub const DEPTH: usize = 4;
+
+enum Message<const N: usize> {
+    Block(Vec<Sample<N>>),
+    /// The log ended, with the error that ended it, if any.
+    End(Option<LogError>),
+}
+
+/// An iterator over the samples of a [`LogReader`] that is read on its own thread.
+pub struct ReadAhead<const N: usize> {
+    full: Option<Receiver<Message<N>>>,
+    empty: Sender<Vec<Sample<N>>>,
+    block: Vec<Sample<N>>,
+    /// The next sample of `block` to return.
+    at: usize,
+    ended: bool,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl<const N: usize> ReadAhead<N> {
+    /// Starts reading `reader` (from where it is) on a new thread.
+    pub fn new(mut reader: LogReader<N>) -> Self {
+        let (full_tx, full) = sync_channel::<Message<N>>(DEPTH);
+        let (empty, empty_rx) = channel::<Vec<Sample<N>>>();
+        let thread = std::thread::spawn(move || loop {
+            let mut block = empty_rx
+                .try_recv()
+                .unwrap_or_else(|_| Vec::with_capacity(BLOCK));
+            block.clear();
+            let mut end = None;
+            while block.len() < BLOCK {
+                match reader.next() {
+                    Some(Ok(s)) => block.push(s),
+                    Some(Err(e)) => {
+                        end = Some(Some(e));
+                        break;
+                    }
+                    None => {
+                        end = Some(None);
+                        break;
+                    }
+                }
+            }
+            // A send fails only when the consumer is gone: then stop reading.
+            if !block.is_empty() && full_tx.send(Message::Block(block)).is_err() {
+                return;
+            }
+            if let Some(e) = end {
+                let _ = full_tx.send(Message::End(e));
+                return;
+            }
+        });
+        Self {
+            full: Some(full),
+            empty,
+            block: Vec::new(),
+            at: 0,
+            ended: false,
+            thread: Some(thread),
+        }
+    }
+}
+
+impl<const N: usize> Iterator for ReadAhead<N> {
+    type Item = Result<Sample<N>, LogError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(s) = self.block.get(self.at) {
+                self.at += 1;
+                return Some(Ok(*s));
+            }
+            if self.ended {
+                return None;
+            }
+            // The spent block goes back to the reader for reuse.
+            let _ = self.empty.send(std::mem::take(&mut self.block));
+            self.at = 0;
+            match self.full.as_ref().and_then(|rx| rx.recv().ok()) {
+                Some(Message::Block(b)) => self.block = b,
+                Some(Message::End(e)) => {
+                    self.ended = true;
+                    return e.map(Err);
+                }
+                // The reader thread died without a word (it panicked): say so, once.
+                None => {
+                    self.ended = true;
+                    return Some(Err(LogError::Io {
+                        file: "<read-ahead thread>".into(),
+                        source: std::io::Error::other("the log reader stopped unexpectedly"),
+                    }));
+                }
+            }
+        }
+    }
+}
+
+impl<const N: usize> Drop for ReadAhead<N> {
+    fn drop(&mut self) {
+        // Closing the channel stops the reader at its next block; wait for it so that no
+        // thread outlives the replay.
+        drop(self.full.take());
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
