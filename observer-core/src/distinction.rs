@@ -622,16 +622,18 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         impact: &SVector<T, N>,
     ) -> SupervisorOutput<T, N> {
         self.states.step(qd, t);
-        let o = self.options;
-        let armed_from = *self.armed_from.get_or_insert(t + o.warmup);
+        let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
         if t < armed_from {
             return SupervisorOutput {
                 event: None,
                 closed: None,
             };
         }
-        let n1 = o.lpob_thresholds.select(&self.states);
-        let n2 = o.impact_thresholds.select(&self.states);
+        let n1 = self.options.lpob_thresholds.select(&self.states);
+        let n2 = self.options.impact_thresholds.select(&self.states);
+        // Two settings read in the loop; the options are copied only once an episode is open.
+        let (release_fraction, impact_ratio) =
+            (self.options.release_fraction, self.options.impact_ratio);
         let mut above = false;
         let mut below_release = true;
         // The onset of a contact: of the joints above N1, the most recent start of a run above
@@ -642,8 +644,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         for i in 0..N {
             let (l, y) = (lpob[i].abs(), impact[i].abs());
             above |= l > n1[i];
-            below_release &= l < o.release_fraction * n1[i];
-            self.lpob_onset[i] = if l > o.release_fraction * n1[i] {
+            below_release &= l < release_fraction * n1[i];
+            self.lpob_onset[i] = if l > release_fraction * n1[i] {
                 Some(self.lpob_onset[i].unwrap_or(t))
             } else {
                 None
@@ -657,7 +659,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             // same way as the LPOB. A push being let go falls, and its curvature jump at the
             // end reaches the impact band with the BPOB of the opposite sign.
             let rising = bpob[i] * lpob[i] > T::zero() && impact[i] * lpob[i] > T::zero();
-            impact_hit |= rising && y > n2[i] && l > n1[i] && y >= o.impact_ratio * l;
+            impact_hit |= rising && y > n2[i] && l > n1[i] && y >= impact_ratio * l;
         }
         self.impact_onset = if impact_half {
             Some(self.impact_onset.unwrap_or(t))
@@ -678,6 +680,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             return out;
         };
 
+        let o = self.options;
         track_peak(&mut a.episode.peak_lpob, lpob);
         track_peak(&mut a.episode.peak_bpob, bpob);
         match a.episode.kind {

@@ -126,13 +126,22 @@ pub struct CollisionMonitor<
     supervisor: Supervisor<T, N>,
     startup: Option<StartupCorrection<T, N>>,
     limits: SampleLimits<T>,
-    /// The last valid input sample (q, q̇, τ).
-    last_valid: Option<(SVector<T, N>, SVector<T, N>, SVector<T, N>)>,
+    /// Whether `held` holds a valid sample yet.
+    has_valid: bool,
+    held: Held<T, N>,
     faults_in_row: u32,
     stopped: bool,
     last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
     /// Samples stepped so far; time is k·dt (no accumulated rounding).
     k: u64,
+}
+
+/// The last valid input sample, which stands in for rejected ones.
+#[derive(Clone, Copy, Debug)]
+struct Held<T: Scalar, const N: usize> {
+    q: SVector<T, N>,
+    qd: SVector<T, N>,
+    tau: SVector<T, N>,
 }
 
 /// The impact band's high-pass section s/(s + ω_h), bilinear (it filters a sampled sequence).
@@ -210,7 +219,12 @@ where
             options,
             startup: None,
             limits: SampleLimits::default(),
-            last_valid: None,
+            has_valid: false,
+            held: Held {
+                q: SVector::zeros(),
+                qd: SVector::zeros(),
+                tau: SVector::zeros(),
+            },
             faults_in_row: 0,
             stopped: false,
             last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
@@ -286,8 +300,9 @@ where
         let t = self.time();
         self.k += 1;
         let mut fault = self.check(q, qd, tau_motor);
-        let (q, qd, tau) = match (&mut fault, self.last_valid) {
-            (None, _) => {
+        // The inputs are used in place (or the held sample): no copy of them per step.
+        let bridged = match fault.as_mut() {
+            None => {
                 self.faults_in_row = 0;
                 if self.stopped {
                     // Restart after an outage: an arm that moves restarts with the convolutions
@@ -305,38 +320,55 @@ where
                     self.impact.reset();
                     self.supervisor.rearm(t);
                 }
-                self.last_valid = Some((*q, *qd, *tau_motor));
-                (*q, *qd, *tau_motor)
+                // Field by field: three small copies the compiler inlines.
+                self.held.q = *q;
+                self.held.qd = *qd;
+                self.held.tau = *tau_motor;
+                self.has_valid = true;
+                false
             }
-            (Some(f), Some(last))
-                if !self.stopped && self.faults_in_row < self.limits.max_bridged =>
+            Some(f)
+                if self.has_valid
+                    && !self.stopped
+                    && self.faults_in_row < self.limits.max_bridged =>
             {
                 self.faults_in_row += 1;
                 f.bridged = true;
-                last
+                true
             }
-            (Some(f), _) => {
+            Some(f) => {
                 // Too many in a row (or nothing valid yet): stop the observers, hold the output.
                 f.bridged = false;
                 self.stopped = true;
                 return self.output(None, None, fault);
             }
         };
-        let terms = self.dynamics.observer_terms(&q, &qd);
-        let friction = self.options.compensated_friction(&self.friction, &qd);
-        let mut lpob = self.lpob.step(&terms, &friction, &tau);
-        let mut bpob = self.bpob.step(&terms, &friction, &tau);
+        let (q, qd, tau) = if bridged {
+            (&self.held.q, &self.held.qd, &self.held.tau)
+        } else {
+            (q, qd, tau_motor)
+        };
+        let terms = self.dynamics.observer_terms(q, qd);
+        let friction = self.options.compensated_friction(&self.friction, qd);
+        let mut lpob = self.lpob.step(&terms, &friction, tau);
+        let mut bpob = self.bpob.step(&terms, &friction, tau);
         if let Some(s) = self.startup.as_mut() {
-            let delta = s.step(&qd, self.options.dt);
+            let delta = s.step(qd, self.options.dt);
             lpob = StartupCorrection::correct(&lpob, &delta);
             bpob = StartupCorrection::correct(&bpob, &delta);
         }
         let impact = self.impact.step(&bpob);
         self.last = (lpob, bpob, impact);
-        let out = self.supervisor.step(t, &qd, &lpob, &bpob, &impact);
+        let out = self.supervisor.step(t, qd, &lpob, &bpob, &impact);
+        if out.event.is_none() && out.closed.is_none() {
+            // Most samples: no event or episode to move into the output.
+            return self.output(None, None, fault);
+        }
         self.output(out.event, out.closed, fault)
     }
 
+    // Inlined so that a `None` event or episode is written as a tag, not copied in full.
+    #[inline(always)]
     fn output(
         &self,
         event: Option<Event<T, N>>,
@@ -380,7 +412,7 @@ where
         if let Some(s) = self.startup.as_mut() {
             s.reset();
         }
-        self.last_valid = None;
+        self.has_valid = false;
         self.faults_in_row = 0;
         self.stopped = false;
         self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
