@@ -23,6 +23,7 @@ pub mod observer;
 pub mod polynomial;
 pub mod realization;
 pub mod series;
+pub mod sincos;
 pub mod startup;
 pub mod state_space;
 pub mod thresholds;
@@ -162,6 +163,12 @@ pub trait Scalar: nalgebra::RealField + Copy {
     fn of_f64(v: f64) -> Self;
     /// Widens (or keeps) to `f64`, for error messages and reports.
     fn as_f64(self) -> f64;
+    /// (sin, cos) of each angle, for the kinematics of every sample: inline for `f64`
+    /// ([`sincos`], within 2 ulp of the C library), the library's for `f32`.
+    #[inline]
+    fn sin_cos_many<const N: usize>(x: &[Self; N]) -> [(Self, Self); N] {
+        core::array::from_fn(|i| x[i].sin_cos())
+    }
 }
 
 impl Scalar for f64 {
@@ -172,6 +179,10 @@ impl Scalar for f64 {
     #[inline]
     fn as_f64(self) -> f64 {
         self
+    }
+    #[inline]
+    fn sin_cos_many<const N: usize>(x: &[Self; N]) -> [(Self, Self); N] {
+        sincos::sin_cos_many(x)
     }
 }
 

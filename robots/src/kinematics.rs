@@ -14,6 +14,12 @@ use crate::{ChainData, SerialChain};
 #[inline]
 pub fn axis_rotation<T: Scalar>(axis: &Vector3<T>, q: T) -> Matrix3<T> {
     let (s, c) = q.sin_cos();
+    rodrigues(axis, s, c)
+}
+
+/// Rot(axis, q) from s = sin q and c = cos q.
+#[inline]
+fn rodrigues<T: Scalar>(axis: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
     let t = T::one() - c;
     let (x, y, z) = (axis[0], axis[1], axis[2]);
     let (tx, ty, tz) = (t * x, t * y, t * z);
@@ -31,39 +37,40 @@ pub fn axis_rotation<T: Scalar>(axis: &Vector3<T>, q: T) -> Matrix3<T> {
     )
 }
 
-/// `r · Rot(axis, q)`. Joints about a coordinate axis (all of the UR arms', and any DH chain's)
-/// take a sparse product, as Pinocchio's RX/RY/RZ joint models do; other axes use Rodrigues.
-/// The test is on the model, not on the data, so it branches the same way at every sample.
+/// `r · Rot(axis, q)` from s = sin q and c = cos q. Joints about a coordinate axis (all of the
+/// UR arms', and any DH chain's) take a sparse product, as Pinocchio's RX/RY/RZ joint models
+/// do; other axes use Rodrigues. The test is on the model, not on the data, so it branches the
+/// same way at every sample.
 #[inline]
-fn rotate_about_axis<T: Scalar>(r: &Matrix3<T>, axis: &Vector3<T>, q: T) -> Matrix3<T> {
+fn rotate_about_axis<T: Scalar>(r: &Matrix3<T>, axis: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
     let (o, z) = (T::one(), T::zero());
+    // The sine of the angle about +e_k (−s for an axis along −e_k).
     let coordinate = |k: usize| -> Option<T> {
         let others_zero = (0..3).all(|i| i == k || axis[i] == z);
         if others_zero && axis[k] == o {
-            Some(q)
+            Some(s)
         } else if others_zero && axis[k] == -o {
-            Some(-q)
+            Some(-s)
         } else {
             None
         }
     };
-    let cols = |a: usize, b: usize, angle: T| {
+    let cols = |a: usize, b: usize, s: T| {
         // Rotation in the (a, b) plane: columns a, b mix, the third is kept.
-        let (s, c) = angle.sin_cos();
         let mut out = *r;
         let (ca, cb) = (r.column(a).into_owned(), r.column(b).into_owned());
         out.set_column(a, &(ca * c + cb * s));
         out.set_column(b, &(cb * c - ca * s));
         out
     };
-    if let Some(angle) = coordinate(2) {
-        cols(0, 1, angle)
-    } else if let Some(angle) = coordinate(1) {
-        cols(2, 0, angle)
-    } else if let Some(angle) = coordinate(0) {
-        cols(1, 2, angle)
+    if let Some(s) = coordinate(2) {
+        cols(0, 1, s)
+    } else if let Some(s) = coordinate(1) {
+        cols(2, 0, s)
+    } else if let Some(s) = coordinate(0) {
+        cols(1, 2, s)
     } else {
-        r * axis_rotation(axis, q)
+        r * rodrigues(axis, s, c)
     }
 }
 
@@ -73,6 +80,9 @@ pub fn forward_kinematics<T: Scalar, const N: usize>(
     data: &mut ChainData<T, N>,
     q: &SVector<T, N>,
 ) {
+    // Every sine and cosine first (inline for f64): they do not depend on the chain, so they
+    // overlap with it.
+    let sc = T::sin_cos_many::<N>(&core::array::from_fn(|i| q[i]));
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
     for i in 0..N {
@@ -89,7 +99,10 @@ pub fn forward_kinematics<T: Scalar, const N: usize>(
             JointKind::Revolute => {
                 data.s_angular[i] = a;
                 data.s_linear[i] = p_joint.cross(&a);
-                (rotate_about_axis(&r_joint, &j.axis, q[i]), p_joint)
+                (
+                    rotate_about_axis(&r_joint, &j.axis, sc[i].0, sc[i].1),
+                    p_joint,
+                )
             }
             JointKind::Prismatic => {
                 data.s_angular[i] = Vector3::zeros();
