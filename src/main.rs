@@ -46,9 +46,13 @@ fn main() -> ExitCode {
         Command::Observe(a) => commands::observe::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
+    match (result, commands::stdout::failure()) {
+        (Ok(()), None) => ExitCode::SUCCESS,
+        (Err(e), _) => {
+            eprintln!("tauwatch: {e}");
+            ExitCode::from(2)
+        }
+        (Ok(()), Some(e)) => {
             eprintln!("tauwatch: {e}");
             ExitCode::from(2)
         }

@@ -870,3 +870,47 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
     );
     assert!(!out.exists(), "no failed calibrate leaves a detector.toml");
 }
+
+/// Standard output closed by its reader (`tauwatch … | head`): no panic, exit 0, and the output
+/// file is still written; standard output that fails otherwise (a full disk, `/dev/full`):
+/// one line naming it, exit 2.
+#[test]
+fn a_closed_or_failing_stdout_is_not_a_panic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = session("friction");
+    let mut args: Vec<String> = vec!["identify-friction".into(), "--robot".into(), "ur5".into()];
+    for j in 1..=6 {
+        args.push(s.join(format!("sweep_j{j}.csv.gz")).display().to_string());
+    }
+    let out = tmp.path().join("friction.toml");
+    args.extend(["-o".into(), out.display().to_string()]);
+    let mut child = bin()
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before the program prints anything.
+    drop(child.stdout.take());
+    let done = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("coulomb"), "{text}");
+    #[cfg(target_os = "linux")]
+    {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let done = bin().args(&args).stdout(full).output().unwrap();
+        let err = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("standard output") && !err.contains("panicked"),
+            "{err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}

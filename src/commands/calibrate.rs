@@ -185,23 +185,25 @@ pub fn run(args: &Args) -> CliResult<()> {
     let text = file.to_toml();
     write_atomic(&args.output, text.as_bytes())?;
     DetectorFile::read(&args.output)?; // what observe will read must load
-    println!(
+    say!(
         "calibrated on {} logs ({} collision-free, {} with pushes; samples within {PUSH_GUARD_S} s after a push ignored)",
         logs.len(),
         args.free.len(),
         args.push.len()
     );
     if let Some(i) = &cal.inertial {
-        println!(
+        say!(
             "model correction: residual RMS on moving joints {:.3} -> {:.3} N·m ({} rows)",
-            i.rms_before, i.rms_after, i.rows
+            i.rms_before,
+            i.rms_after,
+            i.rows
         );
     }
     let row = |name: &str, v: &[f64]| {
         let cells: Vec<String> = v.iter().map(|x| format!("{x:8.3}")).collect();
-        println!("  {name:<22}{}", cells.join(""));
+        say!("  {name:<22}{}", cells.join(""));
     };
-    println!(
+    say!(
         "  {:<22}{}",
         "joint",
         (1..=6).map(|j| format!("{j:>8}")).collect::<String>()
@@ -213,11 +215,13 @@ pub fn run(args: &Args) -> CliResult<()> {
     row("margin N1 rest", &finite(margins.lpob.rest));
     row("margin N1 moving", &finite(margins.lpob.moving));
     if let Some(s) = &startup {
-        println!(
+        say!(
             "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s²",
-            s.onsets, s.a, s.b
+            s.onsets,
+            s.a,
+            s.b
         );
     }
-    println!("wrote {}", args.output.display());
+    say!("wrote {}", args.output.display());
     Ok(())
 }

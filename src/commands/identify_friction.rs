@@ -95,9 +95,18 @@ pub fn run(args: &Args) -> CliResult<()> {
         text,
         "# then Coulomb + viscous by linear least squares and Eq. 36 by Levenberg–Marquardt."
     );
-    println!(
+    say!(
         "{:>5} {:>6} {:>10} {:>12} {:>9}   {:>8} {:>8} {:>8} {:>8} {:>9}   kept",
-        "joint", "levels", "F_c N·m", "F_v N·m·s", "rms N·m", "λ1", "λ2", "λ3", "λ4", "rms N·m"
+        "joint",
+        "levels",
+        "F_c N·m",
+        "F_v N·m·s",
+        "rms N·m",
+        "λ1",
+        "λ2",
+        "λ3",
+        "λ4",
+        "rms N·m"
     );
     for (joint, (levels, logs)) in &by_joint {
         let lin = fit_coulomb_viscous(levels)?;
@@ -125,7 +134,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         } else {
             format!("{:>45}", "no Stribeck effect (Eq. 36 fit unphysical)")
         };
-        println!(
+        say!(
             "{:>5} {:>6} {:>10.4} {:>12.4} {:>9.4}   {stribeck_cols}   {model}",
             joint + 1,
             levels.len(),
@@ -162,6 +171,6 @@ pub fn run(args: &Args) -> CliResult<()> {
     write_atomic(&args.output, text.as_bytes())?;
     // Read back what was written: the file must load as `calibrate --friction` will load it.
     tauwatch::settings::FrictionFile::read(&args.output)?;
-    println!("wrote {}", args.output.display());
+    say!("wrote {}", args.output.display());
     Ok(())
 }

@@ -352,7 +352,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         let o = r?;
         if !args.json {
             for e in &o.episodes {
-                println!("{}: {e}", o.name);
+                say!("{}: {e}", o.name);
             }
         }
         all.push(o);
@@ -362,10 +362,10 @@ pub fn run(args: &Args) -> CliResult<()> {
             .iter()
             .map(|o| (o.name.clone(), o.episodes.clone()))
             .collect();
-        print!("{}", events_json(&logs));
+        say_raw!("{}", events_json(&logs));
         return Ok(());
     }
-    println!("\nsummary");
+    say!("\nsummary");
     let (mut contacts, mut collisions, mut faults) = (0, 0, 0);
     for o in &all {
         let c = o
@@ -374,7 +374,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             .filter(|e| e.kind == EpisodeKind::Contact)
             .count();
         let k = o.episodes.len() - c;
-        println!(
+        say!(
             "  {}: {} samples at {:.4} s ({:.1} s), {c} contact(s), {k} collision(s), {} rejected sample(s)",
             o.name,
             o.samples,
@@ -386,6 +386,6 @@ pub fn run(args: &Args) -> CliResult<()> {
         collisions += k;
         faults += o.faults;
     }
-    println!("  total: {} log(s), {contacts} contact(s), {collisions} collision(s), {faults} rejected sample(s)", all.len());
+    say!("  total: {} log(s), {contacts} contact(s), {collisions} collision(s), {faults} rejected sample(s)", all.len());
     Ok(())
 }

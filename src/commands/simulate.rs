@@ -158,11 +158,11 @@ pub fn run(args: &Args) -> CliResult<()> {
     let all = paper_scenarios();
     const FRICTION: &str = "friction";
     if args.list {
-        println!(
+        say!(
             "{FRICTION:<26} Sect. 5.2, Fig. 4–6, Table 1: sweeps of joints 2–3 with the paper's friction, Eq. 40, linear and Eq. 36 fits; LPOB with and without compensation"
         );
         for s in &all {
-            println!("{:<26} {}", s.name, s.description);
+            say!("{:<26} {}", s.name, s.description);
         }
         return Ok(());
     }
@@ -194,7 +194,7 @@ pub fn run(args: &Args) -> CliResult<()> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("{}: {e}", args.out.display())))?;
     let s = settings(args, args.seed)?;
-    println!(
+    say!(
         "{} on a simulated arm: torque noise {} N·m, mass/COM mismatch {} %, joint friction {} N·m; seed {}\n",
         arm,
         s.tau_noise,
@@ -205,9 +205,9 @@ pub fn run(args: &Args) -> CliResult<()> {
     if with_friction {
         let f = tauwatch::scenarios::friction_experiment(&model, &s)
             .map_err(|e| CliError(format!("friction: {e}")))?;
-        println!("friction (Sect. 5.2): joints 2–3 of the simulated arm carry the paper's Table 1 friction (Eq. 36)");
-        println!("| joint | true λ1, λ2, λ3, λ4 | Eq. 40 levels | Coulomb + viscous fit (rms) | Eq. 36 fit λ1..λ4 (rms) |");
-        println!("| --- | --- | --- | --- | --- |");
+        say!("friction (Sect. 5.2): joints 2–3 of the simulated arm carry the paper's Table 1 friction (Eq. 36)");
+        say!("| joint | true λ1, λ2, λ3, λ4 | Eq. 40 levels | Coulomb + viscous fit (rms) | Eq. 36 fit λ1..λ4 (rms) |");
+        say!("| --- | --- | --- | --- | --- |");
         for j in &f.joints {
             let st = match &j.stribeck {
                 Some(x) => format!(
@@ -216,7 +216,7 @@ pub fn run(args: &Args) -> CliResult<()> {
                 ),
                 None => "did not converge".into(),
             };
-            println!(
+            say!(
                 "| {} | {:.3}, {:.3}, {:.3}, {:.1} | {} | F_c {:.3} N·m, F_v {:.3} N·m·s/rad ({:.4} N·m) | {st} |",
                 j.joint,
                 j.truth[0],
@@ -229,28 +229,28 @@ pub fn run(args: &Args) -> CliResult<()> {
                 j.linear.rms_residual
             );
         }
-        println!(
+        say!(
             "LPOB peak of the moving joints 2–3 on a collision-free motion (Fig. 6): {:.2} N·m without friction compensation, {:.2} N·m compensating Coulomb + viscous, {:.2} N·m compensating the kept (Eq. 36) model\n",
             f.residual_uncompensated, f.residual_linear, f.residual_compensated
         );
         friction_report(&args.out, &f)?;
     }
-    println!("{TABLE_HEADER}");
+    say!("{TABLE_HEADER}");
     let mut total = Score::default();
     for sc in &chosen {
         let o = run_scenario(&model, sc, &s).map_err(|e| CliError(format!("{}: {e}", sc.name)))?;
-        println!("{}", o.score.row(&sc.name));
+        say!("{}", o.score.row(&sc.name));
         for p in &o.score.problems {
             eprintln!("  {p}");
         }
         report(&args.out, sc, &o)?;
         total.merge(&o.score);
     }
-    println!("{}", total.row("all scenarios"));
+    say!("{}", total.row("all scenarios"));
     if let Some(n) = args.suite {
         suite(args, &model, n)?;
     }
-    println!("\nreport: {}", args.out.display());
+    say!("\nreport: {}", args.out.display());
     Ok(())
 }
 
@@ -308,10 +308,10 @@ fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResul
         total.merge(&o.score);
     }
     bar.finish_and_clear();
-    println!("\nsuite: {n} seeded runs ({skipped} redrawn-out: < 3 N·m on every joint)");
-    println!("| impacts detected | delay p50 / p90 / max (ms) | distinction | isolation | false alarms | collision-free motion |");
-    println!("| --- | --- | --- | --- | --- | --- |");
-    println!(
+    say!("\nsuite: {n} seeded runs ({skipped} redrawn-out: < 3 N·m on every joint)");
+    say!("| impacts detected | delay p50 / p90 / max (ms) | distinction | isolation | false alarms | collision-free motion |");
+    say!("| --- | --- | --- | --- | --- | --- |");
+    say!(
         "| {impacts_found}/{impacts} | {:.1} / {:.1} / {:.1} | {}/{} ({:.1} %) | {}/{} ({:.1} %) | {} ({:.1} per hour; {free_alarms} in collision-free runs) | {:.2} h |",
         total.delay_percentile_ms(50.0),
         total.delay_percentile_ms(90.0),
