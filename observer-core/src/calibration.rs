@@ -6,9 +6,9 @@
 //! decay just after a push). The rule, per joint i and joint state s (rest or moving, see
 //! [`crate::thresholds`]):
 //!
-//! * N1[s][i] = max(`lpob_margin` · peak |LPOB_i| over the collision-free samples in state s,
+//! * N1\[s\]\[i\] = max(`lpob_margin` · peak |LPOB_i| over the collision-free samples in state s,
 //!   `lpob_floor`): normal work never triggers, with a margin for logs not seen;
-//! * N2[s][i] = max(`impact_margin` · peak |impact band_i| over the collision-free *and* push
+//! * N2\[s\]\[i\] = max(`impact_margin` · peak |impact band_i| over the collision-free *and* push
 //!   samples in state s, `impact_floor`): neither normal work (noise, stick-slip at a joint's
 //!   start or stop) nor a calibrated push reaches it.
 //!

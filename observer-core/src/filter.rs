@@ -8,8 +8,8 @@
 //! | `butter(n, [w1, w2], 'bandpass', analog=True)` | `butterworth_bandpass(n, w1, w2)` in the macro |
 //! | `A, B, C, D = tf2ss(b, a)` | `f.companion_state_space()` (the same controller canonical form); `f.state_space()` is what filters are discretized from (the same form up to 2 poles, a cascade of sections from 3) |
 //! | `cont2discrete((b, a), dt, method="bilinear")` | `f.state_space().discretize(dt, Discretization::Bilinear)` |
-//! | `num_z, den_z` of `cont2discrete` | [`scipy_tf_discrete`](crate::filter::scipy_tf_discrete) (highest power first, leading 1) |
-//! | `b, a` of a continuous F | [`scipy_tf`](crate::filter::scipy_tf) |
+//! | `num_z, den_z` of `cont2discrete` | [`scipy_tf_discrete`] (highest power first, leading 1) |
+//! | `b, a` of a continuous F | [`scipy_tf`] |
 //! | `y = lfilter(num_z, den_z, x)` | `Filter::new(d).filter(&x)` or [`Filter::process`] per sample |
 //!
 //! ```
