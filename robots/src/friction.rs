@@ -91,8 +91,20 @@ impl<T: Scalar, const N: usize> JointFriction<T, N> for SmoothStribeck<T, N> {
             if p.coulomb == T::zero() && p.stribeck == T::zero() {
                 return p.viscous * qd[i];
             }
-            p.eval(qd[i], (qd[i] / self.epsilon).tanh())
+            p.eval(qd[i], smooth_sign(qd[i] / self.epsilon))
         })
+    }
+}
+
+/// tanh x, with |x| ≥ 20 answered without the library call: there 1 − tanh|x| < 2e-17, under
+/// half an ulp of 1, so ±1 is the correctly rounded value (a joint moving faster than 20 ε,
+/// the common case, costs no call).
+#[inline]
+fn smooth_sign<T: Scalar>(x: T) -> T {
+    if x.abs() >= T::of_f64(20.0) {
+        T::one().copysign(x)
+    } else {
+        x.tanh()
     }
 }
 
@@ -162,5 +174,26 @@ impl<T: Scalar> PaperFriction<T, 6> {
                 zero,
             ],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::smooth_sign;
+
+    /// The shortcut is the C library's tanh bit for bit, on both sides of |x| = 20 and far out,
+    /// in f64 and f32; NaN stays NaN.
+    #[test]
+    fn smooth_sign_is_tanh() {
+        for k in -40_000..=40_000 {
+            let x = k as f64 * 1e-3;
+            assert_eq!(smooth_sign(x).to_bits(), x.tanh().to_bits(), "x = {x}");
+            let y = x as f32;
+            assert_eq!(smooth_sign(y).to_bits(), y.tanh().to_bits(), "x = {y}");
+        }
+        for x in [1e3, -1e300, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(smooth_sign(x), x.tanh());
+        }
+        assert!(smooth_sign(f64::NAN).is_nan());
     }
 }
