@@ -307,20 +307,27 @@ fn number(text: &[u8]) -> f64 {
 /// Only errors need a line, so the file is read again here rather than lines being counted on
 /// every row; 0 if the file can no longer be read.
 fn line_at(path: &Path, offset: u64) -> u64 {
-    let Ok(r) = open(path) else {
+    let Ok(mut r) = open(path) else {
         return 0;
     };
-    let mut newlines = 0u64;
-    for (at, byte) in (0u64..).zip(BufReader::new(r).bytes()) {
-        let Ok(b) = byte else {
-            break;
+    // In blocks, not byte by byte: an error near the end of a long log reads it all again.
+    let mut buf = vec![0u8; 1 << 16];
+    let (mut at, mut newlines) = (0u64, 0u64);
+    loop {
+        let n = match r.read(&mut buf) {
+            Ok(0) => return newlines + 1,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(_) => return newlines + 1,
         };
-        if at >= offset && b != b'\n' && b != b'\r' {
-            break;
+        for &b in &buf[..n] {
+            if at >= offset && b != b'\n' && b != b'\r' {
+                return newlines + 1;
+            }
+            newlines += u64::from(b == b'\n');
+            at += 1;
         }
-        newlines += u64::from(b == b'\n');
     }
-    newlines + 1
 }
 
 /// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
@@ -532,20 +539,17 @@ impl<const N: usize> LogReader<N> {
             Ok(Some(r)) => r,
             Ok(None) => return Ok(None),
             Err(e) => {
-                let (at, message) = match e.kind() {
+                let message = match e.kind() {
                     simd_csv::ErrorKind::UnequalLengths {
                         expected_len, len, ..
-                    } => (
-                        offset,
-                        format!(
-                            "{len} fields, expected {expected_len} (a truncated or malformed line)"
-                        ),
+                    } => format!(
+                        "{len} fields, expected {expected_len} (a truncated or malformed line)"
                     ),
-                    _ => (offset, e.to_string()),
+                    _ => e.to_string(),
                 };
                 return Err(LogError::Malformed {
                     file: self.file.clone(),
-                    line: line_at(&self.file, at),
+                    line: line_at(&self.file, offset),
                     message,
                 });
             }

@@ -734,6 +734,13 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
     let free = dir.join("calib_free.csv.gz");
     let push = dir.join("calib_push.csv.gz");
     let out = d.join("detector.toml");
+    // `calibrate --robot ur5 --free calib_free.csv.gz EXTRA… -o detector.toml` fails naming `needles`.
+    let calibrate_fails = |extra: &[&str], needles: &[&str]| {
+        let mut args = vec!["calibrate", "--robot", "ur5", "--free", s(&free)];
+        args.extend_from_slice(extra);
+        args.extend(["-o", s(&out)]);
+        fails_with(&args, needles);
+    };
     let write = |name: &str, text: &str| {
         let p = d.join(name);
         std::fs::write(&p, text).unwrap();
@@ -743,58 +750,27 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
         "labels.csv",
         "push,kind,link,t_start,t_end\n1,contact,1,6.196,7.611\n2,contact,4,9.5,9.4\n",
     );
-    fails_with(
-        &[
-            "calibrate",
-            "--robot",
-            "ur5",
-            "--free",
-            s(&free),
-            "--push",
-            s(&push),
-            "--labels",
-            s(&labels),
-            "-o",
-            s(&out),
-        ],
+    calibrate_fails(
+        &["--push", s(&push), "--labels", s(&labels)],
         &["labels.csv", "line 3", "t_end", "not after"],
     );
     let labels = write(
         "link.csv",
         "push,kind,link,t_start,t_end\n1,contact,2.5,6.2,7.6\n",
     );
-    fails_with(
-        &[
-            "calibrate",
-            "--robot",
-            "ur5",
-            "--free",
-            s(&free),
-            "--push",
-            s(&push),
-            "--labels",
-            s(&labels),
-            "-o",
-            s(&out),
-        ],
+    calibrate_fails(
+        &["--push", s(&push), "--labels", s(&labels)],
         &["link.csv", "line 2", "link"],
     );
     let good_labels = dir.join("calib_push.labels.csv");
-    fails_with(
+    calibrate_fails(
         &[
-            "calibrate",
-            "--robot",
-            "ur5",
-            "--free",
-            s(&free),
             "--push",
             s(&push),
             "--push",
             s(&push),
             "--labels",
             s(&good_labels),
-            "-o",
-            s(&out),
         ],
         &["2 --push logs but 1 --labels"],
     );
@@ -802,38 +778,15 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
         "friction.toml",
         "[[joint]]\njoint = 2\nmodel = \"magic\"\ncoulomb = 1.0\nviscous = 1.0\nrms_linear = 0.0\nlevels = 10\n",
     );
-    fails_with(
-        &[
-            "calibrate",
-            "--robot",
-            "ur5",
-            "--free",
-            s(&free),
-            "--friction",
-            s(&friction),
-            "-o",
-            s(&out),
-        ],
+    calibrate_fails(
+        &["--friction", s(&friction)],
         &["friction.toml", "magic", "coulomb_viscous"],
     );
     let friction = write(
         "joint9.toml",
         "[[joint]]\njoint = 9\nmodel = \"coulomb_viscous\"\ncoulomb = 1.0\nviscous = 1.0\nrms_linear = 0.0\nlevels = 10\n",
     );
-    fails_with(
-        &[
-            "calibrate",
-            "--robot",
-            "ur5",
-            "--free",
-            s(&free),
-            "--friction",
-            s(&friction),
-            "-o",
-            s(&out),
-        ],
-        &["joint9.toml", "joint 9"],
-    );
+    calibrate_fails(&["--friction", s(&friction)], &["joint9.toml", "joint 9"]);
     fails_with(
         &[
             "observe",
