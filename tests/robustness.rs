@@ -394,6 +394,86 @@ fn a_long_outage_restarts_the_observers_and_reset_starts_over() {
     }
 }
 
+/// `step_block` (the dynamics of four samples at once, in SIMD lanes) gives the outputs of `step`
+/// one by one, compared with `==` field by field (events and episodes included), on the impact
+/// run with single bad samples and a 50 ms outage, cut into blocks of irregular lengths (so
+/// that bridged, stopped and restarted samples fall inside a batch of four and in the
+/// remainders). The sink sees the monitor as the step left it, and its error stops the block.
+#[test]
+fn step_block_equals_step_one_by_one() {
+    let run = impact_run();
+    let nan = V6::repeat(f64::NAN);
+    let samples: Vec<(V6, V6, V6)> = run
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let (mut q, mut qd, mut tau) = (s.q, s.qd, s.tau_motor);
+            match k {
+                1001 => q[1] = f64::NAN,
+                1202 => tau[2] = f64::INFINITY,
+                1403 => qd[0] = f64::NAN,
+                1500 => tau[4] = 1e9,
+                1700..=1749 => (q, qd, tau) = (nan, nan, nan),
+                _ => {}
+            }
+            (q, qd, tau)
+        })
+        .collect();
+    let mut one = monitor();
+    let expected: Vec<_> = samples
+        .iter()
+        .map(|(q, qd, tau)| one.step(q, qd, tau))
+        .collect();
+    assert!(expected.iter().any(|o| o.closed.is_some()));
+    assert!(expected.iter().any(|o| o.fault.is_some_and(|f| !f.bridged)));
+
+    let mut m = monitor();
+    let mut got = Vec::new();
+    let mut at = 0;
+    for len in [1usize, 2, 3, 4, 5, 7, 64, 1023, 4, 9].iter().cycle() {
+        if at >= samples.len() {
+            break;
+        }
+        let end = (at + len).min(samples.len());
+        m.step_block(&samples[at..end], |m, o| {
+            assert_eq!(m.supervisor().priority(), o.priority);
+            got.push(*o);
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        at = end;
+    }
+    assert_eq!(got.len(), expected.len());
+    for (k, (a, b)) in got.iter().zip(&expected).enumerate() {
+        // A fault's value may be NaN: compare it bit for bit, the rest with `==`.
+        let fault = |o: &observer_core::MonitorOutput<f64, 6>| {
+            o.fault
+                .map(|f| (f.signal, f.joint, f.bridged, f.value.to_bits()))
+        };
+        let same = a.lpob == b.lpob
+            && a.bpob == b.bpob
+            && a.impact == b.impact
+            && a.priority == b.priority
+            && a.event == b.event
+            && a.closed == b.closed
+            && fault(a) == fault(b);
+        assert!(same, "sample {k}: {a:?} != {b:?}");
+    }
+    assert_eq!(m.finish(), one.finish());
+
+    let mut m = monitor();
+    let mut seen = 0;
+    let r = m.step_block(&samples[..100], |_, _| {
+        seen += 1;
+        if seen == 10 {
+            Err("full disk")
+        } else {
+            Ok(())
+        }
+    });
+    assert_eq!((r, seen), (Err("full disk"), 10));
+}
+
 fn sup_error(o: SupervisorOptions<f64, 6>) -> String {
     match paper_monitor(
         ChainDynamics::new(builtin::UR5),

@@ -63,6 +63,10 @@ pub struct ObserverTerms<T: Scalar, const N: usize> {
     pub gravity: SVector<T, N>,
 }
 
+/// Samples per call of [`ObserverDynamics::observer_terms_batch`]: four f64 lanes fill a
+/// 256-bit vector register.
+pub const TERMS_BATCH: usize = 4;
+
 /// The three observer terms in one call. The provided method calls the three traits in turn; a
 /// model that can share work (one kinematics pass for all three) overrides it.
 pub trait ObserverDynamics<T: Scalar, const N: usize>:
@@ -75,5 +79,17 @@ pub trait ObserverDynamics<T: Scalar, const N: usize>:
             coriolis_transpose: self.coriolis_transpose_times_velocity(q, qd),
             gravity: self.gravity(q),
         }
+    }
+
+    /// The terms of [`TERMS_BATCH`] samples: entry k equals
+    /// [`observer_terms`](Self::observer_terms)`(q[k], qd[k])` exactly. The terms depend on
+    /// each sample alone, so a log replay evaluates a block of samples at once; a model that can
+    /// run them side by side in SIMD lanes overrides this (the provided method goes one by one).
+    fn observer_terms_batch(
+        &mut self,
+        q: &[SVector<T, N>; TERMS_BATCH],
+        qd: &[SVector<T, N>; TERMS_BATCH],
+    ) -> [ObserverTerms<T, N>; TERMS_BATCH] {
+        core::array::from_fn(|k| self.observer_terms(&q[k], &qd[k]))
     }
 }

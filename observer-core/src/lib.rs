@@ -40,13 +40,14 @@ pub use distinction::{
     SupervisorOutput,
 };
 pub use dynamics::{
-    CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics, ObserverTerms,
+    CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics,
+    ObserverTerms, TERMS_BATCH,
 };
 pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use monitor::{
-    CollisionMonitor, MonitorOutput, SampleFault, SampleLimits, Signal, IMPACT_BAND_HZ,
+    CollisionMonitor, JointSample, MonitorOutput, SampleFault, SampleLimits, Signal, IMPACT_BAND_HZ,
 };
 pub use observer::{
     ConvolutionObserver, MotorModel, ObserverOptions, ObserverStart, ResidualFilter,

@@ -20,7 +20,7 @@ use crate::observer::{ObserverOptions, ObserverStart, ResidualFilter};
 use crate::startup::{StartupCorrection, StartupOptions};
 use crate::{
     ChannelFilter, ContinuousStateSpace, ConvolutionFilter, Discretization, FilterBank,
-    JointFriction, ObserverDynamics, Scalar,
+    JointFriction, ObserverDynamics, ObserverTerms, Scalar, TERMS_BATCH,
 };
 
 /// Which input a fault was found in.
@@ -134,6 +134,43 @@ pub struct CollisionMonitor<
     last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
     /// Samples stepped so far; time is k·dt (no accumulated rounding).
     k: u64,
+}
+
+/// What [`CollisionMonitor::admit`] decided for a sample.
+enum Admitted<T> {
+    /// The observers are stopped: the output holds, with this fault.
+    Stopped(SampleFault),
+    /// The sample (or the held one, if `bridged`) goes through the observers at time `t`.
+    Sample {
+        t: T,
+        bridged: bool,
+        fault: Option<SampleFault>,
+    },
+}
+
+/// One input sample for [`CollisionMonitor::step_block`]: positions, velocities and motor
+/// torques, whatever else the caller's record holds.
+pub trait JointSample<T: Scalar, const N: usize> {
+    /// q, rad.
+    fn q(&self) -> &SVector<T, N>;
+    /// q̇, rad/s.
+    fn qd(&self) -> &SVector<T, N>;
+    /// Motor torque τ, N·m.
+    fn tau(&self) -> &SVector<T, N>;
+}
+
+impl<T: Scalar, const N: usize> JointSample<T, N>
+    for (SVector<T, N>, SVector<T, N>, SVector<T, N>)
+{
+    fn q(&self) -> &SVector<T, N> {
+        &self.0
+    }
+    fn qd(&self) -> &SVector<T, N> {
+        &self.1
+    }
+    fn tau(&self) -> &SVector<T, N> {
+        &self.2
+    }
 }
 
 /// The last valid input sample, which stands in for rejected ones.
@@ -290,17 +327,18 @@ where
         None
     }
 
-    /// One sample with motor torques; time advances by `dt` per call, from 0.
-    pub fn step(
+    /// Checks a sample and updates the fault state: [`Admitted::Stopped`] when the observers
+    /// are stopped (the output holds), otherwise whether the held sample stands in for it.
+    #[inline(always)]
+    fn admit(
         &mut self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
         tau_motor: &SVector<T, N>,
-    ) -> MonitorOutput<T, N> {
+    ) -> Admitted<T> {
         let t = self.time();
         self.k += 1;
         let mut fault = self.check(q, qd, tau_motor);
-        // The inputs are used in place (or the held sample): no copy of them per step.
         let bridged = match fault.as_mut() {
             None => {
                 self.faults_in_row = 0;
@@ -340,18 +378,99 @@ where
                 // Too many in a row (or nothing valid yet): stop the observers, hold the output.
                 f.bridged = false;
                 self.stopped = true;
-                return self.output(None, None, fault);
+                return Admitted::Stopped(*f);
             }
         };
-        let (q, qd, tau) = if bridged {
-            (&self.held.q, &self.held.qd, &self.held.tau)
-        } else {
-            (q, qd, tau_motor)
-        };
-        let terms = self.dynamics.observer_terms(q, qd);
+        Admitted::Sample { t, bridged, fault }
+    }
+
+    /// One sample with motor torques; time advances by `dt` per call, from 0.
+    pub fn step(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau_motor: &SVector<T, N>,
+    ) -> MonitorOutput<T, N> {
+        match self.admit(q, qd, tau_motor) {
+            Admitted::Stopped(fault) => self.output(None, None, Some(fault)),
+            Admitted::Sample { t, bridged, fault } => {
+                // The inputs are used in place (or a copy of the held sample, when bridging).
+                let held;
+                let (q, qd, tau) = if bridged {
+                    held = self.held;
+                    (&held.q, &held.qd, &held.tau)
+                } else {
+                    (q, qd, tau_motor)
+                };
+                let terms = self.dynamics.observer_terms(q, qd);
+                self.advance(t, qd, tau, &terms, fault)
+            }
+        }
+    }
+
+    /// Steps every sample of `samples` in order and hands each output to `sink`, with the
+    /// monitor as that step left it: the same outputs as [`step`](Self::step) one by one, bit
+    /// for bit, but the dynamics of [`TERMS_BATCH`] samples are evaluated at once
+    /// ([`ObserverDynamics::observer_terms_batch`], SIMD lanes for the built-in arm models).
+    /// For log replay. Stops at the first error of `sink` and returns it.
+    ///
+    /// # Errors
+    /// The first error `sink` returns.
+    pub fn step_block<S, E>(
+        &mut self,
+        samples: &[S],
+        mut sink: impl FnMut(&Self, &MonitorOutput<T, N>) -> Result<(), E>,
+    ) -> Result<(), E>
+    where
+        S: JointSample<T, N>,
+    {
+        let mut chunks = samples.chunks_exact(TERMS_BATCH);
+        for chunk in &mut chunks {
+            let q: [SVector<T, N>; TERMS_BATCH] = core::array::from_fn(|k| *chunk[k].q());
+            let qd: [SVector<T, N>; TERMS_BATCH] = core::array::from_fn(|k| *chunk[k].qd());
+            let terms = self.dynamics.observer_terms_batch(&q, &qd);
+            for k in 0..TERMS_BATCH {
+                let tau = chunk[k].tau();
+                let out = match self.admit(&q[k], &qd[k], tau) {
+                    Admitted::Stopped(fault) => self.output(None, None, Some(fault)),
+                    Admitted::Sample {
+                        t,
+                        bridged: false,
+                        fault,
+                    } => self.advance(t, &qd[k], tau, &terms[k], fault),
+                    Admitted::Sample {
+                        t,
+                        bridged: true,
+                        fault,
+                    } => {
+                        let held = self.held;
+                        let terms = self.dynamics.observer_terms(&held.q, &held.qd);
+                        self.advance(t, &held.qd, &held.tau, &terms, fault)
+                    }
+                };
+                sink(self, &out)?;
+            }
+        }
+        for s in chunks.remainder() {
+            let out = self.step(s.q(), s.qd(), s.tau());
+            sink(self, &out)?;
+        }
+        Ok(())
+    }
+
+    /// The observers, the impact band and the supervisor on an admitted sample at time `t`.
+    #[inline(always)]
+    fn advance(
+        &mut self,
+        t: T,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        terms: &ObserverTerms<T, N>,
+        fault: Option<SampleFault>,
+    ) -> MonitorOutput<T, N> {
         let friction = self.options.compensated_friction(&self.friction, qd);
-        let mut lpob = self.lpob.step(&terms, &friction, tau);
-        let mut bpob = self.bpob.step(&terms, &friction, tau);
+        let mut lpob = self.lpob.step(terms, &friction, tau);
+        let mut bpob = self.bpob.step(terms, &friction, tau);
         if let Some(s) = self.startup.as_mut() {
             let delta = s.step(qd, self.options.dt);
             lpob = StartupCorrection::correct(&lpob, &delta);

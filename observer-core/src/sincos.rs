@@ -46,15 +46,17 @@ const C: [f64; 6] = [
 pub fn sin_cos_many<const N: usize>(x: &[f64; N]) -> [(f64, f64); N] {
     // `!(|x| <= limit)` is also true for NaN and infinities.
     if x.iter().all(|v| v.abs() <= REDUCTION_LIMIT) {
-        core::array::from_fn(|i| reduced(x[i]))
+        core::array::from_fn(|i| sin_cos_reduced(x[i]))
     } else {
         library(x)
     }
 }
 
-/// (sin x, cos x) for |x| ≤ [`REDUCTION_LIMIT`].
+/// (sin x, cos x) for |x| ≤ [`REDUCTION_LIMIT`] (what [`sin_cos_many`] computes for each angle
+/// when all are within it). Branch-free, so a loop over SIMD lanes vectorizes; beyond the limit
+/// the reduction loses accuracy, so callers test the range first.
 #[inline(always)]
-fn reduced(x: f64) -> (f64, f64) {
+pub fn sin_cos_reduced(x: f64) -> (f64, f64) {
     const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²
     let k = (x * FRAC_2_PI + MAGIC) - MAGIC;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;

@@ -1,8 +1,13 @@
 //! A model and its workspace together, implementing the observer-core dynamics traits.
 
-use nalgebra::{SMatrix, SVector};
-use observer_core::{CoriolisTranspose, Gravity, Inertia, ObserverDynamics, ObserverTerms, Scalar};
+use core::any::Any;
 
+use nalgebra::{SMatrix, SVector};
+use observer_core::{
+    CoriolisTranspose, Gravity, Inertia, ObserverDynamics, ObserverTerms, Scalar, TERMS_BATCH,
+};
+
+use crate::lanes::{self, JointStructure};
 use crate::{crba, observer_terms, ChainData, SerialChain};
 
 /// A [`SerialChain`] with its [`ChainData`]: what an observer is generic over.
@@ -13,12 +18,14 @@ use crate::{crba, observer_terms, ChainData, SerialChain};
 pub struct ChainDynamics<T: Scalar, const N: usize> {
     model: SerialChain<T, N>,
     data: ChainData<T, N>,
+    structure: JointStructure<N>,
 }
 
 impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
     /// Wraps a model with a fresh workspace.
     pub fn new(model: SerialChain<T, N>) -> Self {
         Self {
+            structure: JointStructure::of(&model),
             model,
             data: ChainData::new(),
         }
@@ -111,5 +118,28 @@ impl<T: Scalar, const N: usize> Gravity<T, N> for ChainDynamics<T, N> {
 impl<T: Scalar, const N: usize> ObserverDynamics<T, N> for ChainDynamics<T, N> {
     fn observer_terms(&mut self, q: &SVector<T, N>, qd: &SVector<T, N>) -> ObserverTerms<T, N> {
         observer_terms::observer_terms(&self.model, &mut self.data, q, qd)
+    }
+
+    /// In `f64`, the samples side by side in SIMD lanes ([`lanes::observer_terms_x4`], equal to
+    /// one at a time); other scalars one by one. The workspace is left as it was.
+    fn observer_terms_batch(
+        &mut self,
+        q: &[SVector<T, N>; TERMS_BATCH],
+        qd: &[SVector<T, N>; TERMS_BATCH],
+    ) -> [ObserverTerms<T, N>; TERMS_BATCH] {
+        let model: &dyn Any = &self.model;
+        let (q64, qd64): (&dyn Any, &dyn Any) = (q, qd);
+        if let (Some(model), Some(q), Some(qd)) = (
+            model.downcast_ref::<SerialChain<f64, N>>(),
+            q64.downcast_ref::<[SVector<f64, N>; TERMS_BATCH]>(),
+            qd64.downcast_ref::<[SVector<f64, N>; TERMS_BATCH]>(),
+        ) {
+            let out = lanes::observer_terms_x4(model, &self.structure, q, qd);
+            let out: &dyn Any = &out;
+            if let Some(out) = out.downcast_ref::<[ObserverTerms<T, N>; TERMS_BATCH]>() {
+                return *out;
+            }
+        }
+        core::array::from_fn(|k| self.observer_terms(&q[k], &qd[k]))
     }
 }

@@ -18,6 +18,7 @@ pub mod friction;
 pub mod friction_id;
 pub mod inertial_id;
 pub mod kinematics;
+pub mod lanes;
 pub mod measurement;
 pub mod observer_terms;
 pub mod rnea;

@@ -1,0 +1,427 @@
+//! The observer terms P, Cᵀq̇ and G of several samples at once, one sample per SIMD lane.
+//!
+//! The terms of a sample depend on its (q, q̇) alone, so a log replay can evaluate them for a
+//! block of samples before running the (sequential) filters and supervisor over it. This is
+//! the algorithm of [`crate::observer_terms`] — the same operations in the same order on every
+//! lane — written on arrays of `W` lanes, which the compiler turns into vector instructions:
+//! each lane is equal to what [`crate::observer_terms::observer_terms`] returns for that
+//! sample (`lanes_equal_one_sample_at_a_time`). On x86-64 with AVX2 (detected at run time)
+//! four f64 lanes fill a 256-bit register; elsewhere the same code runs on 128-bit SSE2 or
+//! scalar registers.
+
+use nalgebra::{Matrix3, SVector, Vector3};
+use observer_core::sincos::{sin_cos_many, sin_cos_reduced, REDUCTION_LIMIT};
+use observer_core::{ObserverTerms, Scalar};
+
+use crate::chain_spec::JointKind;
+use crate::SerialChain;
+
+/// Samples per call of [`observer_terms_x4`].
+pub const LANES: usize = observer_core::TERMS_BATCH;
+
+/// How each joint's rotation is applied, read off the model once (the scalar kinematics tests
+/// the same on every sample).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct JointStructure<const N: usize> {
+    /// The placement rotation is exactly the identity (its product is skipped).
+    identity_placement: [bool; N],
+    /// The axis is ±e_k: `Some((k, +1 or −1))`, and the rotation mixes two columns.
+    coordinate_axis: [Option<(usize, bool)>; N],
+}
+
+impl<const N: usize> JointStructure<N> {
+    /// Reads the structure of `model`'s joints.
+    pub fn of<T: Scalar>(model: &SerialChain<T, N>) -> Self {
+        Self {
+            identity_placement: core::array::from_fn(|i| {
+                model.joints[i].rotation == Matrix3::<T>::identity()
+            }),
+            coordinate_axis: core::array::from_fn(|i| coordinate_axis(&model.joints[i].axis)),
+        }
+    }
+}
+
+/// `Some((k, positive))` when `axis` is exactly +e_k or −e_k (the tests of
+/// `kinematics::rotate_about_axis`, in its order z, y, x).
+fn coordinate_axis<T: Scalar>(axis: &Vector3<T>) -> Option<(usize, bool)> {
+    let (o, z) = (T::one(), T::zero());
+    [2, 1, 0].into_iter().find_map(|k| {
+        let others_zero = (0..3).all(|i| i == k || axis[i] == z);
+        if others_zero && axis[k] == o {
+            Some((k, true))
+        } else if others_zero && axis[k] == -o {
+            Some((k, false))
+        } else {
+            None
+        }
+    })
+}
+
+type Lane<const W: usize> = [f64; W];
+
+/// A 3-vector of lanes.
+#[derive(Clone, Copy)]
+struct V<const W: usize>([Lane<W>; 3]);
+
+/// A 3×3 matrix of lanes, column-major as nalgebra's (`.0[col][row]`).
+#[derive(Clone, Copy)]
+struct M<const W: usize>([[Lane<W>; 3]; 3]);
+
+#[inline(always)]
+fn lane<const W: usize>(f: impl Fn(usize) -> f64) -> Lane<W> {
+    core::array::from_fn(f)
+}
+
+#[inline(always)]
+fn splat<const W: usize>(x: f64) -> Lane<W> {
+    [x; W]
+}
+
+#[inline(always)]
+fn add<const W: usize>(a: Lane<W>, b: Lane<W>) -> Lane<W> {
+    lane(|l| a[l] + b[l])
+}
+
+#[inline(always)]
+fn sub<const W: usize>(a: Lane<W>, b: Lane<W>) -> Lane<W> {
+    lane(|l| a[l] - b[l])
+}
+
+#[inline(always)]
+fn mul<const W: usize>(a: Lane<W>, b: Lane<W>) -> Lane<W> {
+    lane(|l| a[l] * b[l])
+}
+
+#[inline(always)]
+fn neg<const W: usize>(a: Lane<W>) -> Lane<W> {
+    lane(|l| -a[l])
+}
+
+impl<const W: usize> V<W> {
+    #[inline(always)]
+    fn zero() -> Self {
+        V([splat(0.0); 3])
+    }
+
+    #[inline(always)]
+    fn splat(v: &Vector3<f64>) -> Self {
+        V([splat(v[0]), splat(v[1]), splat(v[2])])
+    }
+
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        V(core::array::from_fn(|i| add(self.0[i], b.0[i])))
+    }
+
+    #[inline(always)]
+    fn scale(self, s: Lane<W>) -> Self {
+        V(core::array::from_fn(|i| mul(self.0[i], s)))
+    }
+
+    /// nalgebra's `cross`: (a_y b_z − a_z b_y, a_z b_x − a_x b_z, a_x b_y − a_y b_x).
+    #[inline(always)]
+    fn cross(self, b: Self) -> Self {
+        let [ax, ay, az] = self.0;
+        let [bx, by, bz] = b.0;
+        V([
+            sub(mul(ay, bz), mul(az, by)),
+            sub(mul(az, bx), mul(ax, bz)),
+            sub(mul(ax, by), mul(ay, bx)),
+        ])
+    }
+
+    /// nalgebra's `dot`: (a_x b_x + a_y b_y) + a_z b_z.
+    #[inline(always)]
+    fn dot(self, b: Self) -> Lane<W> {
+        add(
+            add(mul(self.0[0], b.0[0]), mul(self.0[1], b.0[1])),
+            mul(self.0[2], b.0[2]),
+        )
+    }
+}
+
+impl<const W: usize> M<W> {
+    #[inline(always)]
+    fn column(&self, c: usize) -> V<W> {
+        V(self.0[c])
+    }
+
+    /// nalgebra's product with a vector: Σ_k col_k · x_k, summed in k order.
+    #[inline(always)]
+    fn mul_v(&self, x: V<W>) -> V<W> {
+        self.column(0)
+            .scale(x.0[0])
+            .add(self.column(1).scale(x.0[1]))
+            .add(self.column(2).scale(x.0[2]))
+    }
+
+    /// `self * m` for a constant matrix (column c of the product is `self * m.column(c)`).
+    #[inline(always)]
+    fn mul_const(&self, m: &Matrix3<f64>) -> Self {
+        M(core::array::from_fn(|c| {
+            self.mul_v(V::splat(&m.column(c).into_owned())).0
+        }))
+    }
+
+    /// `selfᵀ x`: component i is column i · x.
+    #[inline(always)]
+    fn tr_mul_v(&self, x: V<W>) -> V<W> {
+        V(core::array::from_fn(|i| self.column(i).dot(x)))
+    }
+}
+
+/// A constant matrix times a lane vector, in nalgebra's order.
+#[inline(always)]
+fn const_mul_v<const W: usize>(m: &Matrix3<f64>, x: V<W>) -> V<W> {
+    M::<W>(core::array::from_fn(|c| {
+        V::<W>::splat(&m.column(c).into_owned()).0
+    }))
+    .mul_v(x)
+}
+
+/// Rot(axis, q) from lanes of sin q and cos q (`kinematics::rodrigues`).
+#[inline(always)]
+fn rodrigues<const W: usize>(axis: &Vector3<f64>, s: Lane<W>, c: Lane<W>) -> M<W> {
+    let t = sub(splat(1.0), c);
+    let (x, y, z) = (splat(axis[0]), splat(axis[1]), splat(axis[2]));
+    let (tx, ty, tz) = (mul(t, x), mul(t, y), mul(t, z));
+    let (sx, sy, sz) = (mul(s, x), mul(s, y), mul(s, z));
+    // Matrix3::new takes rows; stored by columns.
+    M([
+        [add(c, mul(tx, x)), add(mul(tx, y), sz), sub(mul(tx, z), sy)],
+        [sub(mul(tx, y), sz), add(c, mul(ty, y)), add(mul(ty, z), sx)],
+        [add(mul(tx, z), sy), sub(mul(ty, z), sx), add(c, mul(tz, z))],
+    ])
+}
+
+/// `r · Rot(axis, q)` (`kinematics::rotate_about_axis`).
+#[inline(always)]
+fn rotate<const W: usize>(
+    r: &M<W>,
+    axis: &Vector3<f64>,
+    coordinate: Option<(usize, bool)>,
+    s: Lane<W>,
+    c: Lane<W>,
+) -> M<W> {
+    let cols = |a: usize, b: usize, s: Lane<W>| {
+        let mut out = *r;
+        let (ca, cb) = (r.column(a), r.column(b));
+        out.0[a] = ca.scale(c).add(cb.scale(s)).0;
+        out.0[b] = V(core::array::from_fn(|i| {
+            sub(mul(cb.0[i], c), mul(ca.0[i], s))
+        }))
+        .0;
+        out
+    };
+    match coordinate {
+        Some((k, positive)) => {
+            let s = if positive { s } else { neg(s) };
+            match k {
+                2 => cols(0, 1, s),
+                1 => cols(2, 0, s),
+                _ => cols(1, 2, s),
+            }
+        }
+        None => {
+            let rot = rodrigues(axis, s, c);
+            M(core::array::from_fn(|col| r.mul_v(rot.column(col)).0))
+        }
+    }
+}
+
+/// P, Cᵀq̇ and G for `W` samples at once; lane l is
+/// [`observer_terms`](crate::observer_terms::observer_terms) of sample l.
+#[inline(always)]
+fn terms<const N: usize, const W: usize>(
+    model: &SerialChain<f64, N>,
+    structure: &JointStructure<N>,
+    q: &[SVector<f64, N>; W],
+    qd: &[SVector<f64, N>; W],
+) -> [ObserverTerms<f64, N>; W] {
+    let in_range = q
+        .iter()
+        .all(|s| s.iter().all(|v| v.abs() <= REDUCTION_LIMIT));
+    let (sin, cos): ([Lane<W>; N], [Lane<W>; N]) = if in_range {
+        let sc: [[(f64, f64); W]; N] =
+            core::array::from_fn(|i| core::array::from_fn(|l| sin_cos_reduced(q[l][i])));
+        (
+            core::array::from_fn(|i| lane(|l| sc[i][l].0)),
+            core::array::from_fn(|i| lane(|l| sc[i][l].1)),
+        )
+    } else {
+        // As the scalar kinematics: the library for every joint of such a sample.
+        let sc: [[(f64, f64); N]; W] =
+            core::array::from_fn(|l| sin_cos_many(&core::array::from_fn(|i| q[l][i])));
+        (
+            core::array::from_fn(|i| lane(|l| sc[l][i].0)),
+            core::array::from_fn(|i| lane(|l| sc[l][i].1)),
+        )
+    };
+    let qi = |i: usize| lane::<W>(|l| q[l][i]);
+    let qdi = |i: usize| lane::<W>(|l| qd[l][i]);
+
+    // Forward: frames, motion subspaces, centres of mass, velocities, body momenta.
+    let mut s_ang = [V::<W>::zero(); N];
+    let mut s_lin = [V::<W>::zero(); N];
+    let mut com = [V::<W>::zero(); N];
+    let mut omega = [V::<W>::zero(); N];
+    let mut vel = [V::<W>::zero(); N];
+    let mut hn_b = [V::<W>::zero(); N];
+    let mut hf_b = [V::<W>::zero(); N];
+    let one = splat::<W>(1.0);
+    let zero = splat::<W>(0.0);
+    let mut r_parent = M::<W>([[one, zero, zero], [zero, one, zero], [zero, zero, one]]);
+    let mut p_parent = V::<W>::zero();
+    let mut w = V::<W>::zero();
+    let mut v = V::<W>::zero();
+    for i in 0..N {
+        let j = &model.joints[i];
+        let r_joint = if structure.identity_placement[i] {
+            r_parent
+        } else {
+            r_parent.mul_const(&j.rotation)
+        };
+        let p_joint = p_parent.add(r_parent.mul_v(V::splat(&j.translation)));
+        let a = r_joint.mul_v(V::splat(&j.axis));
+        let (r, p) = match j.kind {
+            JointKind::Revolute => {
+                s_ang[i] = a;
+                s_lin[i] = p_joint.cross(a);
+                (
+                    rotate(
+                        &r_joint,
+                        &j.axis,
+                        structure.coordinate_axis[i],
+                        sin[i],
+                        cos[i],
+                    ),
+                    p_joint,
+                )
+            }
+            JointKind::Prismatic => {
+                s_ang[i] = V::zero();
+                s_lin[i] = a;
+                (r_joint, p_joint.add(a.scale(qi(i))))
+            }
+        };
+        let c = p.add(r.mul_v(V::splat(&j.com)));
+        com[i] = c;
+        // velocities
+        w = w.add(s_ang[i].scale(qdi(i)));
+        v = v.add(s_lin[i].scale(qdi(i)));
+        omega[i] = w;
+        vel[i] = v;
+        // body momenta
+        let l = v.add(w.cross(c)).scale(splat(j.mass));
+        hn_b[i] = r
+            .mul_v(const_mul_v(&j.inertia, r.tr_mul_v(w)))
+            .add(c.cross(l));
+        hf_b[i] = l;
+        r_parent = r;
+        p_parent = p;
+    }
+
+    // Backward: subtree momenta and gravity wrenches, and the three terms.
+    let mut momentum = [zero; N];
+    let mut coriolis_transpose = [zero; N];
+    let mut gravity = [zero; N];
+    let mut hn = V::<W>::zero();
+    let mut hf = V::<W>::zero();
+    let mut gn = V::<W>::zero();
+    let mut gf = Vector3::<f64>::zeros();
+    for i in (0..N).rev() {
+        hn = hn.add(hn_b[i]);
+        hf = hf.add(hf_b[i]);
+        let fg = model.gravity * model.joints[i].mass;
+        gn = gn.add(com[i].cross(V::splat(&fg)));
+        gf += fg;
+        let (sa, sl) = (s_ang[i], s_lin[i]);
+        momentum[i] = add(sa.dot(hn), sl.dot(hf));
+        let (w, v) = (omega[i], vel[i]);
+        let xn = w.cross(hn).add(v.cross(hf));
+        let xf = w.cross(hf);
+        coriolis_transpose[i] = neg(add(sa.dot(xn), sl.dot(xf)));
+        gravity[i] = neg(add(sa.dot(gn), sl.dot(V::splat(&gf))));
+    }
+    core::array::from_fn(|l| ObserverTerms {
+        momentum: SVector::from_fn(|i, _| momentum[i][l]),
+        coriolis_transpose: SVector::from_fn(|i, _| coriolis_transpose[i][l]),
+        gravity: SVector::from_fn(|i, _| gravity[i][l]),
+    })
+}
+
+/// Compiled for AVX2 as well as for the portable target; the version is chosen at run time.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn terms_dispatch<const N: usize>(
+    model: &SerialChain<f64, N>,
+    structure: &JointStructure<N>,
+    q: &[SVector<f64, N>; LANES],
+    qd: &[SVector<f64, N>; LANES],
+) -> [ObserverTerms<f64, N>; LANES] {
+    terms(model, structure, q, qd)
+}
+
+/// P, Cᵀq̇ and G of [`LANES`] samples; entry l equals
+/// [`observer_terms`](crate::observer_terms::observer_terms) of sample l exactly.
+pub fn observer_terms_x4<const N: usize>(
+    model: &SerialChain<f64, N>,
+    structure: &JointStructure<N>,
+    q: &[SVector<f64, N>; LANES],
+    qd: &[SVector<f64, N>; LANES],
+) -> [ObserverTerms<f64, N>; LANES] {
+    terms_dispatch(model, structure, q, qd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{builtin, ChainData};
+
+    /// Every lane equals the one-sample algorithm (`==` on every term, so a NaN fails), on the
+    /// built-in arms and an arm with every kind of joint, at pseudo-random states, with one lane
+    /// beyond the inline sine's range now and then.
+    #[test]
+    fn lanes_equal_one_sample_at_a_time() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        // A UR5 with a tilted axis on joint 3 (Rodrigues), joint 5 prismatic and joint 6
+        // about −z.
+        let mut odd = builtin::UR5;
+        odd.joints[2].axis = Vector3::new(0.3, -0.8, 0.52).normalize();
+        odd.joints[4].kind = JointKind::Prismatic;
+        odd.joints[5].axis = -Vector3::z();
+        for model in [builtin::UR5, builtin::UR10, builtin::puma560(), odd] {
+            let structure = JointStructure::of(&model);
+            let mut data = ChainData::new();
+            for round in 0..200 {
+                let q: [SVector<f64, 6>; LANES] =
+                    core::array::from_fn(|_| SVector::from_fn(|_, _| 4.0 * rnd()));
+                let mut q = q;
+                if round % 50 == 7 {
+                    q[2][3] = 3.0e6;
+                }
+                let qd: [SVector<f64, 6>; LANES] =
+                    core::array::from_fn(|_| SVector::from_fn(|_, _| 3.0 * rnd()));
+                let lanes = observer_terms_x4(&model, &structure, &q, &qd);
+                // The portable build, whichever version the dispatch picks on this machine.
+                let portable = terms(&model, &structure, &q, &qd);
+                for l in 0..LANES {
+                    assert!(portable[l] == lanes[l], "portable, lane {l}");
+                    let one =
+                        crate::observer_terms::observer_terms(&model, &mut data, &q[l], &qd[l]);
+                    assert!(lanes[l].momentum == one.momentum, "P, lane {l}");
+                    assert!(
+                        lanes[l].coriolis_transpose == one.coriolis_transpose,
+                        "Cᵀq̇, lane {l}"
+                    );
+                    assert!(lanes[l].gravity == one.gravity, "G, lane {l}");
+                }
+            }
+        }
+    }
+}
