@@ -7,7 +7,7 @@ use observer_core::{
     CoriolisTranspose, Gravity, Inertia, ObserverDynamics, ObserverTerms, Scalar, TERMS_BATCH,
 };
 
-use crate::lanes::{self, JointStructure};
+use crate::lanes::{self, JointStructure, LaneData};
 use crate::{crba, observer_terms, ChainData, SerialChain};
 
 /// A [`SerialChain`] with its [`ChainData`]: what an observer is generic over.
@@ -19,6 +19,7 @@ pub struct ChainDynamics<T: Scalar, const N: usize> {
     model: SerialChain<T, N>,
     data: ChainData<T, N>,
     structure: JointStructure<N>,
+    lanes: LaneData<N>,
 }
 
 impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
@@ -26,6 +27,7 @@ impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
     pub fn new(model: SerialChain<T, N>) -> Self {
         Self {
             structure: JointStructure::of(&model),
+            lanes: LaneData::new(),
             model,
             data: ChainData::new(),
         }
@@ -134,7 +136,7 @@ impl<T: Scalar, const N: usize> ObserverDynamics<T, N> for ChainDynamics<T, N> {
             q64.downcast_ref::<[SVector<f64, N>; TERMS_BATCH]>(),
             qd64.downcast_ref::<[SVector<f64, N>; TERMS_BATCH]>(),
         ) {
-            let out = lanes::observer_terms_x4(model, &self.structure, q, qd);
+            let out = lanes::observer_terms_x4(model, &self.structure, &mut self.lanes, q, qd);
             let out: &dyn Any = &out;
             if let Some(out) = out.downcast_ref::<[ObserverTerms<T, N>; TERMS_BATCH]>() {
                 return *out;

@@ -60,41 +60,50 @@ fn coordinate_axis<T: Scalar>(axis: &Vector3<T>) -> Option<(usize, bool)> {
 type Lane<const W: usize> = [f64; W];
 
 /// A 3-vector of lanes.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 struct V<const W: usize>([Lane<W>; 3]);
 
 /// A 3×3 matrix of lanes, column-major as nalgebra's (`.0[col][row]`).
 #[derive(Clone, Copy)]
 struct M<const W: usize>([[Lane<W>; 3]; 3]);
 
-#[inline(always)]
-fn lane<const W: usize>(f: impl Fn(usize) -> f64) -> Lane<W> {
-    core::array::from_fn(f)
-}
-
+// Plain loops over the lanes, not `array::from_fn`: a call left out of line would run outside
+// the AVX2 build.
 #[inline(always)]
 fn splat<const W: usize>(x: f64) -> Lane<W> {
     [x; W]
 }
 
 #[inline(always)]
-fn add<const W: usize>(a: Lane<W>, b: Lane<W>) -> Lane<W> {
-    lane(|l| a[l] + b[l])
+fn add<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
+    for l in 0..W {
+        a[l] = a[l] + b[l];
+    }
+    a
 }
 
 #[inline(always)]
-fn sub<const W: usize>(a: Lane<W>, b: Lane<W>) -> Lane<W> {
-    lane(|l| a[l] - b[l])
+fn sub<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
+    for l in 0..W {
+        a[l] = a[l] - b[l];
+    }
+    a
 }
 
 #[inline(always)]
-fn mul<const W: usize>(a: Lane<W>, b: Lane<W>) -> Lane<W> {
-    lane(|l| a[l] * b[l])
+fn mul<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
+    for l in 0..W {
+        a[l] = a[l] * b[l];
+    }
+    a
 }
 
 #[inline(always)]
-fn neg<const W: usize>(a: Lane<W>) -> Lane<W> {
-    lane(|l| -a[l])
+fn neg<const W: usize>(mut a: Lane<W>) -> Lane<W> {
+    for l in 0..W {
+        a[l] = -a[l];
+    }
+    a
 }
 
 impl<const W: usize> V<W> {
@@ -110,12 +119,16 @@ impl<const W: usize> V<W> {
 
     #[inline(always)]
     fn add(self, b: Self) -> Self {
-        V(core::array::from_fn(|i| add(self.0[i], b.0[i])))
+        V([
+            add(self.0[0], b.0[0]),
+            add(self.0[1], b.0[1]),
+            add(self.0[2], b.0[2]),
+        ])
     }
 
     #[inline(always)]
     fn scale(self, s: Lane<W>) -> Self {
-        V(core::array::from_fn(|i| mul(self.0[i], s)))
+        V([mul(self.0[0], s), mul(self.0[1], s), mul(self.0[2], s)])
     }
 
     /// nalgebra's `cross`: (a_y b_z − a_z b_y, a_z b_x − a_x b_z, a_x b_y − a_y b_x).
@@ -158,25 +171,36 @@ impl<const W: usize> M<W> {
     /// `self * m` for a constant matrix (column c of the product is `self * m.column(c)`).
     #[inline(always)]
     fn mul_const(&self, m: &Matrix3<f64>) -> Self {
-        M(core::array::from_fn(|c| {
-            self.mul_v(V::splat(&m.column(c).into_owned())).0
-        }))
+        let m = M::<W>::splat(m);
+        M([
+            self.mul_v(m.column(0)).0,
+            self.mul_v(m.column(1)).0,
+            self.mul_v(m.column(2)).0,
+        ])
     }
 
     /// `selfᵀ x`: component i is column i · x.
     #[inline(always)]
     fn tr_mul_v(&self, x: V<W>) -> V<W> {
-        V(core::array::from_fn(|i| self.column(i).dot(x)))
+        V([
+            self.column(0).dot(x),
+            self.column(1).dot(x),
+            self.column(2).dot(x),
+        ])
+    }
+
+    /// A constant matrix on every lane.
+    #[inline(always)]
+    fn splat(m: &Matrix3<f64>) -> Self {
+        let col = |c: usize| V::<W>::splat(&Vector3::new(m[(0, c)], m[(1, c)], m[(2, c)])).0;
+        M([col(0), col(1), col(2)])
     }
 }
 
 /// A constant matrix times a lane vector, in nalgebra's order.
 #[inline(always)]
 fn const_mul_v<const W: usize>(m: &Matrix3<f64>, x: V<W>) -> V<W> {
-    M::<W>(core::array::from_fn(|c| {
-        V::<W>::splat(&m.column(c).into_owned()).0
-    }))
-    .mul_v(x)
+    M::<W>::splat(m).mul_v(x)
 }
 
 /// Rot(axis, q) from lanes of sin q and cos q (`kinematics::rodrigues`).
@@ -207,10 +231,9 @@ fn rotate<const W: usize>(
         let mut out = *r;
         let (ca, cb) = (r.column(a), r.column(b));
         out.0[a] = ca.scale(c).add(cb.scale(s)).0;
-        out.0[b] = V(core::array::from_fn(|i| {
-            sub(mul(cb.0[i], c), mul(ca.0[i], s))
-        }))
-        .0;
+        for i in 0..3 {
+            out.0[b][i] = sub(mul(cb.0[i], c), mul(ca.0[i], s));
+        }
         out
     };
     match coordinate {
@@ -224,8 +247,59 @@ fn rotate<const W: usize>(
         }
         None => {
             let rot = rodrigues(axis, s, c);
-            M(core::array::from_fn(|col| r.mul_v(rot.column(col)).0))
+            M([
+                r.mul_v(rot.column(0)).0,
+                r.mul_v(rot.column(1)).0,
+                r.mul_v(rot.column(2)).0,
+            ])
         }
+    }
+}
+
+/// What the backward pass needs of body i (world frame, as in [`crate::ChainData`]).
+#[derive(Clone, Copy, Debug)]
+struct Body<const W: usize> {
+    s_ang: V<W>,
+    s_lin: V<W>,
+    com: V<W>,
+    omega: V<W>,
+    vel: V<W>,
+    /// The body's own momentum: moment about the world origin, linear.
+    n: V<W>,
+    f: V<W>,
+}
+
+/// The workspace of [`observer_terms_x4`], created once (a few KB that a call would otherwise
+/// zero each time).
+#[derive(Clone, Copy, Debug)]
+pub struct LaneData<const N: usize, const W: usize = LANES> {
+    sin: [Lane<W>; N],
+    cos: [Lane<W>; N],
+    bodies: [Body<W>; N],
+}
+
+impl<const N: usize, const W: usize> LaneData<N, W> {
+    /// A zeroed workspace.
+    pub fn new() -> Self {
+        Self {
+            sin: [splat(0.0); N],
+            cos: [splat(0.0); N],
+            bodies: [Body {
+                s_ang: V::zero(),
+                s_lin: V::zero(),
+                com: V::zero(),
+                omega: V::zero(),
+                vel: V::zero(),
+                n: V::zero(),
+                f: V::zero(),
+            }; N],
+        }
+    }
+}
+
+impl<const N: usize, const W: usize> Default for LaneData<N, W> {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -235,46 +309,55 @@ fn rotate<const W: usize>(
 fn terms<const N: usize, const W: usize>(
     model: &SerialChain<f64, N>,
     structure: &JointStructure<N>,
+    data: &mut LaneData<N, W>,
     q: &[SVector<f64, N>; W],
     qd: &[SVector<f64, N>; W],
 ) -> [ObserverTerms<f64, N>; W] {
-    let in_range = q
-        .iter()
-        .all(|s| s.iter().all(|v| v.abs() <= REDUCTION_LIMIT));
-    let (sin, cos): ([Lane<W>; N], [Lane<W>; N]) = if in_range {
-        let sc: [[(f64, f64); W]; N] =
-            core::array::from_fn(|i| core::array::from_fn(|l| sin_cos_reduced(q[l][i])));
-        (
-            core::array::from_fn(|i| lane(|l| sc[i][l].0)),
-            core::array::from_fn(|i| lane(|l| sc[i][l].1)),
-        )
+    let mut in_range = true;
+    for l in 0..W {
+        for i in 0..N {
+            in_range &= q[l][i].abs() <= REDUCTION_LIMIT;
+        }
+    }
+    let LaneData { sin, cos, bodies } = data;
+    if in_range {
+        for i in 0..N {
+            for l in 0..W {
+                (sin[i][l], cos[i][l]) = sin_cos_reduced(q[l][i]);
+            }
+        }
     } else {
         // As the scalar kinematics: the library for every joint of such a sample.
-        let sc: [[(f64, f64); N]; W] =
-            core::array::from_fn(|l| sin_cos_many(&core::array::from_fn(|i| q[l][i])));
-        (
-            core::array::from_fn(|i| lane(|l| sc[l][i].0)),
-            core::array::from_fn(|i| lane(|l| sc[l][i].1)),
-        )
+        for l in 0..W {
+            let sc = sin_cos_many::<N>(&q[l].into());
+            for i in 0..N {
+                (sin[i][l], cos[i][l]) = sc[i];
+            }
+        }
+    }
+    let qi = |i: usize| {
+        let mut x = splat::<W>(0.0);
+        for l in 0..W {
+            x[l] = q[l][i];
+        }
+        x
     };
-    let qi = |i: usize| lane::<W>(|l| q[l][i]);
-    let qdi = |i: usize| lane::<W>(|l| qd[l][i]);
+    let qdi = |i: usize| {
+        let mut x = splat::<W>(0.0);
+        for l in 0..W {
+            x[l] = qd[l][i];
+        }
+        x
+    };
 
     // Forward: frames, motion subspaces, centres of mass, velocities, body momenta.
-    let mut s_ang = [V::<W>::zero(); N];
-    let mut s_lin = [V::<W>::zero(); N];
-    let mut com = [V::<W>::zero(); N];
-    let mut omega = [V::<W>::zero(); N];
-    let mut vel = [V::<W>::zero(); N];
-    let mut hn_b = [V::<W>::zero(); N];
-    let mut hf_b = [V::<W>::zero(); N];
     let one = splat::<W>(1.0);
     let zero = splat::<W>(0.0);
     let mut r_parent = M::<W>([[one, zero, zero], [zero, one, zero], [zero, zero, one]]);
     let mut p_parent = V::<W>::zero();
     let mut w = V::<W>::zero();
     let mut v = V::<W>::zero();
-    for i in 0..N {
+    for (i, body) in bodies.iter_mut().enumerate() {
         let j = &model.joints[i];
         let r_joint = if structure.identity_placement[i] {
             r_parent
@@ -283,42 +366,41 @@ fn terms<const N: usize, const W: usize>(
         };
         let p_joint = p_parent.add(r_parent.mul_v(V::splat(&j.translation)));
         let a = r_joint.mul_v(V::splat(&j.axis));
-        let (r, p) = match j.kind {
-            JointKind::Revolute => {
-                s_ang[i] = a;
-                s_lin[i] = p_joint.cross(a);
-                (
-                    rotate(
-                        &r_joint,
-                        &j.axis,
-                        structure.coordinate_axis[i],
-                        sin[i],
-                        cos[i],
-                    ),
-                    p_joint,
-                )
-            }
-            JointKind::Prismatic => {
-                s_ang[i] = V::zero();
-                s_lin[i] = a;
-                (r_joint, p_joint.add(a.scale(qi(i))))
-            }
+        let (s_ang, s_lin, r, p) = match j.kind {
+            JointKind::Revolute => (
+                a,
+                p_joint.cross(a),
+                rotate(
+                    &r_joint,
+                    &j.axis,
+                    structure.coordinate_axis[i],
+                    sin[i],
+                    cos[i],
+                ),
+                p_joint,
+            ),
+            JointKind::Prismatic => (V::zero(), a, r_joint, p_joint.add(a.scale(qi(i)))),
         };
-        let c = p.add(r.mul_v(V::splat(&j.com)));
-        com[i] = c;
+        let com = p.add(r.mul_v(V::splat(&j.com)));
         // velocities
-        w = w.add(s_ang[i].scale(qdi(i)));
-        v = v.add(s_lin[i].scale(qdi(i)));
-        omega[i] = w;
-        vel[i] = v;
+        w = w.add(s_ang.scale(qdi(i)));
+        v = v.add(s_lin.scale(qdi(i)));
         // body momenta
-        let l = v.add(w.cross(c)).scale(splat(j.mass));
-        hn_b[i] = r
+        let l = v.add(w.cross(com)).scale(splat(j.mass));
+        let n = r
             .mul_v(const_mul_v(&j.inertia, r.tr_mul_v(w)))
-            .add(c.cross(l));
-        hf_b[i] = l;
+            .add(com.cross(l));
         r_parent = r;
         p_parent = p;
+        *body = Body {
+            s_ang,
+            s_lin,
+            com,
+            omega: w,
+            vel: v,
+            n,
+            f: l,
+        };
     }
 
     // Backward: subtree momenta and gravity wrenches, and the three terms.
@@ -330,24 +412,33 @@ fn terms<const N: usize, const W: usize>(
     let mut gn = V::<W>::zero();
     let mut gf = Vector3::<f64>::zeros();
     for i in (0..N).rev() {
-        hn = hn.add(hn_b[i]);
-        hf = hf.add(hf_b[i]);
+        let b = &bodies[i];
+        hn = hn.add(b.n);
+        hf = hf.add(b.f);
         let fg = model.gravity * model.joints[i].mass;
-        gn = gn.add(com[i].cross(V::splat(&fg)));
+        gn = gn.add(b.com.cross(V::splat(&fg)));
         gf += fg;
-        let (sa, sl) = (s_ang[i], s_lin[i]);
+        let (sa, sl) = (b.s_ang, b.s_lin);
         momentum[i] = add(sa.dot(hn), sl.dot(hf));
-        let (w, v) = (omega[i], vel[i]);
+        let (w, v) = (b.omega, b.vel);
         let xn = w.cross(hn).add(v.cross(hf));
         let xf = w.cross(hf);
         coriolis_transpose[i] = neg(add(sa.dot(xn), sl.dot(xf)));
         gravity[i] = neg(add(sa.dot(gn), sl.dot(V::splat(&gf))));
     }
-    core::array::from_fn(|l| ObserverTerms {
-        momentum: SVector::from_fn(|i, _| momentum[i][l]),
-        coriolis_transpose: SVector::from_fn(|i, _| coriolis_transpose[i][l]),
-        gravity: SVector::from_fn(|i, _| gravity[i][l]),
-    })
+    let mut out = [ObserverTerms {
+        momentum: SVector::zeros(),
+        coriolis_transpose: SVector::zeros(),
+        gravity: SVector::zeros(),
+    }; W];
+    for l in 0..W {
+        for i in 0..N {
+            out[l].momentum[i] = momentum[i][l];
+            out[l].coriolis_transpose[i] = coriolis_transpose[i][l];
+            out[l].gravity[i] = gravity[i][l];
+        }
+    }
+    out
 }
 
 /// Compiled for AVX2 as well as for the portable target; the version is chosen at run time.
@@ -355,10 +446,11 @@ fn terms<const N: usize, const W: usize>(
 fn terms_dispatch<const N: usize>(
     model: &SerialChain<f64, N>,
     structure: &JointStructure<N>,
+    data: &mut LaneData<N>,
     q: &[SVector<f64, N>; LANES],
     qd: &[SVector<f64, N>; LANES],
 ) -> [ObserverTerms<f64, N>; LANES] {
-    terms(model, structure, q, qd)
+    terms(model, structure, data, q, qd)
 }
 
 /// P, Cᵀq̇ and G of [`LANES`] samples; entry l equals
@@ -366,10 +458,11 @@ fn terms_dispatch<const N: usize>(
 pub fn observer_terms_x4<const N: usize>(
     model: &SerialChain<f64, N>,
     structure: &JointStructure<N>,
+    data: &mut LaneData<N>,
     q: &[SVector<f64, N>; LANES],
     qd: &[SVector<f64, N>; LANES],
 ) -> [ObserverTerms<f64, N>; LANES] {
-    terms_dispatch(model, structure, q, qd)
+    terms_dispatch(model, structure, data, q, qd)
 }
 
 #[cfg(test)]
@@ -397,6 +490,7 @@ mod tests {
         odd.joints[5].axis = -Vector3::z();
         for model in [builtin::UR5, builtin::UR10, builtin::puma560(), odd] {
             let structure = JointStructure::of(&model);
+            let mut lanes_data = LaneData::new();
             let mut data = ChainData::new();
             for round in 0..200 {
                 let q: [SVector<f64, 6>; LANES] =
@@ -407,9 +501,9 @@ mod tests {
                 }
                 let qd: [SVector<f64, 6>; LANES] =
                     core::array::from_fn(|_| SVector::from_fn(|_, _| 3.0 * rnd()));
-                let lanes = observer_terms_x4(&model, &structure, &q, &qd);
+                let lanes = observer_terms_x4(&model, &structure, &mut lanes_data, &q, &qd);
                 // The portable build, whichever version the dispatch picks on this machine.
-                let portable = terms(&model, &structure, &q, &qd);
+                let portable = terms(&model, &structure, &mut lanes_data, &q, &qd);
                 for l in 0..LANES {
                     assert!(portable[l] == lanes[l], "portable, lane {l}");
                     let one =
