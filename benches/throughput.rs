@@ -1,5 +1,6 @@
 //! Log-replay throughput (the log-tools issue): samples per second for the observer alone
-//! (LPOB + BPOB + impact band + supervisor on in-memory samples), for CSV parsing alone
+//! (LPOB + BPOB + impact band + supervisor on in-memory samples, in blocks through
+//! `step_block` as a replay runs them, and one per `step` call), for CSV parsing alone
 //! (`tauwatch::log::LogReader`), and end to end from a CSV file, on one core and on every core
 //! (one log per thread), with the peak resident memory, on a generated 6-joint, 1 kHz log.
 //!
@@ -97,12 +98,24 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     } else {
         Box::new(reader)
     };
+    // As `tauwatch observe`: blocks of 256 samples through `step_block`.
+    let mut block = Vec::with_capacity(256);
+    let mut step = |m: &mut tauwatch::replay::Monitor6, block: &[Sample<6>]| {
+        m.step_block(block, |_, o| {
+            episodes += usize::from(o.closed.is_some());
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+    };
     for s in samples {
-        let s = s.unwrap();
-        let o = m.step(&s.q, &s.qd, &s.tau);
-        episodes += usize::from(o.closed.is_some());
+        block.push(s.unwrap());
         n += 1;
+        if block.len() == 256 {
+            step(&mut m, &block);
+            block.clear();
+        }
     }
+    step(&mut m, &block);
     std::hint::black_box(episodes);
     n
 }
@@ -137,7 +150,9 @@ fn main() {
     let parse_s = t.elapsed().as_secs_f64();
     let rss_parse = peak_rss_mb();
 
-    // The observer alone, on in-memory samples (one minute of them, cycled).
+    // The observer alone, on in-memory samples (one minute of them, cycled): in blocks through
+    // `step_block` (as a replay runs it), and one sample at a time through `step` (as a 1 kHz
+    // control loop does).
     let chunk: Vec<Sample<6>> = LogReader::<6>::open(&path, &ColumnMap::csv())
         .unwrap()
         .take(60_000)
@@ -147,12 +162,26 @@ fn main() {
     let t = Instant::now();
     let mut stepped = 0usize;
     while stepped < n {
-        for s in &chunk {
-            std::hint::black_box(m.step(&s.q, &s.qd, &s.tau));
+        for block in chunk.chunks(256) {
+            m.step_block(block, |_, o| {
+                std::hint::black_box(o);
+                Ok::<(), ()>(())
+            })
+            .unwrap();
         }
         stepped += chunk.len();
     }
     let obs_s = t.elapsed().as_secs_f64();
+    let mut m = monitor();
+    let t = Instant::now();
+    let mut single = 0usize;
+    while single < n {
+        for s in &chunk {
+            std::hint::black_box(m.step(&s.q, &s.qd, &s.tau));
+        }
+        single += chunk.len();
+    }
+    let single_s = t.elapsed().as_secs_f64();
 
     // End to end, one core.
     let t = Instant::now();
@@ -182,6 +211,11 @@ fn main() {
         "observer alone:        {:6.2} M samples/s ({:.0} ns/sample)",
         rate(stepped, obs_s),
         obs_s / stepped as f64 * 1e9
+    );
+    println!(
+        "observer, one sample per call: {:6.2} M samples/s ({:.0} ns/sample)",
+        rate(single, single_s),
+        single_s / single as f64 * 1e9
     );
     println!(
         "CSV parsing alone:     {:6.2} M samples/s ({:.0} MB/s)",

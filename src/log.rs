@@ -38,6 +38,18 @@ pub struct Sample<const N: usize> {
     pub tau: SVector<f64, N>,
 }
 
+impl<const N: usize> observer_core::JointSample<f64, N> for Sample<N> {
+    fn q(&self) -> &SVector<f64, N> {
+        &self.q
+    }
+    fn qd(&self) -> &SVector<f64, N> {
+        &self.qd
+    }
+    fn tau(&self) -> &SVector<f64, N> {
+        &self.tau
+    }
+}
+
 /// What the effort columns hold.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Effort {

@@ -227,14 +227,19 @@ pub struct Replay {
 /// Replays a log through a monitor.
 pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
     let mut out = Replay::default();
-    for (k, s) in log.iter().enumerate() {
-        let o = monitor.step(&s.q, &s.qd, &s.tau);
+    let mut k = 0;
+    let stepped = monitor.step_block(log, |_, o| {
         if let Some(f) = o.fault {
             out.faults.push((k, f));
         }
         if let Some(e) = o.closed {
             out.episodes.push(e);
         }
+        k += 1;
+        Ok::<(), core::convert::Infallible>(())
+    });
+    if let Err(never) = stepped {
+        match never {}
     }
     if let Some(e) = monitor.finish() {
         out.episodes.push(e);

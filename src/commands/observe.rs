@@ -167,6 +167,9 @@ fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError(format!("{}: {e}", path.display()))
 }
 
+/// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
+const STEP_BLOCK: usize = 256;
+
 fn replay_log(
     s: &Setup,
     path: &Path,
@@ -224,8 +227,10 @@ fn replay_log(
     let mut samples = 0;
     // One reused buffer for every cell: no allocation per sample while writing the CSV.
     let mut cell = String::with_capacity(32);
-    let mut handle = |smp: tauwatch::log::Sample<6>| -> CliResult<()> {
-        let o = m.step(&smp.q, &smp.qd, &smp.tau);
+    let mut handle = |m: &Monitor6,
+                      smp: &tauwatch::log::Sample<6>,
+                      o: &observer_core::MonitorOutput<f64, 6>|
+     -> CliResult<()> {
         samples += 1;
         if samples % 65_536 == 0 {
             progress.inc(65_536);
@@ -262,18 +267,32 @@ fn replay_log(
         }
         Ok(())
     };
-    handle(first)?;
-    if let Some(b) = second {
-        handle(b)?;
-    }
+    // Blocks of samples through `step_block`: the dynamics of four samples at a time in SIMD
+    // lanes, the same outputs as one by one.
+    let mut step = |m: &mut Monitor6, block: &[tauwatch::log::Sample<6>]| -> CliResult<()> {
+        let mut k = 0;
+        m.step_block(block, |m, o| {
+            let r = handle(m, &block[k], o);
+            k += 1;
+            r
+        })
+    };
+    let mut block = Vec::with_capacity(STEP_BLOCK);
+    block.push(first);
+    block.extend(second);
     let rest: Box<dyn Iterator<Item = Result<tauwatch::log::Sample<6>, LogError>>> = if read_ahead {
         Box::new(ReadAhead::new(reader))
     } else {
         Box::new(reader)
     };
     for smp in rest {
-        handle(smp?)?;
+        block.push(smp?);
+        if block.len() == STEP_BLOCK {
+            step(&mut m, &block)?;
+            block.clear();
+        }
     }
+    step(&mut m, &block)?;
     episodes.extend(m.finish());
     for e in episodes.iter_mut() {
         e.shift_time(t0);
