@@ -641,10 +641,23 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         let mut onset: Option<T> = None;
         let mut impact_half = false;
         let mut impact_hit = false;
+        // Nearly every sample has every joint below the release level (release_fraction ≤ 1,
+        // so also below N1): then a pass without branches or `Option`s decides it. Otherwise
+        // the full pass below, which gives the same flags.
+        let mut any_over_release = false;
         for i in 0..N {
             let (l, y) = (lpob[i].abs(), impact[i].abs());
+            let release = release_fraction * n1[i];
+            any_over_release |= l > release;
+            below_release &= l < release;
+            impact_half |= y > T::of_f64(0.5) * n2[i];
+        }
+        if !any_over_release {
+            self.lpob_onset = [None; N];
+        }
+        for i in (0..N).filter(|_| any_over_release) {
+            let (l, y) = (lpob[i].abs(), impact[i].abs());
             above |= l > n1[i];
-            below_release &= l < release_fraction * n1[i];
             self.lpob_onset[i] = if l > release_fraction * n1[i] {
                 Some(self.lpob_onset[i].unwrap_or(t))
             } else {
@@ -654,7 +667,6 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
                 let s = self.lpob_onset[i].unwrap_or(t);
                 onset = Some(onset.map_or(s, |o: T| o.max(s)));
             }
-            impact_half |= y > T::of_f64(0.5) * n2[i];
             // A rising force: the BPOB (≈ τ̇/K2 for slow forces) and the impact band push the
             // same way as the LPOB. A push being let go falls, and its curvature jump at the
             // end reaches the impact band with the BPOB of the opposite sign.

@@ -308,6 +308,17 @@ where
         tau: &SVector<T, N>,
     ) -> Option<SampleFault> {
         let l = &self.limits;
+        // Every value at once first (no early exit, so no branch per value; NaN fails `<=`),
+        // then, for a bad sample only, which one.
+        let mut ok = true;
+        for i in 0..N {
+            ok &= (q[i].abs() <= l.max_position)
+                & (qd[i].abs() <= l.max_velocity)
+                & (tau[i].abs() <= l.max_torque);
+        }
+        if ok {
+            return None;
+        }
         for (signal, v, max) in [
             (Signal::Position, q, l.max_position),
             (Signal::Velocity, qd, l.max_velocity),
