@@ -2,6 +2,8 @@
 //! model, LPOB, BPOB, the impact band, sample checks, joint states and the episode supervisor —
 //! in f64 and f32, and, in the same process, the baseline it is measured against: the fused
 //! dynamics evaluation alone (`observer_terms_f64`), so the decision layer's cost is a ratio.
+//! The `_x4` entries are the same through the batch paths a log replay takes: the terms of
+//! four samples at once in SIMD lanes, and `step_block` over 256 samples (time per call).
 #![allow(missing_docs)] // criterion_group! generates undocumented functions
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -55,8 +57,51 @@ fn terms(c: &mut Criterion) {
     });
 }
 
+fn batches(c: &mut Criterion) {
+    use observer_core::ObserverDynamics;
+    let states = states::states(1024);
+    let mut d = ChainDynamics::new(builtin::UR5);
+    let q: Vec<[SVector<f64, 6>; 4]> = states
+        .chunks_exact(4)
+        .map(|c| core::array::from_fn(|l| c[l].0))
+        .collect();
+    let qd: Vec<[SVector<f64, 6>; 4]> = states
+        .chunks_exact(4)
+        .map(|c| core::array::from_fn(|l| c[l].1))
+        .collect();
+    let mut i = 0usize;
+    c.bench_function("observer_terms_f64_x4", |b| {
+        b.iter(|| {
+            let k = i & 255;
+            i += 1;
+            black_box(d.observer_terms_batch(&q[k], &qd[k]))
+        })
+    });
+    let sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
+    let mut m = paper_monitor(
+        ChainDynamics::new(builtin::UR5),
+        PaperFriction::<f64, 6>::table1(),
+        ObserverOptions::new(1e-3),
+        sup,
+    )
+    .unwrap();
+    let mut j = 0usize;
+    c.bench_function("lpob_bpob_supervisor_step_block_256_f64", |b| {
+        b.iter(|| {
+            let k = (j & 3) * 256;
+            j += 1;
+            m.step_block(&states[k..k + 256], |_, o| {
+                black_box(o);
+                Ok::<(), ()>(())
+            })
+            .unwrap()
+        })
+    });
+}
+
 fn monitors(c: &mut Criterion) {
     terms(c);
+    batches(c);
     monitor::<f64>(c, "lpob_bpob_supervisor_step_f64");
     monitor::<f32>(c, "lpob_bpob_supervisor_step_f32");
 }

@@ -97,6 +97,34 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         SupervisorOptions::new(SVector::repeat(5.0f32), SVector::repeat(5.0f32)),
     )
     .unwrap();
+    // The same samples as the loop below, for `step_block` (built before the counting).
+    let block: Vec<(SVector<f64, 6>, SVector<f64, 6>, SVector<f64, 6>)> = (0..2000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            let mut tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
+            if k % 333 == 0 {
+                tau[1] = f64::NAN;
+            }
+            (
+                SVector::from_fn(|i, _| (t + i as f64).sin()),
+                SVector::from_fn(|i, _| (2.0 * t + i as f64).cos()),
+                tau,
+            )
+        })
+        .collect();
+    let block32: Vec<_> = block
+        .iter()
+        .map(|(q, qd, tau)| {
+            (
+                q.map(|v| v as f32),
+                qd.map(|v| v as f32),
+                tau.map(|v| v as f32),
+            )
+        })
+        .collect();
+    let mut block_monitor = monitor.clone();
+    let mut block_monitor32 = monitor32.clone();
+    let mut block_paths = (0usize, 0usize, 0usize);
     let mut paths = (0usize, 0usize, 0usize); // events, closed episodes, faults
     let (n, acc) = count(|| {
         let mut acc = 0.0;
@@ -129,12 +157,37 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
                 monitor.reset_supervisor();
             }
         }
+        // In blocks (SIMD lanes for f64, the provided one-by-one batch for f32).
+        for chunk in block.chunks(300) {
+            block_monitor
+                .step_block(chunk, |_, o| {
+                    acc += o.lpob[1];
+                    block_paths.0 += usize::from(o.event.is_some());
+                    block_paths.1 += usize::from(o.closed.is_some());
+                    block_paths.2 += usize::from(o.fault.is_some());
+                    Ok::<(), ()>(())
+                })
+                .unwrap();
+        }
+        block_monitor32
+            .step_block(&block32, |_, o| {
+                acc += f64::from(o.lpob[1]);
+                Ok::<(), ()>(())
+            })
+            .unwrap();
         acc
     });
+    assert!(
+        block_paths.0 > 0 && block_paths.1 > 0 && block_paths.2 > 0,
+        "step_block: events, episodes and faults must all occur: {block_paths:?}"
+    );
     assert!(acc.is_finite());
     assert!(
         paths.0 > 0 && paths.1 > 0 && paths.2 > 0,
         "events, episodes and faults must all occur: {paths:?}"
     );
-    assert_eq!(n, 0, "dynamics and monitor steps allocated {n} times");
+    assert_eq!(
+        n, 0,
+        "dynamics and monitor steps (one by one and in blocks) allocated {n} times"
+    );
 }
