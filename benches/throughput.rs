@@ -93,13 +93,8 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     let mut n = 0;
     let mut episodes = 0;
     let reader = LogReader::<6>::open(path, &ColumnMap::csv()).unwrap();
-    let samples: Box<dyn Iterator<Item = _>> = if read_ahead {
-        Box::new(ReadAhead::new(reader))
-    } else {
-        Box::new(reader)
-    };
-    // As `tauwatch observe`: blocks of 256 samples through `step_block`.
-    let mut block = Vec::with_capacity(256);
+    // As `tauwatch observe`: blocks through `step_block`, of 256 samples from the plain
+    // reader, the reader thread's own blocks when read ahead.
     let mut step = |m: &mut tauwatch::replay::Monitor6, block: &[Sample<6>]| {
         m.step_block(block, |_, o| {
             episodes += usize::from(o.closed.is_some());
@@ -107,15 +102,25 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
         })
         .unwrap();
     };
-    for s in samples {
-        block.push(s.unwrap());
-        n += 1;
-        if block.len() == 256 {
-            step(&mut m, &block);
-            block.clear();
+    if read_ahead {
+        let mut ahead = ReadAhead::new(reader);
+        while let Some(b) = ahead.next_block() {
+            let b = b.unwrap();
+            n += b.len();
+            step(&mut m, b);
         }
+    } else {
+        let mut block = Vec::with_capacity(256);
+        for s in reader {
+            block.push(s.unwrap());
+            n += 1;
+            if block.len() == 256 {
+                step(&mut m, &block);
+                block.clear();
+            }
+        }
+        step(&mut m, &block);
     }
-    step(&mut m, &block);
     std::hint::black_box(episodes);
     n
 }

@@ -78,6 +78,52 @@ impl<const N: usize> ReadAhead<N> {
     }
 }
 
+impl<const N: usize> ReadAhead<N> {
+    /// The samples not yet returned, a block at a time (the rest of the current block first),
+    /// for a consumer that steps whole blocks: no copy of the samples one by one. The error
+    /// that ended the log comes last, as from the iterator; then `None`.
+    pub fn next_block(&mut self) -> Option<Result<&[Sample<N>], LogError>> {
+        loop {
+            if self.at < self.block.len() {
+                let start = self.at;
+                self.at = self.block.len();
+                return Some(Ok(&self.block[start..]));
+            }
+            if self.ended {
+                return None;
+            }
+            if let Err(end) = self.receive() {
+                return end.map(Err);
+            }
+        }
+    }
+
+    /// Sends the spent block back to the reader for reuse and takes the next one; `Err` when
+    /// the log has ended, with the error that ended it, if any.
+    fn receive(&mut self) -> Result<(), Option<LogError>> {
+        let _ = self.empty.send(std::mem::take(&mut self.block));
+        self.at = 0;
+        match self.full.as_ref().and_then(|rx| rx.recv().ok()) {
+            Some(Message::Block(b)) => {
+                self.block = b;
+                Ok(())
+            }
+            Some(Message::End(e)) => {
+                self.ended = true;
+                Err(e)
+            }
+            // The reader thread died without a word (it panicked): say so, once.
+            None => {
+                self.ended = true;
+                Err(Some(LogError::Io {
+                    file: "<read-ahead thread>".into(),
+                    source: std::io::Error::other("the log reader stopped unexpectedly"),
+                }))
+            }
+        }
+    }
+}
+
 impl<const N: usize> Iterator for ReadAhead<N> {
     type Item = Result<Sample<N>, LogError>;
 
@@ -90,23 +136,8 @@ impl<const N: usize> Iterator for ReadAhead<N> {
             if self.ended {
                 return None;
             }
-            // The spent block goes back to the reader for reuse.
-            let _ = self.empty.send(std::mem::take(&mut self.block));
-            self.at = 0;
-            match self.full.as_ref().and_then(|rx| rx.recv().ok()) {
-                Some(Message::Block(b)) => self.block = b,
-                Some(Message::End(e)) => {
-                    self.ended = true;
-                    return e.map(Err);
-                }
-                // The reader thread died without a word (it panicked): say so, once.
-                None => {
-                    self.ended = true;
-                    return Some(Err(LogError::Io {
-                        file: "<read-ahead thread>".into(),
-                        source: std::io::Error::other("the log reader stopped unexpectedly"),
-                    }));
-                }
+            if let Err(end) = self.receive() {
+                return end.map(Err);
             }
         }
     }

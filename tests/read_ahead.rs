@@ -1,4 +1,5 @@
-//! `tauwatch::read_ahead::ReadAhead` gives what the plain `LogReader` gives — the same samples
+//! `tauwatch::read_ahead::ReadAhead` gives what the plain `LogReader` gives — one by one or a
+//! block at a time (`next_block`) — the same samples
 //! in the same order, the same error at the same place — on logs longer than several blocks,
 //! and stopping early neither hangs nor leaves its thread running. The logs are written here
 //! (a UR5-sized sinusoid; the values are irrelevant, only their identity is checked).
@@ -43,6 +44,30 @@ fn ahead(path: &Path) -> Vec<Result<Sample<6>, String>> {
         .collect()
 }
 
+/// Through `next_block`, after `skip` samples taken one by one (so the first block is a rest).
+fn ahead_blocks(path: &Path, skip: usize) -> Vec<Result<Sample<6>, String>> {
+    let mut r = ReadAhead::new(LogReader::<6>::open(path, &ColumnMap::csv()).unwrap());
+    let mut out: Vec<_> = r
+        .by_ref()
+        .take(skip)
+        .map(|r| r.map_err(|e| e.to_string()))
+        .collect();
+    while let Some(b) = r.next_block() {
+        match b {
+            Ok(block) => {
+                assert!(!block.is_empty() && block.len() <= BLOCK);
+                out.extend(block.iter().map(|s| Ok(*s)));
+            }
+            Err(e) => out.push(Err(e.to_string())),
+        }
+    }
+    assert!(
+        r.next_block().is_none() && r.next().is_none(),
+        "ended stays ended"
+    );
+    out
+}
+
 #[test]
 fn read_ahead_gives_the_plain_readers_samples_and_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -57,6 +82,9 @@ fn read_ahead_gives_the_plain_readers_samples_and_errors() {
         let (a, b) = (plain(&p), ahead(&p));
         assert_eq!(a.len(), b.len(), "{name}");
         assert_eq!(a, b, "{name}");
+        for skip in [0, 1, 700] {
+            assert_eq!(a, ahead_blocks(&p, skip), "{name}, blocks after {skip}");
+        }
         match bad {
             Some(k) => {
                 // The reader looks one row ahead (for the time check), so the row before the bad

@@ -77,7 +77,7 @@ fn splat<const W: usize>(x: f64) -> Lane<W> {
 #[inline(always)]
 fn add<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
     for l in 0..W {
-        a[l] = a[l] + b[l];
+        a[l] += b[l];
     }
     a
 }
@@ -85,7 +85,7 @@ fn add<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
 #[inline(always)]
 fn sub<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
     for l in 0..W {
-        a[l] = a[l] - b[l];
+        a[l] -= b[l];
     }
     a
 }
@@ -93,7 +93,7 @@ fn sub<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
 #[inline(always)]
 fn mul<const W: usize>(mut a: Lane<W>, b: Lane<W>) -> Lane<W> {
     for l in 0..W {
-        a[l] = a[l] * b[l];
+        a[l] *= b[l];
     }
     a
 }

@@ -9,7 +9,7 @@ use filters::{BandPass2, LowPass1};
 use nalgebra::SVector;
 use observer_core::{CollisionMonitor, Episode, EpisodeKind, ObserverOptions, SupervisorOptions};
 use robots::ChainDynamics;
-use tauwatch::log::{ColumnMap, LogError, LogReader};
+use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::read_ahead::ReadAhead;
 use tauwatch::replay::Monitor6;
 use tauwatch::settings::{DetectorFile, FrictionFile, FrictionSection};
@@ -280,19 +280,23 @@ fn replay_log(
     let mut block = Vec::with_capacity(STEP_BLOCK);
     block.push(first);
     block.extend(second);
-    let rest: Box<dyn Iterator<Item = Result<tauwatch::log::Sample<6>, LogError>>> = if read_ahead {
-        Box::new(ReadAhead::new(reader))
-    } else {
-        Box::new(reader)
-    };
-    for smp in rest {
-        block.push(smp?);
-        if block.len() == STEP_BLOCK {
-            step(&mut m, &block)?;
-            block.clear();
+    if read_ahead {
+        // The reader thread's blocks are stepped where they are.
+        step(&mut m, &block)?;
+        let mut ahead = ReadAhead::new(reader);
+        while let Some(b) = ahead.next_block() {
+            step(&mut m, b?)?;
         }
+    } else {
+        for smp in reader {
+            block.push(smp?);
+            if block.len() == STEP_BLOCK {
+                step(&mut m, &block)?;
+                block.clear();
+            }
+        }
+        step(&mut m, &block)?;
     }
-    step(&mut m, &block)?;
     episodes.extend(m.finish());
     for e in episodes.iter_mut() {
         e.shift_time(t0);
