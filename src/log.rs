@@ -305,13 +305,20 @@ fn open(path: &Path) -> Result<Box<dyn Read + Send>, LogError> {
 /// A cell's number, NaN for anything but a number (blanks around it are allowed).
 #[inline(always)]
 fn number(text: &[u8]) -> f64 {
-    let padded = |b: Option<&u8>| b.is_some_and(u8::is_ascii_whitespace);
-    let text = if padded(text.first()) || padded(text.last()) {
-        text.trim_ascii()
-    } else {
-        text
-    };
-    fast_float2::parse::<f64, _>(text).unwrap_or(f64::NAN)
+    match fast_float2::parse::<f64, _>(text) {
+        Ok(v) => v,
+        // Blanks around the number: only such a cell pays for the trim.
+        Err(_) => number_trimmed(text),
+    }
+}
+
+#[cold]
+fn number_trimmed(text: &[u8]) -> f64 {
+    let trimmed = text.trim_ascii();
+    if trimmed.len() == text.len() {
+        return f64::NAN;
+    }
+    fast_float2::parse::<f64, _>(trimmed).unwrap_or(f64::NAN)
 }
 
 /// The 1-based line of the row the reader found when it started at byte `offset` of the
