@@ -8,7 +8,8 @@ use filters::paper::{paper_monitor, ObserverError, PaperMonitor};
 use nalgebra::SVector;
 use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, Episode, JointStateOptions,
-    JointStates, ObserverOptions, SampleFault, SampleRole, StartupOptions, SupervisorOptions,
+    JointStates, MonitorOutput, ObserverOptions, SampleFault, SampleRole, StartupOptions,
+    SupervisorOptions,
 };
 use robots::friction::{SmoothStribeck, StribeckParams};
 use robots::friction_id::{identify_coulomb_viscous, CoulombViscousFit, SweepError, SweepOptions};
@@ -153,14 +154,13 @@ pub fn fit_inertial(
         let mut m = build_monitor(model, friction, dt, placeholder)?;
         fit.start_log();
         let mut js = JointStates::<f64, 6>::new(states);
-        for s in log.iter() {
-            let out = m.step(&s.q, &s.qd, &s.tau);
+        each_output(&mut m, log, |s, out| {
             js.step(&s.qd, s.t);
             let free = out.fault.is_none()
                 && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
             let rows: [bool; 6] = core::array::from_fn(|i| free && js.settled_moving(i));
             fit.add(&s.q, &s.qd, &out.lpob, &rows);
-        }
+        });
     }
     Ok(fit.solve())
 }
@@ -203,14 +203,12 @@ pub fn calibrate_thresholds(
     for (log, labels) in logs {
         let mut m = build_monitor(model, friction, dt, placeholder)?;
         cal.start_log();
-        for s in log.iter() {
-            let out = m.step(&s.q, &s.qd, &s.tau);
-            if out.fault.is_some() {
-                continue;
+        each_output(&mut m, log, |s, out| {
+            if out.fault.is_none() {
+                let role = role_at(s.t, labels, PUSH_GUARD_S);
+                cal.observe(s.t, &s.qd, &out.lpob, &out.impact, role);
             }
-            let role = role_at(s.t, labels, PUSH_GUARD_S);
-            cal.observe(s.t, &s.qd, &out.lpob, &out.impact, role);
-        }
+        });
     }
     Ok(cal.finish()?)
 }
@@ -224,11 +222,29 @@ pub struct Replay {
     pub faults: Vec<(usize, SampleFault)>,
 }
 
+/// Steps `log` through `monitor` in blocks ([`CollisionMonitor::step_block`](observer_core::CollisionMonitor::step_block):
+/// the outputs of one `step` per sample) and hands each sample with its output to `f`.
+pub fn each_output(
+    monitor: &mut Monitor6,
+    log: &[Sample<6>],
+    mut f: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>),
+) {
+    let mut k = 0;
+    let stepped = monitor.step_block(log, |_, o| {
+        f(&log[k], o);
+        k += 1;
+        Ok::<(), core::convert::Infallible>(())
+    });
+    if let Err(never) = stepped {
+        match never {}
+    }
+}
+
 /// Replays a log through a monitor.
 pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
     let mut out = Replay::default();
     let mut k = 0;
-    let stepped = monitor.step_block(log, |_, o| {
+    each_output(monitor, log, |_, o| {
         if let Some(f) = o.fault {
             out.faults.push((k, f));
         }
@@ -236,11 +252,7 @@ pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
             out.episodes.push(e);
         }
         k += 1;
-        Ok::<(), core::convert::Infallible>(())
     });
-    if let Err(never) = stepped {
-        match never {}
-    }
     if let Some(e) = monitor.finish() {
         out.episodes.push(e);
     }
