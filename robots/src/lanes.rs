@@ -441,20 +441,10 @@ fn terms<const N: usize, const W: usize>(
     out
 }
 
-/// Compiled for AVX2 as well as for the portable target; the version is chosen at run time.
-#[multiversion::multiversion(targets("x86_64+avx2"))]
-fn terms_dispatch<const N: usize>(
-    model: &SerialChain<f64, N>,
-    structure: &JointStructure<N>,
-    data: &mut LaneData<N>,
-    q: &[SVector<f64, N>; LANES],
-    qd: &[SVector<f64, N>; LANES],
-) -> [ObserverTerms<f64, N>; LANES] {
-    terms(model, structure, data, q, qd)
-}
-
 /// P, Cᵀq̇ and G of [`LANES`] samples; entry l equals
-/// [`observer_terms`](crate::observer_terms::observer_terms) of sample l exactly.
+/// [`observer_terms`](crate::observer_terms::observer_terms) of sample l exactly. Compiled for
+/// AVX2 as well as for the portable target; the version is chosen at run time.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn observer_terms_x4<const N: usize>(
     model: &SerialChain<f64, N>,
     structure: &JointStructure<N>,
@@ -462,7 +452,7 @@ pub fn observer_terms_x4<const N: usize>(
     q: &[SVector<f64, N>; LANES],
     qd: &[SVector<f64, N>; LANES],
 ) -> [ObserverTerms<f64, N>; LANES] {
-    terms_dispatch(model, structure, data, q, qd)
+    terms(model, structure, data, q, qd)
 }
 
 #[cfg(test)]
