@@ -90,7 +90,7 @@ fn batches(c: &mut Criterion) {
         b.iter(|| {
             let k = (j & 3) * 256;
             j += 1;
-            m.step_block(&states[k..k + 256], |_, o| {
+            m.step_block(&states[k..k + 256], |_, _, o| {
                 black_box(o);
                 Ok::<(), ()>(())
             })

@@ -96,7 +96,7 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     // As `tauwatch observe`: blocks through `step_block`, of 256 samples from the plain
     // reader, the reader thread's own blocks when read ahead.
     let mut step = |m: &mut tauwatch::replay::Monitor6, block: &[Sample<6>]| {
-        m.step_block(block, |_, o| {
+        m.step_block(block, |_, _, o| {
             episodes += usize::from(o.closed.is_some());
             Ok::<(), ()>(())
         })
@@ -168,7 +168,7 @@ fn main() {
     let mut stepped = 0usize;
     while stepped < n {
         for block in chunk.chunks(256) {
-            m.step_block(block, |_, o| {
+            m.step_block(block, |_, _, o| {
                 std::hint::black_box(o);
                 Ok::<(), ()>(())
             })

@@ -229,10 +229,8 @@ pub fn each_output(
     log: &[Sample<6>],
     mut f: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>),
 ) {
-    let mut k = 0;
-    let stepped = monitor.step_block(log, |_, o| {
-        f(&log[k], o);
-        k += 1;
+    let stepped = monitor.step_block(log, |_, s, o| {
+        f(s, o);
         Ok::<(), core::convert::Infallible>(())
     });
     if let Err(never) = stepped {

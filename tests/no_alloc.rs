@@ -160,7 +160,7 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         // In blocks (SIMD lanes for f64, the provided one-by-one batch for f32).
         for chunk in block.chunks(300) {
             block_monitor
-                .step_block(chunk, |_, o| {
+                .step_block(chunk, |_, _, o| {
                     acc += o.lpob[1];
                     block_paths.0 += usize::from(o.event.is_some());
                     block_paths.1 += usize::from(o.closed.is_some());
@@ -170,7 +170,7 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
                 .unwrap();
         }
         block_monitor32
-            .step_block(&block32, |_, o| {
+            .step_block(&block32, |_, _, o| {
                 acc += f64::from(o.lpob[1]);
                 Ok::<(), ()>(())
             })

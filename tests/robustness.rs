@@ -398,7 +398,8 @@ fn a_long_outage_restarts_the_observers_and_reset_starts_over() {
 /// one by one, compared with `==` field by field (events and episodes included), on the impact
 /// run with single bad samples and a 50 ms outage, cut into blocks of irregular lengths (so
 /// that bridged, stopped and restarted samples fall inside a batch of four and in the
-/// remainders). The sink sees the monitor as the step left it, and its error stops the block.
+/// remainders). The sink sees the monitor as the step left it and the sample of the output, and
+/// its error stops the block.
 #[test]
 fn step_block_equals_step_one_by_one() {
     let run = impact_run();
@@ -435,7 +436,11 @@ fn step_block_equals_step_one_by_one() {
             break;
         }
         let end = (at + len).min(samples.len());
-        m.step_block(&samples[at..end], |m, o| {
+        m.step_block(&samples[at..end], |m, s, o| {
+            assert!(
+                std::ptr::eq(s, &samples[got.len()]),
+                "the sample of this output"
+            );
             assert_eq!(m.supervisor().priority(), o.priority);
             got.push(*o);
             Ok::<(), ()>(())
@@ -463,7 +468,7 @@ fn step_block_equals_step_one_by_one() {
 
     let mut m = monitor();
     let mut seen = 0;
-    let r = m.step_block(&samples[..100], |_, _| {
+    let r = m.step_block(&samples[..100], |_, _, _| {
         seen += 1;
         if seen == 10 {
             Err("full disk")

@@ -654,24 +654,25 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         }
         if !any_over_release {
             self.lpob_onset = [None; N];
-        }
-        for i in (0..N).filter(|_| any_over_release) {
-            let (l, y) = (lpob[i].abs(), impact[i].abs());
-            above |= l > n1[i];
-            self.lpob_onset[i] = if l > release_fraction * n1[i] {
-                Some(self.lpob_onset[i].unwrap_or(t))
-            } else {
-                None
-            };
-            if l > n1[i] {
-                let s = self.lpob_onset[i].unwrap_or(t);
-                onset = Some(onset.map_or(s, |o: T| o.max(s)));
+        } else {
+            for i in 0..N {
+                let (l, y) = (lpob[i].abs(), impact[i].abs());
+                above |= l > n1[i];
+                self.lpob_onset[i] = if l > release_fraction * n1[i] {
+                    Some(self.lpob_onset[i].unwrap_or(t))
+                } else {
+                    None
+                };
+                if l > n1[i] {
+                    let s = self.lpob_onset[i].unwrap_or(t);
+                    onset = Some(onset.map_or(s, |o: T| o.max(s)));
+                }
+                // A rising force: the BPOB (≈ τ̇/K2 for slow forces) and the impact band push the
+                // same way as the LPOB. A push being let go falls, and its curvature jump at the
+                // end reaches the impact band with the BPOB of the opposite sign.
+                let rising = bpob[i] * lpob[i] > T::zero() && impact[i] * lpob[i] > T::zero();
+                impact_hit |= rising && y > n2[i] && l > n1[i] && y >= impact_ratio * l;
             }
-            // A rising force: the BPOB (≈ τ̇/K2 for slow forces) and the impact band push the
-            // same way as the LPOB. A push being let go falls, and its curvature jump at the
-            // end reaches the impact band with the BPOB of the opposite sign.
-            let rising = bpob[i] * lpob[i] > T::zero() && impact[i] * lpob[i] > T::zero();
-            impact_hit |= rising && y > n2[i] && l > n1[i] && y >= impact_ratio * l;
         }
         self.impact_onset = if impact_half {
             Some(self.impact_onset.unwrap_or(t))

@@ -404,23 +404,32 @@ where
     ) -> MonitorOutput<T, N> {
         match self.admit(q, qd, tau_motor) {
             Admitted::Stopped(fault) => self.output(None, None, Some(fault)),
-            Admitted::Sample { t, bridged, fault } => {
-                // The inputs are used in place (or a copy of the held sample, when bridging).
-                let held;
-                let (q, qd, tau) = if bridged {
-                    held = self.held;
-                    (&held.q, &held.qd, &held.tau)
-                } else {
-                    (q, qd, tau_motor)
-                };
+            Admitted::Sample {
+                t,
+                bridged: true,
+                fault,
+            } => self.advance_held(t, fault),
+            // The inputs are used in place: no copy of them per step.
+            Admitted::Sample {
+                t,
+                bridged: false,
+                fault,
+            } => {
                 let terms = self.dynamics.observer_terms(q, qd);
-                self.advance(t, qd, tau, &terms, fault)
+                self.advance(t, qd, tau_motor, &terms, fault)
             }
         }
     }
 
+    /// [`advance`](Self::advance) on the held sample, which stands in for a rejected one.
+    fn advance_held(&mut self, t: T, fault: Option<SampleFault>) -> MonitorOutput<T, N> {
+        let held = self.held;
+        let terms = self.dynamics.observer_terms(&held.q, &held.qd);
+        self.advance(t, &held.qd, &held.tau, &terms, fault)
+    }
+
     /// Steps every sample of `samples` in order and hands each output to `sink`, with the
-    /// monitor as that step left it: the same outputs as [`step`](Self::step) one by one, bit
+    /// monitor as that step left it and the sample: the same outputs as [`step`](Self::step) one by one, bit
     /// for bit, but the dynamics of [`TERMS_BATCH`] samples are evaluated at once
     /// ([`ObserverDynamics::observer_terms_batch`], SIMD lanes for the built-in arm models).
     /// For log replay. Stops at the first error of `sink` and returns it.
@@ -430,7 +439,7 @@ where
     pub fn step_block<S, E>(
         &mut self,
         samples: &[S],
-        mut sink: impl FnMut(&Self, &MonitorOutput<T, N>) -> Result<(), E>,
+        mut sink: impl FnMut(&Self, &S, &MonitorOutput<T, N>) -> Result<(), E>,
     ) -> Result<(), E>
     where
         S: JointSample<T, N>,
@@ -453,18 +462,14 @@ where
                         t,
                         bridged: true,
                         fault,
-                    } => {
-                        let held = self.held;
-                        let terms = self.dynamics.observer_terms(&held.q, &held.qd);
-                        self.advance(t, &held.qd, &held.tau, &terms, fault)
-                    }
+                    } => self.advance_held(t, fault),
                 };
-                sink(self, &out)?;
+                sink(self, &chunk[k], &out)?;
             }
         }
         for s in chunks.remainder() {
             let out = self.step(s.q(), s.qd(), s.tau());
-            sink(self, &out)?;
+            sink(self, s, &out)?;
         }
         Ok(())
     }

@@ -270,12 +270,7 @@ fn replay_log(
     // Blocks of samples through `step_block`: the dynamics of four samples at a time in SIMD
     // lanes, the same outputs as one by one.
     let mut step = |m: &mut Monitor6, block: &[tauwatch::log::Sample<6>]| -> CliResult<()> {
-        let mut k = 0;
-        m.step_block(block, |m, o| {
-            let r = handle(m, &block[k], o);
-            k += 1;
-            r
-        })
+        m.step_block(block, &mut handle)
     };
     let mut block = Vec::with_capacity(STEP_BLOCK);
     block.push(first);
