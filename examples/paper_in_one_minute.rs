@@ -78,8 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             push_b = push_b.max(out.bpob[1].abs());
         }
         if let Some(e) = out.event {
-            let mut json = String::new();
-            e.write_json(&mut json)?;
+            let json = serde_json::to_string(&e)?;
             println!(
                 "t = {:.3} s  {:<15} link {:<4} direction {:?}",
                 e.detection_time,

@@ -11,6 +11,7 @@ pub mod log;
 pub mod plot;
 pub mod read_ahead;
 pub mod replay;
+pub mod report;
 pub mod scenarios;
 pub mod scoring;
 pub mod settings;

@@ -577,24 +577,12 @@ pub fn friction_experiment(
     model: &SerialChain<f64, 6>,
     settings: &SimSettings,
 ) -> Result<FrictionExperiment, ScenarioError> {
-    use robots::friction::PaperFriction;
+    use robots::friction::{PaperFriction, PaperFrictionParams};
     use robots::friction_id::{fit_coulomb_viscous, fit_stribeck, friction_levels, SweepOptions};
     use robots::simulation::{Controller, Sweep, Trajectory};
     let table = PaperFriction::<f64, 6>::table1();
-    let mut joints = [StribeckParams::zero(); 6];
-    for (i, j) in joints.iter_mut().enumerate() {
-        let p = &table.joints[i];
-        j.coulomb = p.lambda1;
-        j.viscous = p.lambda2;
-        j.stribeck = p.lambda3;
-        j.stribeck_velocity = if p.lambda4 > 0.0 {
-            1.0 / p.lambda4
-        } else {
-            1.0
-        };
-    }
     let plant_friction = SmoothStribeck {
-        joints,
+        joints: table.joints.map(|p| p.to_stribeck()),
         epsilon: 1e-3,
     };
     let ct = Controller::ComputedTorque(PdGains {
@@ -693,11 +681,14 @@ pub fn friction_experiment(
     };
     let mut kept_model = friction_model(&fc, &fv);
     for (i, k) in kept.iter().enumerate() {
-        if let Some(l) = k {
-            kept_model.joints[i].coulomb = l[0];
-            kept_model.joints[i].viscous = l[1];
-            kept_model.joints[i].stribeck = l[2];
-            kept_model.joints[i].stribeck_velocity = 1.0 / l[3];
+        if let Some([lambda1, lambda2, lambda3, lambda4]) = *k {
+            kept_model.joints[i] = PaperFrictionParams {
+                lambda1,
+                lambda2,
+                lambda3,
+                lambda4,
+            }
+            .to_stribeck();
         }
     }
     let (uncompensated, t0) = peak(friction_model(&[0.0; 6], &[0.0; 6]))?;

@@ -36,28 +36,13 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// Episodes from `observe --json`.
+/// Episodes from `observe --json`, read back through the library's types.
 fn episodes(json: &str) -> Vec<(String, Episode<f64, 6>)> {
-    let v: serde_json::Value = serde_json::from_str(json).expect("observe --json is JSON");
-    v["events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| {
-            let kind = if e["kind"] == "collision" {
-                EpisodeKind::Collision
-            } else {
-                EpisodeKind::Contact
-            };
-            let mut ep = Episode::new(
-                kind,
-                e["t_start"].as_f64().unwrap(),
-                e["t_detect"].as_f64().unwrap(),
-            );
-            ep.t_end = e["t_end"].as_f64();
-            ep.link = e["link"].as_u64().map(|l| l as usize);
-            (e["log"].as_str().unwrap().to_string(), ep)
-        })
+    let doc: tauwatch::report::events::EventsDocument =
+        serde_json::from_str(json).expect("observe --json is the events document");
+    doc.events
+        .into_iter()
+        .map(|e| (e.log.expect("observe names each episode's log"), e.episode))
         .collect()
 }
 
@@ -180,7 +165,8 @@ fn identify_friction_matches_the_simulated_arm() {
         assert!((j.viscous - fv).abs() < 0.05 * fv, "joint {}", j.joint);
         assert_eq!(j.levels, 10);
         assert_eq!(
-            j.model, "coulomb_viscous",
+            j.model,
+            tauwatch::settings::FrictionModelKind::CoulombViscous,
             "MuJoCo's friction has no Stribeck term"
         );
     }
@@ -503,13 +489,13 @@ fn bad_settings_and_robots_are_one_line_errors() {
     let p = variant(
         "missing.toml",
         good.lines()
-            .filter(|l| !l.starts_with("lpob_moving"))
+            .filter(|l| !l.starts_with("moving"))
             .collect::<Vec<_>>()
             .join("\n"),
     );
     fails_with(
         &["observe", "--config", s(&p), s(&log)],
-        &["missing.toml", "lpob_moving"],
+        &["missing.toml", "moving"],
     );
     let p = variant(
         "type.toml",

@@ -230,17 +230,19 @@ fn collision_is_immediate_latched_and_isolated_after_the_peak() {
     assert_eq!(tr.closed[0].link, Some(3));
     assert_eq!(tr.closed[0].direction, [0, -1, -1, 0, 0, 0]);
     assert_eq!(sup.priority(), Priority::Collision);
-    let mut json = String::new();
-    tr.closed[0].write_json(&mut json).unwrap();
+    let json = serde_json::to_string(&tr.closed[0]).unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["kind"], "collision");
     assert_eq!(v["link"], 3);
     assert_eq!(v["actions"][0]["action"]["retreat"]["direction"], -1);
     assert_eq!(v["peak_lpob"][1], -12.0);
-    let mut json = String::new();
-    e.write_json(&mut json).unwrap();
+    let json = serde_json::to_string(&e).unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["event"], "collision");
+    assert_eq!(v["kind"], "collision");
+    assert_eq!(
+        serde_json::from_str::<observer_core::Event<f64, 6>>(&json).unwrap(),
+        *e
+    );
     sup.reset();
     assert_eq!(sup.priority(), Priority::Normal);
 }

@@ -348,10 +348,10 @@ fn bad_samples_are_rejected_and_the_monitor_keeps_detecting() {
     assert_eq!(episodes.len(), 1, "{episodes:?}");
     assert_eq!(episodes[0].kind, EpisodeKind::Collision);
     assert!(episodes[0].t_detect >= 2.6 && episodes[0].t_detect <= 2.61);
-    let mut json = String::new();
-    episodes[0].write_json(&mut json).unwrap();
+    let json = serde_json::to_string(&episodes[0]).unwrap();
     assert!(!json.contains("NaN") && !json.contains("inf"));
-    serde_json::from_str::<serde_json::Value>(&json).unwrap();
+    let back: observer_core::Episode<f64, 6> = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, episodes[0], "an episode survives JSON unchanged");
 }
 
 /// A 50 ms outage (all NaN): the first five samples are bridged, then the observers stop and

@@ -24,13 +24,15 @@
 
 use nalgebra::SVector;
 
-use crate::config::{non_negative, positive, ConfigError};
 use crate::distinction::SupervisorOptions;
+use crate::scalar::Scalar;
 use crate::thresholds::{JointStateOptions, JointStates, JointThresholds};
-use crate::Scalar;
+use crate::validate::{non_negative, positive, ConfigError};
 
 /// The calibration rule's constants.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CalibrationOptions<T: Scalar> {
     /// N1 = this × the collision-free LPOB peak (2).
     pub lpob_margin: T,

@@ -2,7 +2,8 @@
 
 use nalgebra::SVector;
 
-use crate::{isolation::isolate, Scalar};
+use crate::isolation::isolate;
+use crate::scalar::Scalar;
 
 /// The outcome of comparing one residual sample with the thresholds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

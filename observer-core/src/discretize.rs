@@ -12,7 +12,10 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::{matrix_exp, ContinuousStateSpace, DiscreteStateSpace, Scalar};
+use crate::matrix_exp;
+use crate::scalar::Scalar;
+use crate::state_space::ContinuousStateSpace;
+use crate::state_space::DiscreteStateSpace;
 
 /// How the continuous system is turned into a discrete one (scipy `cont2discrete` names).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]

@@ -8,7 +8,7 @@
 //! stronger or faster than the calibrated ones exceeds any absolute BPOB threshold (a 40 N·m push
 //! rising in 0.5 s reaches ≈ 4 N·m on the BPOB, as much as a weak impact). The decision here
 //! uses the **impact band**: the BPOB followed by one more high-pass section at ω_h
-//! (10 Hz by default, [`crate::CollisionMonitor`] applies it). For a push it is
+//! (10 Hz by default, [`crate::monitor::CollisionMonitor`] applies it). For a push it is
 //! ≈ τ̈/(K2·ω_h), which grows with the push's *curvature* A·(2π/D)²/2 and stays ≈ 2 % of the push
 //! amplitude for a rise over D/2 = 0.5 s; an impact (10–25 ms, content at 20–50 Hz, above every
 //! corner) keeps ≈ 60 % of its LPOB peak. A sample is a **collision** when, on some joint i,
@@ -52,17 +52,17 @@
 //! most distal one whose joint does see it. The direction is the sign of each carrying joint's
 //! peak (Eq. 33).
 
-use core::fmt;
-
 use nalgebra::SVector;
 
-use crate::config::{in_range, non_negative, ConfigError};
 use crate::episode::{Episode, EpisodeKind, Reaction};
+use crate::scalar::Scalar;
 use crate::thresholds::{JointStateOptions, JointStates, JointThresholds};
-use crate::Scalar;
+use crate::validate::{in_range, non_negative, ConfigError};
 
 /// The three priority levels of Sect. 4.3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Priority {
     /// No external force: normal work.
     Normal,
@@ -74,6 +74,8 @@ pub enum Priority {
 
 /// What the supervisor does about a collision.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum CollisionReaction {
     /// Stop the arm.
     #[default]
@@ -85,6 +87,8 @@ pub enum CollisionReaction {
 
 /// How the link is decided (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct IsolationOptions<T> {
     /// Longest isolation window after a collision's detection, s (0.03).
     pub window: T,
@@ -116,6 +120,8 @@ impl<T: Scalar> Default for IsolationOptions<T> {
 
 /// Settings of a [`Supervisor`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SupervisorOptions<T: Scalar, const N: usize> {
     /// N1: LPOB thresholds per joint and joint state, N·m.
     pub lpob_thresholds: JointThresholds<T, N>,
@@ -180,8 +186,10 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
     /// # Errors
     /// [`ConfigError`] naming the field and the value.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        self.lpob_thresholds.validate("lpob_thresholds")?;
-        self.impact_thresholds.validate("impact_thresholds")?;
+        self.lpob_thresholds
+            .validate("lpob_thresholds.rest", "lpob_thresholds.moving")?;
+        self.impact_thresholds
+            .validate("impact_thresholds.rest", "impact_thresholds.moving")?;
         in_range(
             "impact_ratio",
             self.impact_ratio,
@@ -230,6 +238,8 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
 
 /// The kind of a supervisor event.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum EventKind {
     /// The LPOB exceeded N1 without the impact shape: a contact began.
     ContactStart,
@@ -264,6 +274,15 @@ impl EventKind {
 
 /// A typed supervisor event: what the controller acts on, sample by sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
 pub struct Event<T: Scalar, const N: usize> {
     /// What happened.
     pub kind: EventKind,
@@ -274,42 +293,16 @@ pub struct Event<T: Scalar, const N: usize> {
     /// The link, 1-based, as known at this sample (final from `CollisionIsolated` on).
     pub link: Option<usize>,
     /// Eq. 33 direction per joint (±1, 0 where the joint does not carry the event).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     pub direction: [i8; N],
     /// Largest-magnitude LPOB residual per joint over the episode so far, signed, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub peak_lpob: SVector<T, N>,
     /// Largest-magnitude BPOB residual per joint over the episode so far, signed, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub peak_bpob: SVector<T, N>,
     /// What to do.
     pub reaction: Reaction,
-}
-
-impl<T: Scalar, const N: usize> Event<T, N> {
-    /// Writes the event as one JSON object (no allocation; non-finite numbers as `null`).
-    ///
-    /// # Errors
-    /// Whatever the writer returns.
-    pub fn write_json<W: fmt::Write>(&self, w: &mut W) -> fmt::Result {
-        let mut e = Episode::new(
-            match self.kind {
-                EventKind::Collision | EventKind::CollisionIsolated | EventKind::CollisionEnd => {
-                    EpisodeKind::Collision
-                }
-                _ => EpisodeKind::Contact,
-            },
-            self.start_time,
-            self.detection_time,
-        );
-        e.link = self.link;
-        e.direction = self.direction;
-        e.peak_lpob = self.peak_lpob;
-        e.peak_bpob = self.peak_bpob;
-        if self.reaction != Reaction::None {
-            e.push_action(self.reaction, self.detection_time);
-        }
-        write!(w, "{{\"event\":\"{}\",\"episode\":", self.kind.name())?;
-        e.write_json(w)?;
-        w.write_str("}")
-    }
 }
 
 /// What one supervisor step produced.

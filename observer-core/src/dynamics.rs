@@ -6,7 +6,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::Scalar;
+use crate::scalar::Scalar;
 
 /// The joint-space inertia matrix M(q) and the generalized momentum P = M(q)q̇ (Eq. 5).
 pub trait Inertia<T: Scalar, const N: usize> {

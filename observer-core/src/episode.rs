@@ -6,10 +6,12 @@ use core::fmt;
 
 use nalgebra::SVector;
 
-use crate::Scalar;
+use crate::scalar::Scalar;
 
 /// Contact (intentional, slow) or collision (impact, fast), Sect. 4.3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum EpisodeKind {
     /// The LPOB exceeded N1 and the force was slow.
     Contact,
@@ -29,6 +31,8 @@ impl EpisodeKind {
 
 /// What the supervisor asked the controller to do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Reaction {
     /// Nothing to do.
     None,
@@ -47,27 +51,16 @@ pub enum Reaction {
     },
 }
 
-impl Reaction {
-    fn write_json<W: fmt::Write>(&self, w: &mut W) -> fmt::Result {
-        match *self {
-            Reaction::None => w.write_str("\"none\""),
-            Reaction::Pause => w.write_str("\"pause\""),
-            Reaction::Resume => w.write_str("\"resume\""),
-            Reaction::Stop => w.write_str("\"stop\""),
-            Reaction::Retreat { joint, direction } => write!(
-                w,
-                "{{\"retreat\":{{\"joint\":{joint},\"direction\":{direction}}}}}"
-            ),
-        }
-    }
-}
-
-/// One action and when it was taken.
+/// One action and when it was taken (`{"action": …, "t": …}` in JSON).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Action<T> {
     /// What.
+    #[cfg_attr(feature = "serde", serde(rename = "action"))]
     pub reaction: Reaction,
     /// When, s.
+    #[cfg_attr(feature = "serde", serde(rename = "t"))]
     pub time: T,
 }
 
@@ -75,7 +68,21 @@ pub struct Action<T> {
 pub const MAX_ACTIONS: usize = 4;
 
 /// One incident.
+///
+/// With the `serde` feature it is the object
+/// `{"kind","t_start","t_detect","t_end","link","direction","peak_lpob","peak_bpob","actions"}`,
+/// `actions` a list of [`Action`]s (at most [`MAX_ACTIONS`] are read back). In JSON a
+/// non-finite number is `null` (serde_json's rule), so the text is always valid JSON.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
 pub struct Episode<T: Scalar, const N: usize> {
     /// Contact or collision.
     pub kind: EpisodeKind,
@@ -92,20 +99,61 @@ pub struct Episode<T: Scalar, const N: usize> {
     pub link: Option<usize>,
     /// Eq. 33: per joint, the sign of the external torque (±1) on the joints that carry the
     /// event, 0 elsewhere.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     pub direction: [i8; N],
     /// Largest-magnitude LPOB residual per joint over the episode, signed, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub peak_lpob: SVector<T, N>,
     /// Largest-magnitude BPOB residual per joint over the episode, signed, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub peak_bpob: SVector<T, N>,
+    #[cfg_attr(feature = "serde", serde(with = "actions_serde"))]
     actions: [Option<Action<T>>; MAX_ACTIONS],
 }
 
-fn write_number<W: fmt::Write>(w: &mut W, x: f64) -> fmt::Result {
-    // JSON has no NaN or infinity: such a value is written as null, never as `NaN` or `inf`.
-    if x.is_finite() {
-        write!(w, "{x}")
-    } else {
-        w.write_str("null")
+/// The episode's actions as a list of the ones taken (no `null` slots).
+#[cfg(feature = "serde")]
+mod actions_serde {
+    use core::fmt;
+    use core::marker::PhantomData;
+
+    use serde::de::{Error, SeqAccess, Visitor};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::{Action, MAX_ACTIONS};
+
+    pub fn serialize<S: Serializer, T: Serialize>(
+        v: &[Option<Action<T>>; MAX_ACTIONS],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().flatten())
+    }
+
+    pub fn deserialize<'de, D, T>(d: D) -> Result<[Option<Action<T>>; MAX_ACTIONS], D::Error>
+    where
+        D: Deserializer<'de>,
+        T: Deserialize<'de> + Copy,
+    {
+        struct Actions<T>(PhantomData<T>);
+        impl<'de, T: Deserialize<'de> + Copy> Visitor<'de> for Actions<T> {
+            type Value = [Option<Action<T>>; MAX_ACTIONS];
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "a list of at most {MAX_ACTIONS} actions")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = [None; MAX_ACTIONS];
+                let mut n = 0;
+                while let Some(a) = seq.next_element::<Action<T>>()? {
+                    if n == MAX_ACTIONS {
+                        return Err(A::Error::invalid_length(n + 1, &self));
+                    }
+                    out[n] = Some(a);
+                    n += 1;
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_seq(Actions(PhantomData))
     }
 }
 
@@ -153,58 +201,6 @@ impl<T: Scalar, const N: usize> Episode<T, N> {
     /// Duration, s, if ended.
     pub fn duration(&self) -> Option<T> {
         self.t_end.map(|e| e - self.t_start)
-    }
-
-    /// Writes the episode as one JSON object (no allocation):
-    /// `{"kind","t_start","t_detect","t_end","link","direction","peak_lpob","peak_bpob","actions"}`
-    /// with `actions` a list of `{"action": …, "t": …}`. Always valid JSON: non-finite numbers
-    /// and unknown values are `null`.
-    ///
-    /// # Errors
-    /// Whatever the writer returns.
-    pub fn write_json<W: fmt::Write>(&self, w: &mut W) -> fmt::Result {
-        write!(w, "{{\"kind\":\"{}\",\"t_start\":", self.kind.name())?;
-        write_number(w, self.t_start.as_f64())?;
-        w.write_str(",\"t_detect\":")?;
-        write_number(w, self.t_detect.as_f64())?;
-        w.write_str(",\"t_end\":")?;
-        match self.t_end {
-            Some(t) => write_number(w, t.as_f64())?,
-            None => w.write_str("null")?,
-        }
-        w.write_str(",\"link\":")?;
-        match self.link {
-            Some(l) => write!(w, "{l}")?,
-            None => w.write_str("null")?,
-        }
-        w.write_str(",\"direction\":[")?;
-        for (i, d) in self.direction.iter().enumerate() {
-            write!(w, "{}{d}", if i > 0 { "," } else { "" })?;
-        }
-        for (name, v) in [
-            ("peak_lpob", &self.peak_lpob),
-            ("peak_bpob", &self.peak_bpob),
-        ] {
-            write!(w, "],\"{name}\":[")?;
-            for (i, x) in v.iter().enumerate() {
-                if i > 0 {
-                    w.write_str(",")?;
-                }
-                write_number(w, x.as_f64())?;
-            }
-        }
-        w.write_str("],\"actions\":[")?;
-        for (i, a) in self.actions().enumerate() {
-            if i > 0 {
-                w.write_str(",")?;
-            }
-            w.write_str("{\"action\":")?;
-            a.reaction.write_json(w)?;
-            w.write_str(",\"t\":")?;
-            write_number(w, a.time.as_f64())?;
-            w.write_str("}")?;
-        }
-        w.write_str("]}")
     }
 }
 

@@ -35,10 +35,14 @@
 
 use nalgebra::SVector;
 
-use crate::{
-    ChannelFilter, DiscreteStateSpace, Discretization, DiscretizeError, FilterBank, NoSteadyState,
-    Scalar, TransferFunction,
-};
+use crate::discretize::Discretization;
+use crate::discretize::DiscretizeError;
+use crate::filter_bank::ChannelFilter;
+use crate::filter_bank::FilterBank;
+use crate::filter_bank::NoSteadyState;
+use crate::scalar::Scalar;
+use crate::state_space::DiscreteStateSpace;
+use crate::transfer::TransferFunction;
 
 /// A single-channel discrete filter.
 #[derive(Clone, Copy, Debug)]

@@ -2,11 +2,12 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::{DiscreteStateSpace, Scalar};
+use crate::scalar::Scalar;
+use crate::state_space::DiscreteStateSpace;
 
 /// A processing block with `CH` input and output channels, stepped once per sample.
 ///
-/// Implemented by [`FilterBank`] and by [`Series`](crate::Series) compositions of them.
+/// Implemented by [`FilterBank`] and by [`Series`](crate::series::Series) compositions of them.
 pub trait ChannelFilter<T: Scalar, const CH: usize> {
     /// Consumes one sample per channel and returns one output sample per channel.
     fn step(&mut self, u: &SVector<T, CH>) -> SVector<T, CH>;

@@ -7,7 +7,7 @@
 
 use nalgebra::SMatrix;
 
-use crate::Scalar;
+use crate::scalar::Scalar;
 
 /// φ₀, φ₁ and φ₂ of one matrix, computed together.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -13,18 +13,26 @@
 
 use nalgebra::{Matrix1, SMatrix, SVector};
 
-use crate::config::{positive, ConfigError};
+use crate::discretize::Discretization;
 use crate::distinction::{Event, Priority, Supervisor, SupervisorOptions};
+use crate::dynamics::JointFriction;
+use crate::dynamics::ObserverDynamics;
+use crate::dynamics::ObserverTerms;
+use crate::dynamics::TERMS_BATCH;
 use crate::episode::Episode;
+use crate::filter_bank::ChannelFilter;
+use crate::filter_bank::FilterBank;
 use crate::observer::{ObserverOptions, ObserverStart, ResidualFilter};
+use crate::scalar::Scalar;
 use crate::startup::{StartupCorrection, StartupOptions};
-use crate::{
-    ChannelFilter, ContinuousStateSpace, ConvolutionFilter, Discretization, FilterBank,
-    JointFriction, ObserverDynamics, ObserverTerms, Scalar, TERMS_BATCH,
-};
+use crate::state_space::ContinuousStateSpace;
+use crate::transfer::ConvolutionFilter;
+use crate::validate::{positive, ConfigError};
 
 /// Which input a fault was found in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Signal {
     /// Joint positions q.
     Position,
@@ -36,6 +44,8 @@ pub enum Signal {
 
 /// A rejected input sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SampleFault {
     /// The input.
     pub signal: Signal,
@@ -50,6 +60,8 @@ pub struct SampleFault {
 
 /// Plausibility limits of an input sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SampleLimits<T> {
     /// Largest credible |q_i|, rad (joints may turn several times: 100 by default).
     pub max_position: T,

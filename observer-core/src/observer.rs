@@ -15,11 +15,16 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::config::{positive, ConfigError};
-use crate::{
-    ChannelFilter, ConvolutionFilter, Discretization, FilterBank, JointFriction, ObserverDynamics,
-    ObserverTerms, Scalar, TransferFunction,
-};
+use crate::discretize::Discretization;
+use crate::dynamics::JointFriction;
+use crate::dynamics::ObserverDynamics;
+use crate::dynamics::ObserverTerms;
+use crate::filter_bank::ChannelFilter;
+use crate::filter_bank::FilterBank;
+use crate::scalar::Scalar;
+use crate::transfer::ConvolutionFilter;
+use crate::transfer::TransferFunction;
+use crate::validate::{positive, ConfigError};
 
 /// How the observer's filters are started at the first sample (or after a reset).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -120,7 +125,7 @@ impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
 
 /// The filtering half of the observer (Eq. 30–31) for a strictly proper filter `F` of order
 /// `ORDER` on `N` joints, fed with precomputed model terms. [`ConvolutionObserver`] wraps it
-/// with a dynamics model; [`CollisionMonitor`](crate::CollisionMonitor) runs two of them on one
+/// with a dynamics model; [`CollisionMonitor`](crate::monitor::CollisionMonitor) runs two of them on one
 /// evaluation of the dynamics. It contains no filter-specific code: f and its ḟ counterpart
 /// come from [`ConvolutionFilter`].
 #[derive(Clone, Debug)]

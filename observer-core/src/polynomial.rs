@@ -2,7 +2,7 @@
 
 use nalgebra::Complex;
 
-use crate::Scalar;
+use crate::scalar::Scalar;
 
 /// Evaluates `lead·x^N + c[0]·x^(N-1) + … + c[N-1]` at a complex point (Horner's rule).
 pub fn eval_with_lead<T: Scalar, const N: usize>(lead: T, c: &[T; N], x: Complex<T>) -> Complex<T> {

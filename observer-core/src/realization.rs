@@ -31,7 +31,8 @@
 
 use nalgebra::{Complex, ComplexField, SMatrix, SVector};
 
-use crate::{ContinuousStateSpace, Scalar};
+use crate::scalar::Scalar;
+use crate::state_space::ContinuousStateSpace;
 
 fn abs(x: f64) -> f64 {
     <f64 as ComplexField>::abs(x)
@@ -148,7 +149,7 @@ fn monic<T: Scalar, const N: usize>(den: &[T; N]) -> [f64; MAX + 1] {
 /// The poles of F (the roots of its denominator), in f64; `None` if the iteration fails.
 /// For references and studies (a modal form), not for a control loop.
 pub fn poles<T: Scalar, const N: usize>(
-    f: &impl crate::TransferFunction<T, N>,
+    f: &impl crate::transfer::TransferFunction<T, N>,
 ) -> Option<[Complex<f64>; N]> {
     if N > MAX {
         return None;
@@ -215,7 +216,7 @@ impl Section {
 
 /// The cascade realization of F; `None` when it cannot be built accurately (the caller keeps
 /// the canonical form).
-pub fn cascade<T: Scalar, const N: usize, F: crate::TransferFunction<T, N> + ?Sized>(
+pub fn cascade<T: Scalar, const N: usize, F: crate::transfer::TransferFunction<T, N> + ?Sized>(
     f: &F,
 ) -> Option<ContinuousStateSpace<T, N>> {
     if N == 0 || N > MAX {

@@ -2,7 +2,9 @@
 
 use nalgebra::SVector;
 
-use crate::{ChannelFilter, NoSteadyState, Scalar};
+use crate::filter_bank::ChannelFilter;
+use crate::filter_bank::NoSteadyState;
+use crate::scalar::Scalar;
 
 /// `first` followed by `second`: the output of `first` is the input of `second`.
 ///

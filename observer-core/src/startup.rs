@@ -14,19 +14,32 @@
 
 use nalgebra::SVector;
 
-use crate::config::{non_negative, non_negative_vector, positive, ConfigError};
-use crate::Scalar;
+use crate::scalar::Scalar;
+use crate::validate::{non_negative, non_negative_vector, positive, ConfigError};
 
 /// Settings of [`StartupCorrection`]; all per-joint vectors are N long.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
 pub struct StartupOptions<T: Scalar, const N: usize> {
     /// Adjustment factor a of the drive term (dimensionless, ≥ 0).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub a: SVector<T, N>,
     /// Adjustment factor b of the inertia term (rad/s², ≥ 0).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub b: SVector<T, N>,
     /// W: drive torque of each joint, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub w: SVector<T, N>,
     /// G: inertia of each joint, kg·m².
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub g: SVector<T, N>,
     /// How long the correction stays active after the arm leaves rest, s.
     pub window: T,

@@ -2,7 +2,9 @@
 
 use nalgebra::{Complex, SMatrix, SVector};
 
-use crate::{matrix_exp, polynomial, Scalar};
+use crate::matrix_exp;
+use crate::polynomial;
+use crate::scalar::Scalar;
 
 /// A continuous SISO system ẋ = A x + B u, y = C x + D u of order `N`.
 ///

@@ -11,15 +11,26 @@
 
 use nalgebra::SVector;
 
-use crate::config::{non_negative, positive, positive_vector, ConfigError};
-use crate::Scalar;
+use crate::scalar::Scalar;
+use crate::validate::{non_negative, positive, positive_vector, ConfigError};
 
 /// A per-joint threshold for each joint state, N·m.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
 pub struct JointThresholds<T: Scalar, const N: usize> {
     /// In force while the joint rests or has just started or stopped.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub rest: SVector<T, N>,
     /// In force while the joint has been moving for longer than the transition hold.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub moving: SVector<T, N>,
 }
 
@@ -41,18 +52,21 @@ impl<T: Scalar, const N: usize> JointThresholds<T, N> {
         })
     }
 
-    /// Checks every entry is finite and > 0.
+    /// Checks every entry is finite and > 0; `rest` and `moving` name the two vectors in the
+    /// error (`"lpob_thresholds.rest"`, …).
     ///
     /// # Errors
-    /// [`ConfigError::Threshold`] naming `field` and the joint.
-    pub fn validate(&self, field: &'static str) -> Result<(), ConfigError> {
-        positive_vector(field, &self.rest)?;
-        positive_vector(field, &self.moving)
+    /// [`ConfigError::Threshold`] naming the vector and the joint.
+    pub fn validate(&self, rest: &'static str, moving: &'static str) -> Result<(), ConfigError> {
+        positive_vector(rest, &self.rest)?;
+        positive_vector(moving, &self.moving)
     }
 }
 
 /// When a joint counts as resting.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct JointStateOptions<T: Scalar> {
     /// A joint slower than this is at rest, rad/s.
     pub standstill_speed: T,
@@ -78,8 +92,8 @@ impl<T: Scalar> JointStateOptions<T> {
     /// # Errors
     /// [`ConfigError::OutOfRange`] naming the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        positive("standstill_speed", self.standstill_speed)?;
-        non_negative("transition_hold", self.transition_hold)
+        positive("joint_states.standstill_speed", self.standstill_speed)?;
+        non_negative("joint_states.transition_hold", self.transition_hold)
     }
 }
 

@@ -2,7 +2,9 @@
 
 use nalgebra::{Complex, SMatrix, SVector};
 
-use crate::{polynomial, ContinuousStateSpace, Scalar};
+use crate::polynomial;
+use crate::scalar::Scalar;
+use crate::state_space::ContinuousStateSpace;
 
 /// A proper rational transfer function of order `N`:
 ///

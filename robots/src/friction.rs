@@ -2,11 +2,13 @@
 //! fit (Eq. 36, made odd-symmetric), and a smooth Stribeck variant for simulation.
 
 use nalgebra::SVector;
-use observer_core::{JointFriction, Scalar};
+use observer_core::{ConfigError, JointFriction, Scalar};
 
 /// One joint's Stribeck parameters (Eq. 35):
 /// F(q̇) = F_c sgn(q̇) + F_v q̇ + F_s e^{−|q̇/q̇_s|^σ} sgn(q̇).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct StribeckParams<T> {
     /// Coulomb friction F_c, N·m.
     pub coulomb: T,
@@ -20,6 +22,13 @@ pub struct StribeckParams<T> {
     pub shape: T,
 }
 
+impl<T: Scalar> Default for StribeckParams<T> {
+    /// No friction ([`StribeckParams::zero`]).
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
 impl<T: Scalar> StribeckParams<T> {
     /// No friction on this joint.
     pub fn zero() -> Self {
@@ -30,6 +39,42 @@ impl<T: Scalar> StribeckParams<T> {
             stribeck_velocity: T::one(),
             shape: T::one(),
         }
+    }
+
+    /// Checks the parameters of joint `joint` (1-based) describe a passive friction: F_c, F_v and
+    /// F_s finite and ≥ 0 (a negative coefficient would push the joint, and every residual
+    /// would carry it as a false contact), q̇_s and σ finite and > 0 (they divide and exponentiate).
+    ///
+    /// # Errors
+    /// [`ConfigError::JointOutOfRange`] naming the coefficient, the joint and the value.
+    pub fn validate(&self, joint: usize) -> Result<(), ConfigError> {
+        let check = |field: &'static str, v: T, positive: bool| {
+            let ok = v.is_finite()
+                && if positive {
+                    v > T::zero()
+                } else {
+                    v >= T::zero()
+                };
+            if ok {
+                Ok(())
+            } else {
+                Err(ConfigError::JointOutOfRange {
+                    field,
+                    joint,
+                    value: v.as_f64(),
+                    expected: if positive {
+                        "a finite value > 0"
+                    } else {
+                        "a finite value ≥ 0"
+                    },
+                })
+            }
+        };
+        check("coulomb", self.coulomb, false)?;
+        check("viscous", self.viscous, false)?;
+        check("stribeck", self.stribeck, false)?;
+        check("stribeck_velocity", self.stribeck_velocity, true)?;
+        check("shape", self.shape, true)
     }
 
     /// Eq. 35 with `sign` standing for sgn(q̇) (exact or smoothed).
@@ -77,11 +122,53 @@ impl<T: Scalar, const N: usize> JointFriction<T, N> for Stribeck<T, N> {
 /// Stribeck friction with sgn(q̇) replaced by tanh(q̇/ε): continuous through zero velocity, so an
 /// ODE integrator can step across velocity reversals (for simulation, not identification).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SmoothStribeck<T, const N: usize> {
     /// Parameters of each joint.
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            with = "observer_core::serde_array",
+            bound(
+                serialize = "T: serde::Serialize",
+                deserialize = "T: serde::Deserialize<'de> + Scalar"
+            )
+        )
+    )]
     pub joints: [StribeckParams<T>; N],
     /// Velocity scale ε of the tanh, rad/s (e.g. 1e-3).
     pub epsilon: T,
+}
+
+impl<T: Scalar, const N: usize> SmoothStribeck<T, N> {
+    /// No friction on any joint, with the sign smoothed over `epsilon`.
+    pub fn none(epsilon: T) -> Self {
+        Self {
+            joints: [StribeckParams::zero(); N],
+            epsilon,
+        }
+    }
+
+    /// Checks every joint's parameters ([`StribeckParams::validate`]) and ε finite and > 0
+    /// (ε = 0 makes q̇/ε a NaN at rest, and every residual with it).
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the coefficient (and joint) and the value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for (i, j) in self.joints.iter().enumerate() {
+            j.validate(i + 1)?;
+        }
+        if self.epsilon.is_finite() && self.epsilon > T::zero() {
+            Ok(())
+        } else {
+            Err(ConfigError::OutOfRange {
+                field: "epsilon",
+                value: self.epsilon.as_f64(),
+                expected: "a finite velocity scale > 0 (rad/s)",
+            })
+        }
+    }
 }
 
 impl<T: Scalar, const N: usize> JointFriction<T, N> for SmoothStribeck<T, N> {
@@ -119,6 +206,25 @@ pub struct PaperFrictionParams<T> {
     pub lambda3: T,
     /// λ₄, s/rad.
     pub lambda4: T,
+}
+
+impl<T: Scalar> PaperFrictionParams<T> {
+    /// The same law as Eq. 35 parameters (σ = 1): F_c = λ₁, F_v = λ₂, F_s = λ₃, q̇_s = 1/λ₄.
+    /// Without a Stribeck term (λ₃ = 0) q̇_s is irrelevant and set to 1 rad/s; with one, a
+    /// λ₄ ≤ 0 gives a q̇_s that [`StribeckParams::validate`] refuses (never a silent stand-in).
+    pub fn to_stribeck(&self) -> StribeckParams<T> {
+        StribeckParams {
+            coulomb: self.lambda1,
+            viscous: self.lambda2,
+            stribeck: self.lambda3,
+            stribeck_velocity: if self.lambda3 == T::zero() {
+                T::one()
+            } else {
+                T::one() / self.lambda4
+            },
+            shape: T::one(),
+        }
+    }
 }
 
 /// The paper's Eq. 36, F = λ₁ + λ₂q̇ + λ₃e^{−λ₄q̇}, fitted for q̇ > 0. Read literally it is not a

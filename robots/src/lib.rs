@@ -16,6 +16,7 @@ pub mod dh;
 pub mod forward_dynamics;
 pub mod friction;
 pub mod friction_id;
+pub mod inertial;
 pub mod inertial_id;
 pub mod kinematics;
 pub mod lanes;

@@ -4,12 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
-use observer_core::{CalibrationOptions, SupervisorOptions};
+use observer_core::CalibrationOptions;
+use robots::friction::SmoothStribeck;
+use robots::inertial::InertialParameters;
 use tauwatch::log::{read_labels, read_log_with, Label, Sample};
-use tauwatch::replay::{calibrate, calibrate_startup, PUSH_GUARD_S};
+use tauwatch::replay::{calibrate, calibrate_startup, FRICTION_SIGN_SCALE, PUSH_GUARD_S};
 use tauwatch::settings::{
-    model_section, CalibrationSection, DecisionSection, DetectorFile, FilterSection, FrictionFile,
-    FrictionSection, RobotSection, StartupSection, ThresholdSection,
+    CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 
 use super::common::{write_atomic, CliError, CliResult, InputArgs, RobotArgs};
@@ -69,8 +70,8 @@ pub fn run(args: &Args) -> CliResult<()> {
     let section = args.input.section(None);
     let map = args.input.column_map(None)?;
     let friction = match &args.friction {
-        Some(p) => FrictionFile::read(p)?.model(),
-        None => FrictionSection::none(),
+        Some(p) => FrictionFile::read(p)?.model(FRICTION_SIGN_SCALE),
+        None => SmoothStribeck::none(FRICTION_SIGN_SCALE),
     };
     let mut logs: Vec<(Vec<Sample<6>>, Vec<Label>, PathBuf)> = Vec::new();
     for p in &args.free {
@@ -95,7 +96,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
         .collect();
     let options = CalibrationOptions::default();
-    let fr = friction.model();
+    let fr = friction;
     let cal = calibrate(base, fr, dt, &refs, options)?;
     let startup = if args.startup {
         let free: Vec<&[Sample<6>]> = logs
@@ -109,22 +110,11 @@ pub fn run(args: &Args) -> CliResult<()> {
     };
     let c = &cal.calibration;
     let margins = c.margins();
-    let defaults = SupervisorOptions::<f64, 6>::new(
-        nalgebra::SVector::repeat(1.0),
-        nalgebra::SVector::repeat(1.0),
-    );
-    let finite = |v: nalgebra::SVector<f64, 6>| -> [f64; 6] {
-        std::array::from_fn(|i| {
-            if v[i].is_finite() && v[i] < 1e9 {
-                v[i]
-            } else {
-                1e9
-            }
-        })
-    };
+    let finite =
+        |v: nalgebra::SVector<f64, 6>| v.map(|x| if x.is_finite() && x < 1e9 { x } else { 1e9 });
     let file = DetectorFile {
         robot: RobotSection {
-            builtin: args.robot.robot.map(|r| r.name().to_string()),
+            builtin: args.robot.robot,
             urdf: args
                 .robot
                 .urdf
@@ -132,45 +122,15 @@ pub fn run(args: &Args) -> CliResult<()> {
                 .map(|u| std::fs::canonicalize(u).unwrap_or_else(|_| u.clone())),
         },
         dt,
-        filters: FilterSection {
-            lpob_hz: filters::paper::LPOB_CUTOFF_HZ,
-            bpob_low_hz: filters::paper::BPOB_LOW_HZ,
-            bpob_high_hz: filters::paper::BPOB_HIGH_HZ,
-            impact_band_hz: observer_core::IMPACT_BAND_HZ,
-        },
+        filters: FilterSection::default(),
         friction,
-        model: cal.inertial.as_ref().map(|_| model_section(&cal.model)),
-        thresholds: ThresholdSection {
-            lpob_rest: c.lpob.rest.into(),
-            lpob_moving: c.lpob.moving.into(),
-            impact_rest: c.impact.rest.into(),
-            impact_moving: c.impact.moving.into(),
-        },
-        decision: DecisionSection {
-            impact_ratio: defaults.impact_ratio,
-            upgrade_window: defaults.upgrade_window,
-            release_fraction: defaults.release_fraction,
-            release_time: defaults.release_time,
-            warmup: c.warmup,
-            standstill_speed: c.joint_states.standstill_speed,
-            transition_hold: c.joint_states.transition_hold,
-            isolation_window: defaults.isolation.window,
-            isolation_margin: defaults.isolation.margin,
-            isolation_relative: defaults.isolation.relative,
-            isolation_collision_relative: defaults.isolation.collision_relative,
-            isolation_min_torque: defaults.isolation.min_torque,
-            pause_after: defaults.pause_after,
-            resume_after: defaults.resume_after,
-            reaction: "stop".into(),
-        },
-        startup: startup.as_ref().map(|s| StartupSection {
-            a: s.a,
-            b: s.b,
-            w: s.options.w.into(),
-            g: s.options.g.into(),
-            window: s.options.window,
-        }),
-        input: (section.format != "csv" || section.resample.is_some()).then_some(section),
+        model: cal
+            .inertial
+            .as_ref()
+            .map(|_| InertialParameters::of_chain(&cal.model)),
+        supervisor: c.supervisor_options(),
+        startup: startup.as_ref().map(|s| s.options),
+        input: (section.format != LogFormat::Csv || section.resample.is_some()).then_some(section),
         calibration: Some(CalibrationSection {
             logs: logs
                 .iter()
@@ -182,7 +142,9 @@ pub fn run(args: &Args) -> CliResult<()> {
             impact_margin_moving: finite(margins.impact.moving),
         }),
     };
-    let text = file.to_toml();
+    let text = file
+        .to_toml()
+        .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
     write_atomic(&args.output, text.as_bytes())?;
     DetectorFile::read(&args.output)?; // what observe will read must load
     say!(
@@ -212,8 +174,8 @@ pub fn run(args: &Args) -> CliResult<()> {
     row("N1 moving (N·m)", c.lpob.moving.as_slice());
     row("N2 rest (N·m)", c.impact.rest.as_slice());
     row("N2 moving (N·m)", c.impact.moving.as_slice());
-    row("margin N1 rest", &finite(margins.lpob.rest));
-    row("margin N1 moving", &finite(margins.lpob.moving));
+    row("margin N1 rest", finite(margins.lpob.rest).as_slice());
+    row("margin N1 moving", finite(margins.lpob.moving).as_slice());
     if let Some(s) = &startup {
         say!(
             "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s²",

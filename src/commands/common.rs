@@ -3,10 +3,10 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
-use robots::{builtin, SerialChain};
+use clap::Args;
+use robots::SerialChain;
 use tauwatch::log::ColumnMap;
-use tauwatch::settings::InputSection;
+use tauwatch::settings::{InputSection, LogFormat};
 
 /// A command-line error: one line, already naming the file, line and column where it applies.
 #[derive(Debug)]
@@ -39,43 +39,7 @@ from_error!(
 /// The result of a subcommand.
 pub type CliResult<T> = Result<T, CliError>;
 
-/// Built-in arms.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Robot {
-    /// Universal Robots UR5.
-    Ur5,
-    /// Universal Robots UR10.
-    Ur10,
-    /// PUMA 560 (Armstrong, Khatib, Burdick 1986).
-    Puma560,
-}
-
-impl Robot {
-    pub fn name(self) -> &'static str {
-        match self {
-            Robot::Ur5 => "ur5",
-            Robot::Ur10 => "ur10",
-            Robot::Puma560 => "puma560",
-        }
-    }
-
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "ur5" => Some(Robot::Ur5),
-            "ur10" => Some(Robot::Ur10),
-            "puma560" => Some(Robot::Puma560),
-            _ => None,
-        }
-    }
-
-    pub fn model(self) -> SerialChain<f64, 6> {
-        match self {
-            Robot::Ur5 => builtin::UR5,
-            Robot::Ur10 => builtin::UR10,
-            Robot::Puma560 => builtin::puma560(),
-        }
-    }
-}
+pub use tauwatch::settings::BuiltinArm as Robot;
 
 /// `--robot` or `--urdf`.
 #[derive(Args, Clone, Debug)]
@@ -107,22 +71,12 @@ impl RobotArgs {
     }
 }
 
-/// Log layouts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// `t,q1..q6,qd1..qd6,tau1..tau6` (comma separated).
-    Csv,
-    /// The UR RTDE recorder: space separated, timestamp, actual_q_i, actual_qd_i,
-    /// actual_current_i (needs --gear-ratio and --torque-constant).
-    Rtde,
-}
-
 /// How to read the logs.
 #[derive(Args, Clone, Debug)]
 pub struct InputArgs {
     /// Log layout (a config's [input] section can also give a custom column mapping).
     #[arg(long, value_enum)]
-    pub format: Option<Format>,
+    pub format: Option<LogFormat>,
     /// Gear ratios n_har of joints 1..6, comma separated (logs of motor currents).
     #[arg(long, value_delimiter = ',')]
     pub gear_ratio: Option<Vec<f64>>,
@@ -140,16 +94,12 @@ impl InputArgs {
     pub fn section(&self, base: Option<&InputSection>) -> InputSection {
         let mut s = base.cloned().unwrap_or_else(InputSection::csv);
         if let Some(f) = self.format {
-            s.format = match f {
-                Format::Csv => "csv",
-                Format::Rtde => "rtde",
-            }
-            .into();
+            s.format = f;
         }
         let six = |v: &Option<Vec<f64>>| {
             v.as_ref()
                 .filter(|v| v.len() == 6)
-                .map(|v| std::array::from_fn(|i| v[i]))
+                .map(|v| nalgebra::SVector::<f64, 6>::from_column_slice(v))
         };
         if let Some(g) = six(&self.gear_ratio) {
             s.gear_ratio = Some(g);

@@ -2,7 +2,6 @@
 //! from constant-velocity sweeps of single joints.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
@@ -11,6 +10,7 @@ use robots::friction_id::{
     SweepOptions,
 };
 use tauwatch::log::LogReader;
+use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFriction};
 
 use super::common::{log_name, write_atomic, CliError, CliResult, InputArgs, RobotArgs};
 
@@ -85,16 +85,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         e.0.extend(levels);
         e.1.push(log_name(path));
     }
-    let mut text = String::new();
-    let _ = writeln!(
-        text,
-        "# tauwatch friction model, written by `tauwatch identify-friction` (paper Sect. 4.2)."
-    );
-    let _ = writeln!(text, "# Per joint: Eq. 40 on each constant-velocity level (half the forward − backward mean torque),");
-    let _ = writeln!(
-        text,
-        "# then Coulomb + viscous by linear least squares and Eq. 36 by Levenberg–Marquardt."
-    );
+    let mut file = FrictionFile { joint: Vec::new() };
     say!(
         "{:>5} {:>6} {:>10} {:>12} {:>9}   {:>8} {:>8} {:>8} {:>8} {:>9}   kept",
         "joint",
@@ -142,35 +133,31 @@ pub fn run(args: &Args) -> CliResult<()> {
             lin.viscous,
             lin.rms_residual,
         );
-        let _ = writeln!(text, "\n[[joint]]  # from {}", logs.join(", "));
-        let _ = writeln!(text, "joint = {}  # 1-based", joint + 1);
-        let _ = writeln!(text, "model = \"{model}\"  # the model the observer compensates with: coulomb_viscous or stribeck");
-        let _ = writeln!(text, "coulomb = {:?}  # F_c, N·m", lin.coulomb);
-        let _ = writeln!(text, "viscous = {:?}  # F_v, N·m·s/rad", lin.viscous);
-        let _ = writeln!(
-            text,
-            "rms_linear = {:?}  # RMS residual of the Coulomb + viscous fit over the levels, N·m",
-            lin.rms_residual
-        );
-        if let Some(s) = &st {
-            if l.iter().all(|v| v.is_finite()) && s.rms_residual.is_finite() {
-                let _ = writeln!(text, "stribeck = [{:?}, {:?}, {:?}, {:?}]  # Eq. 36 λ1 (N·m), λ2 (N·m·s/rad), λ3 (N·m), λ4 (s/rad)", l[0], l[1], l[2], l[3]);
-                let _ = writeln!(
-                    text,
-                    "rms_stribeck = {:?}  # RMS residual of the Eq. 36 fit, N·m",
-                    s.rms_residual
-                );
-            }
-        }
-        let _ = writeln!(
-            text,
-            "levels = {}  # constant-velocity levels used",
-            levels.len()
-        );
+        let fitted = st
+            .as_ref()
+            .filter(|s| l.iter().all(|v| v.is_finite()) && s.rms_residual.is_finite());
+        file.joint.push(JointFriction {
+            joint: joint + 1,
+            logs: logs.clone(),
+            model: if keep {
+                FrictionModelKind::Stribeck
+            } else {
+                FrictionModelKind::CoulombViscous
+            },
+            coulomb: lin.coulomb,
+            viscous: lin.viscous,
+            rms_linear: lin.rms_residual,
+            stribeck: fitted.map(|_| nalgebra::Vector4::from(l)),
+            rms_stribeck: fitted.map(|s| s.rms_residual),
+            levels: levels.len(),
+        });
     }
+    let text = file
+        .to_toml()
+        .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
     write_atomic(&args.output, text.as_bytes())?;
     // Read back what was written: the file must load as `calibrate --friction` will load it.
-    tauwatch::settings::FrictionFile::read(&args.output)?;
+    FrictionFile::read(&args.output)?;
     say!("wrote {}", args.output.display());
     Ok(())
 }

@@ -8,14 +8,16 @@ use clap::Args as ClapArgs;
 use filters::{BandPass2, LowPass1};
 use nalgebra::SVector;
 use observer_core::{CollisionMonitor, Episode, EpisodeKind, ObserverOptions, SupervisorOptions};
+use robots::friction::SmoothStribeck;
 use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::read_ahead::ReadAhead;
-use tauwatch::replay::Monitor6;
-use tauwatch::settings::{DetectorFile, FrictionFile, FrictionSection};
+use tauwatch::replay::{Monitor6, FRICTION_SIGN_SCALE};
+use tauwatch::report::events_json;
+use tauwatch::settings::{DetectorFile, FrictionFile};
 
 use super::common::{
-    log_name, write_atomic, write_png_atomic, CliError, CliResult, InputArgs, Robot, RobotArgs,
+    log_name, write_atomic, write_png_atomic, CliError, CliResult, InputArgs, RobotArgs,
 };
 
 /// Replay logs through the detector: one line per episode (kind, start, detection and end
@@ -52,7 +54,7 @@ pub struct Args {
 /// Everything a replay needs, resolved from the config and the flags.
 struct Setup {
     model: robots::SerialChain<f64, 6>,
-    friction: FrictionSection,
+    friction: SmoothStribeck<f64, 6>,
     dt: Option<f64>,
     lowpass_hz: f64,
     band: (f64, f64),
@@ -70,9 +72,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
     let base = match (args.robot.model()?, &cfg) {
         (Some(m), _) => m,
         (None, Some(c)) => match (&c.robot.builtin, &c.robot.urdf) {
-            (Some(b), _) => Robot::parse(b)
-                .ok_or_else(|| CliError(format!("config robot.builtin = `{b}`: expected ur5, ur10 or puma560")))?
-                .model(),
+            (Some(b), _) => b.model(),
             (None, Some(u)) => robots::SerialChain::<f64, 6>::from_urdf_file(u)
                 .map_err(|e| CliError(format!("{}: {e}", u.display())))?,
             (None, None) => return Err(CliError("config has no robot".into())),
@@ -86,12 +86,12 @@ fn setup(args: &Args) -> CliResult<Setup> {
         _ => base,
     };
     let friction = match (&args.friction, &cfg) {
-        (Some(p), _) => FrictionFile::read(p)?.model(),
+        (Some(p), _) => FrictionFile::read(p)?.model(FRICTION_SIGN_SCALE),
         (None, Some(c)) => c.friction,
-        (None, None) => FrictionSection::none(),
+        (None, None) => SmoothStribeck::none(FRICTION_SIGN_SCALE),
     };
     let mut supervisor = match &cfg {
-        Some(c) => c.supervisor_options().map_err(CliError)?,
+        Some(c) => c.supervisor,
         None => match (args.lpob_threshold, args.impact_threshold) {
             (Some(a), Some(b)) => SupervisorOptions::new(SVector::repeat(a), SVector::repeat(b)),
             _ => {
@@ -129,7 +129,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
             .as_ref()
             .map_or(observer_core::IMPACT_BAND_HZ, |c| c.filters.impact_band_hz),
         supervisor,
-        startup: cfg.as_ref().and_then(|c| c.startup_options()),
+        startup: cfg.as_ref().and_then(|c| c.startup),
         map,
     })
 }
@@ -141,7 +141,7 @@ fn monitor(s: &Setup, dt: f64) -> CliResult<Monitor6> {
         .map_err(|e| CliError(format!("filters.bpob: {e}")))?;
     let m = CollisionMonitor::new(
         ChainDynamics::new(s.model),
-        s.friction.model(),
+        s.friction,
         l,
         b,
         ObserverOptions::new(dt),
@@ -306,7 +306,7 @@ fn replay_log(
         t.persist(p).map_err(|e| csv_error(p, e.error))?;
     }
     if let Some(dir) = out {
-        let json = events_json(&[(name.clone(), episodes.clone())]);
+        let json = events_json([(Some(name.as_str()), episodes.as_slice())]);
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
         if let Some(env) = &envelope {
             write_png_atomic(dir, &name, |p| {
@@ -321,25 +321,6 @@ fn replay_log(
         episodes,
         faults,
     })
-}
-
-/// `{"events": [...]}`, one entry per episode, each with its log's name.
-fn events_json(logs: &[(String, Vec<Episode<f64, 6>>)]) -> String {
-    let mut events = Vec::new();
-    for (name, eps) in logs {
-        for e in eps {
-            let mut s = String::new();
-            let _ = e.write_json(&mut s);
-            let mut v: serde_json::Value =
-                serde_json::from_str(&s).unwrap_or(serde_json::Value::Null);
-            if let Some(o) = v.as_object_mut() {
-                o.insert("log".into(), serde_json::Value::String(name.clone()));
-            }
-            events.push(v);
-        }
-    }
-    let doc = serde_json::json!({ "events": events });
-    serde_json::to_string_pretty(&doc).unwrap_or_else(|_| "{\"events\":[]}".into()) + "\n"
 }
 
 /// Runs the command.
@@ -376,11 +357,10 @@ pub fn run(args: &Args) -> CliResult<()> {
         all.push(o);
     }
     if args.json {
-        let logs: Vec<(String, Vec<Episode<f64, 6>>)> = all
+        let logs = all
             .iter()
-            .map(|o| (o.name.clone(), o.episodes.clone()))
-            .collect();
-        say_raw!("{}", events_json(&logs));
+            .map(|o| (Some(o.name.as_str()), o.episodes.as_slice()));
+        say_raw!("{}", events_json(logs));
         return Ok(());
     }
     say!("\nsummary");

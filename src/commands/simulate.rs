@@ -106,16 +106,9 @@ fn report(dir: &Path, sc: &Scenario, o: &tauwatch::scenarios::Outcome) -> CliRes
     }
     episodes.extend(m.finish());
     write_atomic(&dir.join(format!("{}.csv", sc.name)), csv.as_bytes())?;
-    let mut events = Vec::new();
-    for e in &episodes {
-        let mut j = String::new();
-        let _ = e.write_json(&mut j);
-        events.push(serde_json::from_str::<serde_json::Value>(&j).unwrap_or_default());
-    }
-    let doc = serde_json::json!({ "events": events });
     write_atomic(
         &dir.join(format!("{}.events.json", sc.name)),
-        (serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n").as_bytes(),
+        tauwatch::report::events_json([(None, episodes.as_slice())]).as_bytes(),
     )?;
     write_png_atomic(dir, &sc.name, |p| {
         tauwatch::plot::plot(p, &sc.name, &env, &episodes)

@@ -2,7 +2,8 @@
 //! negative timing or an unstable filter would fail silently in the loop, so the constructors
 //! reject them with an error naming the field and the value.
 
-use crate::{DiscretizeError, Scalar};
+use crate::discretize::DiscretizeError;
+use crate::scalar::Scalar;
 
 /// Why a filter, observer, supervisor or monitor could not be built.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -27,6 +28,18 @@ pub enum ConfigError {
         joint: usize,
         /// The value given.
         value: f64,
+    },
+    /// A per-joint setting is outside its range.
+    #[error("{field}[{joint}] = {value}: expected {expected}")]
+    JointOutOfRange {
+        /// The option's name.
+        field: &'static str,
+        /// The joint, 1-based.
+        joint: usize,
+        /// The value given.
+        value: f64,
+        /// What was expected, in words.
+        expected: &'static str,
     },
     /// A scalar setting is outside its range.
     #[error("{field} = {value}: expected {expected}")]

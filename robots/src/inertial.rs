@@ -1,0 +1,208 @@
+//! The inertial parameters of an arm's bodies apart from its kinematics: what a model
+//! correction changes (`tauwatch calibrate` writes them as `[model]` of `detector.toml`) and
+//! what is checked before a model is used.
+
+use nalgebra::{Matrix3, Vector3};
+use observer_core::{ConfigError, Scalar};
+
+use crate::chain::SerialChain;
+
+/// One body's mass, centre of mass and rotational inertia.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct BodyInertia<T: Scalar> {
+    /// kg.
+    pub mass: T,
+    /// Centre of mass in the body's frame, m.
+    pub com: Vector3<T>,
+    /// Rotational inertia about the centre of mass, body-frame axes, kg·m²:
+    /// xx, yy, zz, xy, xz, yz (the URDF's order).
+    pub inertia: [T; 6],
+}
+
+impl<T: Scalar> Default for BodyInertia<T> {
+    fn default() -> Self {
+        Self {
+            mass: T::zero(),
+            com: Vector3::zeros(),
+            inertia: [T::zero(); 6],
+        }
+    }
+}
+
+/// Largest credible distance of a body's centre of mass from its joint frame, m: farther than
+/// any industrial arm's link, near enough that a unit slip (mm for m) is caught.
+pub const MAX_COM_DISTANCE: f64 = 10.0;
+
+/// How far the largest principal moment may exceed the sum of the other two, relative: the
+/// UR5 sessions' corrected wrist body exceeds it by 0.1 %.
+pub const TRIANGLE_SLACK: f64 = 0.05;
+
+impl<T: Scalar> BodyInertia<T> {
+    /// The inertia as a symmetric matrix.
+    pub fn inertia_matrix(&self) -> Matrix3<T> {
+        let [xx, yy, zz, xy, xz, yz] = self.inertia;
+        Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+    }
+
+    /// Checks body `joint` (1-based) is physical: mass finite and > 0, the centre of mass
+    /// finite and within [`MAX_COM_DISTANCE`], the inertia finite and positive definite with
+    /// principal moments obeying the triangle inequality to within [`TRIANGLE_SLACK`] (a rigid
+    /// body's obey it exactly; a least-squares correction of a body the logs barely excite
+    /// can overshoot it slightly without harm, while a matrix far outside it cannot be any mass
+    /// distribution and says the file is wrong).
+    ///
+    /// # Errors
+    /// [`ConfigError::JointOutOfRange`] naming the parameter, the body and the value.
+    pub fn validate(&self, joint: usize) -> Result<(), ConfigError> {
+        let bad = |field: &'static str, value: f64, expected: &'static str| {
+            Err(ConfigError::JointOutOfRange {
+                field,
+                joint,
+                value,
+                expected,
+            })
+        };
+        if !(self.mass.is_finite() && self.mass > T::zero()) {
+            return bad("mass", self.mass.as_f64(), "a finite mass > 0 (kg)");
+        }
+        let d = self.com.norm();
+        if !(d.is_finite() && d.as_f64() <= MAX_COM_DISTANCE) {
+            return bad(
+                "com",
+                d.as_f64(),
+                "a centre of mass within 10 m of the joint frame (distance shown, m)",
+            );
+        }
+        if let Some(x) = self.inertia.iter().find(|x| !x.is_finite()) {
+            return bad("inertia", x.as_f64(), "finite entries (kg·m²)");
+        }
+        let eig = self.inertia_matrix().symmetric_eigenvalues();
+        let min = eig.min();
+        if !(min > T::zero()) {
+            return bad(
+                "inertia",
+                min.as_f64(),
+                "a positive definite inertia (smallest principal moment shown, kg·m²)",
+            );
+        }
+        for i in 0..3 {
+            let others = eig[(i + 1) % 3] + eig[(i + 2) % 3];
+            if eig[i] > others * T::of_f64(1.0 + TRIANGLE_SLACK) {
+                return bad(
+                    "inertia",
+                    eig[i].as_f64(),
+                    "principal moments obeying the triangle inequality (the largest shown, kg·m²)",
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The inertial parameters of every body of an `N`-joint arm, base to tip.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct InertialParameters<T: Scalar, const N: usize> {
+    /// Body i (0-based) is moved by joint i + 1.
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            with = "observer_core::serde_array",
+            bound(
+                serialize = "T: serde::Serialize",
+                deserialize = "T: serde::Deserialize<'de>"
+            )
+        )
+    )]
+    pub bodies: [BodyInertia<T>; N],
+}
+
+impl<T: Scalar, const N: usize> InertialParameters<T, N> {
+    /// The parameters of a model.
+    pub fn of_chain(chain: &SerialChain<T, N>) -> Self {
+        Self {
+            bodies: core::array::from_fn(|i| {
+                let j = &chain.joints[i];
+                let m = &j.inertia;
+                BodyInertia {
+                    mass: j.mass,
+                    com: j.com,
+                    inertia: [
+                        m[(0, 0)],
+                        m[(1, 1)],
+                        m[(2, 2)],
+                        m[(0, 1)],
+                        m[(0, 2)],
+                        m[(1, 2)],
+                    ],
+                }
+            }),
+        }
+    }
+
+    /// `chain` with these inertial parameters (its kinematics kept).
+    pub fn apply_to(&self, chain: &SerialChain<T, N>) -> SerialChain<T, N> {
+        let mut m = *chain;
+        for (j, b) in m.joints.iter_mut().zip(&self.bodies) {
+            j.mass = b.mass;
+            j.com = b.com;
+            j.inertia = b.inertia_matrix();
+        }
+        m
+    }
+
+    /// Checks every body ([`BodyInertia::validate`]).
+    ///
+    /// # Errors
+    /// The first body's error.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for (i, b) in self.bodies.iter().enumerate() {
+            b.validate(i + 1)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtin;
+
+    /// The UR5's own parameters pass, and a round trip through the chain is exact.
+    #[test]
+    fn ur5_round_trips_and_validates() {
+        let ur5 = builtin::UR5;
+        let p = InertialParameters::of_chain(&ur5);
+        assert_eq!(p.apply_to(&ur5), ur5);
+        assert_eq!(p.validate(), Ok(()));
+    }
+
+    /// Each unphysical body is refused, naming the parameter and the body.
+    #[test]
+    fn unphysical_bodies_are_refused() {
+        let base = InertialParameters::of_chain(&builtin::UR5);
+        let cases: [(&str, fn(&mut BodyInertia<f64>)); 6] = [
+            ("mass", |b| b.mass = 0.0),
+            ("mass", |b| b.mass = f64::NAN),
+            ("com", |b| b.com.x = 1e6),
+            ("inertia", |b| b.inertia[0] = -1.0),
+            ("inertia", |b| b.inertia[3] = f64::INFINITY),
+            ("inertia", |b| b.inertia = [1.0, 0.1, 0.1, 0.0, 0.0, 0.0]),
+        ];
+        for (field, break_it) in cases {
+            let mut p = base;
+            break_it(&mut p.bodies[2]);
+            match p.validate() {
+                Err(ConfigError::JointOutOfRange {
+                    field: f, joint, ..
+                }) => {
+                    assert_eq!((f, joint), (field, 3));
+                }
+                other => panic!("{field}: expected an error on body 3, got {other:?}"),
+            }
+        }
+    }
+}

@@ -1,0 +1,195 @@
+//! `detector.toml`: everything `tauwatch observe` needs, on the library's own types.
+
+use std::path::Path;
+
+use nalgebra::SVector;
+use observer_core::{StartupOptions, SupervisorOptions};
+use robots::friction::SmoothStribeck;
+use robots::inertial::InertialParameters;
+use robots::SerialChain;
+use serde::{Deserialize, Serialize};
+
+use super::{read_toml, InputSection, RobotSection, SettingsError};
+
+/// `[filters]`, Hz.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilterSection {
+    /// LPOB cut-off.
+    pub lpob_hz: f64,
+    /// BPOB lower edge.
+    pub bpob_low_hz: f64,
+    /// BPOB upper edge.
+    pub bpob_high_hz: f64,
+    /// Corner of the impact band's extra high-pass.
+    pub impact_band_hz: f64,
+}
+
+impl Default for FilterSection {
+    /// The paper's filters (Sect. 5.2–5.3) and the impact band's 10 Hz.
+    fn default() -> Self {
+        Self {
+            lpob_hz: filters::paper::LPOB_CUTOFF_HZ,
+            bpob_low_hz: filters::paper::BPOB_LOW_HZ,
+            bpob_high_hz: filters::paper::BPOB_HIGH_HZ,
+            impact_band_hz: observer_core::IMPACT_BAND_HZ,
+        }
+    }
+}
+
+/// `[calibration]`: the margins left on the calibration data (read back for information only).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationSection {
+    /// The logs calibrated on.
+    #[serde(default)]
+    pub logs: Vec<String>,
+    /// N1 ÷ collision-free LPOB peak, at rest.
+    #[serde(with = "observer_core::serde_array::vector")]
+    pub lpob_margin_rest: SVector<f64, 6>,
+    /// N1 ÷ collision-free LPOB peak, moving.
+    #[serde(with = "observer_core::serde_array::vector")]
+    pub lpob_margin_moving: SVector<f64, 6>,
+    /// N2 ÷ collision-free and push impact-band peak, at rest.
+    #[serde(with = "observer_core::serde_array::vector")]
+    pub impact_margin_rest: SVector<f64, 6>,
+    /// N2 ÷ collision-free and push impact-band peak, moving.
+    #[serde(with = "observer_core::serde_array::vector")]
+    pub impact_margin_moving: SVector<f64, 6>,
+}
+
+/// `detector.toml`: each section is a library type, so a new option of the supervisor, the
+/// friction model or the start-up correction is in the file as soon as it is in the type.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DetectorFile {
+    /// Sample period, s.
+    pub dt: f64,
+    /// The arm.
+    pub robot: RobotSection,
+    /// Filters.
+    pub filters: FilterSection,
+    /// Friction compensation.
+    pub friction: SmoothStribeck<f64, 6>,
+    /// Corrected inertial parameters (absent: the URDF's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<InertialParameters<f64, 6>>,
+    /// Thresholds, distinction, episodes, joint states, isolation and reactions.
+    pub supervisor: SupervisorOptions<f64, 6>,
+    /// Eq. 34, if enabled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub startup: Option<StartupOptions<f64, 6>>,
+    /// Log layout.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<InputSection>,
+    /// Margins on the calibration logs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<CalibrationSection>,
+}
+
+impl DetectorFile {
+    /// Reads a detector file and validates every section once, here: the robot, the period,
+    /// the filters, the friction model, the inertial parameters, the supervisor, the start-up
+    /// correction and the input layout.
+    ///
+    /// # Errors
+    /// [`SettingsError`] naming the file, the key and the value.
+    pub fn read(path: &Path) -> Result<Self, SettingsError> {
+        let mut d: Self = read_toml(path)?;
+        if let Some(u) = &d.robot.urdf {
+            if u.is_relative() {
+                let base = path.parent().unwrap_or(Path::new("."));
+                d.robot.urdf = Some(base.join(u));
+            }
+        }
+        d.validate(path)?;
+        Ok(d)
+    }
+
+    /// Checks every section (what [`DetectorFile::read`] runs); `path` names the file in errors.
+    ///
+    /// # Errors
+    /// [`SettingsError`] naming the file, the key and the value.
+    pub fn validate(&self, path: &Path) -> Result<(), SettingsError> {
+        let invalid = |key: &str, message: String| SettingsError::Invalid {
+            file: path.into(),
+            key: key.into(),
+            message,
+        };
+        let config = |section: &'static str| {
+            move |source: observer_core::ConfigError| SettingsError::Config {
+                file: path.into(),
+                section,
+                source,
+            }
+        };
+        if self.robot.builtin.is_some() == self.robot.urdf.is_some() {
+            return Err(invalid(
+                "robot",
+                "give exactly one of builtin = \"ur5|ur10|puma560\" and urdf = \"FILE\"".into(),
+            ));
+        }
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
+            return Err(invalid(
+                "dt",
+                format!("{}: expected a period > 0 s", self.dt),
+            ));
+        }
+        let f = &self.filters;
+        for (key, v) in [
+            ("filters.lpob_hz", f.lpob_hz),
+            ("filters.bpob_low_hz", f.bpob_low_hz),
+            ("filters.bpob_high_hz", f.bpob_high_hz),
+            ("filters.impact_band_hz", f.impact_band_hz),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(invalid(key, format!("{v}: expected a frequency > 0 Hz")));
+            }
+        }
+        if !(f.bpob_low_hz < f.bpob_high_hz) {
+            return Err(invalid(
+                "filters.bpob_low_hz",
+                format!(
+                    "{}: expected below bpob_high_hz = {}",
+                    f.bpob_low_hz, f.bpob_high_hz
+                ),
+            ));
+        }
+        self.friction.validate().map_err(config("friction"))?;
+        if let Some(m) = &self.model {
+            m.validate().map_err(config("model"))?;
+        }
+        self.supervisor.validate().map_err(config("supervisor"))?;
+        if let Some(s) = &self.startup {
+            s.validate().map_err(config("startup"))?;
+        }
+        if let Some(i) = &self.input {
+            i.column_map()
+                .map_err(|m| invalid("input", m))
+                .map(|_| ())?;
+        }
+        Ok(())
+    }
+
+    /// Applies the `[model]` correction to the URDF's model.
+    pub fn apply_model(&self, base: &SerialChain<f64, 6>) -> SerialChain<f64, 6> {
+        match &self.model {
+            Some(c) => c.apply_to(base),
+            None => *base,
+        }
+    }
+
+    /// The file's text, a comment per key ([`super::docs`]).
+    ///
+    /// # Errors
+    /// What `toml_edit` reports for a value TOML cannot hold.
+    pub fn to_toml(&self) -> Result<String, toml_edit::ser::Error> {
+        super::docs::commented(
+            self,
+            "tauwatch detector settings, written by `tauwatch calibrate`.\n\
+             Read by `tauwatch observe --config`; every key is required unless marked optional.\n\
+             Per-joint arrays list joints 1..6.",
+            super::docs::DETECTOR_FILE,
+        )
+    }
+}

@@ -1,0 +1,175 @@
+//! `[input]`: where the quantities are in a log, with the layouts the program knows by name.
+
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+use crate::log::{ColumnMap, Effort};
+
+/// A log layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LogFormat {
+    /// `t,q1..q6,qd1..qd6,tau1..tau6` (comma separated).
+    Csv,
+    /// The UR RTDE recorder: space separated, timestamp, actual_q_i, actual_qd_i,
+    /// actual_current_i (needs the gear ratios and torque constants).
+    Rtde,
+    /// Any layout, by the column patterns of `[input]` (a config file only).
+    Custom,
+}
+
+/// `[input]`: the log layout.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSection {
+    /// The layout.
+    pub format: LogFormat,
+    /// Custom layout: delimiter (one character).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delimiter: Option<String>,
+    /// Custom: time column.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
+    /// Custom: seconds per time unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_scale: Option<f64>,
+    /// Custom: position pattern (`{j}` 1-based, `{i}` 0-based).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<String>,
+    /// Custom: velocity pattern; absent: derived from q.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<String>,
+    /// Custom: torque pattern.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau: Option<String>,
+    /// Custom: current pattern (needs the motor model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current: Option<String>,
+    /// n_har per joint (current logs).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "observer_core::serde_array::vector::option"
+    )]
+    pub gear_ratio: Option<SVector<f64, 6>>,
+    /// K_dri per joint, N·m/A (current logs).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "observer_core::serde_array::vector::option"
+    )]
+    pub torque_constant: Option<SVector<f64, 6>>,
+    /// Largest relative deviation of a time step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_tolerance: Option<f64>,
+    /// Resample irregular logs onto this period, s (linear interpolation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resample: Option<f64>,
+}
+
+impl InputSection {
+    /// The sessions' CSV layout.
+    pub fn csv() -> Self {
+        Self {
+            format: LogFormat::Csv,
+            delimiter: None,
+            time: None,
+            time_scale: None,
+            q: None,
+            qd: None,
+            tau: None,
+            current: None,
+            gear_ratio: None,
+            torque_constant: None,
+            dt_tolerance: None,
+            resample: None,
+        }
+    }
+
+    /// The column map.
+    ///
+    /// # Errors
+    /// A message naming the missing or bad field.
+    pub fn column_map(&self) -> Result<ColumnMap, String> {
+        let motor = || -> Result<(Vec<f64>, Vec<f64>), String> {
+            match (self.gear_ratio, self.torque_constant) {
+                (Some(g), Some(k)) => {
+                    for (name, v) in [("gear_ratio", &g), ("torque_constant", &k)] {
+                        if let Some(x) = v.iter().find(|x| !(x.is_finite() && **x != 0.0)) {
+                            return Err(format!("{name} = {x}: expected finite, non-zero values"));
+                        }
+                    }
+                    Ok((g.as_slice().to_vec(), k.as_slice().to_vec()))
+                }
+                _ => Err(
+                    "a log of motor currents needs gear_ratio and torque_constant (6 values each)"
+                        .into(),
+                ),
+            }
+        };
+        let mut map = match self.format {
+            LogFormat::Csv => ColumnMap::csv(),
+            LogFormat::Rtde => {
+                let (g, k) = motor()?;
+                ColumnMap::rtde(g, k)
+            }
+            LogFormat::Custom => {
+                let need = |v: &Option<String>, name: &str| {
+                    v.clone()
+                        .ok_or_else(|| format!("format = \"custom\" needs `{name}`"))
+                };
+                let effort = match (&self.tau, &self.current) {
+                    (Some(t), None) => Effort::Torque(t.clone()),
+                    (None, Some(c)) => {
+                        let (g, k) = motor()?;
+                        Effort::Current {
+                            pattern: c.clone(),
+                            gear_ratio: g,
+                            torque_constant: k,
+                        }
+                    }
+                    _ => {
+                        return Err(
+                            "format = \"custom\" needs exactly one of `tau` and `current`".into(),
+                        )
+                    }
+                };
+                let delim = self.delimiter.clone().unwrap_or_else(|| ",".into());
+                let d = match delim.as_str() {
+                    "space" | " " => b' ',
+                    "tab" | "\t" => b'\t',
+                    s if s.len() == 1 => s.as_bytes()[0],
+                    s => {
+                        return Err(format!(
+                            "delimiter `{s}`: expected one character, `space` or `tab`"
+                        ))
+                    }
+                };
+                ColumnMap {
+                    delimiter: d,
+                    time: need(&self.time, "time")?,
+                    time_scale: self.time_scale.unwrap_or(1.0),
+                    q: need(&self.q, "q")?,
+                    qd: self.qd.clone(),
+                    effort,
+                    dt_tolerance: 0.01,
+                    strict: false,
+                    resample: None,
+                }
+            }
+        };
+        if let Some(t) = self.dt_tolerance {
+            if !(t > 0.0 && t < 1.0) {
+                return Err(format!("dt_tolerance = {t}: expected a fraction in (0, 1)"));
+            }
+            map.dt_tolerance = t;
+        }
+        if let Some(p) = self.resample {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(format!("resample = {p}: expected a period in s > 0"));
+            }
+            map.resample = Some(p);
+        }
+        Ok(map)
+    }
+}

@@ -1,0 +1,45 @@
+//! The settings files of the command-line tools, each a view of the library's own types
+//! (serde), validated once where the file is read, and written with a comment per key:
+//!
+//! * `detector.toml` ([`DetectorFile`], `tauwatch calibrate`): everything `tauwatch observe`
+//!   needs — the arm, the period, the filters, the friction model
+//!   ([`robots::friction::SmoothStribeck`]), the corrected inertial parameters
+//!   ([`robots::inertial::InertialParameters`]), the supervisor
+//!   ([`observer_core::SupervisorOptions`], thresholds included), the start-of-motion
+//!   correction ([`observer_core::StartupOptions`]), the log layout, and the margins left on the
+//!   calibration logs;
+//! * `friction.toml` ([`FrictionFile`], `tauwatch identify-friction`): per joint the Eq. 40
+//!   levels' fits and the model kept.
+//!
+//! Unknown keys are errors (a typo must not silently fall back to a default), and so are
+//! per-joint arrays of the wrong length. The comments come from one key → doc table
+//! ([`docs`]); a test fails when a key has none.
+
+pub mod detector;
+pub mod docs;
+pub mod error;
+pub mod friction_file;
+pub mod input;
+pub mod robot;
+
+pub use detector::{CalibrationSection, DetectorFile, FilterSection};
+pub use error::SettingsError;
+pub use friction_file::{FrictionFile, FrictionModelKind, JointFriction};
+pub use input::{InputSection, LogFormat};
+pub use robot::{BuiltinArm, RobotSection};
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+/// Reads `path` into `T`, errors naming the file with toml's line, column and key.
+pub(crate) fn read_toml<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, SettingsError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SettingsError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| SettingsError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string().trim_end().replace('\n', " "),
+    })
+}
