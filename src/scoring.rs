@@ -14,6 +14,7 @@
 use std::path::Path;
 
 use observer_core::{Episode, EpisodeKind};
+use serde::Deserialize;
 
 /// One true external force of a log.
 #[derive(Clone, Debug)]
@@ -43,39 +44,38 @@ impl TruthEvent {
     }
 }
 
+/// A truth event as the session metadata writes it (other keys are ignored).
+#[derive(Deserialize)]
+struct TruthRecord {
+    kind: EpisodeKind,
+    link: usize,
+    t_start: f64,
+    t_end: f64,
+    #[serde(rename = "peak_abs_tau_ext_Nm")]
+    peak_tau: [f64; 6],
+}
+
+#[derive(Deserialize)]
+struct TruthFile {
+    #[serde(default)]
+    events: Vec<TruthRecord>,
+}
+
 /// Reads the `events` of a log's metadata JSON (panics on a malformed file: for tests).
 pub fn read_truth(path: &Path) -> Vec<TruthEvent> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let v: serde_json::Value = serde_json::from_str(&text).expect("truth JSON");
-    v["events"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|e| {
-                    let mut peak = [0.0; 6];
-                    for (i, p) in e["peak_abs_tau_ext_Nm"]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .enumerate()
-                    {
-                        peak[i] = p.as_f64().unwrap();
-                    }
-                    TruthEvent {
-                        kind: if e["kind"] == "collision" {
-                            EpisodeKind::Collision
-                        } else {
-                            EpisodeKind::Contact
-                        },
-                        link: e["link"].as_u64().unwrap() as usize,
-                        t_start: e["t_start"].as_f64().unwrap(),
-                        t_end: e["t_end"].as_f64().unwrap(),
-                        peak_tau: peak,
-                    }
-                })
-                .collect()
+    let f: TruthFile =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    f.events
+        .into_iter()
+        .map(|e| TruthEvent {
+            kind: e.kind,
+            link: e.link,
+            t_start: e.t_start,
+            t_end: e.t_end,
+            peak_tau: e.peak_tau,
         })
-        .unwrap_or_default()
+        .collect()
 }
 
 /// Tallies over any number of logs.

@@ -507,14 +507,15 @@ fn bad_supervisor_options_are_rejected_by_name() {
         n[3] = bad;
         let msg = sup_error(SupervisorOptions::new(n, V6::repeat(1.0)));
         assert!(
-            msg.contains("lpob_thresholds[4]") && msg.contains(value),
+            msg.contains("lpob_thresholds.rest[4]") && msg.contains(value),
             "{msg}"
         );
         let msg = sup_error(SupervisorOptions::new(V6::repeat(1.0), n));
-        assert!(msg.contains("impact_thresholds[4]"), "{msg}");
+        assert!(msg.contains("impact_thresholds.rest[4]"), "{msg}");
     }
     let base = SupervisorOptions::new(V6::repeat(1.0), V6::repeat(1.0));
-    let cases: [(&str, Setter); 6] = [
+    let cases: [(&str, Setter); 7] = [
+        ("onset_fraction", Box::new(|o| o.onset_fraction = 2.0)),
         ("pause_after", Box::new(|o| o.pause_after = f64::NAN)),
         ("pause_after", Box::new(|o| o.pause_after = -0.5)),
         ("resume_after", Box::new(|o| o.resume_after = f64::INFINITY)),

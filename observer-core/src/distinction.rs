@@ -137,6 +137,10 @@ pub struct SupervisorOptions<T: Scalar, const N: usize> {
     pub release_fraction: T,
     /// … for this long, s (0.1).
     pub release_time: T,
+    /// A collision's onset ([`Episode::t_start`]) is the first sample of the run in which the
+    /// impact band exceeded this fraction of N2 (0.5): the band of an impact rises within a few
+    /// ms, so half its threshold dates the start without the noise floor's early crossings.
+    pub onset_fraction: T,
     /// When a joint counts as resting (selects the thresholds).
     pub joint_states: JointStateOptions<T>,
     /// Detection is armed this long after the first sample (and after a restart), s (0.05).
@@ -171,6 +175,7 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
             upgrade_window: T::of_f64(0.05),
             release_fraction: T::of_f64(0.5),
             release_time: T::of_f64(0.1),
+            onset_fraction: T::of_f64(0.5),
             joint_states: JointStateOptions::default(),
             warmup: T::of_f64(0.05),
             isolation: IsolationOptions::default(),
@@ -205,6 +210,13 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
             "a fraction in [0, 1]",
         )?;
         non_negative("release_time", self.release_time)?;
+        in_range(
+            "onset_fraction",
+            self.onset_fraction,
+            0.0,
+            1.0,
+            "a fraction in [0, 1]",
+        )?;
         non_negative("upgrade_window", self.upgrade_window)?;
         self.joint_states.validate()?;
         non_negative("warmup", self.warmup)?;
@@ -625,8 +637,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         let n1 = self.options.lpob_thresholds.select(&self.states);
         let n2 = self.options.impact_thresholds.select(&self.states);
         // Two settings read in the loop; the options are copied only once an episode is open.
-        let (release_fraction, impact_ratio) =
-            (self.options.release_fraction, self.options.impact_ratio);
+        let (release_fraction, impact_ratio, onset_fraction) = (
+            self.options.release_fraction,
+            self.options.impact_ratio,
+            self.options.onset_fraction,
+        );
         let mut above = false;
         let mut below_release = true;
         // The onset of a contact: of the joints above N1, the most recent start of a run above
@@ -643,7 +658,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             let release = release_fraction * n1[i];
             any_over_release |= l > release;
             below_release &= l < release;
-            impact_half |= y > T::of_f64(0.5) * n2[i];
+            impact_half |= y > onset_fraction * n2[i];
         }
         if !any_over_release {
             self.lpob_onset = [None; N];

@@ -184,7 +184,8 @@ mod tests {
     #[test]
     fn unphysical_bodies_are_refused() {
         let base = InertialParameters::of_chain(&builtin::UR5);
-        let cases: [(&str, fn(&mut BodyInertia<f64>)); 6] = [
+        type Break = fn(&mut BodyInertia<f64>);
+        let cases: [(&str, Break); 6] = [
             ("mass", |b| b.mass = 0.0),
             ("mass", |b| b.mass = f64::NAN),
             ("com", |b| b.com.x = 1e6),

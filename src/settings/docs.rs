@@ -39,6 +39,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("supervisor.upgrade_window", "a contact younger than this that turns into a collision is that collision, s"),
     ("supervisor.release_fraction", "an episode ends once every LPOB stays below this × N1 …"),
     ("supervisor.release_time", "… for this long, s"),
+    ("supervisor.onset_fraction", "a collision starts where its impact band first exceeded this × N2"),
     ("supervisor.warmup", "detection armed this long after the first sample, s"),
     ("supervisor.pause_after", "a contact pauses the task after this long, s"),
     ("supervisor.resume_after", "the task resumes this long after the contact went, s"),
