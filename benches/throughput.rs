@@ -78,7 +78,7 @@ fn generate(path: &std::path::Path, seconds: f64) -> usize {
     n
 }
 
-fn monitor() -> tauwatch::replay::Monitor6 {
+fn monitor() -> tauwatch::replay::ArmMonitor {
     build_monitor(
         builtin::UR5,
         no_friction(),
@@ -95,7 +95,7 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     let reader = LogReader::<6>::open(path, &ColumnMap::csv()).unwrap();
     // As `tauwatch observe`: blocks through `step_block`, of 256 samples from the plain
     // reader, the reader thread's own blocks when read ahead.
-    let mut step = |m: &mut tauwatch::replay::Monitor6, block: &[Sample<6>]| {
+    let mut step = |m: &mut tauwatch::replay::ArmMonitor, block: &[Sample<6>]| {
         m.step_block(block, |_, _, o| {
             episodes += usize::from(o.closed.is_some());
             Ok::<(), ()>(())

@@ -9,6 +9,7 @@ pub use robots;
 
 pub mod log;
 pub mod plot;
+pub mod prelude;
 pub mod read_ahead;
 pub mod replay;
 pub mod report;

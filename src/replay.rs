@@ -4,7 +4,7 @@
 //! The monitor is the paper's (LPOB 19.5 Hz, BPOB 4.6–19.5 Hz) on a [`ChainDynamics`] model with
 //! Coulomb + viscous friction compensation ([`SmoothStribeck`] with no Stribeck term).
 
-use filters::paper::{paper_monitor, ObserverError, PaperMonitor};
+use filters::paper::{paper_monitor, ObserverError};
 use nalgebra::SVector;
 use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, Episode, JointStateOptions,
@@ -60,8 +60,7 @@ pub fn identify_joint<const N: usize>(
     identify_coulomb_viscous(&q, &qd, &tau, dt, &SweepOptions::default())
 }
 
-/// The monitor type every replay uses.
-pub type Monitor6 = PaperMonitor<f64, ChainDynamics<f64, 6>, SmoothStribeck<f64, 6>, 6>;
+pub use crate::prelude::ArmMonitor;
 
 /// Builds the paper monitor for an arm model, friction model and supervisor settings.
 ///
@@ -72,7 +71,7 @@ pub fn build_monitor(
     friction: SmoothStribeck<f64, 6>,
     dt: f64,
     supervisor: SupervisorOptions<f64, 6>,
-) -> Result<Monitor6, ObserverError> {
+) -> Result<ArmMonitor, ObserverError> {
     paper_monitor(
         ChainDynamics::new(model),
         friction,
@@ -225,7 +224,7 @@ pub struct Replay {
 /// Steps `log` through `monitor` in blocks ([`CollisionMonitor::step_block`](observer_core::CollisionMonitor::step_block):
 /// the outputs of one `step` per sample) and hands each sample with its output to `f`.
 pub fn each_output(
-    monitor: &mut Monitor6,
+    monitor: &mut ArmMonitor,
     log: &[Sample<6>],
     mut f: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>),
 ) {
@@ -239,7 +238,7 @@ pub fn each_output(
 }
 
 /// Replays a log through a monitor.
-pub fn replay(monitor: &mut Monitor6, log: &[Sample<6>]) -> Replay {
+pub fn replay(monitor: &mut ArmMonitor, log: &[Sample<6>]) -> Replay {
     let mut out = Replay::default();
     let mut k = 0;
     each_output(monitor, log, |_, o| {

@@ -395,7 +395,7 @@ impl Detector {
     ///
     /// # Errors
     /// [`ScenarioError::Observer`] for invalid settings.
-    pub fn monitor(&self) -> Result<crate::replay::Monitor6, ScenarioError> {
+    pub fn monitor(&self) -> Result<crate::replay::ArmMonitor, ScenarioError> {
         Ok(build_monitor(
             self.model,
             self.friction,

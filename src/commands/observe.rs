@@ -12,7 +12,7 @@ use robots::friction::SmoothStribeck;
 use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::read_ahead::ReadAhead;
-use tauwatch::replay::{Monitor6, FRICTION_SIGN_SCALE};
+use tauwatch::replay::{ArmMonitor, FRICTION_SIGN_SCALE};
 use tauwatch::report::events_json;
 use tauwatch::settings::{DetectorFile, FrictionFile};
 
@@ -134,7 +134,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
     })
 }
 
-fn monitor(s: &Setup, dt: f64) -> CliResult<Monitor6> {
+fn monitor(s: &Setup, dt: f64) -> CliResult<ArmMonitor> {
     let l = LowPass1::from_cutoff_hz(s.lowpass_hz, dt)
         .map_err(|e| CliError(format!("filters.lpob_hz: {e}")))?;
     let b = BandPass2::from_band_hz(s.band.0, s.band.1, dt)
@@ -227,7 +227,7 @@ fn replay_log(
     let mut samples = 0;
     // One reused buffer for every cell: no allocation per sample while writing the CSV.
     let mut cell = String::with_capacity(32);
-    let mut handle = |m: &Monitor6,
+    let mut handle = |m: &ArmMonitor,
                       smp: &tauwatch::log::Sample<6>,
                       o: &observer_core::MonitorOutput<f64, 6>|
      -> CliResult<()> {
@@ -269,7 +269,7 @@ fn replay_log(
     };
     // Blocks of samples through `step_block`: the dynamics of four samples at a time in SIMD
     // lanes, the same outputs as one by one.
-    let mut step = |m: &mut Monitor6, block: &[tauwatch::log::Sample<6>]| -> CliResult<()> {
+    let mut step = |m: &mut ArmMonitor, block: &[tauwatch::log::Sample<6>]| -> CliResult<()> {
         m.step_block(block, &mut handle)
     };
     let mut block = Vec::with_capacity(STEP_BLOCK);

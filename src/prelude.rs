@@ -1,0 +1,31 @@
+//! What a first program needs, in one import: the arm models, the paper's monitor and its
+//! options, the episode and event types, and nalgebra (the version the library is built with, so
+//! a user's vectors are the library's without a second dependency).
+//!
+//! ```
+//! use tauwatch::prelude::*;
+//!
+//! let mut monitor: ArmMonitor = paper_monitor(
+//!     ChainDynamics::new(builtin::UR5),
+//!     SmoothStribeck::none(5e-3),
+//!     ObserverOptions::new(1e-3),
+//!     SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(1.0)),
+//! )
+//! .unwrap();
+//! let out = monitor.step(&SVector::zeros(), &SVector::zeros(), &SVector::zeros());
+//! assert!(out.event.is_none());
+//! ```
+
+pub use filters::paper::{paper_monitor, PaperMonitor};
+pub use nalgebra;
+pub use nalgebra::{SVector, Vector3};
+pub use observer_core::{
+    CollisionReaction, Episode, EpisodeKind, Event, EventKind, JointThresholds, MonitorOutput,
+    NoFriction, ObserverOptions, SampleFault, StartupOptions, SupervisorOptions,
+};
+pub use robots::friction::{SmoothStribeck, StribeckParams};
+pub use robots::{builtin, ChainDynamics, SerialChain};
+
+/// The paper's monitor (LPOB + BPOB + supervisor) of a 6-joint arm in f64 with a smoothed
+/// Stribeck friction model: what `tauwatch calibrate` and `observe` build.
+pub type ArmMonitor = PaperMonitor<f64, ChainDynamics<f64, 6>, SmoothStribeck<f64, 6>, 6>;
