@@ -570,6 +570,17 @@ fn bad_settings_and_robots_are_one_line_errors() {
     fails_with(&["observe", s(&log)], &["--config"]);
     let (code, _, _) = run(&["observe", "--robot", "ur6", s(&log)]);
     assert_eq!(code, 2);
+    // `custom` needs column patterns, which only a config's [input] can give.
+    let (code, _, err) = run(&[
+        "observe",
+        "--format",
+        "custom",
+        "--config",
+        s(&detector),
+        s(&log),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("custom"), "{err}");
 }
 
 /// A run that fails on its second log leaves the first log's outputs complete and no partial

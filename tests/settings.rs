@@ -10,7 +10,7 @@ use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
 use tauwatch::settings::{
     docs, BuiltinArm, CalibrationSection, DetectorFile, FilterSection, FrictionFile,
-    FrictionModelKind, InputSection, JointFriction, LogFormat, RobotSection,
+    FrictionModelKind, InputSection, JointFrictionFit, LogFormat, RobotSection,
 };
 
 /// A detector with every optional section present, so every key is written.
@@ -70,7 +70,7 @@ fn full_detector() -> DetectorFile {
 fn full_friction() -> FrictionFile {
     FrictionFile {
         joint: vec![
-            JointFriction {
+            JointFrictionFit {
                 joint: 1,
                 logs: vec!["sweep_j1".into()],
                 model: FrictionModelKind::CoulombViscous,
@@ -81,7 +81,7 @@ fn full_friction() -> FrictionFile {
                 rms_stribeck: None,
                 levels: 10,
             },
-            JointFriction {
+            JointFrictionFit {
                 joint: 2,
                 logs: vec!["sweep_j2".into()],
                 model: FrictionModelKind::Stribeck,

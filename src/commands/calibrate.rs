@@ -142,11 +142,13 @@ pub fn run(args: &Args) -> CliResult<()> {
             impact_margin_moving: finite(margins.impact.moving),
         }),
     };
+    // Checked before anything is written: an invalid result never replaces a good file.
+    file.validate(&args.output)?;
     let text = file
         .to_toml()
         .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
     write_atomic(&args.output, text.as_bytes())?;
-    DetectorFile::read(&args.output)?; // what observe will read must load
+    DetectorFile::read(&args.output)?; // and the text parses back as observe will read it
     say!(
         "calibrated on {} logs ({} collision-free, {} with pushes; samples within {PUSH_GUARD_S} s after a push ignored)",
         logs.len(),

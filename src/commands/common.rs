@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use robots::SerialChain;
 use tauwatch::log::ColumnMap;
-use tauwatch::settings::{InputSection, LogFormat};
+use tauwatch::settings::{BuiltinArm, InputSection, LogFormat};
 
 /// A command-line error: one line, already naming the file, line and column where it applies.
 #[derive(Debug)]
@@ -39,14 +39,12 @@ from_error!(
 /// The result of a subcommand.
 pub type CliResult<T> = Result<T, CliError>;
 
-pub use tauwatch::settings::BuiltinArm as Robot;
-
 /// `--robot` or `--urdf`.
 #[derive(Args, Clone, Debug)]
 pub struct RobotArgs {
     /// A built-in arm.
     #[arg(long, value_enum, conflicts_with = "urdf")]
-    pub robot: Option<Robot>,
+    pub robot: Option<BuiltinArm>,
     /// A URDF file of a 6-joint serial arm.
     #[arg(long, value_name = "FILE")]
     pub urdf: Option<PathBuf>,

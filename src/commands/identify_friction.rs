@@ -10,7 +10,7 @@ use robots::friction_id::{
     SweepOptions,
 };
 use tauwatch::log::LogReader;
-use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFriction};
+use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 
 use super::common::{log_name, write_atomic, CliError, CliResult, InputArgs, RobotArgs};
 
@@ -102,8 +102,6 @@ pub fn run(args: &Args) -> CliResult<()> {
     for (joint, (levels, logs)) in &by_joint {
         let lin = fit_coulomb_viscous(levels)?;
         let st = fit_stribeck(levels, &lin).ok();
-        let keep = st.as_ref().is_some_and(|s| prefer_stribeck(&lin, s));
-        let model = if keep { "stribeck" } else { "coulomb_viscous" };
         // A Stribeck fit with λ3 < 0 or λ4 ≤ 0 (or a runaway λ3) says the data has no low-speed
         // excess: it is reported as such, not as numbers.
         let physical = |s: &robots::friction_id::StribeckFit| {
@@ -113,6 +111,22 @@ pub fn run(args: &Args) -> CliResult<()> {
                 && s.lambda3 < 10.0 * lin.coulomb.abs().max(1.0)
         };
         let st = st.filter(physical);
+        // The Stribeck model is kept only where its fit is physical and finite, so the file never
+        // names a model it has no parameters for.
+        let fitted = st.as_ref().filter(|s| {
+            [s.lambda1, s.lambda2, s.lambda3, s.lambda4, s.rms_residual]
+                .iter()
+                .all(|v| v.is_finite())
+        });
+        let kind = if fitted.is_some_and(|s| prefer_stribeck(&lin, s)) {
+            FrictionModelKind::Stribeck
+        } else {
+            FrictionModelKind::CoulombViscous
+        };
+        let model = match kind {
+            FrictionModelKind::Stribeck => "stribeck",
+            FrictionModelKind::CoulombViscous => "coulomb_viscous",
+        };
         let (l, r) = match &st {
             Some(s) => ([s.lambda1, s.lambda2, s.lambda3, s.lambda4], s.rms_residual),
             None => ([f64::NAN; 4], f64::NAN),
@@ -133,17 +147,10 @@ pub fn run(args: &Args) -> CliResult<()> {
             lin.viscous,
             lin.rms_residual,
         );
-        let fitted = st
-            .as_ref()
-            .filter(|s| l.iter().all(|v| v.is_finite()) && s.rms_residual.is_finite());
-        file.joint.push(JointFriction {
+        file.joint.push(JointFrictionFit {
             joint: joint + 1,
             logs: logs.clone(),
-            model: if keep {
-                FrictionModelKind::Stribeck
-            } else {
-                FrictionModelKind::CoulombViscous
-            },
+            model: kind,
             coulomb: lin.coulomb,
             viscous: lin.viscous,
             rms_linear: lin.rms_residual,
@@ -152,12 +159,13 @@ pub fn run(args: &Args) -> CliResult<()> {
             levels: levels.len(),
         });
     }
+    // What is written must load as `calibrate --friction` will load it: checked before writing.
+    file.validate(&args.output)?;
     let text = file
         .to_toml()
         .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
     write_atomic(&args.output, text.as_bytes())?;
-    // Read back what was written: the file must load as `calibrate --friction` will load it.
-    FrictionFile::read(&args.output)?;
+    FrictionFile::read(&args.output)?; // and the text parses back
     say!("wrote {}", args.output.display());
     Ok(())
 }

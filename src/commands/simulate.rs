@@ -12,7 +12,9 @@ use tauwatch::scenarios::{
 };
 use tauwatch::scoring::{Score, TABLE_HEADER};
 
-use super::common::{write_atomic, write_png_atomic, CliError, CliResult, Robot, RobotArgs};
+use tauwatch::settings::BuiltinArm;
+
+use super::common::{write_atomic, write_png_atomic, CliError, CliResult, RobotArgs};
 
 /// Reproduce the paper's experiments on a simulated arm (with noise and model mismatch) and
 /// write a report folder: CSV traces, events JSON and PNG plots per scenario.
@@ -178,11 +180,11 @@ pub fn run(args: &Args) -> CliResult<()> {
         }
         v
     };
-    let model = args.robot.model()?.unwrap_or(Robot::Ur5.model());
+    let model = args.robot.model()?.unwrap_or(BuiltinArm::Ur5.model());
     let arm = match (&args.robot.robot, &args.robot.urdf) {
         (Some(r), _) => r.name().to_string(),
         (None, Some(u)) => u.display().to_string(),
-        (None, None) => Robot::Ur5.name().to_string(),
+        (None, None) => BuiltinArm::Ur5.name().to_string(),
     };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("{}: {e}", args.out.display())))?;

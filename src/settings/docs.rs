@@ -120,8 +120,7 @@ pub fn commented<T: Serialize>(
     header: &str,
     docs: &[(&str, &str)],
 ) -> Result<String, toml_edit::ser::Error> {
-    let mut doc: DocumentMut = toml_edit::ser::to_document(value)?;
-    decorate(doc.as_table_mut(), "", docs, &mut Vec::new());
+    let (doc, _) = documented(value, docs)?;
     let mut text = String::new();
     for line in header.lines() {
         text.push_str("# ");
@@ -132,7 +131,7 @@ pub fn commented<T: Serialize>(
     Ok(text)
 }
 
-/// The dotted keys of `value` that have no doc in `docs`.
+/// The dotted keys of `value` that have no doc in `docs`, sorted (every key with `docs = &[]`).
 ///
 /// # Errors
 /// As [`commented`].
@@ -140,25 +139,29 @@ pub fn undocumented<T: Serialize>(
     value: &T,
     docs: &[(&str, &str)],
 ) -> Result<Vec<String>, toml_edit::ser::Error> {
-    let mut doc: DocumentMut = toml_edit::ser::to_document(value)?;
-    let mut missing = Vec::new();
-    decorate(doc.as_table_mut(), "", docs, &mut missing);
-    missing.sort();
-    missing.dedup(); // the entries of an array of tables share their keys
-    Ok(missing)
+    documented(value, docs).map(|(_, missing)| missing)
 }
 
-/// Every dotted key of `value`, as [`commented`] walks them.
+/// Every dotted key of `value`, as [`commented`] walks them, sorted.
 ///
 /// # Errors
 /// As [`commented`].
 pub fn keys<T: Serialize>(value: &T) -> Result<Vec<String>, toml_edit::ser::Error> {
+    undocumented(value, &[])
+}
+
+/// The decorated document and its keys without a doc (each once: the entries of an array of
+/// tables share their keys).
+fn documented<T: Serialize>(
+    value: &T,
+    docs: &[(&str, &str)],
+) -> Result<(DocumentMut, Vec<String>), toml_edit::ser::Error> {
     let mut doc: DocumentMut = toml_edit::ser::to_document(value)?;
-    let mut all = Vec::new();
-    decorate(doc.as_table_mut(), "", &[], &mut all);
-    all.sort();
-    all.dedup();
-    Ok(all)
+    let mut missing = Vec::new();
+    decorate(doc.as_table_mut(), "", docs, &mut missing);
+    missing.sort();
+    missing.dedup();
+    Ok((doc, missing))
 }
 
 fn lookup<'a>(docs: &[(&'a str, &'a str)], key: &str) -> Option<&'a str> {

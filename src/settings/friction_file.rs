@@ -18,10 +18,11 @@ pub enum FrictionModelKind {
     Stribeck,
 }
 
-/// One joint of `friction.toml`.
+/// One joint of `friction.toml`: the fits of its sweeps and the model kept (not the core's
+/// `JointFriction` trait, which a friction model implements).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct JointFriction {
+pub struct JointFrictionFit {
     /// Joint, 1-based.
     pub joint: usize,
     /// The sweeps it was identified from.
@@ -49,7 +50,7 @@ pub struct JointFriction {
     pub levels: usize,
 }
 
-impl JointFriction {
+impl JointFrictionFit {
     /// The compensation law of this joint.
     pub fn params(&self) -> StribeckParams<f64> {
         match (self.model, self.stribeck) {
@@ -77,7 +78,7 @@ impl JointFriction {
 #[serde(deny_unknown_fields)]
 pub struct FrictionFile {
     /// Per joint.
-    pub joint: Vec<JointFriction>,
+    pub joint: Vec<JointFrictionFit>,
 }
 
 impl FrictionFile {
@@ -89,13 +90,22 @@ impl FrictionFile {
     /// [`SettingsError`] naming the file, the joint and the key.
     pub fn read(path: &Path) -> Result<Self, SettingsError> {
         let f: Self = read_toml(path)?;
+        f.validate(path)?;
+        Ok(f)
+    }
+
+    /// The checks of [`FrictionFile::read`]; `path` names the file in errors.
+    ///
+    /// # Errors
+    /// [`SettingsError::Invalid`] naming the file, the joint and the key.
+    pub fn validate(&self, path: &Path) -> Result<(), SettingsError> {
         let invalid = |key: String, message: String| SettingsError::Invalid {
             file: path.into(),
             key,
             message,
         };
         let mut seen = [false; 6];
-        for j in &f.joint {
+        for j in &self.joint {
             if !(1..=6).contains(&j.joint) {
                 return Err(invalid(
                     format!("joint {}", j.joint),
@@ -118,7 +128,7 @@ impl FrictionFile {
                 return Err(invalid(format!("joint {}", j.joint), e.to_string()));
             }
         }
-        Ok(f)
+        Ok(())
     }
 
     /// The compensation model (joints not in the file without friction), the sign smoothed

@@ -14,7 +14,9 @@ pub enum LogFormat {
     /// The UR RTDE recorder: space separated, timestamp, actual_q_i, actual_qd_i,
     /// actual_current_i (needs the gear ratios and torque constants).
     Rtde,
-    /// Any layout, by the column patterns of `[input]` (a config file only).
+    /// Any layout, by the column patterns of `[input]` (a config file only: not a `--format`
+    /// value, since the flags cannot give the patterns).
+    #[value(skip)]
     Custom,
 }
 

@@ -24,7 +24,7 @@ pub mod robot;
 
 pub use detector::{CalibrationSection, DetectorFile, FilterSection};
 pub use error::SettingsError;
-pub use friction_file::{FrictionFile, FrictionModelKind, JointFriction};
+pub use friction_file::{FrictionFile, FrictionModelKind, JointFrictionFit};
 pub use input::{InputSection, LogFormat};
 pub use robot::{BuiltinArm, RobotSection};
 
