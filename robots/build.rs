@@ -1,10 +1,15 @@
 //! Embeds the vendored URDFs (`urdf/`) as constant `SerialChain<f64, N>` models, so that the
 //! built-in arms cost nothing at start-up and a DOF mismatch is a compile error. The URDF is
-//! validated by the same code the run-time loader uses (`src/chain_spec.rs`).
+//! validated by the same code the run-time loader uses (`src/urdf/`).
 
-#[allow(dead_code, missing_docs)]
-#[path = "src/chain_spec.rs"]
-mod chain_spec;
+#[allow(dead_code, missing_docs, unused_imports)]
+#[path = "src/urdf/mod.rs"]
+mod urdf;
+
+/// The one item of `src/chain/` the URDF reader names, `crate::chain::JointKind`.
+#[allow(dead_code)]
+#[path = "src/chain/joint_kind.rs"]
+mod chain;
 
 use std::fmt::Write as _;
 
@@ -42,7 +47,7 @@ fn main() {
         println!("cargo:rerun-if-changed={file}");
         let text =
             std::fs::read_to_string(file).unwrap_or_else(|e| panic!("cannot read {file}: {e}"));
-        let spec = chain_spec::chain_from_urdf_str(&text)
+        let spec = urdf::chain_from_urdf_str(&text)
             .unwrap_or_else(|e| panic!("built-in arm {name} ({file}) is invalid: {e}"));
         let n = spec.joints.len();
         let names: Vec<String> = spec
@@ -58,8 +63,8 @@ fn main() {
         .unwrap();
         for j in &spec.joints {
             let kind = match j.kind {
-                chain_spec::JointKind::Revolute => "JointKind::Revolute",
-                chain_spec::JointKind::Prismatic => "JointKind::Prismatic",
+                chain::JointKind::Revolute => "JointKind::Revolute",
+                chain::JointKind::Prismatic => "JointKind::Prismatic",
             };
             writeln!(
                 out,
@@ -84,5 +89,6 @@ fn main() {
     }
     let dest = std::path::Path::new(&std::env::var("OUT_DIR").unwrap()).join("builtin_arms.rs");
     std::fs::write(dest, out).unwrap();
-    println!("cargo:rerun-if-changed=src/chain_spec.rs");
+    println!("cargo:rerun-if-changed=src/urdf");
+    println!("cargo:rerun-if-changed=src/chain/joint_kind.rs");
 }

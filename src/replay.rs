@@ -154,7 +154,7 @@ pub fn fit_inertial(
         fit.start_log();
         let mut js = JointStates::<f64, 6>::new(states);
         each_output(&mut m, log, |s, out| {
-            js.step(&s.qd, s.t);
+            js.step(s.t, &s.qd);
             let free = out.fault.is_none()
                 && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
             let rows: [bool; 6] = core::array::from_fn(|i| free && js.settled_moving(i));

@@ -665,7 +665,7 @@ pub fn friction_experiment(
         for s in &log {
             let o = m.step(&s.q, &s.qd, &s.tau);
             trace.push([o.lpob[1], o.lpob[2]]);
-            states.step(&s.qd, s.t);
+            states.step(s.t, &s.qd);
             for i in [1usize, 2] {
                 if states.settled_moving(i) {
                     let v = o.lpob[i];

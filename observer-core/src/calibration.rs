@@ -24,8 +24,8 @@
 
 use nalgebra::SVector;
 
-use crate::distinction::SupervisorOptions;
 use crate::scalar::Scalar;
+use crate::supervisor::SupervisorOptions;
 use crate::thresholds::{JointStateOptions, JointStates, JointThresholds};
 use crate::validate::{non_negative, positive, ConfigError};
 
@@ -233,7 +233,7 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
         impact: &SVector<T, N>,
         role: SampleRole,
     ) {
-        self.states.step(qd, t);
+        self.states.step(t, qd);
         let start = *self.log_start.get_or_insert(t);
         if role == SampleRole::Ignore || t - start < self.options.warmup {
             return;

@@ -8,14 +8,11 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod calibration;
-pub mod detection;
 pub mod discretize;
-pub mod distinction;
 pub mod dynamics;
 pub mod episode;
 pub mod filter;
 pub mod filter_bank;
-pub mod isolation;
 pub mod matrix_exp;
 pub mod monitor;
 pub mod observer;
@@ -28,6 +25,7 @@ pub mod series;
 pub mod sincos;
 pub mod startup;
 pub mod state_space;
+pub mod supervisor;
 pub mod thresholds;
 pub mod transfer;
 pub mod validate;
@@ -35,12 +33,7 @@ pub mod validate;
 pub use calibration::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, Margins, SampleRole, StatePeaks,
 };
-pub use detection::{detect, Detection};
 pub use discretize::{Discretization, DiscretizeError};
-pub use distinction::{
-    CollisionReaction, Event, EventKind, IsolationOptions, Priority, Supervisor, SupervisorOptions,
-    SupervisorOutput,
-};
 pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics,
     ObserverTerms, TERMS_BATCH,
@@ -58,6 +51,10 @@ pub use scalar::Scalar;
 pub use series::Series;
 pub use startup::{StartupCorrection, StartupOptions};
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};
+pub use supervisor::{
+    detect, CollisionReaction, Detection, Event, EventKind, IsolationOptions, Priority, Supervisor,
+    SupervisorOptions, SupervisorOutput,
+};
 pub use thresholds::{JointStateOptions, JointStates, JointThresholds};
 pub use transfer::{ConvolutionFilter, TransferFunction};
 pub use validate::ConfigError;

@@ -14,7 +14,6 @@
 use nalgebra::{Matrix1, SMatrix, SVector};
 
 use crate::discretize::Discretization;
-use crate::distinction::{Event, Priority, Supervisor, SupervisorOptions};
 use crate::dynamics::JointFriction;
 use crate::dynamics::ObserverDynamics;
 use crate::dynamics::ObserverTerms;
@@ -26,6 +25,7 @@ use crate::observer::{ObserverOptions, ObserverStart, ResidualFilter};
 use crate::scalar::Scalar;
 use crate::startup::{StartupCorrection, StartupOptions};
 use crate::state_space::ContinuousStateSpace;
+use crate::supervisor::{Event, Priority, Supervisor, SupervisorOptions};
 use crate::transfer::ConvolutionFilter;
 use crate::validate::{positive, ConfigError};
 
@@ -92,7 +92,7 @@ impl<T: Scalar> SampleLimits<T> {
     }
 }
 
-/// Corner of the impact band's extra high-pass section, Hz (see [`crate::distinction`]).
+/// Corner of the impact band's extra high-pass section, Hz (see [`crate::supervisor`]).
 pub const IMPACT_BAND_HZ: f64 = 10.0;
 
 /// What one monitor step produced.

@@ -120,7 +120,7 @@ impl<T: Scalar, const N: usize> JointStates<T, N> {
     /// The sample at time `t` (s) with joint velocities `qd`. A non-finite velocity leaves the
     /// joint's state as it was.
     #[inline]
-    pub fn step(&mut self, qd: &SVector<T, N>, t: T) {
+    pub fn step(&mut self, t: T, qd: &SVector<T, N>) {
         self.now = t;
         for i in 0..N {
             if !qd[i].is_finite() {

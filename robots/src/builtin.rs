@@ -5,7 +5,7 @@
 use nalgebra::{ArrayStorage, Matrix3, Vector3};
 
 use crate::chain::Joint;
-use crate::chain_spec::JointKind;
+use crate::chain::JointKind;
 use crate::dh::{DhJoint, DhLink};
 use crate::SerialChain;
 

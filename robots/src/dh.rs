@@ -5,9 +5,8 @@
 //! z axis of frame i−1, so the chain's joint i has that frame as its joint frame, and the fixed
 //! part Tz(d)·Tx(a)·Rx(α) is folded into the placement of the next joint.
 
-use crate::chain_spec::{
-    check_inertia, BodySpec, ChainSpec, JointKind, JointSpec, Mat3, UrdfError,
-};
+use crate::chain::JointKind;
+use crate::urdf::{check_inertia, BodySpec, ChainSpec, JointSpec, Mat3, UrdfError};
 use crate::SerialChain;
 
 /// The variable of a DH row.

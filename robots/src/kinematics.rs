@@ -6,7 +6,7 @@ use nalgebra::{
 };
 use observer_core::Scalar;
 
-use crate::chain_spec::JointKind;
+use crate::chain::JointKind;
 use crate::{ChainData, SerialChain};
 
 /// Rotation by `q` about the unit `axis` (Rodrigues, `R = cI + s[a]× + (1−c)aaᵀ`, written out

@@ -13,7 +13,7 @@ use nalgebra::{Matrix3, SVector, Vector3};
 use observer_core::sincos::{sin_cos_many, sin_cos_reduced, REDUCTION_LIMIT};
 use observer_core::{ObserverTerms, Scalar};
 
-use crate::chain_spec::JointKind;
+use crate::chain::JointKind;
 use crate::SerialChain;
 
 /// Samples per call of [`observer_terms_x4`].

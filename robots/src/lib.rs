@@ -8,7 +8,6 @@
 pub mod builtin;
 pub mod chain;
 pub mod chain_dynamics;
-pub mod chain_spec;
 pub mod coriolis;
 pub mod crba;
 pub mod data;
@@ -24,10 +23,10 @@ pub mod measurement;
 pub mod observer_terms;
 pub mod rnea;
 pub mod simulation;
+pub mod urdf;
 
-pub use chain::{Joint, SerialChain};
+pub use chain::{Joint, JointKind, SerialChain};
 pub use chain_dynamics::ChainDynamics;
-pub use chain_spec::{JointKind, UrdfError};
 pub use data::ChainData;
 pub use forward_dynamics::{forward_dynamics, SingularMassMatrix};
 /// The dynamics traits [`ChainDynamics`] implements, so that a user of this crate alone can call
@@ -35,3 +34,4 @@ pub use forward_dynamics::{forward_dynamics, SingularMassMatrix};
 pub use observer_core::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, ObserverDynamics, ObserverTerms, Scalar,
 };
+pub use urdf::UrdfError;

@@ -4,7 +4,11 @@
 use nalgebra::{Matrix3, Vector3};
 use observer_core::Scalar;
 
-use crate::chain_spec::{ChainSpec, JointKind, UrdfError};
+mod joint_kind;
+
+pub use joint_kind::JointKind;
+
+use crate::urdf::{ChainSpec, UrdfError};
 
 /// One moving joint and its body, in the conventions of [`ChainSpec`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,7 +87,7 @@ impl<T: Scalar, const N: usize> SerialChain<T, N> {
     /// Every [`UrdfError`]: malformed XML, no unique root, an ambiguous or broken chain, a moving
     /// body without positive mass, a non-physical inertia, a non-finite value, `N` mismatch.
     pub fn from_urdf_str(text: &str) -> Result<Self, UrdfError> {
-        Self::from_spec(&crate::chain_spec::chain_from_urdf_str(text)?)
+        Self::from_spec(&crate::urdf::chain_from_urdf_str(text)?)
     }
 
     /// Reads and parses a URDF file.

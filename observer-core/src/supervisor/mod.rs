@@ -1,0 +1,534 @@
+//! Contact/collision distinction with three priorities (paper Sect. 4.3, Fig. 2, Sect. 5.5),
+//! organised in episodes.
+//!
+//! # The paper's principle, made robust to strong pushes
+//! The LPOB (threshold N1) sees every external force; the BPOB sees fast ones, since an
+//! intentional human touch has its energy below ~4.6 Hz. But the BPOB's first-order high-pass
+//! s/(s+K2) passes a slow force as its *rate*: for a push τ(t) the BPOB is ≈ τ̇/K2, so a push
+//! stronger or faster than the calibrated ones exceeds any absolute BPOB threshold (a 40 N·m push
+//! rising in 0.5 s reaches ≈ 4 N·m on the BPOB, as much as a weak impact). The decision here
+//! uses the **impact band**: the BPOB followed by one more high-pass section at ω_h
+//! (10 Hz by default, [`crate::monitor::CollisionMonitor`] applies it). For a push it is
+//! ≈ τ̈/(K2·ω_h), which grows with the push's *curvature* A·(2π/D)²/2 and stays ≈ 2 % of the push
+//! amplitude for a rise over D/2 = 0.5 s; an impact (10–25 ms, content at 20–50 Hz, above every
+//! corner) keeps ≈ 60 % of its LPOB peak. A sample is a **collision** when, on some joint i,
+//!
+//! * the impact band exceeds its threshold N2_i (set above the collision-free and push
+//!   calibration data, so above noise, stick-slip and push leakage), and
+//! * the LPOB exceeds N1_i on that joint (there is a force, not only a fast wiggle), and
+//! * the impact band is at least `impact_ratio` (ρ, 0.25 by default) of the LPOB there: the
+//!   *shape* test, which rejects the leakage of a strong push late in its rise (ratio ≈ 0.05
+//!   there) while an impact's ratio stays ≥ 0.5 through its rise; and
+//! * the force is rising: the BPOB and the impact band have the LPOB's sign. A push being let
+//!   go ends with a jump of its curvature that reaches the impact band, but its BPOB (≈ τ̇/K2)
+//!   then has the opposite sign.
+//!
+//! Otherwise an LPOB exceedance is a **contact**.
+//!
+//! # Priorities (Sect. 4.3)
+//! * **collision** (high): an immediate reaction (stop, or retreat the collided joint) at the
+//!   detecting sample; latched until [`Supervisor::reset`];
+//! * **contact** (medium): the task pauses once the contact has lasted `pause_after` (0.5 s)
+//!   and resumes `resume_after` (2 s) after it has gone;
+//! * **normal** (low) otherwise.
+//!
+//! # Episodes and hysteresis
+//! One push is one contact episode however its residual wiggles: an episode starts when the
+//! LPOB exceeds N1 on some joint and ends only once every joint has stayed below
+//! `release_fraction`·N1 for `release_time`. A collision during a contact closes the contact
+//! and opens a collision episode. Each closed episode is returned once, as an [`Episode`].
+//!
+//! # Isolation after the peak (Eq. 32–33)
+//! The reaction never waits. The link is decided over a window: for a collision from detection
+//! until the LPOB has fallen to half its peak or `isolation.window` has passed (at the first
+//! crossing only the proximal joints have risen, since the LPOB lags the force by its 8 ms time
+//! constant); for a contact over the whole episode. A joint *carries* the event when its LPOB
+//! exceeded `isolation.margin`·N1_i at some sample of the window and its peak is at least
+//! `isolation.relative` of the largest joint's (`isolation.collision_relative` for a collision)
+//! and at least `isolation.min_torque` (model error couples a few % of the torque of an impact
+//! into every joint through ΔM·M⁻¹·τ_ext); the link is the most distal joint that
+//! carries it, scanning from the tip (Eq. 32). A force whose line passes through a joint's axis
+//! produces no torque on that joint: the joint sees nothing and the link is then named as the
+//! most distal one whose joint does see it. The direction is the sign of each carrying joint's
+//! peak (Eq. 33).
+
+mod event;
+mod isolation;
+mod options;
+
+pub use event::{Event, EventKind, Priority, SupervisorOutput};
+pub use isolation::{detect, directions, isolate, Detection};
+pub use options::{CollisionReaction, IsolationOptions, SupervisorOptions};
+
+use nalgebra::SVector;
+
+use crate::episode::{Episode, EpisodeKind, Reaction};
+use crate::scalar::Scalar;
+use crate::thresholds::JointStates;
+use crate::validate::ConfigError;
+use isolation::Isolator;
+
+#[derive(Clone, Copy, Debug)]
+struct Active<T: Scalar, const N: usize> {
+    episode: Episode<T, N>,
+    isolator: Isolator<T, N>,
+    paused: bool,
+    /// First sample of the current run below the release level.
+    release_since: Option<T>,
+    /// When a paused contact went away (waiting for the resume).
+    gone_since: Option<T>,
+}
+
+impl<T: Scalar, const N: usize> Active<T, N> {
+    /// Keeps the episode's signed peaks.
+    fn track(&mut self, r: &Residuals<'_, T, N>) {
+        track_peak(&mut self.episode.peak_lpob, r.lpob);
+        track_peak(&mut self.episode.peak_bpob, r.bpob);
+    }
+
+    fn new(kind: EpisodeKind, t_start: T, t: T) -> Self {
+        Self {
+            episode: Episode::new(kind, t_start, t),
+            isolator: Isolator::new(),
+            paused: false,
+            release_since: None,
+            gone_since: None,
+        }
+    }
+}
+
+/// The LPOB + BPOB supervisor: episodes, distinction, isolation and reactions. `step`
+/// allocates nothing.
+#[derive(Clone, Copy, Debug)]
+pub struct Supervisor<T: Scalar, const N: usize> {
+    options: SupervisorOptions<T, N>,
+    states: JointStates<T, N>,
+    active: Option<Active<T, N>>,
+    latched: bool,
+    /// Per joint, the first sample of the current run above the release level.
+    lpob_onset: [Option<T>; N],
+    impact_onset: Option<T>,
+    /// Detection is armed from this time on (set at the first sample).
+    armed_from: Option<T>,
+}
+
+fn track_peak<T: Scalar, const N: usize>(peak: &mut SVector<T, N>, x: &SVector<T, N>) {
+    for i in 0..N {
+        if x[i].abs() > peak[i].abs() {
+            peak[i] = x[i];
+        }
+    }
+}
+
+impl<T: Scalar, const N: usize> Supervisor<T, N> {
+    /// A supervisor in the normal state.
+    ///
+    /// # Errors
+    /// [`ConfigError`] from [`SupervisorOptions::validate`].
+    pub fn new(options: SupervisorOptions<T, N>) -> Result<Self, ConfigError> {
+        options.validate()?;
+        Ok(Self {
+            options,
+            states: JointStates::new(options.joint_states),
+            active: None,
+            latched: false,
+            lpob_onset: [None; N],
+            impact_onset: None,
+            armed_from: None,
+        })
+    }
+
+    /// The settings.
+    pub fn options(&self) -> &SupervisorOptions<T, N> {
+        &self.options
+    }
+
+    /// The current priority level.
+    pub fn priority(&self) -> Priority {
+        if self.latched {
+            Priority::Collision
+        } else if self.active.is_some() {
+            Priority::Contact
+        } else {
+            Priority::Normal
+        }
+    }
+
+    /// The episode in progress, if any.
+    pub fn current_episode(&self) -> Option<&Episode<T, N>> {
+        self.active.as_ref().map(|a| &a.episode)
+    }
+
+    /// Clears a latched collision and any episode in progress (after the operator has made the
+    /// cell safe).
+    pub fn reset(&mut self) {
+        self.states.reset();
+        self.active = None;
+        self.latched = false;
+        self.lpob_onset = [None; N];
+        self.impact_onset = None;
+        self.armed_from = None;
+    }
+
+    /// Disarms detection for the warm-up from `t` on (after the observers restarted).
+    pub fn rearm(&mut self, t: T) {
+        self.armed_from = Some(t + self.options.warmup);
+    }
+
+    /// Closes the episode in progress at `t` (the end of a log), deciding its link; the latch
+    /// is kept.
+    pub fn close_episode(&mut self, t: T) -> Option<Episode<T, N>> {
+        self.close(t)
+    }
+
+    /// The LPOB thresholds N1 in force now.
+    pub fn lpob_thresholds(&self) -> SVector<T, N> {
+        self.options.lpob_thresholds.select(&self.states)
+    }
+
+    fn event(a: &Active<T, N>, kind: EventKind, t: T, reaction: Reaction) -> Event<T, N> {
+        Event {
+            kind,
+            start_time: a.episode.t_start,
+            detection_time: t,
+            link: a.episode.link,
+            direction: a.episode.direction,
+            peak_lpob: a.episode.peak_lpob,
+            peak_bpob: a.episode.peak_bpob,
+            reaction,
+        }
+    }
+
+    /// Closes the active episode; a contact that has already gone ended when it went.
+    fn close(&mut self, t: T) -> Option<Episode<T, N>> {
+        let mut a = self.active.take()?;
+        let t_end = a.gone_since.unwrap_or(t);
+        let (link, direction) = a.isolator.decide(&self.options.isolation, a.episode.kind);
+        a.episode.link = link;
+        a.episode.direction = direction;
+        a.episode.t_end = Some(t_end);
+        Some(a.episode)
+    }
+
+    fn open_contact(
+        &mut self,
+        t: T,
+        onset: T,
+        lpob: &SVector<T, N>,
+        bpob: &SVector<T, N>,
+        n1: &SVector<T, N>,
+        paused: bool,
+    ) -> Event<T, N> {
+        let mut a = Active::new(EpisodeKind::Contact, onset, t);
+        a.paused = paused;
+        track_peak(&mut a.episode.peak_lpob, lpob);
+        track_peak(&mut a.episode.peak_bpob, bpob);
+        a.isolator.update(lpob, n1);
+        let (link, direction) = a
+            .isolator
+            .decide(&self.options.isolation, EpisodeKind::Contact);
+        a.episode.link = link;
+        a.episode.direction = direction;
+        self.active = Some(a);
+        Self::event(&a, EventKind::ContactStart, t, Reaction::None)
+    }
+
+    fn open_collision(
+        &mut self,
+        t: T,
+        lpob: &SVector<T, N>,
+        bpob: &SVector<T, N>,
+        n1: &SVector<T, N>,
+        rise: Option<Active<T, N>>,
+    ) -> Event<T, N> {
+        let onset = self.impact_onset.unwrap_or(t);
+        let mut a = match rise {
+            Some(mut c) => {
+                // The contact was this collision's rise: one episode, from the contact's onset.
+                c.episode.kind = EpisodeKind::Collision;
+                c.episode.t_start = c.episode.t_start.min(onset);
+                c.episode.t_detect = t;
+                c.paused = false;
+                c.release_since = None;
+                c.gone_since = None;
+                c.isolator = Isolator::new();
+                c
+            }
+            None => Active::new(EpisodeKind::Collision, onset, t),
+        };
+        track_peak(&mut a.episode.peak_lpob, lpob);
+        track_peak(&mut a.episode.peak_bpob, bpob);
+        a.isolator.update(lpob, n1);
+        // The reaction cannot wait for the window: the instantaneous Eq. 32 scan names the
+        // joint to retreat; the episode's link is decided after the window.
+        let (link, direction) = a
+            .isolator
+            .decide(&self.options.isolation, EpisodeKind::Collision);
+        a.episode.link = link;
+        a.episode.direction = direction;
+        let reaction = match (self.options.reaction, link) {
+            (CollisionReaction::Retreat, Some(l)) if direction[l - 1] != 0 => Reaction::Retreat {
+                joint: l,
+                direction: direction[l - 1],
+            },
+            _ => Reaction::Stop,
+        };
+        a.episode.push_action(reaction, t);
+        self.latched = true;
+        let e = Self::event(&a, EventKind::Collision, t, reaction);
+        self.active = Some(a);
+        e
+    }
+
+    /// One sample at time `t` (s): joint velocities (for the joint states), the LPOB and BPOB
+    /// residuals and the impact band. Returns the event decided at this sample and the episode
+    /// that closed at it, if any. Samples with NaN never exceed a threshold and never release
+    /// an episode.
+    pub fn step(
+        &mut self,
+        t: T,
+        qd: &SVector<T, N>,
+        lpob: &SVector<T, N>,
+        bpob: &SVector<T, N>,
+        impact: &SVector<T, N>,
+    ) -> SupervisorOutput<T, N> {
+        self.states.step(t, qd);
+        let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
+        if t < armed_from {
+            return SupervisorOutput::NOTHING;
+        }
+        let s = self.scan(t, lpob, bpob, impact);
+        let r = Residuals { lpob, bpob };
+        match self.active {
+            None => self.step_normal(t, &r, &s),
+            Some(a) => match a.episode.kind {
+                EpisodeKind::Contact => self.step_contact(a, t, &r, &s),
+                EpisodeKind::Collision => self.step_collision(a, t, &r, &s),
+            },
+        }
+    }
+
+    /// The thresholds in force and what this sample's residuals say of them; keeps the onset
+    /// trackers.
+    fn scan(
+        &mut self,
+        t: T,
+        lpob: &SVector<T, N>,
+        bpob: &SVector<T, N>,
+        impact: &SVector<T, N>,
+    ) -> Scan<T, N> {
+        let n1 = self.options.lpob_thresholds.select(&self.states);
+        let n2 = self.options.impact_thresholds.select(&self.states);
+        let (release_fraction, impact_ratio, onset_fraction) = (
+            self.options.release_fraction,
+            self.options.impact_ratio,
+            self.options.onset_fraction,
+        );
+        let mut s = Scan {
+            n1,
+            above: false,
+            below_release: true,
+            onset: None,
+            impact_hit: false,
+        };
+        let mut impact_half = false;
+        // Nearly every sample has every joint below the release level (release_fraction ≤ 1,
+        // so also below N1): then a pass without branches or `Option`s decides it. Otherwise
+        // the full pass below, which gives the same flags.
+        let mut any_over_release = false;
+        for i in 0..N {
+            let (l, y) = (lpob[i].abs(), impact[i].abs());
+            let release = release_fraction * n1[i];
+            any_over_release |= l > release;
+            s.below_release &= l < release;
+            impact_half |= y > onset_fraction * n2[i];
+        }
+        if !any_over_release {
+            self.lpob_onset = [None; N];
+        } else {
+            for i in 0..N {
+                let (l, y) = (lpob[i].abs(), impact[i].abs());
+                s.above |= l > n1[i];
+                self.lpob_onset[i] = if l > release_fraction * n1[i] {
+                    Some(self.lpob_onset[i].unwrap_or(t))
+                } else {
+                    None
+                };
+                // The onset of a contact: of the joints above N1, the most recent start of a
+                // run above the release level (a joint that has hovered there for long says
+                // nothing of this force).
+                if l > n1[i] {
+                    let start = self.lpob_onset[i].unwrap_or(t);
+                    s.onset = Some(s.onset.map_or(start, |o: T| o.max(start)));
+                }
+                // A rising force: the BPOB (≈ τ̇/K2 for slow forces) and the impact band push the
+                // same way as the LPOB. A push being let go falls, and its curvature jump at the
+                // end reaches the impact band with the BPOB of the opposite sign.
+                let rising = bpob[i] * lpob[i] > T::zero() && impact[i] * lpob[i] > T::zero();
+                s.impact_hit |= rising && y > n2[i] && l > n1[i] && y >= impact_ratio * l;
+            }
+        }
+        self.impact_onset = if impact_half {
+            Some(self.impact_onset.unwrap_or(t))
+        } else {
+            None
+        };
+        s
+    }
+
+    /// No episode open: a collision or a contact may begin.
+    fn step_normal(
+        &mut self,
+        t: T,
+        r: &Residuals<'_, T, N>,
+        s: &Scan<T, N>,
+    ) -> SupervisorOutput<T, N> {
+        let mut out = SupervisorOutput::NOTHING;
+        if s.impact_hit {
+            out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.n1, None));
+        } else if s.above {
+            out.event =
+                Some(self.open_contact(t, s.onset.unwrap_or(t), r.lpob, r.bpob, &s.n1, false));
+        }
+        out
+    }
+
+    /// A contact is open: it may become a collision, pause, end, or wait to resume.
+    fn step_contact(
+        &mut self,
+        mut a: Active<T, N>,
+        t: T,
+        r: &Residuals<'_, T, N>,
+        s: &Scan<T, N>,
+    ) -> SupervisorOutput<T, N> {
+        let o = self.options;
+        let mut out = SupervisorOutput::NOTHING;
+        a.track(r);
+        if s.impact_hit {
+            if t - a.episode.t_detect <= o.upgrade_window {
+                out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.n1, Some(a)));
+            } else {
+                self.active = Some(a);
+                out.closed = self.close(t);
+                out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.n1, None));
+            }
+            return out;
+        }
+        a.isolator.update(r.lpob, &s.n1);
+        let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Contact);
+        a.episode.link = link;
+        a.episode.direction = direction;
+        if s.above && a.gone_since.is_some() {
+            // A new touch while the task waits to resume: the last contact ended when it went;
+            // this one is a new episode, and the task stays paused.
+            self.active = Some(a);
+            out.closed = self.close(t);
+            let onset = s.onset.unwrap_or(t);
+            out.event = Some(self.open_contact(t, onset, r.lpob, r.bpob, &s.n1, true));
+            return out;
+        }
+        if s.above {
+            a.release_since = None;
+        } else if s.below_release {
+            let since = a.release_since.unwrap_or(t);
+            a.release_since = Some(since);
+            if a.gone_since.is_none() && t - since >= o.release_time {
+                if a.paused {
+                    a.gone_since = Some(since);
+                } else {
+                    self.active = Some(a);
+                    out.event = Some(Self::event(&a, EventKind::ContactEnd, t, Reaction::None));
+                    out.closed = self.close(since);
+                    return out;
+                }
+            }
+        } else {
+            a.release_since = None;
+        }
+        if let Some(gone) = a.gone_since {
+            if t - gone >= o.resume_after {
+                a.episode.push_action(Reaction::Resume, t);
+                self.active = Some(a);
+                out.event = Some(Self::event(
+                    &a,
+                    EventKind::ContactResume,
+                    t,
+                    Reaction::Resume,
+                ));
+                out.closed = self.close(gone);
+                return out;
+            }
+        } else if !a.paused && !self.latched && t - a.episode.t_detect >= o.pause_after {
+            a.paused = true;
+            a.episode.push_action(Reaction::Pause, t);
+            out.event = Some(Self::event(&a, EventKind::ContactPause, t, Reaction::Pause));
+        }
+        self.active = Some(a);
+        out
+    }
+
+    /// A collision is open: its link is decided over the isolation window, and it ends once the
+    /// residual has decayed (the latch stays).
+    fn step_collision(
+        &mut self,
+        mut a: Active<T, N>,
+        t: T,
+        r: &Residuals<'_, T, N>,
+        s: &Scan<T, N>,
+    ) -> SupervisorOutput<T, N> {
+        let o = self.options;
+        let mut out = SupervisorOutput::NOTHING;
+        a.track(r);
+        if !a.isolator.frozen {
+            a.isolator.update(r.lpob, &s.n1);
+            if t - a.episode.t_detect >= o.isolation.window || a.isolator.past_peak(r.lpob) {
+                a.isolator.frozen = true;
+                let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Collision);
+                a.episode.link = link;
+                a.episode.direction = direction;
+                out.event = Some(Self::event(
+                    &a,
+                    EventKind::CollisionIsolated,
+                    t,
+                    Reaction::None,
+                ));
+            }
+        }
+        if s.below_release {
+            let since = a.release_since.unwrap_or(t);
+            a.release_since = Some(since);
+            if a.isolator.frozen && t - since >= o.release_time {
+                self.active = Some(a);
+                if out.event.is_none() {
+                    out.event = Some(Self::event(&a, EventKind::CollisionEnd, t, Reaction::None));
+                }
+                out.closed = self.close(since);
+                return out;
+            }
+        } else {
+            a.release_since = None;
+        }
+        self.active = Some(a);
+        out
+    }
+}
+
+/// One sample's LPOB and BPOB residuals.
+struct Residuals<'a, T: Scalar, const N: usize> {
+    lpob: &'a SVector<T, N>,
+    bpob: &'a SVector<T, N>,
+}
+
+/// What one sample's residuals say against the thresholds in force.
+struct Scan<T: Scalar, const N: usize> {
+    /// N1 in force.
+    n1: SVector<T, N>,
+    /// Some joint's LPOB exceeds N1.
+    above: bool,
+    /// Every joint's LPOB is below the release level.
+    below_release: bool,
+    /// The onset of a contact, if one is above N1.
+    onset: Option<T>,
+    /// A rising impact on some joint (the collision test of the module docs).
+    impact_hit: bool,
+}
