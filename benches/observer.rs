@@ -85,16 +85,19 @@ fn batches(c: &mut Criterion) {
         sup,
     )
     .unwrap();
+    let samples: Vec<observer_core::Sample<f64, 6>> = states
+        .iter()
+        .enumerate()
+        .map(|(k, (q, qd, tau))| observer_core::Sample::new(k as f64 * 1e-3, *q, *qd, *tau))
+        .collect();
     let mut j = 0usize;
     c.bench_function("lpob_bpob_supervisor_step_block_256_f64", |b| {
         b.iter(|| {
             let k = (j & 3) * 256;
             j += 1;
-            m.step_block(&states[k..k + 256], |_, _, o| {
+            m.step_block(&samples[k..k + 256], |_, o| {
                 black_box(o);
-                Ok::<(), ()>(())
             })
-            .unwrap()
         })
     });
 }

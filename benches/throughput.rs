@@ -15,8 +15,9 @@ use nalgebra::SVector;
 use observer_core::{Inertia, ObserverDynamics, SupervisorOptions};
 use robots::{builtin, ChainDynamics};
 use tauwatch::log::{ColumnMap, LogReader, Sample};
+use tauwatch::prelude::ArmMonitor;
 use tauwatch::read_ahead::ReadAhead;
-use tauwatch::replay::{build_monitor, no_friction};
+use tauwatch::workflow::{no_friction, CalibrationSetup};
 
 fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
@@ -78,14 +79,18 @@ fn generate(path: &std::path::Path, seconds: f64) -> usize {
     n
 }
 
-fn monitor() -> tauwatch::replay::ArmMonitor {
-    build_monitor(
-        builtin::UR5,
-        no_friction(),
-        1e-3,
-        SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(2.0)),
-    )
-    .unwrap()
+fn monitor() -> ArmMonitor {
+    let setup = CalibrationSetup {
+        model: builtin::UR5,
+        friction: no_friction(),
+        dt: 1e-3,
+    };
+    setup
+        .monitor(SupervisorOptions::new(
+            SVector::repeat(5.0),
+            SVector::repeat(2.0),
+        ))
+        .unwrap()
 }
 
 fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
@@ -95,12 +100,10 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     let reader = LogReader::<6>::open(path, &ColumnMap::csv()).unwrap();
     // As `tauwatch observe`: blocks through `step_block`, of 256 samples from the plain
     // reader, the reader thread's own blocks when read ahead.
-    let mut step = |m: &mut tauwatch::replay::ArmMonitor, block: &[Sample<6>]| {
-        m.step_block(block, |_, _, o| {
+    let mut step = |m: &mut ArmMonitor, block: &[Sample<6>]| {
+        m.step_block(block, |_, o| {
             episodes += usize::from(o.closed.is_some());
-            Ok::<(), ()>(())
-        })
-        .unwrap();
+        });
     };
     if read_ahead {
         let mut ahead = ReadAhead::new(reader);
@@ -168,11 +171,9 @@ fn main() {
     let mut stepped = 0usize;
     while stepped < n {
         for block in chunk.chunks(256) {
-            m.step_block(block, |_, _, o| {
+            m.step_block(block, |_, o| {
                 std::hint::black_box(o);
-                Ok::<(), ()>(())
-            })
-            .unwrap();
+            });
         }
         stepped += chunk.len();
     }

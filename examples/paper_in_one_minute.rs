@@ -69,7 +69,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut push_l, mut push_b) = (0.0f64, 0.0f64);
     let mut episodes = Vec::new();
     for s in sim.run(3.4)? {
-        let out = monitor.step(&s.q, &s.qd, &s.tau_motor);
+        let out = monitor.step(&s.q, &s.qd, &s.tau);
         episodes.extend(out.closed);
         peak_l = peak_l.zip_map(&out.lpob, |p, r| p.max(r.abs()));
         peak_b = peak_b.zip_map(&out.bpob, |p, r| p.max(r.abs()));

@@ -17,7 +17,7 @@ pub const MAX_BINS: usize = 4096;
 const SERIES: usize = 4; // LPOB, impact band, N1, true external torque (NaN: unknown)
 const N: usize = 6;
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 struct Bin {
     t: f64,
     lo: [[f64; N]; SERIES],
@@ -26,6 +26,7 @@ struct Bin {
 }
 
 /// A streaming min/max envelope of the residual traces.
+#[derive(Debug)]
 pub struct Envelope {
     bins: Vec<Bin>,
     width: usize,

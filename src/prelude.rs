@@ -2,6 +2,12 @@
 //! options, the episode and event types, and nalgebra (the version the library is built with, so
 //! a user's vectors are the library's without a second dependency).
 //!
+//! Renames in the root package, for code written against earlier versions: `replay` is
+//! [`crate::workflow`] (`ReplayError` → `WorkflowError`, `build_monitor` →
+//! `CalibrationSetup::monitor`, `each_output` → the monitor's `step_block`), `Monitor6` is
+//! [`ArmMonitor`], `commands/common.rs` is `commands/{args,error,output}.rs`, and the residual
+//! CSV of `simulate` has `observe`'s columns (`n1`, `priority`) before `tau_ext`.
+//!
 //! ```
 //! use tauwatch::prelude::*;
 //!
@@ -16,16 +22,17 @@
 //! assert!(out.event.is_none());
 //! ```
 
+pub use crate::workflow::replay;
 pub use filters::paper::{paper_monitor, PaperMonitor};
 pub use nalgebra;
 pub use nalgebra::{SVector, Vector3};
 pub use observer_core::{
     CollisionReaction, Episode, EpisodeKind, Event, EventKind, JointThresholds, MonitorOutput,
-    NoFriction, ObserverOptions, SampleFault, StartupOptions, SupervisorOptions,
+    NoFriction, ObserverOptions, Sample, SampleFault, StartupOptions, SupervisorOptions,
 };
 pub use robots::friction::{SmoothStribeck, StribeckParams};
 pub use robots::{builtin, ChainDynamics, SerialChain};
 
 /// The paper's monitor (LPOB + BPOB + supervisor) of a 6-joint arm in f64 with a smoothed
 /// Stribeck friction model: what `tauwatch calibrate` and `observe` build.
-pub type ArmMonitor = PaperMonitor<f64, ChainDynamics<f64, 6>, SmoothStribeck<f64, 6>, 6>;
+pub type ArmMonitor = crate::workflow::Monitor<6>;

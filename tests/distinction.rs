@@ -421,7 +421,7 @@ fn check_push_then_impact<B, const O: usize>(
         O,
         6,
     >,
-    samples: &[robots::simulation::Sample<6>],
+    samples: &[robots::simulation::Simulated<6>],
     latency: f64,
 ) where
     B: observer_core::ConvolutionFilter<f64, O> + Copy,
@@ -429,7 +429,7 @@ fn check_push_then_impact<B, const O: usize>(
     let mut events = Vec::new();
     let mut closed = Vec::new();
     for s in samples {
-        let out = m.step(&s.q, &s.qd, &s.tau_motor);
+        let out = m.step(&s.q, &s.qd, &s.tau);
         if let Some(e) = out.event {
             println!(
                 "{name}: {:>6.3} s {:?} link {:?} start {:.3}",
@@ -491,7 +491,7 @@ fn startup_correction_removes_onset_false_alarm_only() {
         standstill_speed: 1e-3,
     };
     let sup = SupervisorOptions::new(V6::repeat(3.0), V6::repeat(1.0));
-    let window_peak = |samples: &[robots::simulation::Sample<6>], corrected: bool| {
+    let window_peak = |samples: &[robots::simulation::Simulated<6>], corrected: bool| {
         let m = paper_monitor(
             ChainDynamics::new(builtin::UR5),
             model_friction,
@@ -507,7 +507,7 @@ fn startup_correction_removes_onset_false_alarm_only() {
         let mut peak: f64 = 0.0;
         let mut first_event = None;
         for s in samples {
-            let out = m.step(&s.q, &s.qd, &s.tau_motor);
+            let out = m.step(&s.q, &s.qd, &s.tau);
             if s.t < 0.65 {
                 assert!(out.lpob.iter().all(|v| v.is_finite()));
                 peak = nan_max(peak, amax(&out.lpob));

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use filters::{BandPass2, ButterworthBandPass4, LowPass1};
 use nalgebra::SVector;
 use observer_core::{
-    ChannelFilter, ConvolutionFilter, Discretization, FilterBank, TransferFunction,
+    ChannelFilter, ConvolutionFilter, Discretization, FilterBank, Sample, TransferFunction,
 };
 
 struct Counting;
@@ -98,27 +98,29 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
     )
     .unwrap();
     // The same samples as the loop below, for `step_block` (built before the counting).
-    let block: Vec<(SVector<f64, 6>, SVector<f64, 6>, SVector<f64, 6>)> = (0..2000)
+    let block: Vec<Sample<f64, 6>> = (0..2000)
         .map(|k| {
             let t = k as f64 * 1e-3;
             let mut tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
             if k % 333 == 0 {
                 tau[1] = f64::NAN;
             }
-            (
+            Sample::new(
+                t,
                 SVector::from_fn(|i, _| (t + i as f64).sin()),
                 SVector::from_fn(|i, _| (2.0 * t + i as f64).cos()),
                 tau,
             )
         })
         .collect();
-    let block32: Vec<_> = block
+    let block32: Vec<Sample<f32, 6>> = block
         .iter()
-        .map(|(q, qd, tau)| {
-            (
-                q.map(|v| v as f32),
-                qd.map(|v| v as f32),
-                tau.map(|v| v as f32),
+        .map(|s| {
+            Sample::new(
+                s.t as f32,
+                s.q.map(|v| v as f32),
+                s.qd.map(|v| v as f32),
+                s.tau.map(|v| v as f32),
             )
         })
         .collect();
@@ -159,22 +161,16 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         }
         // In blocks (SIMD lanes for f64, the provided one-by-one batch for f32).
         for chunk in block.chunks(300) {
-            block_monitor
-                .step_block(chunk, |_, _, o| {
-                    acc += o.lpob[1];
-                    block_paths.0 += usize::from(o.event.is_some());
-                    block_paths.1 += usize::from(o.closed.is_some());
-                    block_paths.2 += usize::from(o.fault.is_some());
-                    Ok::<(), ()>(())
-                })
-                .unwrap();
+            block_monitor.step_block(chunk, |_, o| {
+                acc += o.lpob[1];
+                block_paths.0 += usize::from(o.event.is_some());
+                block_paths.1 += usize::from(o.closed.is_some());
+                block_paths.2 += usize::from(o.fault.is_some());
+            });
         }
-        block_monitor32
-            .step_block(&block32, |_, _, o| {
-                acc += f64::from(o.lpob[1]);
-                Ok::<(), ()>(())
-            })
-            .unwrap();
+        block_monitor32.step_block(&block32, |_, o| {
+            acc += f64::from(o.lpob[1]);
+        });
         acc
     });
     assert!(

@@ -34,7 +34,7 @@ fn dynamics() -> ChainDynamics<f64, 6> {
 /// Runs a filter bank of `f` (FOH) over the true external torque: the reference f * τ_ext.
 fn filtered_truth<const O: usize>(
     f: &impl TransferFunction<f64, O>,
-    samples: &[robots::simulation::Sample<6>],
+    samples: &[robots::simulation::Simulated<6>],
 ) -> Vec<V6> {
     let d = f
         .state_space()
@@ -45,7 +45,7 @@ fn filtered_truth<const O: usize>(
 }
 
 /// An observer on `f` over `samples`: (largest |r − f * τ_ext|, peak |f * τ_ext|), NaN-aware.
-fn tracking<const O: usize, F>(f: F, samples: &[robots::simulation::Sample<6>]) -> (f64, f64)
+fn tracking<const O: usize, F>(f: F, samples: &[robots::simulation::Simulated<6>]) -> (f64, f64)
 where
     F: observer_core::ConvolutionFilter<f64, O> + Copy,
 {
@@ -54,7 +54,7 @@ where
     let mut err = 0.0f64;
     let mut peak = 0.0f64;
     for (s, want) in samples.iter().zip(&truth) {
-        err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
+        err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau) - want)));
         peak = nan_max(peak, amax(want));
     }
     (err, peak)
@@ -86,7 +86,7 @@ fn lpob_equals_de_luca_momentum_observer() {
     let mut worst = 0.0f64;
     let mut peak = 0.0f64;
     for (i, s) in samples.iter().enumerate() {
-        let r_obs = obs.step(&s.q, &s.qd, &s.tau_motor);
+        let r_obs = obs.step(&s.q, &s.qd, &s.tau);
         let t = dyn_.observer_terms(&s.q, &s.qd);
         let u = t.coriolis_transpose - t.gravity;
         let r = if i == 0 {
@@ -101,7 +101,7 @@ fn lpob_equals_de_luca_momentum_observer() {
             integral += (u_prev + r_prev + u + r) * (DT / 2.0) + tau_prev * DT;
             r
         };
-        prev = Some((u, r, s.tau_motor));
+        prev = Some((u, r, s.tau));
         worst = nan_max(worst, amax(&(r_obs - r)));
         peak = nan_max(peak, amax(&r));
     }
@@ -132,7 +132,7 @@ fn residual_tracks_filtered_external_torque() {
     let mut err_raw = 0.0f64;
     let mut peak = 0.0f64;
     for (s, want) in samples.iter().zip(&truth) {
-        let r = obs.step(&s.q, &s.qd, &s.tau_motor);
+        let r = obs.step(&s.q, &s.qd, &s.tau);
         err_filtered = nan_max(err_filtered, amax(&(r - want)));
         err_raw = nan_max(err_raw, amax(&(r - s.tau_ext)));
         peak = nan_max(peak, amax(want));
@@ -157,8 +157,8 @@ fn bpob_separates_slow_push_from_impact() {
         let mut pl = 0.0f64;
         let mut pb = 0.0f64;
         for s in &samples {
-            pl = nan_max(pl, l.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
-            pb = nan_max(pb, b.step(&s.q, &s.qd, &s.tau_motor)[1].abs());
+            pl = nan_max(pl, l.step(&s.q, &s.qd, &s.tau)[1].abs());
+            pb = nan_max(pb, b.step(&s.q, &s.qd, &s.tau)[1].abs());
         }
         (pl, pb)
     };
@@ -182,7 +182,7 @@ fn force_on_link_2_moves_joint_2_only() {
         let mut obs = lpob(dynamics(), NoFriction, options()).unwrap();
         let rs: Vec<V6> = samples
             .iter()
-            .map(|s| obs.step(&s.q, &s.qd, &s.tau_motor))
+            .map(|s| obs.step(&s.q, &s.qd, &s.tau))
             .collect();
         let j2 = max_abs(rs.iter().map(|r| r[1]));
         let j3 = max_abs(rs.iter().map(|r| r[2]));
@@ -226,10 +226,7 @@ fn start_while_moving_has_no_transient() {
         ..options()
     };
     let mut obs = lpob(dynamics(), NoFriction, moving).unwrap();
-    let good = max_abs(
-        tail.iter()
-            .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
-    );
+    let good = max_abs(tail.iter().map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau))));
     let mut naive = ResidualFilter::<f64, _, 1, 6>::new(
         LowPass1::new(2.0 * std::f64::consts::PI * 19.5),
         DT,
@@ -241,10 +238,10 @@ fn start_while_moving_has_no_transient() {
     let mut d = dynamics();
     // The same filters started as if the arm were at rest (P(0) and the input history zero).
     naive.start(&V6::zeros(), &V6::zeros(), &V6::zeros());
-    let bad =
-        max_abs(tail.iter().map(|s| {
-            amax(&naive.step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau_motor))
-        }));
+    let bad = max_abs(
+        tail.iter()
+            .map(|s| amax(&naive.step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau))),
+    );
     println!("start mid-motion: with P(0) term {good:.2e} N·m, without {bad:.2} N·m");
     assert!(good < 1e-3);
     assert!(bad > 1.0);
@@ -261,18 +258,10 @@ fn plant_friction() -> SmoothStribeck<f64, 6> {
 fn friction_compensation_is_switchable() {
     let samples = run_with(plant_friction(), &[], 3.0);
     let mut obs = lpob(dynamics(), plant_friction(), options()).unwrap();
-    let on = max_abs(
-        samples
-            .iter()
-            .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
-    );
+    let on = max_abs(samples.iter().map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau))));
     obs.reset();
     obs.set_friction_compensation(false);
-    let off = max_abs(
-        samples
-            .iter()
-            .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
-    );
+    let off = max_abs(samples.iter().map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau))));
     println!("collision-free residual with friction compensation {on:.3e}, without {off:.3} N·m");
     assert!(on < 0.01);
     assert!(off > 1.5);
@@ -296,9 +285,9 @@ fn motor_current_input() {
     .unwrap();
     for s in &samples {
         let current = s
-            .tau_motor
+            .tau
             .component_div(&motor.gear_ratio.component_mul(&motor.torque_constant));
-        let a = by_torque.step(&s.q, &s.qd, &s.tau_motor);
+        let a = by_torque.step(&s.q, &s.qd, &s.tau);
         let b = by_current.step_current(&s.q, &s.qd, &current);
         let (d, scale) = (amax(&(a - b)), amax(&a));
         assert!(
@@ -338,7 +327,7 @@ fn design_function_observers_without_new_code() {
         ],
         2.3,
     );
-    fn check<const O: usize, F>(name: &str, f: F, samples: &[robots::simulation::Sample<6>])
+    fn check<const O: usize, F>(name: &str, f: F, samples: &[robots::simulation::Simulated<6>])
     where
         F: observer_core::ConvolutionFilter<f64, O> + Copy,
     {
@@ -373,17 +362,17 @@ fn butterworth_bpob_against_the_papers() {
     let hit = run(&[force(3, impact(0.8, 0.02, 150.0), true)], 1.2);
     fn stats<const O: usize, F>(
         f: F,
-        pushed: &[robots::simulation::Sample<6>],
-        hit: &[robots::simulation::Sample<6>],
+        pushed: &[robots::simulation::Simulated<6>],
+        hit: &[robots::simulation::Simulated<6>],
     ) -> (f64, f64, f64)
     where
         F: observer_core::ConvolutionFilter<f64, O> + Copy,
     {
-        let peak = |samples: &[robots::simulation::Sample<6>]| {
+        let peak = |samples: &[robots::simulation::Simulated<6>]| {
             let mut obs = ConvolutionObserver::new(dynamics(), NoFriction, f, options()).unwrap();
             samples
                 .iter()
-                .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor)))
+                .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau)))
                 .collect::<Vec<f64>>()
         };
         let p = peak(pushed).into_iter().fold(0.0, nan_max);
@@ -434,11 +423,11 @@ fn bpob_tracks_and_f32_runs() {
     .unwrap();
     let (mut err, mut peak, mut err32) = (0.0f64, 0.0f64, 0.0f64);
     for (s, want) in samples.iter().zip(&truth) {
-        let r = b64.step(&s.q, &s.qd, &s.tau_motor);
+        let r = b64.step(&s.q, &s.qd, &s.tau);
         let r32 = b32.step(
             &s.q.map(|v| v as f32),
             &s.qd.map(|v| v as f32),
-            &s.tau_motor.map(|v| v as f32),
+            &s.tau.map(|v| v as f32),
         );
         err = nan_max(err, amax(&(r - want)));
         err32 = nan_max(err32, amax(&(r - r32.map(f64::from))));
@@ -486,16 +475,12 @@ fn every_discretization_works_and_foh_is_most_accurate() {
             ..options()
         };
         let mut obs = lpob(dynamics(), NoFriction, opts).unwrap();
-        let quiet_peak = max_abs(
-            quiet
-                .iter()
-                .map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau_motor))),
-        );
+        let quiet_peak = max_abs(quiet.iter().map(|s| amax(&obs.step(&s.q, &s.qd, &s.tau))));
         obs.reset();
         let mut err = 0.0f64;
         let mut peak = 0.0f64;
         for (s, want) in pushed.iter().zip(&truth) {
-            err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau_motor) - want)));
+            err = nan_max(err, amax(&(obs.step(&s.q, &s.qd, &s.tau) - want)));
             peak = nan_max(peak, amax(want));
         }
         println!("{method:?}: collision-free peak {quiet_peak:.2e} N·m, tracking error {:.2}% of {peak:.1}", 100.0 * err / peak);

@@ -73,7 +73,7 @@ fn friction_identified_from_the_sweeps_matches_the_simulated_arm() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap();
     for j in 0..6 {
         let log = read_log::<6>(&log_path(&dir, &format!("sweep_j{}", j + 1))).unwrap();
-        let fit = tauwatch::replay::identify_joint(&log, j, DT).unwrap();
+        let fit = tauwatch::workflow::identify_joint(&log, j, DT).unwrap();
         let fc = meta["robot"]["friction"]["coulomb_Nm"][j].as_f64().unwrap();
         let fv = meta["robot"]["friction"]["viscous_Nms_per_rad"][j]
             .as_f64()
@@ -189,7 +189,9 @@ fn a_residual_offset_at_the_first_sample_gives_no_bandpass_transient() {
 /// (kg·m²), a and b fitted over the onsets. With it enabled the session still meets every goal.
 #[test]
 fn startup_correction_is_calibrated_from_the_logs() {
-    use tauwatch::replay::{calibrate, calibrate_startup, friction_model, identify_joint};
+    use tauwatch::workflow::{
+        calibrate, calibrate_startup, friction_model, identify_joint, replay, CalibrationSetup,
+    };
     let dir = session("friction");
     let mut fc = [0.0; 6];
     let mut fv = [0.0; 6];
@@ -203,25 +205,21 @@ fn startup_correction_is_calibrated_from_the_logs() {
     let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
     let push = read_log::<6>(&log_path(&dir, "calib_push")).unwrap();
     let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
-    let cal = calibrate(
-        builtin::UR5,
+    let setup = CalibrationSetup {
+        model: builtin::UR5,
         friction,
-        DT,
+        dt: DT,
+    };
+    let cal = calibrate(
+        &setup,
         &[(&free, &[]), (&push, &labels)],
         observer_core::CalibrationOptions::default(),
     )
     .unwrap();
-    let fit = calibrate_startup(
-        cal.model,
-        friction,
-        DT,
-        &[&free],
-        &cal.calibration,
-        0.3,
-        1.5,
-    )
-    .unwrap()
-    .expect("calib_free has motion onsets");
+    let corrected = setup.with_model(cal.model);
+    let fit = calibrate_startup(&corrected, &[&free], &cal.calibration, 0.3, 1.5)
+        .unwrap()
+        .expect("calib_free has motion onsets");
     println!(
         "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s², W = {:.2?} N·m, G = {:.3?} kg·m², worst onset excess {:.2?} N·m",
         fit.onsets, fit.a, fit.b, fit.options.w, fit.options.g, fit.worst_excess
@@ -231,16 +229,12 @@ fn startup_correction_is_calibrated_from_the_logs() {
     let mut score = common::scoring::Score::default();
     for name in TESTS {
         let log = read_log::<6>(&log_path(&dir, name)).unwrap();
-        let mut m = tauwatch::replay::build_monitor(
-            cal.model,
-            friction,
-            DT,
-            cal.calibration.supervisor_options(),
-        )
-        .unwrap()
-        .with_startup_correction(fit.options)
-        .unwrap();
-        let r = tauwatch::replay::replay(&mut m, &log);
+        let mut m = corrected
+            .monitor(cal.calibration.supervisor_options())
+            .unwrap()
+            .with_startup_correction(fit.options)
+            .unwrap();
+        let r = replay(&mut m, &log).unwrap();
         let truth = common::scoring::read_truth(&dir.join(format!("{name}.json")));
         score.add(name, &truth, &r.episodes);
     }

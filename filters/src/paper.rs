@@ -6,10 +6,11 @@
 
 use observer_core::{
     CollisionMonitor, ConfigError, ConvolutionObserver, JointFriction, ObserverDynamics,
-    ObserverOptions, Scalar, SupervisorOptions,
+    ObserverOptions, ResidualMonitor, Scalar, SupervisorOptions,
 };
 
-use crate::{BandPass2, ButterworthBandPass4, CutoffError, LowPass1};
+use crate::cutoff::CutoffError;
+use crate::{BandPass2, ButterworthBandPass4, LowPass1};
 
 /// LPOB cut-off, Hz (Sect. 5.2).
 pub const LPOB_CUTOFF_HZ: f64 = 19.5;
@@ -22,6 +23,10 @@ pub const BPOB_HIGH_HZ: f64 = 19.5;
 pub type Lpob<T, D, Fr, const N: usize> = ConvolutionObserver<T, D, Fr, LowPass1<T>, 1, N>;
 /// The band-pass observer.
 pub type Bpob<T, D, Fr, const N: usize> = ConvolutionObserver<T, D, Fr, BandPass2<T>, 2, N>;
+/// LPOB + BPOB on one dynamics evaluation, with the input checks and the impact band, without
+/// a supervisor (a calibration replays logs through it).
+pub type PaperResiduals<T, D, Fr, const N: usize> =
+    ResidualMonitor<T, D, Fr, LowPass1<T>, BandPass2<T>, 1, 2, N>;
 /// LPOB + BPOB + supervisor on one dynamics evaluation.
 pub type PaperMonitor<T, D, Fr, const N: usize> =
     CollisionMonitor<T, D, Fr, LowPass1<T>, BandPass2<T>, 1, 2, N>;
@@ -88,6 +93,26 @@ pub fn paper_monitor<
 ) -> Result<PaperMonitor<T, D, Fr, N>, ObserverError> {
     let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
     monitor_with(dynamics, friction, options, supervisor, b)
+}
+
+/// LPOB + BPOB with the paper's filters, without a supervisor: the residuals a
+/// [`paper_monitor`] with the same settings computes.
+///
+/// # Errors
+/// As [`lpob`].
+pub fn paper_residuals<
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    const N: usize,
+>(
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+) -> Result<PaperResiduals<T, D, Fr, N>, ObserverError> {
+    let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, options.dt.as_f64())?;
+    let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
+    Ok(ResidualMonitor::new(dynamics, friction, l, b, options)?)
 }
 
 /// The paper's LPOB, the band-pass `b` and the supervisor.

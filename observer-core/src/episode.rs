@@ -185,8 +185,8 @@ impl<T: Scalar, const N: usize> Episode<T, N> {
         self.actions.iter().flatten()
     }
 
-    /// Moves every time of the episode by `offset` s (the monitor counts from 0; a log may
-    /// start at any time stamp).
+    /// Moves every time of the episode by `offset` s (from the supervisor's clock, which counts
+    /// from 0, onto a log's).
     pub fn shift_time(&mut self, offset: T) {
         self.t_start += offset;
         self.t_detect += offset;

@@ -5,6 +5,16 @@
 //! them) the convolution-filtering force observer of Li, Ye and Wu (2019).
 //!
 //! `no_std` without the default `std` feature; nothing in a `step` allocates.
+//!
+//! # Renames
+//! For code written against earlier versions: `distinction` is [`supervisor`] (its options,
+//! events, isolation and state machine), `detection` and `isolation` are
+//! [`supervisor::isolation`]'s one Eq. 32–33 implementation, `config` is [`validate`]; the
+//! `JointSample` trait and its tuple impl are the one [`Sample`] type; `step_block`'s sink is
+//! `(sample, output)` and infallible, with [`CollisionMonitor::try_step_block`] for sinks that
+//! fail; `JointStates::step(t, qd)` takes the time first, as every `step` does; the monitor's
+//! observers are [`ResidualMonitor`], and `MonitorOutput` carries the sample time and the N1 in
+//! force.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod calibration;
@@ -18,6 +28,7 @@ pub mod monitor;
 pub mod observer;
 pub mod polynomial;
 pub mod realization;
+pub mod sample;
 pub mod scalar;
 #[cfg(feature = "serde")]
 pub mod serde_array;
@@ -42,14 +53,16 @@ pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use monitor::{
-    CollisionMonitor, JointSample, MonitorOutput, SampleFault, SampleLimits, Signal, IMPACT_BAND_HZ,
+    CollisionMonitor, MonitorOutput, ResidualMonitor, ResidualOutput, SampleFault, SampleLimits,
+    Signal, IMPACT_BAND_HZ,
 };
 pub use observer::{
     ConvolutionObserver, MotorModel, ObserverOptions, ObserverStart, ResidualFilter,
 };
+pub use sample::Sample;
 pub use scalar::Scalar;
 pub use series::Series;
-pub use startup::{StartupCorrection, StartupOptions};
+pub use startup::{StartupCorrection, StartupFit, StartupFitter, StartupOptions};
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};
 pub use supervisor::{
     detect, CollisionReaction, Detection, Event, EventKind, IsolationOptions, Priority, Supervisor,

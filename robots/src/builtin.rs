@@ -6,8 +6,8 @@ use nalgebra::{ArrayStorage, Matrix3, Vector3};
 
 use crate::chain::Joint;
 use crate::chain::JointKind;
+use crate::chain::SerialChain;
 use crate::dh::{DhJoint, DhLink};
-use crate::SerialChain;
 
 const fn m3(rows: [[f64; 3]; 3]) -> Matrix3<f64> {
     // ArrayStorage is column-major.

@@ -7,8 +7,10 @@ use observer_core::{
     CoriolisTranspose, Gravity, Inertia, ObserverDynamics, ObserverTerms, Scalar, TERMS_BATCH,
 };
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 use crate::lanes::{self, JointStructure, LaneData};
-use crate::{crba, observer_terms, ChainData, SerialChain};
+use crate::{crba, observer_terms};
 
 /// A [`SerialChain`] with its [`ChainData`]: what an observer is generic over.
 ///
@@ -80,13 +82,13 @@ impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
     /// Forward dynamics q̈ = M⁻¹(τ − C q̇ − G).
     ///
     /// # Errors
-    /// [`crate::SingularMassMatrix`] if M(q) is not positive definite.
+    /// [`crate::forward_dynamics::SingularMassMatrix`] if M(q) is not positive definite.
     pub fn forward_dynamics(
         &mut self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
         tau: &SVector<T, N>,
-    ) -> Result<SVector<T, N>, crate::SingularMassMatrix> {
+    ) -> Result<SVector<T, N>, crate::forward_dynamics::SingularMassMatrix> {
         crate::forward_dynamics(&self.model, &mut self.data, q, qd, tau)
     }
 }

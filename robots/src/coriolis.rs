@@ -13,8 +13,9 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use observer_core::Scalar;
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 use crate::kinematics::{forward_kinematics, velocities};
-use crate::{ChainData, SerialChain};
 
 type M6<T> = SMatrix<T, 6, 6>;
 type V6<T> = SVector<T, 6>;

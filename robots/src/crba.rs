@@ -3,8 +3,9 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use observer_core::Scalar;
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 use crate::kinematics::forward_kinematics;
-use crate::{ChainData, SerialChain};
 
 /// M(q), also left in `data.mass_matrix`. Composite inertias of the subtrees are accumulated
 /// at the world origin as (mass m, first moment h = m·c, rotational inertia about the origin

@@ -6,8 +6,8 @@
 //! part Tz(d)·Tx(a)·Rx(α) is folded into the placement of the next joint.
 
 use crate::chain::JointKind;
+use crate::chain::SerialChain;
 use crate::urdf::{check_inertia, BodySpec, ChainSpec, JointSpec, Mat3, UrdfError};
-use crate::SerialChain;
 
 /// The variable of a DH row.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,7 +3,9 @@
 use nalgebra::SVector;
 use observer_core::Scalar;
 
-use crate::{crba::crba, rnea::nonlinear_effects, ChainData, SerialChain};
+use crate::chain::SerialChain;
+use crate::data::ChainData;
+use crate::{crba::crba, rnea::nonlinear_effects};
 
 /// M(q) was not positive definite (a non-physical model or non-finite input).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

@@ -35,8 +35,9 @@ use observer_core::{
     ConfigError, ConvolutionFilter, Discretization, ObserverStart, ObserverTerms, ResidualFilter,
 };
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 use crate::observer_terms::observer_terms;
-use crate::{ChainData, SerialChain};
 
 /// Parameters per body.
 pub const PER_BODY: usize = 10;

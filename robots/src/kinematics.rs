@@ -7,7 +7,8 @@ use nalgebra::{
 use observer_core::Scalar;
 
 use crate::chain::JointKind;
-use crate::{ChainData, SerialChain};
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 
 /// Rotation by `q` about the unit `axis` (Rodrigues, `R = cI + s[a]× + (1−c)aaᵀ`, written out
 /// element by element: a third of the work of the matrix form on the hot path).

@@ -14,7 +14,7 @@ use observer_core::sincos::{sin_cos_many, sin_cos_reduced, REDUCTION_LIMIT};
 use observer_core::{ObserverTerms, Scalar};
 
 use crate::chain::JointKind;
-use crate::SerialChain;
+use crate::chain::SerialChain;
 
 /// Samples per call of [`observer_terms_x4`].
 pub const LANES: usize = observer_core::TERMS_BATCH;
@@ -256,7 +256,7 @@ fn rotate<const W: usize>(
     }
 }
 
-/// What the backward pass needs of body i (world frame, as in [`crate::ChainData`]).
+/// What the backward pass needs of body i (world frame, as in [`crate::data::ChainData`]).
 #[derive(Clone, Copy, Debug)]
 struct Body<const W: usize> {
     s_ang: V<W>,
@@ -458,7 +458,8 @@ pub fn observer_terms_x4<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{builtin, ChainData};
+    use crate::builtin;
+    use crate::data::ChainData;
 
     /// Every lane equals the one-sample algorithm (`==` on every term, so a NaN fails), on the
     /// built-in arms and an arm with every kind of joint, at pseudo-random states, with one lane

@@ -4,6 +4,11 @@
 //! immutable model) with its [`ChainData`] workspace, O(N) recursive algorithms (RNEA, the fused
 //! observer terms P = M(q)q̇, Cᵀ(q,q̇)q̇, G(q), CRBA, forward dynamics, Jacobians), URDF loading
 //! at run time and at compile time, built-in arms, and joint friction models (Eq. 35, 36).
+//!
+//! # Renames
+//! `chain_spec` is [`urdf`] (the reader), with [`JointKind`] in [`chain`];
+//! `simulation::Sample` is [`simulation::Simulated`], the library's [`observer_core::Sample`]
+//! with the true external torque; `measurement::Measured` holds a `Sample` and the currents.
 
 pub mod builtin;
 pub mod chain;

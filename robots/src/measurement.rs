@@ -8,7 +8,9 @@
 
 use nalgebra::SVector;
 
-use crate::simulation::{Sample, SimError};
+use observer_core::Sample;
+
+use crate::simulation::{SimError, Simulated};
 
 /// A deterministic normal generator (xorshift64* and Box–Muller): runs repeat for a seed.
 #[derive(Clone, Debug)]
@@ -117,19 +119,14 @@ pub struct Measurement<const N: usize> {
     pub velocity_noise: f64,
 }
 
-/// One logged sample.
+/// One logged sample: what the controller logs, and the motor currents behind its torques.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measured<const N: usize> {
-    /// Time, s.
-    pub t: f64,
-    /// Encoder positions, rad.
-    pub q: SVector<f64, N>,
-    /// Velocities, rad/s.
-    pub qd: SVector<f64, N>,
+    /// Encoder positions, velocities, and the joint torque the controller computes from the
+    /// currents, n_har·K_dri·i_m.
+    pub sample: Sample<f64, N>,
     /// Motor currents, A.
     pub current: SVector<f64, N>,
-    /// The joint torque the controller computes from them, n_har·K_dri·i_m, N·m.
-    pub tau: SVector<f64, N>,
 }
 
 impl<const N: usize> Measurement<N> {
@@ -175,17 +172,14 @@ impl<const N: usize> Measurement<N> {
     }
 
     /// What the controller logs at a simulated sample.
-    pub fn measure(&self, s: &Sample<N>, rng: &mut Noise) -> Measured<N> {
+    pub fn measure(&self, s: &Simulated<N>, rng: &mut Noise) -> Measured<N> {
         let q = (s.q + rng.vector::<N>(self.position_noise))
             .map(|v| quantize(v, self.position_resolution));
         let qd = s.qd + rng.vector::<N>(self.velocity_noise);
-        let current = self.current.current(&s.tau_motor, rng);
+        let current = self.current.current(&s.tau, rng);
         Measured {
-            t: s.t,
-            q,
-            qd,
+            sample: Sample::new(s.t, q, qd, self.current.torque(&current)),
             current,
-            tau: self.current.torque(&current),
         }
     }
 }

@@ -16,8 +16,9 @@
 use nalgebra::{SVector, Vector3};
 use observer_core::{ObserverTerms, Scalar};
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 use crate::kinematics::{forward_kinematics, velocities};
-use crate::{ChainData, SerialChain};
 
 /// P, Cᵀq̇ and G at (q, q̇) in one pass.
 pub fn observer_terms<T: Scalar, const N: usize>(

@@ -4,8 +4,9 @@
 use nalgebra::{SVector, Vector3};
 use observer_core::Scalar;
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
 use crate::kinematics::{forward_kinematics, velocities};
-use crate::{ChainData, SerialChain};
 
 /// τ = RNEA(q, q̇, q̈). Gravity enters as a base acceleration −g; spatial quantities are taken
 /// at the world origin, so Ṡᵢ = Vᵢ × Sᵢ.

@@ -8,12 +8,16 @@ use observer_core::CalibrationOptions;
 use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
 use tauwatch::log::{read_labels, read_log_with, Label, Sample};
-use tauwatch::replay::{calibrate, calibrate_startup, FRICTION_SIGN_SCALE, PUSH_GUARD_S};
 use tauwatch::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
+use tauwatch::workflow::{
+    calibrate, calibrate_startup, CalibrationSetup, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+};
 
-use super::common::{write_atomic, CliError, CliResult, InputArgs, RobotArgs};
+use super::args::{InputArgs, RobotArgs};
+use super::error::{CliError, CliResult};
+use super::output::write_atomic;
 
 /// Calibrate the detector on collision-free logs (and labeled push logs): correct the model's
 /// inertial parameters, set every threshold by the documented rule, write detector.toml.
@@ -95,16 +99,20 @@ pub fn run(args: &Args) -> CliResult<()> {
         .iter()
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
         .collect();
-    let options = CalibrationOptions::default();
-    let fr = friction;
-    let cal = calibrate(base, fr, dt, &refs, options)?;
+    let setup = CalibrationSetup {
+        model: base,
+        friction,
+        dt,
+    };
+    let cal = calibrate(&setup, &refs, CalibrationOptions::default())?;
     let startup = if args.startup {
         let free: Vec<&[Sample<6>]> = logs
             .iter()
             .filter(|(_, l, _)| l.is_empty())
             .map(|(s, _, _)| s.as_slice())
             .collect();
-        calibrate_startup(cal.model, fr, dt, &free, &cal.calibration, 0.3, 1.5)?
+        let corrected = setup.with_model(cal.model);
+        calibrate_startup(&corrected, &free, &cal.calibration, 0.3, 1.5)?
     } else {
         None
     };

@@ -12,7 +12,9 @@ use robots::friction_id::{
 use tauwatch::log::LogReader;
 use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 
-use super::common::{log_name, write_atomic, CliError, CliResult, InputArgs, RobotArgs};
+use super::args::{InputArgs, RobotArgs};
+use super::error::{CliError, CliResult};
+use super::output::{log_name, write_atomic};
 
 /// Identify joint friction from sweep logs: Eq. 40 per constant-velocity level, then a
 /// Coulomb + viscous fit (linear least squares) and the Stribeck model of Eq. 36

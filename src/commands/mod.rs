@@ -17,9 +17,11 @@ macro_rules! say_raw {
     };
 }
 
+pub mod args;
 pub mod calibrate;
-pub mod common;
+pub mod error;
 pub mod identify_friction;
 pub mod observe;
+pub mod output;
 pub mod simulate;
 pub mod stdout;

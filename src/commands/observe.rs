@@ -1,7 +1,6 @@
 //! `tauwatch observe`: replays logs through LPOB + BPOB + supervisor and reports one line per
 //! episode, a summary, and optionally JSON and per-log output files.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
@@ -11,14 +10,15 @@ use observer_core::{CollisionMonitor, Episode, EpisodeKind, ObserverOptions, Sup
 use robots::friction::SmoothStribeck;
 use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
+use tauwatch::prelude::ArmMonitor;
 use tauwatch::read_ahead::ReadAhead;
-use tauwatch::replay::{ArmMonitor, FRICTION_SIGN_SCALE};
-use tauwatch::report::events_json;
+use tauwatch::report::{events_json, ResidualCsv, Traces};
 use tauwatch::settings::{DetectorFile, FrictionFile};
+use tauwatch::workflow::FRICTION_SIGN_SCALE;
 
-use super::common::{
-    log_name, write_atomic, write_png_atomic, CliError, CliResult, InputArgs, RobotArgs,
-};
+use super::args::{InputArgs, RobotArgs};
+use super::error::{CliError, CliResult};
+use super::output::{log_name, write_atomic, write_png_atomic};
 
 /// Replay logs through the detector: one line per episode (kind, start, detection and end
 /// times, link, direction, peak residuals), then a summary.
@@ -197,123 +197,59 @@ fn replay_log(
             )));
         }
     }
-    let mut m = monitor(s, dt)?;
-    let t0 = first.t;
-    let residuals = out.map(|dir| dir.join(format!("{name}.residuals.csv")));
-    let tmp = match &residuals {
-        Some(p) => {
-            let dir = p.parent().unwrap_or(Path::new("."));
-            Some(tempfile::NamedTempFile::new_in(dir).map_err(|e| csv_error(dir, e))?)
-        }
+    let mut m = monitor(s, dt)?.with_start_time(first.t)?;
+    let csv = match out {
+        Some(dir) => Some(ResidualCsv::create(
+            &dir.join(format!("{name}.residuals.csv")),
+            false,
+        )?),
         None => None,
     };
-    let mut writer = match &tmp {
-        Some(f) => {
-            let file = f.reopen().map_err(|e| csv_error(path, e))?;
-            let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-            let mut header = vec!["t".to_string()];
-            for p in ["lpob", "bpob", "impact", "n1"] {
-                header.extend((1..=6).map(|j| format!("{p}{j}")));
-            }
-            header.push("priority".into());
-            w.write_record(&header).map_err(|e| csv_error(path, e))?;
-            Some(w)
-        }
-        None => None,
-    };
-    let mut envelope = out.map(|_| tauwatch::plot::Envelope::new());
-    let mut episodes = Vec::new();
-    let mut faults = 0;
-    let mut samples = 0;
-    // One reused buffer for every cell: no allocation per sample while writing the CSV.
-    let mut cell = String::with_capacity(32);
-    let mut handle = |m: &ArmMonitor,
-                      smp: &tauwatch::log::Sample<6>,
-                      o: &observer_core::MonitorOutput<f64, 6>|
-     -> CliResult<()> {
-        samples += 1;
-        if samples % 65_536 == 0 {
+    let mut traces = Traces::new(csv, out.is_some());
+    let mut handle = |smp: &tauwatch::log::Sample<6>, o: &observer_core::MonitorOutput<f64, 6>| {
+        if traces.samples % 65_536 == 65_535 {
             progress.inc(65_536);
         }
-        faults += usize::from(o.fault.is_some());
-        if let Some(e) = o.closed {
-            episodes.push(e);
-        }
-        let n1 = m.supervisor().lpob_thresholds();
-        if let Some(env) = envelope.as_mut() {
-            env.push(smp.t, &o.lpob.into(), &o.impact.into(), &n1.into());
-        }
-        if let Some(w) = writer.as_mut() {
-            use std::fmt::Write as _;
-            let mut field = |w: &mut csv::Writer<_>, args: std::fmt::Arguments| {
-                cell.clear();
-                let _ = cell.write_fmt(args);
-                w.write_field(cell.as_bytes())
-            };
-            field(w, format_args!("{}", smp.t)).map_err(|e| csv_error(path, e))?;
-            for v in [&o.lpob, &o.bpob, &o.impact, &n1] {
-                for x in v.iter() {
-                    field(w, format_args!("{x:.5}")).map_err(|e| csv_error(path, e))?;
-                }
-            }
-            let priority = match o.priority {
-                observer_core::Priority::Normal => "normal",
-                observer_core::Priority::Contact => "contact",
-                observer_core::Priority::Collision => "collision",
-            };
-            w.write_field(priority).map_err(|e| csv_error(path, e))?;
-            w.write_record(None::<&[u8]>)
-                .map_err(|e| csv_error(path, e))?;
-        }
-        Ok(())
+        traces.push(smp, o, None)
     };
-    // Blocks of samples through `step_block`: the dynamics of four samples at a time in SIMD
-    // lanes, the same outputs as one by one.
-    let mut step = |m: &mut ArmMonitor, block: &[tauwatch::log::Sample<6>]| -> CliResult<()> {
-        m.step_block(block, &mut handle)
-    };
+    // Blocks of samples through `try_step_block`: the dynamics of four samples at a time in
+    // SIMD lanes, the same outputs as one by one.
     let mut block = Vec::with_capacity(STEP_BLOCK);
     block.push(first);
     block.extend(second);
     if read_ahead {
         // The reader thread's blocks are stepped where they are.
-        step(&mut m, &block)?;
+        m.try_step_block(&block, &mut handle)?;
         let mut ahead = ReadAhead::new(reader);
         while let Some(b) = ahead.next_block() {
-            step(&mut m, b?)?;
+            m.try_step_block(b?, &mut handle)?;
         }
     } else {
         for smp in reader {
             block.push(smp?);
             if block.len() == STEP_BLOCK {
-                step(&mut m, &block)?;
+                m.try_step_block(&block, &mut handle)?;
                 block.clear();
             }
         }
-        step(&mut m, &block)?;
+        m.try_step_block(&block, &mut handle)?;
     }
-    episodes.extend(m.finish());
-    for e in episodes.iter_mut() {
-        e.shift_time(t0);
-    }
-    if let Some(w) = writer {
-        w.into_inner()
-            .map_err(|e| csv_error(path, e))?
-            .flush()
-            .map_err(|e| csv_error(path, e))?;
-    }
-    if let (Some(t), Some(p)) = (tmp, &residuals) {
-        t.persist(p).map_err(|e| csv_error(p, e.error))?;
-    }
+    traces.finish(m.finish())?;
     if let Some(dir) = out {
-        let json = events_json([(Some(name.as_str()), episodes.as_slice())]);
+        let json = events_json([(Some(name.as_str()), traces.episodes.as_slice())]);
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
-        if let Some(env) = &envelope {
+        if let Some(env) = &traces.envelope {
             write_png_atomic(dir, &name, |p| {
-                tauwatch::plot::plot(p, &name, env, &episodes)
+                tauwatch::plot::plot(p, &name, env, &traces.episodes)
             })?;
         }
     }
+    let Traces {
+        episodes,
+        faults,
+        samples,
+        ..
+    } = traces;
     Ok(Outcome {
         name,
         samples,

@@ -7,14 +7,17 @@ use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use observer_core::EpisodeKind;
+use tauwatch::report::{ResidualCsv, Traces};
 use tauwatch::scenarios::{
-    paper_scenarios, random_scenario, run_scenario, Noise, Scenario, SimSettings,
+    paper_scenarios, random_scenario, run_scenario, run_scenario_into, Noise, Scenario, SimSettings,
 };
 use tauwatch::scoring::{Score, TABLE_HEADER};
 
 use tauwatch::settings::BuiltinArm;
 
-use super::common::{write_atomic, write_png_atomic, CliError, CliResult, RobotArgs};
+use super::args::RobotArgs;
+use super::error::{CliError, CliResult};
+use super::output::{write_atomic, write_png_atomic};
 
 /// Reproduce the paper's experiments on a simulated arm (with noise and model mismatch) and
 /// write a report folder: CSV traces, events JSON and PNG plots per scenario.
@@ -72,51 +75,39 @@ fn settings(args: &Args, seed: u64) -> CliResult<SimSettings> {
     })
 }
 
-/// Replays a scenario's test run through its calibrated detector to write its traces, events
-/// and plot.
-fn report(dir: &Path, sc: &Scenario, o: &tauwatch::scenarios::Outcome) -> CliResult<()> {
+/// Runs a scenario, its test run's traces going to `<name>.csv` and the plot as it is replayed,
+/// then writes its events and plot.
+fn run_and_report(
+    dir: &Path,
+    model: &robots::SerialChain<f64, 6>,
+    sc: &Scenario,
+    s: &SimSettings,
+) -> CliResult<tauwatch::scenarios::Outcome> {
     let err = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", sc.name));
-    let run = &o.run;
-    let mut m = o.detector.monitor().map_err(|e| err(&e))?;
-    let mut env = tauwatch::plot::Envelope::new();
-    let mut csv = String::from("t");
-    for p in ["lpob", "bpob", "impact", "tau_ext"] {
-        for j in 1..=6 {
-            let _ = write!(csv, ",{p}{j}");
+    let csv = ResidualCsv::create(&dir.join(format!("{}.csv", sc.name)), true)?;
+    let mut traces = Traces::new(Some(csv), true);
+    let mut failed = None;
+    let o = run_scenario_into(model, sc, s, |smp, out, truth| {
+        if failed.is_none() {
+            failed = traces.push(smp, out, Some(truth)).err();
         }
-    }
-    csv.push('\n');
-    let mut episodes = Vec::new();
-    for (smp, truth) in run.log.iter().zip(&run.tau_ext) {
-        let o = m.step(&smp.q, &smp.qd, &smp.tau);
-        episodes.extend(o.closed);
-        let n1 = m.supervisor().lpob_thresholds();
-        env.push_with_truth(
-            smp.t,
-            &o.lpob.into(),
-            &o.impact.into(),
-            &n1.into(),
-            &(*truth).into(),
-        );
-        let _ = write!(csv, "{}", smp.t);
-        for v in [&o.lpob, &o.bpob, &o.impact, truth] {
-            for x in v.iter() {
-                let _ = write!(csv, ",{x:.5}");
-            }
-        }
-        csv.push('\n');
-    }
-    episodes.extend(m.finish());
-    write_atomic(&dir.join(format!("{}.csv", sc.name)), csv.as_bytes())?;
-    write_atomic(
-        &dir.join(format!("{}.events.json", sc.name)),
-        tauwatch::report::events_json([(None, episodes.as_slice())]).as_bytes(),
-    )?;
-    write_png_atomic(dir, &sc.name, |p| {
-        tauwatch::plot::plot(p, &sc.name, &env, &episodes)
     })
     .map_err(|e| err(&e))?;
-    Ok(())
+    if let Some(e) = failed {
+        return Err(e.into());
+    }
+    traces.finish(None)?;
+    write_atomic(
+        &dir.join(format!("{}.events.json", sc.name)),
+        tauwatch::report::events_json([(None, o.episodes.as_slice())]).as_bytes(),
+    )?;
+    if let Some(env) = &traces.envelope {
+        write_png_atomic(dir, &sc.name, |p| {
+            tauwatch::plot::plot(p, &sc.name, env, &o.episodes)
+        })
+        .map_err(|e| err(&e))?;
+    }
+    Ok(o)
 }
 
 /// The friction experiment's CSV (Eq. 40 levels, Fig. 6 traces) and plot.
@@ -233,12 +224,11 @@ pub fn run(args: &Args) -> CliResult<()> {
     say!("{TABLE_HEADER}");
     let mut total = Score::default();
     for sc in &chosen {
-        let o = run_scenario(&model, sc, &s).map_err(|e| CliError(format!("{}: {e}", sc.name)))?;
+        let o = run_and_report(&args.out, &model, sc, &s)?;
         say!("{}", o.score.row(&sc.name));
         for p in &o.score.problems {
             eprintln!("  {p}");
         }
-        report(&args.out, sc, &o)?;
         total.merge(&o.score);
     }
     say!("{}", total.row("all scenarios"));

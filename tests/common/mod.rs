@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+pub mod arm;
+pub mod cli;
 pub mod finite;
 pub mod pipeline;
 pub mod scoring;

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use observer_core::{Calibration, CalibrationOptions, Episode};
 use robots::builtin;
 use tauwatch::log::{read_labels, read_log};
-use tauwatch::replay::{
-    build_monitor, calibrate, friction_model, identify_joint, no_friction, replay,
+use tauwatch::workflow::{
+    calibrate, friction_model, identify_joint, no_friction, replay, CalibrationSetup,
 };
 
 use super::scoring::{read_truth, Score};
@@ -59,10 +59,13 @@ pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
     let free = read_log::<6>(&log_path(dir, "calib_free")).unwrap();
     let push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
     let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
-    let calibrated = calibrate(
-        builtin::UR5,
+    let setup = CalibrationSetup {
+        model: builtin::UR5,
         friction,
-        DT,
+        dt: DT,
+    };
+    let calibrated = calibrate(
+        &setup,
         &[(&free, &[]), (&push, &labels)],
         CalibrationOptions::default(),
     )
@@ -73,8 +76,11 @@ pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
     let mut episodes = Vec::new();
     for name in tests {
         let log = read_log::<6>(&log_path(dir, name)).unwrap();
-        let mut m = build_monitor(model, friction, DT, calibration.supervisor_options()).unwrap();
-        let r = replay(&mut m, &log);
+        let mut m = setup
+            .with_model(model)
+            .monitor(calibration.supervisor_options())
+            .unwrap();
+        let r = replay(&mut m, &log).unwrap();
         let truth = read_truth(&dir.join(format!("{name}.json")));
         score.add(name, &truth, &r.episodes);
         episodes.push((name.to_string(), r.episodes));

@@ -6,7 +6,9 @@ use nalgebra::{SVector, Vector3};
 use observer_core::JointFriction;
 use robots::builtin;
 use robots::friction::{SmoothStribeck, StribeckParams};
-use robots::simulation::{ExternalForce, ForceProfile, PdGains, PointToPoint, Sample, Simulator};
+use robots::simulation::{
+    ExternalForce, ForceProfile, PdGains, PointToPoint, Simulated, Simulator,
+};
 
 pub const DT: f64 = 1e-3;
 
@@ -56,7 +58,7 @@ pub fn run_with<Fr: JointFriction<f64, 6>>(
     friction: Fr,
     forces: &[ExternalForce],
     duration: f64,
-) -> Vec<Sample<6>> {
+) -> Vec<Simulated<6>> {
     let mut sim = Simulator::new(builtin::UR5, friction, gains(), motion(), DT, 10).unwrap();
     for f in forces {
         sim.push(*f).unwrap();
@@ -64,7 +66,7 @@ pub fn run_with<Fr: JointFriction<f64, 6>>(
     sim.run(duration).expect("simulation stays physical")
 }
 
-pub fn run(forces: &[ExternalForce], duration: f64) -> Vec<Sample<6>> {
+pub fn run(forces: &[ExternalForce], duration: f64) -> Vec<Simulated<6>> {
     run_with(observer_core::NoFriction, forces, duration)
 }
 

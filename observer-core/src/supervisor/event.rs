@@ -87,6 +87,14 @@ pub struct Event<T: Scalar, const N: usize> {
     pub reaction: Reaction,
 }
 
+impl<T: Scalar, const N: usize> Event<T, N> {
+    /// Moves the event's times by `offset` s (onto a log's clock).
+    pub fn shift_time(&mut self, offset: T) {
+        self.start_time += offset;
+        self.detection_time += offset;
+    }
+}
+
 /// What one supervisor step produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SupervisorOutput<T: Scalar, const N: usize> {

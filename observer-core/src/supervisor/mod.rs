@@ -53,7 +53,7 @@
 //! peak (Eq. 33).
 
 mod event;
-mod isolation;
+pub mod isolation;
 mod options;
 
 pub use event::{Event, EventKind, Priority, SupervisorOutput};

@@ -33,7 +33,7 @@ pub struct Joint<T: Scalar> {
 ///
 /// Built from a URDF at run time ([`SerialChain::from_urdf_str`]), from a DH table
 /// ([`crate::dh`]), or embedded at compile time ([`crate::builtin`]). All algorithms write into
-/// a separate [`ChainData`](crate::ChainData) workspace.
+/// a separate [`ChainData`](crate::data::ChainData) workspace.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SerialChain<T: Scalar, const N: usize> {
     /// The joints from base to tip; link i (1-based, as in the paper) is moved by `joints[i-1]`.

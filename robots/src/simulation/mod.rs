@@ -10,25 +10,32 @@ pub use force::{ExternalForce, ForceProfile};
 pub use trajectory::{Controller, PdGains, PointToPoint, Sweep, Trajectory};
 
 use nalgebra::SVector;
-use observer_core::JointFriction;
+use observer_core::{JointFriction, Sample};
 
+use crate::chain::SerialChain;
+use crate::data::ChainData;
+use crate::forward_dynamics::forward_dynamics;
+use crate::forward_dynamics::SingularMassMatrix;
 use crate::kinematics::{forward_kinematics, point_jacobian};
-use crate::{forward_dynamics, observer_terms, ChainData, SerialChain, SingularMassMatrix};
+use crate::observer_terms;
 
-/// One control-rate sample of the simulated run: what the robot's controller measures, plus the
-/// ground truth.
+/// One control-rate sample of the simulated run: the library's [`Sample`] (q, q̇ and the motor
+/// torque τ, exact: [`Measurement`](crate::measurement::Measurement) adds the sensors), plus
+/// the ground truth. It reads as its sample (`s.q`, `s.tau`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample<const N: usize> {
-    /// Time, s.
-    pub t: f64,
-    /// Joint positions, rad.
-    pub q: SVector<f64, N>,
-    /// Joint velocities, rad/s.
-    pub qd: SVector<f64, N>,
-    /// Motor torques at t, N·m.
-    pub tau_motor: SVector<f64, N>,
+pub struct Simulated<const N: usize> {
+    /// What the controller has: time, q, q̇ and the motor torque τ at t.
+    pub sample: Sample<f64, N>,
     /// True external joint torque Jᵀ F at t, N·m.
     pub tau_ext: SVector<f64, N>,
+}
+
+impl<const N: usize> core::ops::Deref for Simulated<N> {
+    type Target = Sample<f64, N>;
+
+    fn deref(&self) -> &Sample<f64, N> {
+        &self.sample
+    }
 }
 
 /// Why a simulation could not be set up or run.
@@ -244,13 +251,10 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
     }
 
     /// The sample at the current time (before advancing).
-    pub fn sample(&mut self) -> Sample<N> {
+    pub fn sample(&mut self) -> Simulated<N> {
         let (t, q, qd) = (self.t, self.q, self.qd);
-        Sample {
-            t,
-            q,
-            qd,
-            tau_motor: self.control(t, &q, &qd),
+        Simulated {
+            sample: Sample::new(t, q, qd, self.control(t, &q, &qd)),
             tau_ext: self.external(t, &q),
         }
     }
@@ -261,12 +265,12 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
     ///
     /// # Errors
     /// [`SimError::Singular`] if the state became non-physical (e.g. it diverged).
-    pub fn step(&mut self) -> Result<Sample<N>, SimError> {
+    pub fn step(&mut self) -> Result<Simulated<N>, SimError> {
         let s = self.sample();
         let h = self.dt / self.substeps as f64;
         for _ in 0..self.substeps {
             let (t, q, v) = (self.t, self.q, self.qd);
-            let u = &s.tau_motor;
+            let u = &s.tau;
             let a1 = self.accel(t, &q, &v, u)?;
             let (q2, v2) = (q + v * (h / 2.0), v + a1 * (h / 2.0));
             let a2 = self.accel(t + h / 2.0, &q2, &v2, u)?;
@@ -285,7 +289,7 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
     ///
     /// # Errors
     /// [`SimError::Invalid`] for a negative or non-finite duration; as [`step`](Self::step).
-    pub fn run(&mut self, duration: f64) -> Result<Vec<Sample<N>>, SimError> {
+    pub fn run(&mut self, duration: f64) -> Result<Vec<Simulated<N>>, SimError> {
         check(
             "duration",
             duration,

@@ -12,6 +12,10 @@
 //! residual toward zero by Δτ_i during a window after the arm leaves rest:
 //! τ_cf,i ← sgn(τ_cf,i)·max(|τ_cf,i| − Δτ_i, 0). A collision larger than N_i + Δτ_i is still seen.
 
+mod fit;
+
+pub use fit::{StartupFit, StartupFitter, MIN_REST};
+
 use nalgebra::SVector;
 
 use crate::scalar::Scalar;

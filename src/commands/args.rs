@@ -1,43 +1,13 @@
-//! What the subcommands share: the arm, the log layout, the error type, atomic output files.
+//! Arguments several commands share: the arm and the log layout.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 use robots::SerialChain;
 use tauwatch::log::ColumnMap;
 use tauwatch::settings::{BuiltinArm, InputSection, LogFormat};
 
-/// A command-line error: one line, already naming the file, line and column where it applies.
-#[derive(Debug)]
-pub struct CliError(pub String);
-
-impl std::fmt::Display for CliError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-macro_rules! from_error {
-    ($($t:ty),*) => {$(
-        impl From<$t> for CliError {
-            fn from(e: $t) -> Self {
-                CliError(e.to_string())
-            }
-        }
-    )*};
-}
-from_error!(
-    tauwatch::log::LogError,
-    tauwatch::settings::SettingsError,
-    tauwatch::replay::ReplayError,
-    filters::paper::ObserverError,
-    observer_core::ConfigError,
-    robots::friction_id::SweepError
-);
-
-/// The result of a subcommand.
-pub type CliResult<T> = Result<T, CliError>;
+use super::error::{CliError, CliResult};
 
 /// `--robot` or `--urdf`.
 #[derive(Args, Clone, Debug)]
@@ -128,55 +98,4 @@ impl InputArgs {
             .column_map()
             .map_err(|e| CliError(format!("input: {e}")))
     }
-}
-
-/// Draws `dir/name.png` under a temporary name and renames it, so a failed or interrupted plot
-/// never leaves a half-written PNG (the temporary file is removed on failure).
-pub fn write_png_atomic(
-    dir: &Path,
-    name: &str,
-    draw: impl FnOnce(&Path) -> Result<(), tauwatch::plot::PlotError>,
-) -> CliResult<()> {
-    let partial = dir.join(format!(".{name}.partial.png"));
-    let png = dir.join(format!("{name}.png"));
-    if let Err(e) = draw(&partial) {
-        let _ = std::fs::remove_file(&partial);
-        return Err(CliError(e.to_string()));
-    }
-    std::fs::rename(&partial, &png).map_err(|e| CliError(format!("{}: {e}", png.display())))
-}
-
-/// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an
-/// interrupted run never leaves a file that looks complete.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
-        CliError(format!(
-            "{}: cannot create a temporary file: {e}",
-            dir.display()
-        ))
-    })?;
-    tmp.write_all(contents)
-        .and_then(|_| tmp.as_file().sync_all())
-        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    tmp.persist(path)
-        .map_err(|e| CliError(format!("{}: {}", path.display(), e.error)))?;
-    Ok(())
-}
-
-/// A log's name for reports: the file name without `.csv`/`.gz`.
-pub fn log_name(path: &Path) -> String {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    for ext in [".gz", ".csv", ".txt"] {
-        if let Some(s) = name.strip_suffix(ext) {
-            name = s.to_string();
-        }
-    }
-    name
 }

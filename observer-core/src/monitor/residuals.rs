@@ -1,0 +1,493 @@
+//! The observers' half of the monitor: input checks, one dynamics evaluation for both
+//! observers, the start-of-motion correction and the impact band, without a supervisor. A
+//! calibration replays logs through it (it has no thresholds to set), and
+//! [`CollisionMonitor`](super::CollisionMonitor) puts a supervisor after it.
+
+use nalgebra::{Matrix1, SMatrix, SVector};
+
+use super::input::{SampleFault, SampleLimits};
+use crate::discretize::Discretization;
+use crate::dynamics::{JointFriction, ObserverDynamics, ObserverTerms, TERMS_BATCH};
+use crate::filter_bank::{ChannelFilter, FilterBank};
+use crate::observer::{ObserverOptions, ObserverStart, ResidualFilter};
+use crate::sample::Sample;
+use crate::scalar::Scalar;
+use crate::startup::{StartupCorrection, StartupOptions};
+use crate::state_space::ContinuousStateSpace;
+use crate::transfer::ConvolutionFilter;
+use crate::validate::{positive, ConfigError};
+
+/// Corner of the impact band's extra high-pass section, Hz (see [`crate::supervisor`]).
+pub const IMPACT_BAND_HZ: f64 = 10.0;
+
+/// What one residual step produced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResidualOutput<T: Scalar, const N: usize> {
+    /// The sample's time on the monitor's clock: the start time + k·dt, s.
+    pub t: T,
+    /// LPOB residual (after the start-of-motion correction, if enabled).
+    pub lpob: SVector<T, N>,
+    /// BPOB residual (after the start-of-motion correction, if enabled).
+    pub bpob: SVector<T, N>,
+    /// The impact band: the BPOB through one more high-pass section.
+    pub impact: SVector<T, N>,
+    /// Why this input sample was rejected, if it was.
+    pub fault: Option<SampleFault>,
+}
+
+/// How a sample went through the observers, for what comes after them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Pass<T: Scalar, const N: usize> {
+    /// The observers are stopped: the output holds.
+    Stopped,
+    /// The residuals are new.
+    Ran {
+        /// The time from the start, s (the supervisor's clock).
+        clock: T,
+        /// The velocities the observers used (the held ones for a bridged sample).
+        qd: SVector<T, N>,
+        /// The observers restarted at this sample after an outage.
+        restarted: bool,
+    },
+}
+
+/// What [`ResidualMonitor::admit`] decided for a sample.
+enum Admitted<T> {
+    /// The observers are stopped at time `t`: the output holds, with this fault.
+    Stopped { t: T, fault: SampleFault },
+    /// The sample (or the held one, if `bridged`) goes through the observers at time `t`.
+    Sample {
+        t: T,
+        bridged: bool,
+        restarted: bool,
+        fault: Option<SampleFault>,
+    },
+}
+
+/// The last valid input sample, which stands in for rejected ones.
+#[derive(Clone, Copy, Debug)]
+struct Held<T: Scalar, const N: usize> {
+    q: SVector<T, N>,
+    qd: SVector<T, N>,
+    tau: SVector<T, N>,
+}
+
+/// The impact band's high-pass section s/(s + ω_h), bilinear (it filters a sampled sequence).
+fn impact_band<T: Scalar, const N: usize>(
+    hz: T,
+    dt: T,
+) -> Result<FilterBank<T, 1, N>, ConfigError> {
+    positive("impact_band_hz", hz)?;
+    let nyquist = T::one() / (dt + dt);
+    if !(hz < nyquist) {
+        return Err(ConfigError::OutOfRange {
+            field: "impact_band_hz",
+            value: hz.as_f64(),
+            expected: "a frequency below Nyquist",
+        });
+    }
+    let w = T::two_pi() * hz;
+    let ct = ContinuousStateSpace {
+        a: Matrix1::new(-w),
+        b: SVector::<T, 1>::new(T::one()),
+        c: SMatrix::<T, 1, 1>::new(-w),
+        d: T::one(),
+    };
+    Ok(FilterBank::new(ct.discretize(
+        dt,
+        Discretization::Tustin { prewarp_hz: None },
+    )?))
+}
+
+/// The LPOB `L` (order `OL`) and the BPOB `B` (order `OB`) on one evaluation of the dynamics
+/// per sample, every input checked first (see the [module](super) docs), the optional Eq. 34
+/// correction, and the impact band. `step` allocates nothing and never panics.
+#[derive(Clone, Debug)]
+pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: usize, const N: usize>
+{
+    dynamics: D,
+    friction: Fr,
+    options: ObserverOptions<T, N>,
+    lpob: ResidualFilter<T, L, OL, N>,
+    bpob: ResidualFilter<T, B, OB, N>,
+    impact: FilterBank<T, 1, N>,
+    startup: Option<StartupCorrection<T, N>>,
+    limits: SampleLimits<T>,
+    /// Whether `held` holds a valid sample yet.
+    has_valid: bool,
+    held: Held<T, N>,
+    faults_in_row: u32,
+    stopped: bool,
+    last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
+    /// Samples stepped so far; time is k·dt from the start (no accumulated rounding).
+    k: u64,
+    /// The time of the first sample, s. The supervisor counts from 0 (so its timings keep
+    /// their precision when a log's clock reads 1.7e9 s); what the monitor reports is shifted.
+    start: T,
+}
+
+impl<T, D, Fr, L, B, const OL: usize, const OB: usize, const N: usize>
+    ResidualMonitor<T, D, Fr, L, B, OL, OB, N>
+where
+    T: Scalar,
+    D: ObserverDynamics<T, N>,
+    Fr: JointFriction<T, N>,
+    L: ConvolutionFilter<T, OL>,
+    B: ConvolutionFilter<T, OB>,
+{
+    /// Builds both observers at `options.dt`, the impact band at [`IMPACT_BAND_HZ`], and the
+    /// default [`SampleLimits`].
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unstable filter, a bad period or filter parameters.
+    pub fn new(
+        dynamics: D,
+        friction: Fr,
+        lowpass: L,
+        bandpass: B,
+        options: ObserverOptions<T, N>,
+    ) -> Result<Self, ConfigError> {
+        let o = &options;
+        Ok(Self {
+            lpob: ResidualFilter::named(
+                lowpass,
+                o.dt,
+                o.discretization,
+                o.torque_hold,
+                o.start,
+                "lpob",
+            )?,
+            bpob: ResidualFilter::named(
+                bandpass,
+                o.dt,
+                o.discretization,
+                o.torque_hold,
+                o.start,
+                "bpob",
+            )?,
+            impact: impact_band(T::of_f64(IMPACT_BAND_HZ), o.dt)?,
+            dynamics,
+            friction,
+            options,
+            startup: None,
+            limits: SampleLimits::default(),
+            has_valid: false,
+            held: Held {
+                q: SVector::zeros(),
+                qd: SVector::zeros(),
+                tau: SVector::zeros(),
+            },
+            faults_in_row: 0,
+            stopped: false,
+            last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
+            k: 0,
+            start: T::zero(),
+        })
+    }
+
+    /// Sets the time of the first sample, s (0 by default): the times of the outputs, events
+    /// and episodes count from it, as the log's clock does.
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless `t0` is finite.
+    pub fn with_start_time(mut self, t0: T) -> Result<Self, ConfigError> {
+        self.set_start_time(t0)?;
+        Ok(self)
+    }
+
+    /// As [`with_start_time`](Self::with_start_time), in place (before a replay of a log).
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless `t0` is finite; the start time is then unchanged.
+    pub fn set_start_time(&mut self, t0: T) -> Result<(), ConfigError> {
+        if !t0.is_finite() {
+            return Err(ConfigError::OutOfRange {
+                field: "start_time",
+                value: t0.as_f64(),
+                expected: "a finite time",
+            });
+        }
+        self.start = t0;
+        Ok(())
+    }
+
+    /// Sets the corner of the impact band's high-pass section, Hz.
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless 0 < `hz` < Nyquist.
+    pub fn with_impact_band_hz(mut self, hz: T) -> Result<Self, ConfigError> {
+        self.impact = impact_band(hz, self.options.dt)?;
+        Ok(self)
+    }
+
+    /// Replaces the input plausibility limits.
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless every limit is finite and > 0.
+    pub fn with_sample_limits(mut self, limits: SampleLimits<T>) -> Result<Self, ConfigError> {
+        limits.validate()?;
+        self.limits = limits;
+        Ok(self)
+    }
+
+    /// Enables the start-of-motion correction of Eq. 34 on both residuals.
+    ///
+    /// # Errors
+    /// [`ConfigError`] from [`StartupOptions::validate`].
+    pub fn with_startup_correction(
+        mut self,
+        options: StartupOptions<T, N>,
+    ) -> Result<Self, ConfigError> {
+        options.validate()?;
+        self.startup = Some(StartupCorrection::new(options));
+        Ok(self)
+    }
+
+    /// The observers' settings.
+    pub fn options(&self) -> &ObserverOptions<T, N> {
+        &self.options
+    }
+
+    /// The time of the first sample, s.
+    pub fn start_time(&self) -> T {
+        self.start
+    }
+
+    /// Checks a sample and updates the fault state: [`Admitted::Stopped`] when the observers
+    /// are stopped (the output holds), otherwise whether the held sample stands in for it.
+    #[inline(always)]
+    fn admit(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau_motor: &SVector<T, N>,
+    ) -> Admitted<T> {
+        let t = self.clock();
+        self.k += 1;
+        let mut fault = self.limits.check(q, qd, tau_motor);
+        let mut restarted = false;
+        let bridged = match fault.as_mut() {
+            None => {
+                self.faults_in_row = 0;
+                if self.stopped {
+                    // Restart after an outage: an arm that moves restarts with the convolutions
+                    // beginning now (exact for its momentum), one at rest in the steady state;
+                    // detection re-arms after the warm-up either way.
+                    self.stopped = false;
+                    restarted = true;
+                    let moving = qd.iter().any(|v| v.abs() >= T::of_f64(1e-3));
+                    let start = if moving {
+                        ObserverStart::Moving
+                    } else {
+                        self.options.start
+                    };
+                    self.lpob.reset_with(start);
+                    self.bpob.reset_with(start);
+                    self.impact.reset();
+                }
+                // Field by field: three small copies the compiler inlines.
+                self.held.q = *q;
+                self.held.qd = *qd;
+                self.held.tau = *tau_motor;
+                self.has_valid = true;
+                false
+            }
+            Some(f)
+                if self.has_valid
+                    && !self.stopped
+                    && self.faults_in_row < self.limits.max_bridged =>
+            {
+                self.faults_in_row += 1;
+                f.bridged = true;
+                true
+            }
+            Some(f) => {
+                // Too many in a row (or nothing valid yet): stop the observers, hold the output.
+                f.bridged = false;
+                self.stopped = true;
+                return Admitted::Stopped { t, fault: *f };
+            }
+        };
+        Admitted::Sample {
+            t,
+            bridged,
+            restarted,
+            fault,
+        }
+    }
+
+    /// One sample through the checks and the observers. `terms` are the sample's own
+    /// dynamics terms when the caller has them (from a batch); they are computed otherwise.
+    #[inline(always)]
+    pub(crate) fn pass(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        terms: Option<&ObserverTerms<T, N>>,
+    ) -> (ResidualOutput<T, N>, Pass<T, N>) {
+        match self.admit(q, qd, tau) {
+            Admitted::Stopped { t, fault } => (self.output(t, Some(fault)), Pass::Stopped),
+            Admitted::Sample {
+                t,
+                bridged: true,
+                fault,
+                ..
+            } => {
+                // The held sample stands in for a rejected one: its terms are recomputed.
+                let held = self.held;
+                let terms = self.dynamics.observer_terms(&held.q, &held.qd);
+                self.filter(&held.qd, &held.tau, &terms);
+                let pass = Pass::Ran {
+                    clock: t,
+                    qd: held.qd,
+                    restarted: false,
+                };
+                (self.output(t, fault), pass)
+            }
+            // The inputs are used in place: no copy of them per step.
+            Admitted::Sample {
+                t,
+                bridged: false,
+                restarted,
+                fault,
+            } => {
+                match terms {
+                    Some(terms) => self.filter(qd, tau, terms),
+                    None => {
+                        let terms = self.dynamics.observer_terms(q, qd);
+                        self.filter(qd, tau, &terms);
+                    }
+                }
+                let pass = Pass::Ran {
+                    clock: t,
+                    qd: *qd,
+                    restarted,
+                };
+                (self.output(t, fault), pass)
+            }
+        }
+    }
+
+    /// Steps every sample of `samples` in order and hands each to `f` with its pass; the
+    /// dynamics of [`TERMS_BATCH`] samples are evaluated at once
+    /// ([`ObserverDynamics::observer_terms_batch`]). Stops at the first error of `f`.
+    #[inline(always)]
+    pub(crate) fn pass_block<E>(
+        &mut self,
+        samples: &[Sample<T, N>],
+        mut f: impl FnMut(&Sample<T, N>, ResidualOutput<T, N>, Pass<T, N>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let mut chunks = samples.chunks_exact(TERMS_BATCH);
+        for chunk in &mut chunks {
+            let q: [SVector<T, N>; TERMS_BATCH] = core::array::from_fn(|k| chunk[k].q);
+            let qd: [SVector<T, N>; TERMS_BATCH] = core::array::from_fn(|k| chunk[k].qd);
+            let terms = self.dynamics.observer_terms_batch(&q, &qd);
+            for k in 0..TERMS_BATCH {
+                let (out, pass) = self.pass(&q[k], &qd[k], &chunk[k].tau, Some(&terms[k]));
+                f(&chunk[k], out, pass)?;
+            }
+        }
+        for s in chunks.remainder() {
+            let (out, pass) = self.pass(&s.q, &s.qd, &s.tau, None);
+            f(s, out, pass)?;
+        }
+        Ok(())
+    }
+
+    /// One sample with motor torques; time advances by `dt` per call, from the start time.
+    pub fn step(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau_motor: &SVector<T, N>,
+    ) -> ResidualOutput<T, N> {
+        self.pass(q, qd, tau_motor, None).0
+    }
+
+    /// As [`step`](Self::step) with motor currents (τ = n_har·K_dri·i_m).
+    pub fn step_current(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        current: &SVector<T, N>,
+    ) -> ResidualOutput<T, N> {
+        let tau = self.options.motor.torque(current);
+        self.step(q, qd, &tau)
+    }
+
+    /// Steps every sample of `samples` in order and hands each output to `sink` with its
+    /// sample: the outputs of [`step`](Self::step) one by one, bit for bit, with the dynamics
+    /// of [`TERMS_BATCH`] samples evaluated at once.
+    pub fn step_block(
+        &mut self,
+        samples: &[Sample<T, N>],
+        mut sink: impl FnMut(&Sample<T, N>, &ResidualOutput<T, N>),
+    ) {
+        let stepped = self.pass_block(samples, |s, out, _| {
+            sink(s, &out);
+            Ok::<(), core::convert::Infallible>(())
+        });
+        if let Err(never) = stepped {
+            match never {}
+        }
+    }
+
+    /// The observers, the start-of-motion correction and the impact band on an admitted
+    /// sample.
+    #[inline(always)]
+    fn filter(&mut self, qd: &SVector<T, N>, tau: &SVector<T, N>, terms: &ObserverTerms<T, N>) {
+        let friction = self.options.compensated_friction(&self.friction, qd);
+        let mut lpob = self.lpob.step(terms, &friction, tau);
+        let mut bpob = self.bpob.step(terms, &friction, tau);
+        if let Some(s) = self.startup.as_mut() {
+            let delta = s.step(qd, self.options.dt);
+            lpob = StartupCorrection::correct(&lpob, &delta);
+            bpob = StartupCorrection::correct(&bpob, &delta);
+        }
+        let impact = self.impact.step(&bpob);
+        self.last = (lpob, bpob, impact);
+    }
+
+    #[inline(always)]
+    fn output(&self, clock: T, fault: Option<SampleFault>) -> ResidualOutput<T, N> {
+        ResidualOutput {
+            t: clock + self.start,
+            lpob: self.last.0,
+            bpob: self.last.1,
+            impact: self.last.2,
+            fault,
+        }
+    }
+
+    /// Back to the state after construction: observers restart at the next sample, time is
+    /// the start time.
+    pub fn reset(&mut self) {
+        self.lpob.reset();
+        self.bpob.reset();
+        self.impact.reset();
+        if let Some(s) = self.startup.as_mut() {
+            s.reset();
+        }
+        self.has_valid = false;
+        self.faults_in_row = 0;
+        self.stopped = false;
+        self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+        self.k = 0;
+    }
+
+    /// Time of the next sample on the monitor's clock, s.
+    pub fn time(&self) -> T {
+        self.clock() + self.start
+    }
+
+    /// Time of the next sample from the start, s: the supervisor's clock.
+    pub(crate) fn clock(&self) -> T {
+        T::of_f64(self.k as f64 * self.options.dt.as_f64())
+    }
+
+    /// Time of the last sample from the start, s (0 before any).
+    pub(crate) fn last_clock(&self) -> T {
+        T::of_f64(self.k.saturating_sub(1) as f64 * self.options.dt.as_f64())
+    }
+}

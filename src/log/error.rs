@@ -1,0 +1,154 @@
+//! Why a log could not be read: every variant names the file and, where there is one, the
+//! line, the column and what was expected.
+
+use std::path::PathBuf;
+
+/// Why a log could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LogError {
+    /// The file could not be opened or read.
+    #[error("{file}: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A column the log needs is not in the header.
+    #[error("{file}: line 1: missing column `{column}` (header has: {header})")]
+    MissingColumn {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+        /// The header's columns.
+        header: String,
+    },
+    /// A column the layout does not name.
+    #[error("{file}: line 1: unknown column `{column}` (expected {expected}; another layout needs an [input] section in the settings)")]
+    UnknownColumn {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+        /// The layout's columns.
+        expected: String,
+    },
+    /// The file is empty.
+    #[error("{file}: line 1: the file is empty (expected a header line, then one row per sample)")]
+    EmptyFile {
+        /// The file.
+        file: PathBuf,
+    },
+    /// A column appears twice in the header.
+    #[error("{file}: line 1: column `{column}` appears twice")]
+    DuplicateColumn {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+    },
+    /// A column for a joint beyond the arm's DOF: the log is of another arm.
+    #[error(
+        "{file}: line 1: column `{column}` is for joint {joint}, but the arm has {dof} joints"
+    )]
+    ExtraJoint {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+        /// Its joint, 1-based.
+        joint: usize,
+        /// The arm's DOF.
+        dof: usize,
+    },
+    /// A cell is not a finite number.
+    #[error("{file}: line {line}: column `{column}`: `{value}` is not a finite number")]
+    BadValue {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell's text.
+        value: String,
+    },
+    /// A row is malformed (wrong cell count, a truncated last line, bad UTF-8).
+    #[error("{file}: line {line}: {message}")]
+    Malformed {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// Time stamps do not increase.
+    #[error("{file}: line {line}: time {t} s does not increase (previous {previous} s)")]
+    NonMonotonic {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// This time.
+        t: f64,
+        /// The previous time.
+        previous: f64,
+    },
+    /// The sample period changes.
+    #[error("{file}: line {line}: time step {step} s differs from the log's period {dt} s by more than {tolerance}× (expected a constant sample rate; resample the log)")]
+    IrregularTime {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// This step.
+        step: f64,
+        /// The first step.
+        dt: f64,
+        /// The relative tolerance.
+        tolerance: f64,
+    },
+    /// A gap in the time stamps too long to resample across.
+    #[error("{file}: line {line}: {gap} s without a sample, more than {max} s (10 resampling periods): cannot interpolate across it")]
+    ResampleGap {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line of the sample after the gap.
+        line: u64,
+        /// The gap.
+        gap: f64,
+        /// The longest gap interpolated.
+        max: f64,
+    },
+    /// A resampling period that is not finite and positive.
+    #[error("{file}: resampling period {period} s: expected a finite value > 0")]
+    ResamplePeriod {
+        /// The file.
+        file: PathBuf,
+        /// The period given.
+        period: f64,
+    },
+    /// The log has too few samples.
+    #[error("{file}: {found} samples; a log needs at least {needed}")]
+    TooShort {
+        /// The file.
+        file: PathBuf,
+        /// Samples found.
+        found: usize,
+        /// Samples needed.
+        needed: usize,
+    },
+    /// The motor model does not match the arm.
+    #[error("{file}: the motor model has {found} gear ratios or torque constants; the arm has {dof} joints")]
+    MotorModel {
+        /// The file.
+        file: PathBuf,
+        /// Entries given.
+        found: usize,
+        /// The arm's DOF.
+        dof: usize,
+    },
+}

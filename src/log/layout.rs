@@ -1,0 +1,91 @@
+//! Where the quantities are in a log: the layouts of the known loggers and any other through
+//! column-name patterns.
+
+/// What the effort columns hold.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Effort {
+    /// Joint torques, N·m.
+    Torque(String),
+    /// Motor currents, A: τ = gear_ratio · torque_constant · i.
+    Current {
+        /// Column-name pattern.
+        pattern: String,
+        /// n_har per joint.
+        gear_ratio: Vec<f64>,
+        /// K_dri per joint, N·m/A.
+        torque_constant: Vec<f64>,
+    },
+}
+
+/// Where the quantities are in a log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColumnMap {
+    /// Field delimiter.
+    pub delimiter: u8,
+    /// The time column.
+    pub time: String,
+    /// Multiplies the time column to give seconds (1 for s, 1e-3 for ms).
+    pub time_scale: f64,
+    /// Position column pattern (`{j}` 1-based, `{i}` 0-based joint index).
+    pub q: String,
+    /// Velocity column pattern; `None`: q̇ is derived from q.
+    pub qd: Option<String>,
+    /// Torque or current columns.
+    pub effort: Effort,
+    /// Largest relative deviation of a time step from the first one.
+    pub dt_tolerance: f64,
+    /// Reject columns the layout does not name (the sessions' fixed layout); loggers that
+    /// record more than the arm's state (RTDE) are read leniently.
+    pub strict: bool,
+    /// Resample onto this period, s, instead of rejecting irregular time stamps: each sample
+    /// of the output is the linear interpolation of q, q̇ and τ between the two logged samples
+    /// around it (time stamps must still increase; a gap longer than `MAX_GAP_PERIODS` output
+    /// periods is an error, since nothing can be interpolated across it).
+    pub resample: Option<f64>,
+}
+
+/// The longest gap between logged samples that resampling interpolates across, in output
+/// periods.
+pub const MAX_GAP_PERIODS: f64 = 10.0;
+
+impl ColumnMap {
+    /// The sessions' layout: `t,q1..,qd1..,tau1..`.
+    pub fn csv() -> Self {
+        Self {
+            delimiter: b',',
+            time: "t".into(),
+            time_scale: 1.0,
+            q: "q{j}".into(),
+            qd: Some("qd{j}".into()),
+            effort: Effort::Torque("tau{j}".into()),
+            dt_tolerance: 0.01,
+            strict: true,
+            resample: None,
+        }
+    }
+
+    /// The UR RTDE recorder's layout, with the motor model turning currents into torques.
+    pub fn rtde(gear_ratio: Vec<f64>, torque_constant: Vec<f64>) -> Self {
+        Self {
+            delimiter: b' ',
+            time: "timestamp".into(),
+            time_scale: 1.0,
+            q: "actual_q_{i}".into(),
+            qd: Some("actual_qd_{i}".into()),
+            effort: Effort::Current {
+                pattern: "actual_current_{i}".into(),
+                gear_ratio,
+                torque_constant,
+            },
+            dt_tolerance: 0.05,
+            strict: false,
+            resample: None,
+        }
+    }
+}
+
+pub(super) fn column_name(pattern: &str, joint: usize) -> String {
+    pattern
+        .replace("{j}", &(joint + 1).to_string())
+        .replace("{i}", &joint.to_string())
+}

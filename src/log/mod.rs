@@ -1,0 +1,37 @@
+//! Joint logs: read as a stream (memory flat in the log length), from plain or gzip-compressed
+//! (`.gz`) files, in any column layout.
+//!
+//! * `csv` (the sessions'): comma separated, `t,q1..qN,qd1..qdN,tau1..tauN`, SI units;
+//! * `rtde` (the Universal Robots RTDE recorder): space separated, `timestamp`,
+//!   `actual_q_0..`, `actual_qd_0..`, `actual_current_0..` (motor currents, A, turned into joint
+//!   torques by the motor model τ = n_har·K_dri·i_m);
+//! * any other logger through a [`ColumnMap`]: the time column, and column-name patterns for
+//!   q, q̇ (optional) and τ or current, with `{j}` for the 1-based and `{i}` for the 0-based
+//!   joint index.
+//!
+//! A log without q̇ gets it by central differences, q̇_k = (q_{k+1} − q_{k−1})/(2·dt) (one sample
+//! of look-ahead; the first and last samples use one-sided differences). That costs noise: a
+//! position noise σ_q becomes σ_q/(√2·dt) of velocity noise — 7e-3 rad/s for σ_q = 1e-5 rad at
+//! 1 kHz, 35× the velocity noise of the UR5 sessions — and the observer's f(0⁺)·P term passes it
+//! at gain K, so thresholds calibrated on such logs come out higher.
+//!
+//! The sample period is read from the time column and must stay constant: every step within
+//! `dt_tolerance` (relative) of the first one. Every error names the file, the line, the column
+//! and what was expected.
+
+mod error;
+mod labels;
+mod layout;
+mod reader;
+mod resample;
+mod rows;
+mod source;
+mod velocity;
+
+pub use error::LogError;
+pub use labels::{read_labels, Label};
+pub use layout::{ColumnMap, Effort, MAX_GAP_PERIODS};
+pub use reader::{read_log, read_log_with, LogReader};
+
+/// One logged sample: the library's sample type, in f64.
+pub type Sample<const N: usize> = observer_core::Sample<f64, N>;

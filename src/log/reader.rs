@@ -1,0 +1,118 @@
+//! The streaming reader: rows, then velocities, then (optionally) resampling, as an iterator
+//! of samples that stops at the first error (returned as the last item).
+
+use std::path::Path;
+
+use super::error::LogError;
+use super::layout::ColumnMap;
+use super::resample::Resampler;
+use super::rows::Rows;
+use super::velocity::Velocities;
+use super::Sample;
+
+/// A streaming reader of an `N`-joint log: an iterator of samples that stops at the first
+/// error (returned as the last item). Memory stays flat in the log's length.
+pub struct LogReader<const N: usize> {
+    rows: Rows<N>,
+    velocities: Velocities<N>,
+    resampler: Option<Resampler<N>>,
+    done: bool,
+    count: usize,
+}
+
+impl<const N: usize> LogReader<N> {
+    /// Opens `path` with the column layout `map`.
+    ///
+    /// # Errors
+    /// [`LogError`] for an unreadable file, a header without the needed columns, duplicate
+    /// columns, columns for more joints than the arm has, or a bad motor model.
+    pub fn open(path: &Path, map: &ColumnMap) -> Result<Self, LogError> {
+        Ok(Self {
+            rows: Rows::open(path, map)?,
+            velocities: Velocities::new(),
+            resampler: map.resample.map(Resampler::new),
+            done: false,
+            count: 0,
+        })
+    }
+
+    /// The sample period, once two samples have been read (the resampling period when
+    /// resampling).
+    pub fn dt(&self) -> Option<f64> {
+        match &self.resampler {
+            Some(r) if self.count > 0 => Some(r.period),
+            _ => self.rows.dt,
+        }
+    }
+
+    /// Samples returned so far.
+    pub fn samples_read(&self) -> usize {
+        self.count
+    }
+
+    fn next_sample(&mut self) -> Result<Option<Sample<N>>, LogError> {
+        let Self {
+            rows,
+            velocities,
+            resampler,
+            ..
+        } = self;
+        match resampler {
+            Some(r) => {
+                let file = rows.file.clone();
+                r.next(&file, || velocities.next(rows))
+            }
+            None => Ok(velocities.next(rows)?.map(|(s, _)| s)),
+        }
+    }
+}
+
+impl<const N: usize> Iterator for LogReader<N> {
+    type Item = Result<Sample<N>, LogError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        match self.next_sample() {
+            Ok(Some(s)) => {
+                self.count += 1;
+                Some(Ok(s))
+            }
+            Ok(None) => {
+                self.done = true;
+                (self.count < 2).then(|| {
+                    Err(LogError::TooShort {
+                        file: self.rows.file.clone(),
+                        found: self.count,
+                        needed: 2,
+                    })
+                })
+            }
+            Err(e) => {
+                self.done = true;
+                Some(Err(e))
+            }
+        }
+    }
+}
+
+/// Reads a whole `t,q..,qd..,tau..` log of an `N`-joint arm (for tests and small logs; the
+/// command-line tools stream with [`LogReader`]).
+///
+/// # Errors
+/// [`LogError`] naming the file, line and column.
+pub fn read_log<const N: usize>(path: &Path) -> Result<Vec<Sample<N>>, LogError> {
+    read_log_with(path, &ColumnMap::csv())
+}
+
+/// As [`read_log`] with another column layout.
+///
+/// # Errors
+/// [`LogError`] naming the file, line and column.
+pub fn read_log_with<const N: usize>(
+    path: &Path,
+    map: &ColumnMap,
+) -> Result<Vec<Sample<N>>, LogError> {
+    LogReader::<N>::open(path, map)?.collect()
+}

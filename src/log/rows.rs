@@ -1,0 +1,273 @@
+//! The row reader: the header resolved against the layout, then rows of parsed, checked cells.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use nalgebra::SVector;
+
+use super::error::LogError;
+use super::layout::{column_name, ColumnMap, Effort};
+use super::source::{line_at, number, open};
+
+/// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
+#[derive(Clone, Copy)]
+pub(super) struct Raw<const N: usize> {
+    pub(super) t: f64,
+    pub(super) q: SVector<f64, N>,
+    pub(super) qd: Option<SVector<f64, N>>,
+    pub(super) tau: SVector<f64, N>,
+    /// Byte offset (in the decompressed stream) where the reader started looking for this row:
+    /// its line is worked out only when an error needs it ([`line_at`]).
+    pub(super) offset: u64,
+}
+
+/// The rows of a log as they are written: header resolved once, every cell parsed and checked,
+/// currents turned into torques, time steps checked.
+pub(super) struct Rows<const N: usize> {
+    pub(super) file: PathBuf,
+    rdr: simd_csv::ZeroCopyReader<Box<dyn Read + Send>>,
+    header: Vec<String>,
+    time_col: usize,
+    time_scale: f64,
+    cols: [[usize; N]; 3],
+    has_qd: bool,
+    torque_gain: SVector<f64, N>,
+    dt_tolerance: f64,
+    pub(super) dt: Option<f64>,
+}
+
+impl<const N: usize> Rows<N> {
+    /// Opens `path` with the column layout `map`.
+    ///
+    /// # Errors
+    /// [`LogError`] for an unreadable file, a header without the needed columns, duplicate
+    /// columns, columns for more joints than the arm has, or a bad motor model.
+    pub(super) fn open(path: &Path, map: &ColumnMap) -> Result<Self, LogError> {
+        let file = path.to_path_buf();
+        if let Some(period) = map.resample {
+            if !(period.is_finite() && period > 0.0) {
+                return Err(LogError::ResamplePeriod { file, period });
+            }
+        }
+        let mut rdr = simd_csv::ZeroCopyReaderBuilder::new()
+            .has_headers(true)
+            .delimiter(map.delimiter)
+            .buffer_capacity(1 << 16)
+            .flexible(false)
+            .from_reader(open(path)?);
+        let raw_header = rdr.byte_headers().map_err(|e| LogError::Malformed {
+            file: file.clone(),
+            line: 1,
+            message: e.to_string(),
+        })?;
+        let mut header = Vec::with_capacity(raw_header.len());
+        for (c, h) in raw_header.iter().enumerate() {
+            let name = std::str::from_utf8(h.trim_ascii()).map_err(|_| LogError::Malformed {
+                file: file.clone(),
+                line: 1,
+                message: format!("column {} of the header is not UTF-8 text", c + 1),
+            })?;
+            header.push(name.to_string());
+        }
+        let mut seen = std::collections::HashSet::new();
+        for h in header.iter() {
+            if !h.is_empty() && !seen.insert(h.as_str()) {
+                return Err(LogError::DuplicateColumn {
+                    file,
+                    column: h.to_string(),
+                });
+            }
+        }
+        let find = |name: &str| -> Result<usize, LogError> {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| LogError::MissingColumn {
+                    file: path.to_path_buf(),
+                    column: name.to_string(),
+                    header: header.join(","),
+                })
+        };
+        let (effort_pattern, torque_gain) = match &map.effort {
+            Effort::Torque(p) => (p.clone(), SVector::repeat(1.0)),
+            Effort::Current {
+                pattern,
+                gear_ratio,
+                torque_constant,
+            } => {
+                if gear_ratio.len() != N || torque_constant.len() != N {
+                    return Err(LogError::MotorModel {
+                        file,
+                        found: gear_ratio.len().min(torque_constant.len()),
+                        dof: N,
+                    });
+                }
+                (
+                    pattern.clone(),
+                    SVector::from_fn(|i, _| gear_ratio[i] * torque_constant[i]),
+                )
+            }
+        };
+        let patterns = [
+            map.q.clone(),
+            map.qd.clone().unwrap_or_default(),
+            effort_pattern,
+        ];
+        let mut cols = [[0usize; N]; 3];
+        for (k, p) in patterns.iter().enumerate() {
+            if k == 1 && map.qd.is_none() {
+                continue;
+            }
+            for i in 0..N {
+                cols[k][i] = find(&column_name(p, i))?;
+            }
+            // A column for joint N+1 means the log is of a bigger arm.
+            let extra = column_name(p, N);
+            if header.contains(&extra) {
+                return Err(LogError::ExtraJoint {
+                    file,
+                    column: extra,
+                    joint: N + 1,
+                    dof: N,
+                });
+            }
+        }
+        let time_col = find(&map.time)?;
+        if map.strict {
+            let mut used: Vec<usize> = vec![time_col];
+            for (k, row) in cols.iter().enumerate() {
+                if k == 1 && map.qd.is_none() {
+                    continue;
+                }
+                used.extend(row.iter());
+            }
+            if let Some((_, h)) = header.iter().enumerate().find(|(c, _)| !used.contains(c)) {
+                let expected = std::iter::once(map.time.clone())
+                    .chain(
+                        patterns
+                            .iter()
+                            .enumerate()
+                            .filter(|(k, _)| *k != 1 || map.qd.is_some())
+                            .map(|(_, p)| {
+                                format!("{}..{}", column_name(p, 0), column_name(p, N - 1))
+                            }),
+                    )
+                    .collect::<Vec<_>>()
+                    .join(",");
+                return Err(LogError::UnknownColumn {
+                    file,
+                    column: h.to_string(),
+                    expected,
+                });
+            }
+        }
+        Ok(Self {
+            time_col,
+            file,
+            rdr,
+            header,
+            time_scale: map.time_scale,
+            cols,
+            has_qd: map.qd.is_some(),
+            torque_gain,
+            dt_tolerance: if map.resample.is_some() {
+                f64::INFINITY
+            } else {
+                map.dt_tolerance
+            },
+            dt: None,
+        })
+    }
+
+    /// The next row, `None` at the end of the file.
+    pub(super) fn next_row(&mut self) -> Result<Option<Raw<N>>, LogError> {
+        let offset = self.rdr.position();
+        let record = match self.rdr.read_byte_record() {
+            Ok(Some(r)) => r,
+            Ok(None) => return Ok(None),
+            Err(e) => {
+                let message = match e.kind() {
+                    simd_csv::ErrorKind::UnequalLengths {
+                        expected_len, len, ..
+                    } => format!(
+                        "{len} fields, expected {expected_len} (a truncated or malformed line)"
+                    ),
+                    _ => e.to_string(),
+                };
+                return Err(LogError::Malformed {
+                    file: self.file.clone(),
+                    line: line_at(&self.file, offset),
+                    message,
+                });
+            }
+        };
+        // Zero-copy records (SIMD field splitting) and fast-float2: no UTF-8 validation and a
+        // correctly rounded parse at a fraction of `str::parse`'s cost (parsing is most of a
+        // replay's time).
+        let mut bad: Option<usize> = None;
+        let mut cell = |c: usize| -> f64 {
+            let v = number(record.unquote(c).unwrap_or(b""));
+            if v.is_finite() {
+                v
+            } else {
+                bad.get_or_insert(c);
+                0.0
+            }
+        };
+        let t = cell(self.time_col) * self.time_scale;
+        let mut v = [SVector::<f64, N>::zeros(); 3];
+        for k in 0..3 {
+            if k == 1 && !self.has_qd {
+                continue;
+            }
+            for i in 0..N {
+                v[k][i] = cell(self.cols[k][i]);
+            }
+        }
+        if let Some(c) = bad {
+            let value = String::from_utf8_lossy(record.unquote(c).unwrap_or(b"")).into_owned();
+            return Err(LogError::BadValue {
+                file: self.file.clone(),
+                line: line_at(&self.file, offset),
+                column: self.header.get(c).map_or("?", String::as_str).to_string(),
+                value,
+            });
+        }
+        Ok(Some(Raw {
+            t,
+            q: v[0],
+            qd: self.has_qd.then_some(v[1]),
+            tau: v[2].component_mul(&self.torque_gain),
+            offset,
+        }))
+    }
+
+    /// Checks the step from `prev` to `next`: increasing, and within the tolerance of the
+    /// first step.
+    pub(super) fn check_time(&mut self, prev: &Raw<N>, next: &Raw<N>) -> Result<(), LogError> {
+        let step = next.t - prev.t;
+        if !(step > 0.0) {
+            return Err(LogError::NonMonotonic {
+                file: self.file.clone(),
+                line: line_at(&self.file, next.offset),
+                t: next.t,
+                previous: prev.t,
+            });
+        }
+        match self.dt {
+            None => self.dt = Some(step),
+            Some(dt) => {
+                if (step - dt).abs() > self.dt_tolerance * dt {
+                    return Err(LogError::IrregularTime {
+                        file: self.file.clone(),
+                        line: line_at(&self.file, next.offset),
+                        step,
+                        dt,
+                        tolerance: self.dt_tolerance,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}

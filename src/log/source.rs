@@ -1,0 +1,69 @@
+//! The bytes of a log: plain or gzip-compressed files, numbers in cells, and lines found again
+//! for an error message.
+
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::Path;
+
+use super::error::LogError;
+
+/// Opens a log, decompressing `.gz`.
+pub(super) fn open(path: &Path) -> Result<Box<dyn Read + Send>, LogError> {
+    let f = File::open(path).map_err(|source| LogError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    let r = BufReader::with_capacity(1 << 16, f);
+    if path.extension().is_some_and(|e| e == "gz") {
+        Ok(Box::new(flate2::read::MultiGzDecoder::new(r)))
+    } else {
+        Ok(Box::new(r))
+    }
+}
+
+/// A cell's number, NaN for anything but a number (blanks around it are allowed).
+#[inline(always)]
+pub(super) fn number(text: &[u8]) -> f64 {
+    match fast_float2::parse::<f64, _>(text) {
+        Ok(v) => v,
+        // Blanks around the number: only such a cell pays for the trim.
+        Err(_) => number_trimmed(text),
+    }
+}
+
+#[cold]
+fn number_trimmed(text: &[u8]) -> f64 {
+    let trimmed = text.trim_ascii();
+    if trimmed.len() == text.len() {
+        return f64::NAN;
+    }
+    fast_float2::parse::<f64, _>(trimmed).unwrap_or(f64::NAN)
+}
+
+/// The 1-based line of the row the reader found when it started at byte `offset` of the
+/// (decompressed) stream: the lines before `offset`, then the blank lines the reader skipped.
+/// Only errors need a line, so the file is read again here rather than lines being counted on
+/// every row; 0 if the file can no longer be read.
+pub(super) fn line_at(path: &Path, offset: u64) -> u64 {
+    let Ok(mut r) = open(path) else {
+        return 0;
+    };
+    // In blocks, not byte by byte: an error near the end of a long log reads it all again.
+    let mut buf = vec![0u8; 1 << 16];
+    let (mut at, mut newlines) = (0u64, 0u64);
+    loop {
+        let n = match r.read(&mut buf) {
+            Ok(0) => return newlines + 1,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(_) => return newlines + 1,
+        };
+        for &b in &buf[..n] {
+            if at >= offset && b != b'\n' && b != b'\r' {
+                return newlines + 1;
+            }
+            newlines += u64::from(b == b'\n');
+            at += 1;
+        }
+    }
+}

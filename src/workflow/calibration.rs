@@ -1,0 +1,122 @@
+//! The thresholds (N1, N2 per joint and joint state) and the inertial correction, from
+//! collision-free and labelled push logs replayed through the observers alone.
+
+use observer_core::{
+    Calibration, CalibrationError, CalibrationOptions, Calibrator, JointStateOptions, JointStates,
+    ObserverOptions, SampleRole,
+};
+use robots::inertial_id::{InertialCorrection, InertialFit};
+use robots::SerialChain;
+
+use super::{CalibrationSetup, WorkflowError};
+use crate::log::{Label, Sample};
+use filters::paper::ObserverError;
+
+/// How long after a labelled push its samples are ignored by calibration, s: the LPOB decays in
+/// 8 ms and the BPOB in 35 ms, so 0.3 s leaves nothing of the push.
+pub const PUSH_GUARD_S: f64 = 0.3;
+
+/// The role of the sample at `t` in a calibration log with these labels: inside a push, the
+/// decay after one (`guard` s), or collision-free.
+pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
+    for l in labels {
+        if t >= l.t_start && t <= l.t_end {
+            return SampleRole::Push;
+        }
+        if t > l.t_end && t <= l.t_end + guard {
+            return SampleRole::Ignore;
+        }
+    }
+    SampleRole::CollisionFree
+}
+
+/// The outcome of [`calibrate`].
+#[derive(Clone, Debug)]
+pub struct Calibrated<const N: usize> {
+    /// The arm model with its masses and centres of mass corrected from the collision-free
+    /// samples (the model the monitor should run).
+    pub model: SerialChain<f64, N>,
+    /// The inertial correction applied, if there were moving samples to fit it.
+    pub inertial: Option<InertialCorrection<N>>,
+    /// The thresholds, computed with the corrected model.
+    pub calibration: Calibration<f64, N>,
+}
+
+/// Fits the inertial correction ([`robots::inertial_id`]) on the collision-free samples of the
+/// logs: LPOB residual rows of joints that have been moving for longer than the transition
+/// hold.
+///
+/// # Errors
+/// [`WorkflowError::Observer`] for an invalid period.
+pub fn fit_inertial<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    states: JointStateOptions<f64>,
+) -> Result<Option<InertialCorrection<N>>, WorkflowError> {
+    let dt = setup.dt;
+    let lp = filters::LowPass1::from_cutoff_hz(filters::paper::LPOB_CUTOFF_HZ, dt)
+        .map_err(ObserverError::from)?;
+    let mut fit = InertialFit::new(
+        &setup.model,
+        lp,
+        dt,
+        ObserverOptions::<f64, N>::new(dt).discretization,
+    )
+    .map_err(ObserverError::from)?;
+    for (log, labels) in logs {
+        let mut m = setup.residuals()?;
+        fit.start_log();
+        let mut js = JointStates::<f64, N>::new(states);
+        m.step_block(log, |s, out| {
+            js.step(s.t, &s.qd);
+            let free = out.fault.is_none()
+                && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
+            let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
+            fit.add(&s.q, &s.qd, &out.lpob, &rows);
+        });
+    }
+    Ok(fit.solve())
+}
+
+/// The whole calibration: the inertial correction from the collision-free samples, then the
+/// thresholds from every log replayed with the corrected model.
+///
+/// # Errors
+/// [`WorkflowError`]: an invalid period, no collision-free samples, a non-finite residual.
+pub fn calibrate<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    options: CalibrationOptions<f64>,
+) -> Result<Calibrated<N>, WorkflowError> {
+    let inertial = fit_inertial(setup, logs, options.joint_states)?;
+    let corrected = inertial.as_ref().map_or(setup.model, |g| g.model);
+    let calibration = calibrate_thresholds(&setup.with_model(corrected), logs, options)?;
+    Ok(Calibrated {
+        model: corrected,
+        inertial,
+        calibration,
+    })
+}
+
+/// The thresholds alone, on the setup's model as given.
+///
+/// # Errors
+/// As [`calibrate`].
+pub fn calibrate_thresholds<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    options: CalibrationOptions<f64>,
+) -> Result<Calibration<f64, N>, WorkflowError> {
+    let mut cal = Calibrator::<f64, N>::new(options).map_err(CalibrationError::from)?;
+    for (log, labels) in logs {
+        let mut m = setup.residuals()?;
+        cal.start_log();
+        m.step_block(log, |s, out| {
+            if out.fault.is_none() {
+                let role = role_at(s.t, labels, PUSH_GUARD_S);
+                cal.observe(s.t, &s.qd, &out.lpob, &out.impact, role);
+            }
+        });
+    }
+    Ok(cal.finish()?)
+}

@@ -1,0 +1,92 @@
+//! Log replay as a user does it offline: identify friction from sweeps, calibrate the detector
+//! on collision-free and labelled push logs, then replay test logs into episodes. Generic over
+//! the number of joints `N`.
+//!
+//! Calibration replays logs through the observers alone ([`PaperResiduals`]): nothing there
+//! needs thresholds, which are what it computes. The monitor is the paper's (LPOB 19.5 Hz,
+//! BPOB 4.6–19.5 Hz) on a [`ChainDynamics`] model with Coulomb + viscous friction compensation
+//! ([`SmoothStribeck`] with no Stribeck term).
+
+mod calibration;
+mod friction;
+mod replay;
+mod startup;
+
+pub use calibration::{
+    calibrate, calibrate_thresholds, fit_inertial, role_at, Calibrated, PUSH_GUARD_S,
+};
+pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
+pub use replay::{replay, replay_into, Replay};
+pub use startup::calibrate_startup;
+
+use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
+use observer_core::{CalibrationError, ObserverOptions, SupervisorOptions};
+use robots::friction::SmoothStribeck;
+use robots::{ChainDynamics, SerialChain};
+
+/// The paper's monitor of an `N`-joint arm model with a smoothed Stribeck friction model.
+pub type Monitor<const N: usize> =
+    PaperMonitor<f64, ChainDynamics<f64, N>, SmoothStribeck<f64, N>, N>;
+
+/// The observers of [`Monitor`] without its supervisor.
+pub type Residuals<const N: usize> =
+    PaperResiduals<f64, ChainDynamics<f64, N>, SmoothStribeck<f64, N>, N>;
+
+/// What every calibration step runs on: the arm model, the friction compensation and the
+/// sample period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CalibrationSetup<const N: usize> {
+    /// The arm model.
+    pub model: SerialChain<f64, N>,
+    /// The friction compensation.
+    pub friction: SmoothStribeck<f64, N>,
+    /// The sample period, s.
+    pub dt: f64,
+}
+
+impl<const N: usize> CalibrationSetup<N> {
+    /// The paper's monitor on this setup with these supervisor settings.
+    ///
+    /// # Errors
+    /// [`ObserverError`] for an invalid period or setting.
+    pub fn monitor(
+        &self,
+        supervisor: SupervisorOptions<f64, N>,
+    ) -> Result<Monitor<N>, ObserverError> {
+        paper_monitor(
+            ChainDynamics::new(self.model),
+            self.friction,
+            ObserverOptions::new(self.dt),
+            supervisor,
+        )
+    }
+
+    /// The monitor's observers alone, for a calibration replay.
+    ///
+    /// # Errors
+    /// [`ObserverError`] for an invalid period.
+    pub fn residuals(&self) -> Result<Residuals<N>, ObserverError> {
+        paper_residuals(
+            ChainDynamics::new(self.model),
+            self.friction,
+            ObserverOptions::new(self.dt),
+        )
+    }
+
+    /// The same setup on another model (the corrected one).
+    pub fn with_model(&self, model: SerialChain<f64, N>) -> Self {
+        Self { model, ..*self }
+    }
+}
+
+/// Why a calibration step failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WorkflowError {
+    /// The monitor could not be built.
+    #[error(transparent)]
+    Observer(#[from] ObserverError),
+    /// The calibration rule could not be applied.
+    #[error(transparent)]
+    Calibration(#[from] CalibrationError),
+}

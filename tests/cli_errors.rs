@@ -1,0 +1,360 @@
+//! One test per kind of bad input to the command-line tools: each a one-line error naming the
+//! file (and line and column where there is one), exit code 2, no panic, no output file left
+//! behind.
+
+mod common;
+
+use common::cli::{edited_log, fails_with, observe_args, observe_bad, run, s, session};
+
+#[test]
+fn bad_logs_are_one_line_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let log = edited_log(d, "missing.csv", |t| t.replacen(",qd3,", ",qdx,", 1));
+    observe_bad(&log, &["missing.csv", "line 1", "qd3"]);
+    let log = edited_log(d, "dup.csv", |t| t.replacen(",qd3,", ",qd2,", 1));
+    observe_bad(&log, &["dup.csv", "line 1", "qd2", "twice"]);
+    let log = edited_log(d, "unknown.csv", |t| {
+        t.lines()
+            .enumerate()
+            .map(|(i, l)| {
+                if i == 0 {
+                    format!("{l},extra")
+                } else {
+                    format!("{l},0")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    });
+    observe_bad(&log, &["unknown.csv", "unknown column `extra`"]);
+    let log = edited_log(d, "seven.csv", |t| {
+        t.lines()
+            .enumerate()
+            .map(|(i, l)| {
+                if i == 0 {
+                    format!("{l},q7")
+                } else {
+                    format!("{l},0")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    });
+    observe_bad(&log, &["seven.csv", "q7", "joint 7", "6 joints"]);
+    let log = edited_log(d, "nan.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        lines[10] = lines[10].replacen(",0,", ",NaN,", 1);
+        lines.join("\n")
+    });
+    observe_bad(&log, &["nan.csv", "line 11", "NaN", "not a finite number"]);
+    let log = edited_log(d, "inf.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[20].split(',').map(String::from).collect();
+        cells[14] = "inf".into();
+        lines[20] = cells.join(",");
+        lines.join("\n")
+    });
+    observe_bad(&log, &["inf.csv", "line 21", "tau2", "inf"]);
+    let log = edited_log(d, "text.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[30].split(',').map(String::from).collect();
+        cells[3] = "abc".into();
+        lines[30] = cells.join(",");
+        lines.join("\n")
+    });
+    observe_bad(&log, &["text.csv", "line 31", "q3", "abc"]);
+    // The line is the file's own, with Windows line ends and blank lines skipped by the
+    // reader still counted: the bad cell is on line 31 + 2 blank lines = 33.
+    let log = edited_log(d, "crlf.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[30].split(',').map(String::from).collect();
+        cells[3] = "abc".into();
+        lines[30] = cells.join(",");
+        lines.insert(5, String::new());
+        lines.insert(20, String::new());
+        lines.join("\r\n")
+    });
+    observe_bad(&log, &["crlf.csv", "line 33", "q3", "abc"]);
+    // … and of the decompressed text for a gzip-compressed log.
+    let gz = d.join("text.csv.gz");
+    let mut enc = flate2::write::GzEncoder::new(
+        std::fs::File::create(&gz).unwrap(),
+        flate2::Compression::fast(),
+    );
+    std::io::Write::write_all(&mut enc, &std::fs::read(d.join("text.csv")).unwrap()).unwrap();
+    enc.finish().unwrap();
+    observe_bad(&gz, &["text.csv.gz", "line 31", "q3", "abc"]);
+    let log = edited_log(d, "backwards.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let earlier = lines[38].split(',').next().unwrap().to_string();
+        let rest: Vec<&str> = lines[40].split(',').skip(1).collect();
+        lines[40] = format!("{earlier},{}", rest.join(","));
+        lines.join("\n")
+    });
+    observe_bad(&log, &["backwards.csv", "line 41", "does not increase"]);
+    let log = edited_log(d, "irregular.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        lines.remove(50);
+        lines.join("\n")
+    });
+    observe_bad(&log, &["irregular.csv", "line 51", "time step", "constant"]);
+    // … unless resampling is asked for: the missing sample is interpolated.
+    let (code, out, err) = run(&observe_args(&["--resample", "0.001"], &log));
+    assert_eq!(code, 0, "{out}{err}");
+    fails_with(
+        &observe_args(&["--resample", "0"], &log),
+        &["resample", "0"],
+    );
+    // calibrate keeps the choice in detector.toml, for observe to use.
+    let det = d.join("resampled.toml");
+    let (code, out, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&log),
+        "--resample",
+        "0.001",
+        "-o",
+        s(&det),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let text = std::fs::read_to_string(&det).unwrap();
+    assert!(text.contains("resample = 0.001"), "{text}");
+    let log = edited_log(d, "empty.csv", |_| String::new());
+    observe_bad(&log, &["empty.csv", "empty"]);
+    let log = edited_log(d, "truncated.csv", |t| {
+        let mut t = t.trim_end().to_string();
+        let cut = t.rfind(',').unwrap();
+        t.truncate(cut - 3);
+        t
+    });
+    observe_bad(&log, &["truncated.csv", "line 301", "fields"]);
+    observe_bad(&d.join("absent.csv"), &["absent.csv"]);
+}
+
+#[test]
+fn bad_settings_and_robots_are_one_line_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let detector = d.join("detector.toml");
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&session("clean").join("calib_free.csv.gz")),
+        "-o",
+        s(&detector),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let good = std::fs::read_to_string(&detector).unwrap();
+    let log = session("clean").join("test_02.csv.gz");
+    let variant = |name: &str, text: String| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let p = variant("typo.toml", good.replacen("pause_after", "pause_aftr", 1));
+    fails_with(
+        &["observe", "--config", s(&p), s(&log)],
+        &["typo.toml", "pause_aftr"],
+    );
+    let p = variant(
+        "missing.toml",
+        good.lines()
+            .filter(|l| !l.starts_with("moving"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    );
+    fails_with(
+        &["observe", "--config", s(&p), s(&log)],
+        &["missing.toml", "moving"],
+    );
+    let p = variant(
+        "type.toml",
+        good.replacen("warmup = 0.05", "warmup = \"soon\"", 1),
+    );
+    fails_with(
+        &["observe", "--config", s(&p), s(&log)],
+        &["type.toml", "line"],
+    );
+    let p = variant(
+        "negative.toml",
+        good.replacen("pause_after = 0.5", "pause_after = -1.0", 1),
+    );
+    fails_with(
+        &["observe", "--config", s(&p), s(&log)],
+        &["pause_after", "-1"],
+    );
+    let bad_urdf = variant(
+        "bad.urdf",
+        r#"<robot name="r"><link name="a"/><link name="a"/></robot>"#.into(),
+    );
+    fails_with(
+        &[
+            "observe",
+            "--urdf",
+            s(&bad_urdf),
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            s(&log),
+        ],
+        &["bad.urdf", "two links are named `a`"],
+    );
+    let deep = variant(
+        "deep.urdf",
+        format!(
+            "<robot name=\"r\">{}{}</robot>",
+            "<a>".repeat(20_000),
+            "</a>".repeat(20_000)
+        ),
+    );
+    fails_with(
+        &[
+            "calibrate",
+            "--urdf",
+            s(&deep),
+            "--free",
+            s(&log),
+            "-o",
+            s(&d.join("x.toml")),
+        ],
+        &["deep.urdf", "nests"],
+    );
+    let svg = variant("image.urdf", "<svg><rect/></svg>".into());
+    fails_with(
+        &[
+            "calibrate",
+            "--urdf",
+            s(&svg),
+            "--free",
+            s(&log),
+            "-o",
+            s(&d.join("x.toml")),
+        ],
+        &["image.urdf", "<svg>", "not <robot>"],
+    );
+    assert!(
+        !d.join("x.toml").exists(),
+        "a failed calibrate writes no output"
+    );
+    fails_with(&["observe", s(&log)], &["--config"]);
+    let (code, _, _) = run(&["observe", "--robot", "ur6", s(&log)]);
+    assert_eq!(code, 2);
+    // `custom` needs column patterns, which only a config's [input] can give.
+    let (code, _, err) = run(&[
+        "observe",
+        "--format",
+        "custom",
+        "--config",
+        s(&detector),
+        s(&log),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("custom"), "{err}");
+}
+
+/// The other inputs of calibrate and observe: a labels file with a bad row, a friction file
+/// with an unknown model or joint, a motor model of the wrong length, a --push without its
+/// --labels. Each is a one-line error naming the file (and line) and what was expected.
+#[test]
+fn bad_labels_friction_and_motor_model_are_one_line_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let dir = session("clean");
+    let free = dir.join("calib_free.csv.gz");
+    let push = dir.join("calib_push.csv.gz");
+    let out = d.join("detector.toml");
+    // `calibrate --robot ur5 --free calib_free.csv.gz EXTRA… -o detector.toml` fails naming `needles`.
+    let calibrate_fails = |extra: &[&str], needles: &[&str]| {
+        let mut args = vec!["calibrate", "--robot", "ur5", "--free", s(&free)];
+        args.extend_from_slice(extra);
+        args.extend(["-o", s(&out)]);
+        fails_with(&args, needles);
+    };
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let labels = write(
+        "labels.csv",
+        "push,kind,link,t_start,t_end\n1,contact,1,6.196,7.611\n2,contact,4,9.5,9.4\n",
+    );
+    calibrate_fails(
+        &["--push", s(&push), "--labels", s(&labels)],
+        &["labels.csv", "line 3", "t_end", "not after"],
+    );
+    let labels = write(
+        "link.csv",
+        "push,kind,link,t_start,t_end\n1,contact,2.5,6.2,7.6\n",
+    );
+    calibrate_fails(
+        &["--push", s(&push), "--labels", s(&labels)],
+        &["link.csv", "line 2", "link"],
+    );
+    let good_labels = dir.join("calib_push.labels.csv");
+    calibrate_fails(
+        &[
+            "--push",
+            s(&push),
+            "--push",
+            s(&push),
+            "--labels",
+            s(&good_labels),
+        ],
+        &["2 --push logs but 1 --labels"],
+    );
+    let friction = write(
+        "friction.toml",
+        "[[joint]]\njoint = 2\nmodel = \"magic\"\ncoulomb = 1.0\nviscous = 1.0\nrms_linear = 0.0\nlevels = 10\n",
+    );
+    calibrate_fails(
+        &["--friction", s(&friction)],
+        &["friction.toml", "magic", "coulomb_viscous"],
+    );
+    let friction = write(
+        "joint9.toml",
+        "[[joint]]\njoint = 9\nmodel = \"coulomb_viscous\"\ncoulomb = 1.0\nviscous = 1.0\nrms_linear = 0.0\nlevels = 10\n",
+    );
+    calibrate_fails(&["--friction", s(&friction)], &["joint9.toml", "joint 9"]);
+    fails_with(
+        &[
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            "--format",
+            "rtde",
+            "--gear-ratio",
+            "101,101",
+            "--torque-constant",
+            "0.1,0.1,0.1,0.1,0.1,0.1",
+            s(&free),
+        ],
+        &["--gear-ratio", "6 positive numbers"],
+    );
+    fails_with(
+        &[
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            "--format",
+            "rtde",
+            s(&free),
+        ],
+        &["gear_ratio", "torque_constant"],
+    );
+    assert!(!out.exists(), "no failed calibrate leaves a detector.toml");
+}

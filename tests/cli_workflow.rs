@@ -1,0 +1,189 @@
+//! The command-line workflow as a user runs it (the built `tauwatch` binary):
+//! identify-friction → calibrate → observe on the vendored UR5 sessions, scored against their
+//! truth with the detection goals; the RTDE and derived-velocity inputs.
+
+mod common;
+
+use common::cli::{episodes, observe_flags, rewrite, run, s, session};
+use common::scoring::{read_truth, Score, TABLE_HEADER};
+use observer_core::{Episode, EpisodeKind};
+
+fn workflow(name: &str) {
+    let dir = session(name);
+    let tmp = tempfile::tempdir().unwrap();
+    let friction = tmp.path().join("friction.toml");
+    let detector = tmp.path().join("detector.toml");
+    let mut calib = vec![
+        "calibrate".to_string(),
+        "--robot".into(),
+        "ur5".into(),
+        "--free".into(),
+        dir.join("calib_free.csv.gz").display().to_string(),
+        "--push".into(),
+        dir.join("calib_push.csv.gz").display().to_string(),
+        "--labels".into(),
+        dir.join("calib_push.labels.csv").display().to_string(),
+        "-o".into(),
+        detector.display().to_string(),
+    ];
+    if dir.join("sweep_j1.csv.gz").exists() {
+        let mut args = vec![
+            "identify-friction".to_string(),
+            "--robot".into(),
+            "ur5".into(),
+        ];
+        for j in 1..=6 {
+            args.push(dir.join(format!("sweep_j{j}.csv.gz")).display().to_string());
+        }
+        args.extend(["-o".into(), friction.display().to_string()]);
+        let a: Vec<&str> = args.iter().map(|x| x.as_str()).collect();
+        let (code, out, err) = run(&a);
+        println!("{out}{err}");
+        assert_eq!(code, 0);
+        calib.extend(["--friction".into(), friction.display().to_string()]);
+    }
+    let a: Vec<&str> = calib.iter().map(|x| x.as_str()).collect();
+    let (code, out, err) = run(&a);
+    println!("{out}{err}");
+    assert_eq!(code, 0);
+    let tests = ["test_00", "test_01", "test_02", "test_03"];
+    let mut args = vec![
+        "observe".to_string(),
+        "--config".into(),
+        detector.display().to_string(),
+        "--json".into(),
+    ];
+    for t in tests {
+        args.push(dir.join(format!("{t}.csv.gz")).display().to_string());
+    }
+    let a: Vec<&str> = args.iter().map(|x| x.as_str()).collect();
+    let (code, out, err) = run(&a);
+    assert_eq!(code, 0, "{err}");
+    let eps = episodes(&out);
+    let mut score = Score::default();
+    for t in tests {
+        let mine: Vec<Episode<f64, 6>> = eps
+            .iter()
+            .filter(|(l, _)| l == t)
+            .map(|(_, e)| *e)
+            .collect();
+        score.add(t, &read_truth(&dir.join(format!("{t}.json"))), &mine);
+    }
+    println!("{TABLE_HEADER}\n{}", score.row(name));
+    for p in &score.problems {
+        println!("  {p}");
+    }
+    assert_eq!(score.found, score.events);
+    assert_eq!(score.false_alarms, 0);
+    assert!(score.kind_right as f64 >= 0.97 * score.found as f64);
+    assert!(score.link_right as f64 >= 0.98 * score.found as f64);
+    let (median, max) = (score.median_delay_ms(), score.max_delay_ms());
+    assert!(median <= 5.0 && max <= 10.0, "{median} {max}");
+}
+
+#[test]
+fn workflow_on_the_clean_session() {
+    workflow("clean");
+}
+
+#[test]
+fn workflow_on_the_noise_and_mismatch_session() {
+    workflow("noise_mismatch");
+}
+
+#[test]
+fn workflow_on_the_friction_session() {
+    workflow("friction");
+}
+
+/// identify-friction on the friction session's sweeps writes friction.toml whose Coulomb and
+/// viscous coefficients match the simulated arm (Coulomb within 0.02 N·m, viscous within 5 %).
+#[test]
+fn identify_friction_matches_the_simulated_arm() {
+    let dir = session("friction");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("f.toml");
+    let mut args = vec!["identify-friction".to_string()];
+    for j in 1..=6 {
+        args.push(dir.join(format!("sweep_j{j}.csv.gz")).display().to_string());
+    }
+    args.extend(["-o".into(), out.display().to_string()]);
+    let a: Vec<&str> = args.iter().map(|x| x.as_str()).collect();
+    let (code, stdout, err) = run(&a);
+    println!("{stdout}");
+    assert_eq!(code, 0, "{err}");
+    let f = tauwatch::settings::FrictionFile::read(&out).unwrap();
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap();
+    assert_eq!(f.joint.len(), 6);
+    for j in &f.joint {
+        let fc = meta["robot"]["friction"]["coulomb_Nm"][j.joint - 1]
+            .as_f64()
+            .unwrap();
+        let fv = meta["robot"]["friction"]["viscous_Nms_per_rad"][j.joint - 1]
+            .as_f64()
+            .unwrap();
+        assert!((j.coulomb - fc).abs() < 0.02, "joint {}", j.joint);
+        assert!((j.viscous - fv).abs() < 0.05 * fv, "joint {}", j.joint);
+        assert_eq!(j.levels, 10);
+        assert_eq!(
+            j.model,
+            tauwatch::settings::FrictionModelKind::CoulombViscous,
+            "MuJoCo's friction has no Stribeck term"
+        );
+    }
+}
+
+/// The RTDE recorder's layout with motor currents and the motor model, and a log without q̇
+/// (derived by central differences), give the episodes of the original log.
+#[test]
+fn rtde_and_velocity_free_logs_are_read() {
+    let src = session("clean").join("test_00.csv.gz");
+    let tmp = tempfile::tempdir().unwrap();
+    let gear = [101.0, 101.0, 101.0, 101.0, 101.0, 101.0];
+    let kt = [0.125, 0.125, 0.125, 0.1, 0.1, 0.1];
+    let rtde = tmp.path().join("rtde.txt");
+    rewrite(&src, &rtde, true, &gear, &kt);
+    let reference = observe_flags(&src, &[]);
+    assert_eq!(reference.len(), 1);
+    assert_eq!(reference[0].1.kind, EpisodeKind::Collision);
+    let got = observe_flags(
+        &rtde,
+        &[
+            "--format",
+            "rtde",
+            "--gear-ratio",
+            "101,101,101,101,101,101",
+            "--torque-constant",
+            "0.125,0.125,0.125,0.1,0.1,0.1",
+        ],
+    );
+    assert_eq!(got.len(), 1);
+    assert_eq!(got[0].1.kind, EpisodeKind::Collision);
+    assert!((got[0].1.t_detect - 1000.0 - reference[0].1.t_detect).abs() < 1.5e-3);
+    assert_eq!(got[0].1.link, reference[0].1.link);
+
+    let noqd = tmp.path().join("noqd.csv");
+    rewrite(&src, &noqd, false, &gear, &kt);
+    let cfg = tmp.path().join("noqd.toml");
+    let detector = tmp.path().join("d.toml");
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&session("clean").join("calib_free.csv.gz")),
+        "-o",
+        s(&detector),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut text = std::fs::read_to_string(&detector).unwrap();
+    text.push_str("\n[input]\nformat = \"custom\"\ntime = \"t\"\nq = \"q{j}\"\ntau = \"tau{j}\"\n");
+    std::fs::write(&cfg, text).unwrap();
+    let (code, out, err) = run(&["observe", "--config", s(&cfg), "--json", s(&noqd)]);
+    assert_eq!(code, 0, "{err}");
+    let got = episodes(&out);
+    println!("{got:?}");
+    assert!(got.iter().any(|(_, e)| e.kind == EpisodeKind::Collision
+        && (e.t_detect - reference[0].1.t_detect).abs() < 5e-3));
+}

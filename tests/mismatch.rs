@@ -1,0 +1,230 @@
+//! Detection on data unlike its own model: a simulated UR5 whose plant differs from the
+//! observer's model (masses ±5 %, centres of mass shifted by 1–2 cm, Coulomb + viscous joint
+//! friction the observer knows only to 10 %, measurement noise on τ, q and q̇), calibrated with
+//! the library's rule on a collision-free run and a labelled push run of other motions, then a
+//! test run with a push and an impact.
+
+mod common;
+
+use common::arm::{force, gains, motion, DT, V6};
+use common::scoring::{Score, TruthEvent};
+use nalgebra::Vector3;
+use observer_core::{CalibrationOptions, EpisodeKind};
+use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated, Simulator};
+use robots::{builtin, SerialChain};
+use tauwatch::log::{Label, Sample};
+use tauwatch::workflow::{calibrate, friction_model, replay, CalibrationSetup};
+
+/// A deterministic normal generator (xorshift64* and Box–Muller), so runs repeat exactly.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    }
+    fn vector(&mut self, sigma: f64) -> V6 {
+        V6::from_fn(|_, _| sigma * self.normal())
+    }
+}
+
+/// The simulated arm: the UR5 with masses changed by ±5 % and centres of mass moved by 1–2 cm.
+fn plant_model() -> SerialChain<f64, 6> {
+    let mut m = builtin::UR5;
+    let scale = [1.05, 0.95, 1.04, 0.96, 1.05, 0.95];
+    let shift = [0.01, -0.02, 0.015, -0.01, 0.01, -0.01];
+    for (i, j) in m.joints.iter_mut().enumerate() {
+        j.mass *= scale[i];
+        j.inertia *= scale[i];
+        j.com += Vector3::new(shift[i], -0.5 * shift[i], 0.5 * shift[i]);
+    }
+    m
+}
+
+const COULOMB: [f64; 6] = [2.0, 1.5, 1.2, 0.4, 0.4, 0.3];
+const VISCOUS: [f64; 6] = [1.5, 1.2, 1.0, 0.6, 0.6, 0.5];
+
+fn plant_friction() -> SmoothStribeck<f64, 6> {
+    let mut joints = [StribeckParams::zero(); 6];
+    for i in 0..6 {
+        joints[i].coulomb = COULOMB[i];
+        joints[i].viscous = VISCOUS[i];
+    }
+    SmoothStribeck {
+        joints,
+        epsilon: 0.02,
+    }
+}
+
+/// Simulates and logs with noise (τ 0.1 N·m, q 1e-5 rad, q̇ 2e-4 rad/s), as a drive would.
+fn simulate(
+    trajectory: PointToPoint<6>,
+    forces: &[ExternalForce],
+    seconds: f64,
+    seed: u64,
+) -> (Vec<Sample<6>>, Vec<Simulated<6>>) {
+    let mut sim =
+        Simulator::new(plant_model(), plant_friction(), gains(), trajectory, DT, 10).unwrap();
+    for f in forces {
+        sim.push(*f).unwrap();
+    }
+    let truth = sim.run(seconds).expect("the simulation stays physical");
+    let mut noise = Noise(seed);
+    let log = truth
+        .iter()
+        .map(|s| {
+            Sample::new(
+                s.t,
+                s.q + noise.vector(1e-5),
+                s.qd + noise.vector(2e-4),
+                s.tau + noise.vector(0.1),
+            )
+        })
+        .collect();
+    (log, truth)
+}
+
+/// The ground truth of one force from the simulated external torque.
+fn truth_event(
+    kind: EpisodeKind,
+    link: usize,
+    start: f64,
+    end: f64,
+    sim: &[Simulated<6>],
+) -> TruthEvent {
+    let mut peak = [0.0f64; 6];
+    for s in sim.iter().filter(|s| s.t >= start && s.t <= end) {
+        for i in 0..6 {
+            peak[i] = peak[i].max(s.tau_ext[i].abs());
+        }
+    }
+    TruthEvent {
+        kind,
+        link,
+        t_start: start,
+        t_end: end,
+        peak_tau: peak,
+    }
+}
+
+/// The plant differs from the model in masses, centres of mass, friction and noise. The
+/// library's calibration (inertial correction, then the threshold rule) on a collision-free run
+/// and a labeled push run of two other motions gives a detector that, on a third motion with a
+/// 40 N push on link 3 and a 200 N, 15 ms impact on link 2, reports exactly one contact and one
+/// collision, with acceptable links, no false alarm, and the collision within 10 ms.
+#[test]
+fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
+    let a = [0.0, -1.2, 1.4, -0.5, 1.2, 0.0];
+    let b = [0.6, -0.8, 1.0, -1.0, 1.5, 0.4];
+    let c = [-0.4, -1.0, 1.6, -0.7, 0.9, -0.3];
+    let (free, _) = simulate(motion(a, b, 0.5, 2.5), &[], 3.5, 1);
+    let pushes = [(2usize, 1.0, 1.3), (4, 3.0, 1.2)];
+    let push_forces: Vec<ExternalForce> = pushes
+        .iter()
+        .map(|&(link, start, dur)| {
+            force(
+                link,
+                0.15,
+                [0.3, 1.0, -0.5],
+                ForceProfile::RaisedCosine {
+                    start,
+                    duration: dur,
+                    peak: 30.0,
+                },
+            )
+        })
+        .collect();
+    let (push_log, _) = simulate(motion(b, c, 0.5, 3.0), &push_forces, 5.0, 2);
+    let labels: Vec<Label> = pushes
+        .iter()
+        .map(|&(link, start, dur)| Label {
+            kind: "contact".into(),
+            link,
+            t_start: start,
+            t_end: start + dur,
+        })
+        .collect();
+    // The observer knows the friction only to ±10 % (an identification's error).
+    let model_fc: [f64; 6] =
+        std::array::from_fn(|i| COULOMB[i] * if i % 2 == 0 { 1.1 } else { 0.9 });
+    let model_fv: [f64; 6] =
+        std::array::from_fn(|i| VISCOUS[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
+    let friction = friction_model(&model_fc, &model_fv);
+    let setup = CalibrationSetup {
+        model: builtin::UR5,
+        friction,
+        dt: DT,
+    };
+    let cal = calibrate(
+        &setup,
+        &[(&free, &[]), (&push_log, &labels)],
+        CalibrationOptions::default(),
+    )
+    .unwrap();
+    let c2 = &cal.calibration;
+    println!(
+        "N1 rest {:.2?}\nN1 moving {:.2?}\nN2 rest {:.2?}\nN2 moving {:.2?}",
+        c2.lpob.rest, c2.lpob.moving, c2.impact.rest, c2.impact.moving
+    );
+    if let Some(i) = &cal.inertial {
+        println!(
+            "inertial fit: rms {:.3} -> {:.3} N·m",
+            i.rms_before, i.rms_after
+        );
+    }
+    let test_forces = [
+        force(
+            3,
+            0.25,
+            [0.0, 0.3, -1.0],
+            ForceProfile::RaisedCosine {
+                start: 0.8,
+                duration: 1.2,
+                peak: 40.0,
+            },
+        ),
+        force(
+            2,
+            0.2,
+            [0.2, -1.0, 0.1],
+            ForceProfile::HalfSine {
+                start: 2.9,
+                duration: 0.015,
+                peak: 200.0,
+            },
+        ),
+    ];
+    let (test_log, test_truth) = simulate(motion(c, a, 0.5, 3.0), &test_forces, 4.5, 3);
+    let mut monitor = setup
+        .with_model(cal.model)
+        .monitor(c2.supervisor_options())
+        .unwrap();
+    let r = replay(&mut monitor, &test_log).unwrap();
+    for e in &r.episodes {
+        println!("{e}");
+    }
+    let truth = [
+        truth_event(EpisodeKind::Contact, 3, 0.8, 2.0, &test_truth),
+        truth_event(EpisodeKind::Collision, 2, 2.9, 2.915, &test_truth),
+    ];
+    let mut score = Score::default();
+    score.add("simulated", &truth, &r.episodes);
+    for p in &score.problems {
+        println!("  {p}");
+    }
+    assert!(r.faults.is_empty());
+    assert_eq!(score.found, 2);
+    assert_eq!(score.false_alarms, 0);
+    assert_eq!(score.kind_right, 2);
+    assert_eq!(score.link_right, 2);
+    let delay = score.max_delay_ms();
+    assert!(delay.is_finite() && delay <= 10.0, "delay {delay} ms");
+}
