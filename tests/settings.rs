@@ -34,8 +34,10 @@ fn full_detector() -> DetectorFile {
     input.q = Some("q_{i}".into());
     input.qd = Some("qd_{i}".into());
     input.current = Some("i_{i}".into());
-    input.gear_ratio = Some(SVector::repeat(101.0));
-    input.torque_constant = Some(SVector::repeat(0.125));
+    input.motor = Some(observer_core::MotorModel::new(
+        SVector::repeat(101.0),
+        SVector::repeat(0.125),
+    ));
     input.dt_tolerance = Some(0.05);
     input.resample = Some(1e-3);
     DetectorFile {

@@ -25,6 +25,7 @@ pub mod filter;
 pub mod filter_bank;
 pub mod matrix_exp;
 pub mod monitor;
+pub mod motor;
 pub mod observer;
 pub mod polynomial;
 pub mod realization;
@@ -56,9 +57,8 @@ pub use monitor::{
     CollisionMonitor, MonitorOutput, ResidualMonitor, ResidualOutput, SampleFault, SampleLimits,
     Signal, IMPACT_BAND_HZ,
 };
-pub use observer::{
-    ConvolutionObserver, MotorModel, ObserverOptions, ObserverStart, ResidualFilter,
-};
+pub use motor::MotorModel;
+pub use observer::{ConvolutionObserver, ObserverOptions, ObserverStart, ResidualFilter};
 pub use sample::Sample;
 pub use scalar::Scalar;
 pub use series::Series;

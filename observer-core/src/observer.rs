@@ -21,6 +21,7 @@ use crate::dynamics::ObserverDynamics;
 use crate::dynamics::ObserverTerms;
 use crate::filter_bank::ChannelFilter;
 use crate::filter_bank::FilterBank;
+use crate::motor::MotorModel;
 use crate::scalar::Scalar;
 use crate::transfer::ConvolutionFilter;
 use crate::transfer::TransferFunction;
@@ -41,35 +42,6 @@ pub enum ObserverStart {
     /// residual enters as a step (a band-pass transient). For starting mid-motion on a model
     /// that fits.
     Moving,
-}
-
-/// How motor currents become joint torques: τ = n_har · K_dri · i_m per joint (paper Sect. 2).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MotorModel<T: Scalar, const N: usize> {
-    /// Transmission ratio n_har of each joint (motor to link).
-    pub gear_ratio: SVector<T, N>,
-    /// Current-to-torque coefficient K_dri of each joint's motor and driver, N·m/A.
-    pub torque_constant: SVector<T, N>,
-}
-
-impl<T: Scalar, const N: usize> MotorModel<T, N> {
-    /// τ = n_har · K_dri · i_m.
-    #[inline]
-    pub fn torque(&self, current: &SVector<T, N>) -> SVector<T, N> {
-        self.gear_ratio
-            .component_mul(&self.torque_constant)
-            .component_mul(current)
-    }
-}
-
-impl<T: Scalar, const N: usize> Default for MotorModel<T, N> {
-    /// Unit gains: currents are already joint torques.
-    fn default() -> Self {
-        Self {
-            gear_ratio: SVector::repeat(T::one()),
-            torque_constant: SVector::repeat(T::one()),
-        }
-    }
 }
 
 /// Settings of a [`ConvolutionObserver`].

@@ -8,7 +8,7 @@
 
 use nalgebra::SVector;
 
-use observer_core::Sample;
+use observer_core::{MotorModel, Sample};
 
 use crate::simulation::{SimError, Simulated};
 
@@ -55,10 +55,8 @@ pub fn quantize(v: f64, step: f64) -> f64 {
 /// The drives and their current sensors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotorCurrentSensor<const N: usize> {
-    /// Gear ratio n_har per joint.
-    pub gear_ratio: SVector<f64, N>,
-    /// Motor torque constant K_dri per joint, N·m/A.
-    pub torque_constant: SVector<f64, N>,
+    /// The drives: gear ratio n_har and torque constant K_dri per joint.
+    pub motor: MotorModel<f64, N>,
     /// Current noise σ at the motor, A.
     pub noise: SVector<f64, N>,
     /// Current sensor resolution, A (0: none).
@@ -74,10 +72,10 @@ impl<const N: usize> MotorCurrentSensor<N> {
         torque_noise: f64,
         torque_step: f64,
     ) -> Self {
-        let per_amp = gear_ratio.component_mul(&torque_constant);
+        let motor = MotorModel::new(gear_ratio, torque_constant);
+        let per_amp = motor.torque_per_amp();
         Self {
-            gear_ratio,
-            torque_constant,
+            motor,
             noise: per_amp.map(|k| torque_noise / k),
             resolution: per_amp.map(|k| torque_step / k),
         }
@@ -85,7 +83,7 @@ impl<const N: usize> MotorCurrentSensor<N> {
 
     /// N·m per A at the joint, n_har·K_dri.
     pub fn torque_per_amp(&self) -> SVector<f64, N> {
-        self.gear_ratio.component_mul(&self.torque_constant)
+        self.motor.torque_per_amp()
     }
 
     /// The current the sensor reports for a motor torque τ (joint side): τ/(n·K) plus noise,
@@ -102,7 +100,7 @@ impl<const N: usize> MotorCurrentSensor<N> {
 
     /// τ = n_har·K_dri·i_m.
     pub fn torque(&self, current: &SVector<f64, N>) -> SVector<f64, N> {
-        current.component_mul(&self.torque_per_amp())
+        self.motor.torque(current)
     }
 }
 
@@ -143,12 +141,12 @@ impl<const N: usize> Measurement<N> {
                 expected,
             })
         };
-        for (field, v) in c
-            .gear_ratio
-            .iter()
-            .map(|v| ("gear_ratio", *v))
-            .chain(c.torque_constant.iter().map(|v| ("torque_constant", *v)))
-        {
+        for (field, v) in c.motor.gear_ratio.iter().map(|v| ("gear_ratio", *v)).chain(
+            c.motor
+                .torque_constant
+                .iter()
+                .map(|v| ("torque_constant", *v)),
+        ) {
             if !(v.is_finite() && v > 0.0) {
                 return bad(field, v, "a finite value > 0");
             }

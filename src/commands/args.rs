@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use observer_core::MotorModel;
 use robots::SerialChain;
 use tauwatch::log::ColumnMap;
 use tauwatch::settings::{BuiltinArm, InputSection, LogFormat};
@@ -69,11 +70,18 @@ impl InputArgs {
                 .filter(|v| v.len() == 6)
                 .map(|v| nalgebra::SVector::<f64, 6>::from_column_slice(v))
         };
-        if let Some(g) = six(&self.gear_ratio) {
-            s.gear_ratio = Some(g);
-        }
-        if let Some(k) = six(&self.torque_constant) {
-            s.torque_constant = Some(k);
+        // A flag replaces its half of the base's motor model; the other half stays.
+        let (gear, constant) = (six(&self.gear_ratio), six(&self.torque_constant));
+        if gear.is_some() || constant.is_some() {
+            let base = s.motor;
+            match (
+                gear.or(base.map(|m| m.gear_ratio)),
+                constant.or(base.map(|m| m.torque_constant)),
+            ) {
+                (Some(g), Some(k)) => s.motor = Some(MotorModel::new(g, k)),
+                // One half alone: the error names what is missing when the map is built.
+                _ => s.motor = None,
+            }
         }
         if self.resample.is_some() {
             s.resample = self.resample;
@@ -81,7 +89,7 @@ impl InputArgs {
         s
     }
 
-    pub fn column_map(&self, base: Option<&InputSection>) -> CliResult<ColumnMap> {
+    pub fn column_map(&self, base: Option<&InputSection>) -> CliResult<ColumnMap<6>> {
         for (name, v) in [
             ("--gear-ratio", &self.gear_ratio),
             ("--torque-constant", &self.torque_constant),

@@ -47,7 +47,7 @@ pub struct Args {
     pub output: PathBuf,
 }
 
-fn read_all(path: &Path, map: &tauwatch::log::ColumnMap) -> CliResult<(Vec<Sample<6>>, f64)> {
+fn read_all(path: &Path, map: &tauwatch::log::ColumnMap<6>) -> CliResult<(Vec<Sample<6>>, f64)> {
     let log = read_log_with::<6>(path, map)?;
     let dt = log[1].t - log[0].t;
     Ok((log, dt))

@@ -61,7 +61,7 @@ struct Setup {
     impact_hz: f64,
     supervisor: SupervisorOptions<f64, 6>,
     startup: Option<observer_core::StartupOptions<f64, 6>>,
-    map: ColumnMap,
+    map: ColumnMap<6>,
 }
 
 fn setup(args: &Args) -> CliResult<Setup> {

@@ -141,14 +141,12 @@ pub enum LogError {
         /// Samples needed.
         needed: usize,
     },
-    /// The motor model does not match the arm.
-    #[error("{file}: the motor model has {found} gear ratios or torque constants; the arm has {dof} joints")]
+    /// The motor model that turns the log's currents into torques is invalid.
+    #[error("{file}: {message}")]
     MotorModel {
         /// The file.
         file: PathBuf,
-        /// Entries given.
-        found: usize,
-        /// The arm's DOF.
-        dof: usize,
+        /// What is wrong, naming the field and the joint.
+        message: String,
     },
 }

@@ -1,25 +1,25 @@
 //! Where the quantities are in a log: the layouts of the known loggers and any other through
 //! column-name patterns.
 
-/// What the effort columns hold.
+use observer_core::MotorModel;
+
+/// What the effort columns of an `N`-joint log hold.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Effort {
+pub enum Effort<const N: usize> {
     /// Joint torques, N·m.
     Torque(String),
-    /// Motor currents, A: τ = gear_ratio · torque_constant · i.
+    /// Motor currents, A, turned into joint torques by the motor model.
     Current {
         /// Column-name pattern.
         pattern: String,
-        /// n_har per joint.
-        gear_ratio: Vec<f64>,
-        /// K_dri per joint, N·m/A.
-        torque_constant: Vec<f64>,
+        /// τ = n_har · K_dri · i_m.
+        motor: MotorModel<f64, N>,
     },
 }
 
-/// Where the quantities are in a log.
+/// Where the quantities are in a log of an `N`-joint arm.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ColumnMap {
+pub struct ColumnMap<const N: usize> {
     /// Field delimiter.
     pub delimiter: u8,
     /// The time column.
@@ -31,7 +31,7 @@ pub struct ColumnMap {
     /// Velocity column pattern; `None`: q̇ is derived from q.
     pub qd: Option<String>,
     /// Torque or current columns.
-    pub effort: Effort,
+    pub effort: Effort<N>,
     /// Largest relative deviation of a time step from the first one.
     pub dt_tolerance: f64,
     /// Reject columns the layout does not name (the sessions' fixed layout); loggers that
@@ -48,7 +48,7 @@ pub struct ColumnMap {
 /// periods.
 pub const MAX_GAP_PERIODS: f64 = 10.0;
 
-impl ColumnMap {
+impl<const N: usize> ColumnMap<N> {
     /// The sessions' layout: `t,q1..,qd1..,tau1..`.
     pub fn csv() -> Self {
         Self {
@@ -65,7 +65,7 @@ impl ColumnMap {
     }
 
     /// The UR RTDE recorder's layout, with the motor model turning currents into torques.
-    pub fn rtde(gear_ratio: Vec<f64>, torque_constant: Vec<f64>) -> Self {
+    pub fn rtde(motor: MotorModel<f64, N>) -> Self {
         Self {
             delimiter: b' ',
             time: "timestamp".into(),
@@ -74,8 +74,7 @@ impl ColumnMap {
             qd: Some("actual_qd_{i}".into()),
             effort: Effort::Current {
                 pattern: "actual_current_{i}".into(),
-                gear_ratio,
-                torque_constant,
+                motor,
             },
             dt_tolerance: 0.05,
             strict: false,

@@ -26,7 +26,7 @@ impl<const N: usize> LogReader<N> {
     /// # Errors
     /// [`LogError`] for an unreadable file, a header without the needed columns, duplicate
     /// columns, columns for more joints than the arm has, or a bad motor model.
-    pub fn open(path: &Path, map: &ColumnMap) -> Result<Self, LogError> {
+    pub fn open(path: &Path, map: &ColumnMap<N>) -> Result<Self, LogError> {
         Ok(Self {
             rows: Rows::open(path, map)?,
             velocities: Velocities::new(),
@@ -112,7 +112,7 @@ pub fn read_log<const N: usize>(path: &Path) -> Result<Vec<Sample<N>>, LogError>
 /// [`LogError`] naming the file, line and column.
 pub fn read_log_with<const N: usize>(
     path: &Path,
-    map: &ColumnMap,
+    map: &ColumnMap<N>,
 ) -> Result<Vec<Sample<N>>, LogError> {
     LogReader::<N>::open(path, map)?.collect()
 }

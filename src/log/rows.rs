@@ -42,7 +42,7 @@ impl<const N: usize> Rows<N> {
     /// # Errors
     /// [`LogError`] for an unreadable file, a header without the needed columns, duplicate
     /// columns, columns for more joints than the arm has, or a bad motor model.
-    pub(super) fn open(path: &Path, map: &ColumnMap) -> Result<Self, LogError> {
+    pub(super) fn open(path: &Path, map: &ColumnMap<N>) -> Result<Self, LogError> {
         let file = path.to_path_buf();
         if let Some(period) = map.resample {
             if !(period.is_finite() && period > 0.0) {
@@ -90,22 +90,14 @@ impl<const N: usize> Rows<N> {
         };
         let (effort_pattern, torque_gain) = match &map.effort {
             Effort::Torque(p) => (p.clone(), SVector::repeat(1.0)),
-            Effort::Current {
-                pattern,
-                gear_ratio,
-                torque_constant,
-            } => {
-                if gear_ratio.len() != N || torque_constant.len() != N {
+            Effort::Current { pattern, motor } => {
+                if let Err(e) = motor.validate() {
                     return Err(LogError::MotorModel {
                         file,
-                        found: gear_ratio.len().min(torque_constant.len()),
-                        dof: N,
+                        message: e.to_string(),
                     });
                 }
-                (
-                    pattern.clone(),
-                    SVector::from_fn(|i, _| gear_ratio[i] * torque_constant[i]),
-                )
+                (pattern.clone(), motor.torque_per_amp())
             }
         };
         let patterns = [

@@ -1,6 +1,6 @@
 //! `[input]`: where the quantities are in a log, with the layouts the program knows by name.
 
-use nalgebra::SVector;
+use observer_core::MotorModel;
 use serde::{Deserialize, Serialize};
 
 use crate::log::{ColumnMap, Effort};
@@ -47,20 +47,9 @@ pub struct InputSection {
     /// Custom: current pattern (needs the motor model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current: Option<String>,
-    /// n_har per joint (current logs).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        with = "observer_core::serde_array::vector::option"
-    )]
-    pub gear_ratio: Option<SVector<f64, 6>>,
-    /// K_dri per joint, N·m/A (current logs).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        with = "observer_core::serde_array::vector::option"
-    )]
-    pub torque_constant: Option<SVector<f64, 6>>,
+    /// `[input.motor]`: the drives that turn a log's currents into torques.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor: Option<MotorModel<f64, 6>>,
     /// Largest relative deviation of a time step.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt_tolerance: Option<f64>,
@@ -81,8 +70,7 @@ impl InputSection {
             qd: None,
             tau: None,
             current: None,
-            gear_ratio: None,
-            torque_constant: None,
+            motor: None,
             dt_tolerance: None,
             resample: None,
         }
@@ -92,29 +80,17 @@ impl InputSection {
     ///
     /// # Errors
     /// A message naming the missing or bad field.
-    pub fn column_map(&self) -> Result<ColumnMap, String> {
-        let motor = || -> Result<(Vec<f64>, Vec<f64>), String> {
-            match (self.gear_ratio, self.torque_constant) {
-                (Some(g), Some(k)) => {
-                    for (name, v) in [("gear_ratio", &g), ("torque_constant", &k)] {
-                        if let Some(x) = v.iter().find(|x| !(x.is_finite() && **x != 0.0)) {
-                            return Err(format!("{name} = {x}: expected finite, non-zero values"));
-                        }
-                    }
-                    Ok((g.as_slice().to_vec(), k.as_slice().to_vec()))
-                }
-                _ => Err(
-                    "a log of motor currents needs gear_ratio and torque_constant (6 values each)"
-                        .into(),
-                ),
-            }
+    pub fn column_map(&self) -> Result<ColumnMap<6>, String> {
+        let motor = || -> Result<MotorModel<f64, 6>, String> {
+            let m = self.motor.ok_or(
+                "a log of motor currents needs [input.motor] gear_ratio and torque_constant (6 values each)",
+            )?;
+            m.validate().map_err(|e| e.to_string())?;
+            Ok(m)
         };
         let mut map = match self.format {
             LogFormat::Csv => ColumnMap::csv(),
-            LogFormat::Rtde => {
-                let (g, k) = motor()?;
-                ColumnMap::rtde(g, k)
-            }
+            LogFormat::Rtde => ColumnMap::rtde(motor()?),
             LogFormat::Custom => {
                 let need = |v: &Option<String>, name: &str| {
                     v.clone()
@@ -122,14 +98,10 @@ impl InputSection {
                 };
                 let effort = match (&self.tau, &self.current) {
                     (Some(t), None) => Effort::Torque(t.clone()),
-                    (None, Some(c)) => {
-                        let (g, k) = motor()?;
-                        Effort::Current {
-                            pattern: c.clone(),
-                            gear_ratio: g,
-                            torque_constant: k,
-                        }
-                    }
+                    (None, Some(c)) => Effort::Current {
+                        pattern: c.clone(),
+                        motor: motor()?,
+                    },
                     _ => {
                         return Err(
                             "format = \"custom\" needs exactly one of `tau` and `current`".into(),
