@@ -14,9 +14,9 @@ use std::time::Instant;
 use nalgebra::SVector;
 use observer_core::{Inertia, ObserverDynamics, SupervisorOptions};
 use robots::{builtin, ChainDynamics};
+use tauwatch::log::ReadAhead;
 use tauwatch::log::{ColumnMap, LogReader, Sample};
 use tauwatch::prelude::ArmMonitor;
-use tauwatch::read_ahead::ReadAhead;
 use tauwatch::workflow::{no_friction, CalibrationSetup};
 
 fn peak_rss_mb() -> f64 {

@@ -10,7 +10,6 @@ pub use robots;
 pub mod log;
 pub mod plot;
 pub mod prelude;
-pub mod read_ahead;
 pub mod report;
 pub mod scenarios;
 pub mod scoring;

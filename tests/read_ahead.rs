@@ -1,4 +1,4 @@
-//! `tauwatch::read_ahead::ReadAhead` gives what the plain `LogReader` gives — one by one or a
+//! `tauwatch::log::ReadAhead` gives what the plain `LogReader` gives — one by one or a
 //! block at a time (`next_block`) — the same samples
 //! in the same order, the same error at the same place — on logs longer than several blocks,
 //! and stopping early neither hangs nor leaves its thread running. The logs are written here
@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::Path;
 
 use tauwatch::log::{ColumnMap, LogReader, Sample};
-use tauwatch::read_ahead::{ReadAhead, BLOCK};
+use tauwatch::log::{ReadAhead, READ_AHEAD_BLOCK};
 
 fn write_log(path: &Path, rows: usize, bad_row: Option<usize>) {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
@@ -55,7 +55,7 @@ fn ahead_blocks(path: &Path, skip: usize) -> Vec<Result<Sample<6>, String>> {
     while let Some(b) = r.next_block() {
         match b {
             Ok(block) => {
-                assert!(!block.is_empty() && block.len() <= BLOCK);
+                assert!(!block.is_empty() && block.len() <= READ_AHEAD_BLOCK);
                 out.extend(block.iter().map(|s| Ok(*s)));
             }
             Err(e) => out.push(Err(e.to_string())),
@@ -73,9 +73,9 @@ fn read_ahead_gives_the_plain_readers_samples_and_errors() {
     let dir = tempfile::tempdir().unwrap();
     // 5.5 blocks; an exact multiple of the block; a bad cell in the fourth block (line 3502).
     for (name, rows, bad) in [
-        ("long.csv", BLOCK * 11 / 2, None),
-        ("blocks.csv", BLOCK * 3, None),
-        ("bad.csv", BLOCK * 5, Some(3500)),
+        ("long.csv", READ_AHEAD_BLOCK * 11 / 2, None),
+        ("blocks.csv", READ_AHEAD_BLOCK * 3, None),
+        ("bad.csv", READ_AHEAD_BLOCK * 5, Some(3500)),
     ] {
         let p = dir.path().join(name);
         write_log(&p, rows, bad);
@@ -102,7 +102,7 @@ fn read_ahead_gives_the_plain_readers_samples_and_errors() {
 fn dropping_it_early_stops_the_reader() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("big.csv");
-    write_log(&p, BLOCK * 40, None);
+    write_log(&p, READ_AHEAD_BLOCK * 40, None);
     let mut r = ReadAhead::new(LogReader::<6>::open(&p, &ColumnMap::csv()).unwrap());
     let first: Vec<_> = r.by_ref().take(10).collect();
     assert_eq!(first.len(), 10);

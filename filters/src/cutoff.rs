@@ -56,7 +56,7 @@ fn check(name: &'static str, hz: f64, dt: f64) -> Result<f64, CutoffError> {
     if !(hz > 0.0) || !hz.is_finite() {
         return Err(CutoffError::NotPositive { name, hz });
     }
-    let nyquist_hz = 0.5 / dt;
+    let nyquist_hz = observer_core::discretize::nyquist_hz(dt);
     if hz >= nyquist_hz {
         return Err(CutoffError::AboveNyquist {
             name,

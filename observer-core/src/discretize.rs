@@ -36,6 +36,13 @@ pub enum Discretization<T> {
     FirstOrderHold,
 }
 
+/// The Nyquist frequency of sample period `dt`, Hz: 1/(2·dt). Every frequency a sampled filter
+/// is designed for must stay below it.
+#[inline]
+pub fn nyquist_hz<T: Scalar>(dt: T) -> T {
+    T::one() / (dt + dt)
+}
+
 /// Why a system could not be discretized.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -127,7 +134,7 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
                 let period = match prewarp_hz {
                     None => dt,
                     Some(hz) => {
-                        let nyquist = T::one() / (two * dt);
+                        let nyquist = nyquist_hz(dt);
                         if !(hz > T::zero()) || !(hz < nyquist) {
                             return Err(DiscretizeError::InvalidPrewarp {
                                 hz: hz.as_f64(),

@@ -11,10 +11,9 @@ use robots::friction::SmoothStribeck;
 use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::prelude::ArmMonitor;
-use tauwatch::read_ahead::ReadAhead;
 use tauwatch::report::{events_json, ResidualCsv, Traces};
 use tauwatch::settings::{DetectorFile, FrictionFile};
-use tauwatch::workflow::FRICTION_SIGN_SCALE;
+use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
@@ -167,9 +166,6 @@ fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError(format!("{}: {e}", path.display()))
 }
 
-/// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
-const STEP_BLOCK: usize = 256;
-
 fn replay_log(
     s: &Setup,
     path: &Path,
@@ -206,34 +202,14 @@ fn replay_log(
         None => None,
     };
     let mut traces = Traces::new(csv, out.is_some());
-    let mut handle = |smp: &tauwatch::log::Sample<6>, o: &observer_core::MonitorOutput<f64, 6>| {
+    let handle = |smp: &tauwatch::log::Sample<6>, o: &observer_core::MonitorOutput<f64, 6>| {
         if traces.samples % 65_536 == 65_535 {
             progress.inc(65_536);
         }
-        traces.push(smp, o, None)
+        traces.push(smp, o, None).map_err(CliError::from)
     };
-    // Blocks of samples through `try_step_block`: the dynamics of four samples at a time in
-    // SIMD lanes, the same outputs as one by one.
-    let mut block = Vec::with_capacity(STEP_BLOCK);
-    block.push(first);
-    block.extend(second);
-    if read_ahead {
-        // The reader thread's blocks are stepped where they are.
-        m.try_step_block(&block, &mut handle)?;
-        let mut ahead = ReadAhead::new(reader);
-        while let Some(b) = ahead.next_block() {
-            m.try_step_block(b?, &mut handle)?;
-        }
-    } else {
-        for smp in reader {
-            block.push(smp?);
-            if block.len() == STEP_BLOCK {
-                m.try_step_block(&block, &mut handle)?;
-                block.clear();
-            }
-        }
-        m.try_step_block(&block, &mut handle)?;
-    }
+    let head: Vec<_> = std::iter::once(first).chain(second).collect();
+    stream_log(&mut m, &head, reader, read_ahead, handle)?;
     traces.finish(m.finish())?;
     if let Some(dir) = out {
         let json = events_json([(Some(name.as_str()), traces.episodes.as_slice())]);

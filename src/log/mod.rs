@@ -22,6 +22,7 @@
 mod error;
 mod labels;
 mod layout;
+mod read_ahead;
 mod reader;
 mod resample;
 mod rows;
@@ -31,6 +32,7 @@ mod velocity;
 pub use error::LogError;
 pub use labels::{read_labels, Label};
 pub use layout::{ColumnMap, Effort, MAX_GAP_PERIODS};
+pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
 
 /// One logged sample: the library's sample type, in f64.

@@ -113,7 +113,7 @@ impl ResidualCsv {
         let buffered = self
             .writer
             .into_inner()
-            .map_err(|e| ReportError::io(&path, e.into_error().into()))?;
+            .map_err(|e| ReportError::io(&path, e.into_error()))?;
         let tmp = buffered
             .into_inner()
             .map_err(|e| ReportError::io(&path, e.into_error()))?;

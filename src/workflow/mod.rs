@@ -11,6 +11,7 @@ mod calibration;
 mod friction;
 mod replay;
 mod startup;
+mod stream;
 
 pub use calibration::{
     calibrate, calibrate_thresholds, fit_inertial, role_at, Calibrated, PUSH_GUARD_S,
@@ -18,6 +19,7 @@ pub use calibration::{
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
+pub use stream::{stream_log, STEP_BLOCK};
 
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
 use observer_core::{CalibrationError, ObserverOptions, SupervisorOptions};

@@ -6,7 +6,7 @@
 use nalgebra::{Matrix1, SMatrix, SVector};
 
 use super::input::{SampleFault, SampleLimits};
-use crate::discretize::Discretization;
+use crate::discretize::{nyquist_hz, Discretization};
 use crate::dynamics::{JointFriction, ObserverDynamics, ObserverTerms, TERMS_BATCH};
 use crate::filter_bank::{ChannelFilter, FilterBank};
 use crate::observer::{ObserverOptions, ObserverStart, ResidualFilter};
@@ -78,8 +78,7 @@ fn impact_band<T: Scalar, const N: usize>(
     dt: T,
 ) -> Result<FilterBank<T, 1, N>, ConfigError> {
     positive("impact_band_hz", hz)?;
-    let nyquist = T::one() / (dt + dt);
-    if !(hz < nyquist) {
+    if !(hz < nyquist_hz(dt)) {
         return Err(ConfigError::OutOfRange {
             field: "impact_band_hz",
             value: hz.as_f64(),
@@ -441,7 +440,7 @@ where
         let mut lpob = self.lpob.step(terms, &friction, tau);
         let mut bpob = self.bpob.step(terms, &friction, tau);
         if let Some(s) = self.startup.as_mut() {
-            let delta = s.step(qd, self.options.dt);
+            let delta = s.step(self.options.dt, qd);
             lpob = StartupCorrection::correct(&lpob, &delta);
             bpob = StartupCorrection::correct(&bpob, &delta);
         }

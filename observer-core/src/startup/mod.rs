@@ -92,7 +92,7 @@ impl<T: Scalar, const N: usize> StartupCorrection<T, N> {
 
     /// Advances by one sample of period `dt` with joint velocities `qd`; returns Δτ for this
     /// sample (Eq. 34), zero when the arm is not leaving standstill.
-    pub fn step(&mut self, qd: &SVector<T, N>, dt: T) -> SVector<T, N> {
+    pub fn step(&mut self, dt: T, qd: &SVector<T, N>) -> SVector<T, N> {
         let resting = qd.iter().all(|v| v.abs() < self.options.standstill_speed);
         if self.at_rest && !resting {
             self.active = true;

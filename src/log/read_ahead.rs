@@ -2,7 +2,7 @@
 //! monitor. For a single long log on a machine with a core to spare (`tauwatch observe` uses it
 //! when there are fewer logs than cores; with more logs, each core replays its own).
 //!
-//! The samples arrive in order, in blocks of [`BLOCK`] through a channel holding at most
+//! The samples arrive in order, in blocks of [`READ_AHEAD_BLOCK`] through a channel holding at most
 //! [`DEPTH`] blocks, and the emptied blocks go back to the reader: memory stays flat in the log
 //! length and nothing is allocated per block once the pipeline is full. An error arrives where
 //! the plain reader would give it, as the last item.
@@ -10,10 +10,12 @@
 use std::sync::mpsc::{channel, sync_channel, Receiver, Sender};
 use std::thread::JoinHandle;
 
-use crate::log::{LogError, LogReader, Sample};
+use super::error::LogError;
+use super::reader::LogReader;
+use super::Sample;
 
-/// Samples per block.
-pub const BLOCK: usize = 1024;
+/// Samples per block the reader thread hands over.
+pub const READ_AHEAD_BLOCK: usize = 1024;
 /// Blocks read ahead of the consumer.
 pub const DEPTH: usize = 4;
 
@@ -42,10 +44,10 @@ impl<const N: usize> ReadAhead<N> {
         let thread = std::thread::spawn(move || loop {
             let mut block = empty_rx
                 .try_recv()
-                .unwrap_or_else(|_| Vec::with_capacity(BLOCK));
+                .unwrap_or_else(|_| Vec::with_capacity(READ_AHEAD_BLOCK));
             block.clear();
             let mut end = None;
-            while block.len() < BLOCK {
+            while block.len() < READ_AHEAD_BLOCK {
                 match reader.next() {
                     Some(Ok(s)) => block.push(s),
                     Some(Err(e)) => {

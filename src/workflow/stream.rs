@@ -1,0 +1,55 @@
+//! A log streamed through a monitor in blocks, as `observe` replays it: memory flat in the
+//! log's length, the dynamics of four samples at a time in SIMD lanes, and optionally the
+//! parsing on a thread of its own.
+
+use observer_core::{
+    CollisionMonitor, ConvolutionFilter, JointFriction, MonitorOutput, ObserverDynamics,
+};
+
+use crate::log::ReadAhead;
+use crate::log::{LogError, LogReader, Sample};
+
+/// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
+pub const STEP_BLOCK: usize = 256;
+
+/// Steps `head` (samples already read, e.g. to find the period) and then the rest of `reader`
+/// through `monitor`, handing every output to `sink`; with `read_ahead` the log is parsed on
+/// a thread of its own. Stops at the first error of the log or the sink.
+///
+/// # Errors
+/// The log's first [`LogError`] or the sink's first error.
+pub fn stream_log<D, Fr, L, B, E, const OL: usize, const OB: usize, const N: usize>(
+    monitor: &mut CollisionMonitor<f64, D, Fr, L, B, OL, OB, N>,
+    head: &[Sample<N>],
+    reader: LogReader<N>,
+    read_ahead: bool,
+    mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
+) -> Result<(), E>
+where
+    D: ObserverDynamics<f64, N>,
+    Fr: JointFriction<f64, N>,
+    L: ConvolutionFilter<f64, OL>,
+    B: ConvolutionFilter<f64, OB>,
+    E: From<LogError>,
+{
+    let mut block = Vec::with_capacity(STEP_BLOCK);
+    block.extend_from_slice(head);
+    if read_ahead {
+        // The reader thread's blocks are stepped where they are.
+        monitor.try_step_block(&block, &mut sink)?;
+        let mut ahead = ReadAhead::new(reader);
+        while let Some(b) = ahead.next_block() {
+            monitor.try_step_block(b?, &mut sink)?;
+        }
+    } else {
+        for smp in reader {
+            block.push(smp?);
+            if block.len() == STEP_BLOCK {
+                monitor.try_step_block(&block, &mut sink)?;
+                block.clear();
+            }
+        }
+        monitor.try_step_block(&block, &mut sink)?;
+    }
+    Ok(())
+}
