@@ -85,6 +85,9 @@ fn bad_logs_are_one_line_errors() {
     std::io::Write::write_all(&mut enc, &std::fs::read(d.join("text.csv")).unwrap()).unwrap();
     enc.finish().unwrap();
     observe_bad(&gz, &["text.csv.gz", "line 31", "q3", "abc"]);
+    // A logger's faults are repaired and said: a row with the time of an earlier one is a
+    // duplicate (dropped; the first is kept), and the sample it displaced is a one-row gap,
+    // filled by interpolation.
     let log = edited_log(d, "backwards.csv", |t| {
         let mut lines: Vec<String> = t.lines().map(String::from).collect();
         let earlier = lines[38].split(',').next().unwrap().to_string();
@@ -92,14 +95,40 @@ fn bad_logs_are_one_line_errors() {
         lines[40] = format!("{earlier},{}", rest.join(","));
         lines.join("\n")
     });
-    observe_bad(&log, &["backwards.csv", "line 41", "does not increase"]);
+    let (code, out, err) = run(&observe_args(&[], &log));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("1 duplicate row(s) dropped") && out.contains("1 row(s) filled"),
+        "{out}"
+    );
+    // A missing row is a one-row gap, filled and said.
     let log = edited_log(d, "irregular.csv", |t| {
         let mut lines: Vec<String> = t.lines().map(String::from).collect();
         lines.remove(50);
         lines.join("\n")
     });
-    observe_bad(&log, &["irregular.csv", "line 51", "time step", "constant"]);
-    // … unless resampling is asked for: the missing sample is interpolated.
+    let (code, out, err) = run(&observe_args(&[], &log));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("1 gap(s)") && out.contains("1 row(s) filled"),
+        "{out}"
+    );
+    // Time stamps off any grid (every third row 0.3 ms late) are an irregular log: an error
+    // that says to resample it.
+    let log = edited_log(d, "jitter.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        for (k, l) in lines.iter_mut().enumerate().skip(1) {
+            if k % 3 == 0 {
+                let mut cells: Vec<String> = l.split(',').map(String::from).collect();
+                let t: f64 = cells[0].parse().unwrap();
+                cells[0] = format!("{}", t + 3e-4);
+                *l = cells.join(",");
+            }
+        }
+        lines.join("\n")
+    });
+    observe_bad(&log, &["jitter.csv", "time step", "resample"]);
+    // … unless resampling is asked for.
     let (code, out, err) = run(&observe_args(&["--resample", "0.001"], &log));
     assert_eq!(code, 0, "{out}{err}");
     fails_with(

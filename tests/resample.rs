@@ -2,8 +2,9 @@
 //! (`ColumnMap::resample`, `--resample` on the command line, `resample` in `[input]`).
 //! Expected values: a log whose q, q̇ and τ are linear in t is reproduced exactly (1e-12) at
 //! every point of the output grid, whatever the jitter of the input stamps (linear
-//! interpolation is exact on linear signals); a gap of more than 10 periods is an error naming
-//! the line after it.
+//! interpolation is exact on linear signals); a gap of more than 10 periods ends a segment:
+//! nothing is interpolated across it, the grid resumes at its first point after the gap, and
+//! the gap is recorded.
 
 use std::io::Write as _;
 
@@ -84,7 +85,7 @@ fn irregular_logs_are_rejected_or_resampled() {
 }
 
 #[test]
-fn resampling_refuses_gaps_and_bad_periods() {
+fn resampling_ends_a_segment_at_a_long_gap_and_refuses_bad_periods() {
     let tmp = tempfile::tempdir().unwrap();
     let mut times: Vec<f64> = (0..100).map(|k| 1e-3 * k as f64).collect();
     times.extend((0..100).map(|k| 0.2 + 1e-3 * k as f64)); // a 0.101 s gap after line 101
@@ -93,12 +94,29 @@ fn resampling_refuses_gaps_and_bad_periods() {
         resample: Some(1e-3),
         ..ColumnMap::csv()
     };
-    let r: Result<Vec<_>, _> = LogReader::<6>::open(&path, &map).unwrap().collect();
-    let e = r.unwrap_err();
-    assert!(matches!(e, LogError::ResampleGap { line: 102, .. }), "{e}");
-    assert!(
-        e.to_string().contains("gap.csv") && e.to_string().contains("line 102"),
-        "{e}"
+    let mut reader = LogReader::<6>::open(&path, &map).unwrap();
+    let samples: Vec<_> = reader.by_ref().collect::<Result<_, _>>().unwrap();
+    // Both segments on the one grid, nothing in between (199 ms of log, 100 + 100 rows).
+    assert_eq!(samples.len(), 200);
+    assert!((samples[99].t - 0.099).abs() < 1e-12, "{}", samples[99].t);
+    assert!((samples[100].t - 0.2).abs() < 1e-12, "{}", samples[100].t);
+    for s in &samples {
+        assert!(
+            (s.q[1] - (0.1 + 0.5 * s.t)).abs() < 1e-12,
+            "not interpolated at {}",
+            s.t
+        );
+    }
+    let f = reader.faults();
+    assert_eq!(f.gap_count, 1);
+    assert_eq!(
+        (
+            f.gaps[0].t_before,
+            f.gaps[0].t_after,
+            f.gaps[0].missing,
+            f.gaps[0].filled
+        ),
+        (0.099, 0.2, 100, false)
     );
     for bad in [0.0, -1e-3, f64::NAN] {
         let map = ColumnMap {

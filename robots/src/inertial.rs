@@ -40,6 +40,22 @@ pub const MAX_COM_DISTANCE: f64 = 10.0;
 pub const TRIANGLE_SLACK: f64 = 0.05;
 
 impl<T: Scalar> BodyInertia<T> {
+    /// A body from its mass, centre of mass and inertia matrix about the centre of mass.
+    pub fn new(mass: T, com: Vector3<T>, m: &Matrix3<T>) -> Self {
+        Self {
+            mass,
+            com,
+            inertia: [
+                m[(0, 0)],
+                m[(1, 1)],
+                m[(2, 2)],
+                m[(0, 1)],
+                m[(0, 2)],
+                m[(1, 2)],
+            ],
+        }
+    }
+
     /// The inertia as a symmetric matrix.
     pub fn inertia_matrix(&self) -> Matrix3<T> {
         let [xx, yy, zz, xy, xz, yz] = self.inertia;
@@ -126,19 +142,7 @@ impl<T: Scalar, const N: usize> InertialParameters<T, N> {
         Self {
             bodies: core::array::from_fn(|i| {
                 let j = &chain.joints[i];
-                let m = &j.inertia;
-                BodyInertia {
-                    mass: j.mass,
-                    com: j.com,
-                    inertia: [
-                        m[(0, 0)],
-                        m[(1, 1)],
-                        m[(2, 2)],
-                        m[(0, 1)],
-                        m[(0, 2)],
-                        m[(1, 2)],
-                    ],
-                }
+                BodyInertia::new(j.mass, j.com, &j.inertia)
             }),
         }
     }

@@ -37,6 +37,7 @@ use observer_core::{
 
 use crate::chain::SerialChain;
 use crate::data::ChainData;
+use crate::inertial::BodyInertia;
 use crate::observer_terms::observer_terms;
 
 /// Parameters per body.
@@ -293,10 +294,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             }
             let c1 = h1 / m1;
             let mut icom = io1 - parallel_axis(m1, &c1);
-            let physical = |i: &Matrix3<f64>| {
-                let e = i.symmetric_eigenvalues();
-                e.iter().all(|&v| v > 0.0 && v.is_finite())
-            };
+            // The one test of a physical body, the one `detector.toml`'s `[model]` is read with
+            // (positive definite, triangle inequality): a correction that fails it is not kept.
+            let physical = |m: &Matrix3<f64>| BodyInertia::new(m1, c1, m).validate(i + 1).is_ok();
             if !physical(&icom) {
                 // The rotational part is the least observable: keep the URDF's, scaled with the
                 // mass, and the fitted mass and centre of mass.

@@ -11,7 +11,7 @@ use robots::friction::SmoothStribeck;
 use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::prelude::ArmMonitor;
-use tauwatch::report::{events_json, ResidualCsv, Traces};
+use tauwatch::report::{events_json_with_repairs, ResidualCsv, Traces};
 use tauwatch::settings::{DetectorFile, FrictionFile};
 use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
@@ -160,6 +160,8 @@ struct Outcome {
     dt: f64,
     episodes: Vec<Episode<f64, 6>>,
     faults: usize,
+    /// What the reader repaired in the log.
+    repairs: tauwatch::log::LogFaults,
 }
 
 fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
@@ -209,10 +211,13 @@ fn replay_log(
         traces.push(smp, o, None).map_err(CliError::from)
     };
     let head: Vec<_> = std::iter::once(first).chain(second).collect();
-    stream_log(&mut m, &head, reader, read_ahead, handle)?;
+    let repairs = stream_log(&mut m, &head, reader, read_ahead, handle)?;
     traces.finish(m.finish())?;
     if let Some(dir) = out {
-        let json = events_json([(Some(name.as_str()), traces.episodes.as_slice())]);
+        let json = events_json_with_repairs(
+            [(Some(name.as_str()), traces.episodes.as_slice())],
+            [(Some(name.as_str()), &repairs)],
+        );
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
         if let Some(env) = &traces.envelope {
             write_png_atomic(dir, &name, |p| {
@@ -232,6 +237,7 @@ fn replay_log(
         dt,
         episodes,
         faults,
+        repairs,
     })
 }
 
@@ -272,7 +278,8 @@ pub fn run(args: &Args) -> CliResult<()> {
         let logs = all
             .iter()
             .map(|o| (Some(o.name.as_str()), o.episodes.as_slice()));
-        say_raw!("{}", events_json(logs));
+        let repairs = all.iter().map(|o| (Some(o.name.as_str()), &o.repairs));
+        say_raw!("{}", events_json_with_repairs(logs, repairs));
         return Ok(());
     }
     say!("\nsummary");
@@ -292,6 +299,18 @@ pub fn run(args: &Args) -> CliResult<()> {
             o.samples as f64 * o.dt,
             o.faults
         );
+        if !o.repairs.is_clean() {
+            say!("    log repaired: {}", o.repairs);
+            for g in o.repairs.segments_ended() {
+                say!(
+                    "    gap of {:.3} s ({} rows) from {:.3} s to {:.3} s: the observers restarted after it",
+                    g.duration(),
+                    g.missing,
+                    g.t_before,
+                    g.t_after
+                );
+            }
+        }
         contacts += c;
         collisions += k;
         faults += o.faults;

@@ -85,8 +85,8 @@ pub enum LogError {
         /// What is wrong.
         message: String,
     },
-    /// Time stamps do not increase.
-    #[error("{file}: line {line}: time {t} s does not increase (previous {previous} s)")]
+    /// A row out of time order by more than the reorder window.
+    #[error("{file}: line {line}: time {t} s does not increase (a row at {previous} s was already read; rows out of order are sorted within {window} rows)")]
     NonMonotonic {
         /// The file.
         file: PathBuf,
@@ -94,11 +94,13 @@ pub enum LogError {
         line: u64,
         /// This time.
         t: f64,
-        /// The previous time.
+        /// The latest time already handed on.
         previous: f64,
+        /// The reorder window, rows.
+        window: usize,
     },
-    /// The sample period changes.
-    #[error("{file}: line {line}: time step {step} s differs from the log's period {dt} s by more than {tolerance}× (expected a constant sample rate; resample the log)")]
+    /// The sample period changes: more than 10 % of the rows are off the grid.
+    #[error("{file}: line {line}: time step {step} s differs from the log's period {dt} s by more than {tolerance}× (more than 10 % of the rows so far are off the sample grid: expected a constant sample rate; resample the log)")]
     IrregularTime {
         /// The file.
         file: PathBuf,
@@ -110,18 +112,6 @@ pub enum LogError {
         dt: f64,
         /// The relative tolerance.
         tolerance: f64,
-    },
-    /// A gap in the time stamps too long to resample across.
-    #[error("{file}: line {line}: {gap} s without a sample, more than {max} s (10 resampling periods): cannot interpolate across it")]
-    ResampleGap {
-        /// The file.
-        file: PathBuf,
-        /// 1-based line of the sample after the gap.
-        line: u64,
-        /// The gap.
-        gap: f64,
-        /// The longest gap interpolated.
-        max: f64,
     },
     /// A resampling period that is not finite and positive.
     #[error("{file}: resampling period {period} s: expected a finite value > 0")]

@@ -32,21 +32,27 @@ pub struct ColumnMap<const N: usize> {
     pub qd: Option<String>,
     /// Torque or current columns.
     pub effort: Effort<N>,
-    /// Largest relative deviation of a time step from the first one.
+    /// Largest deviation of a time step from a whole number of periods, relative to the period.
     pub dt_tolerance: f64,
     /// Reject columns the layout does not name (the sessions' fixed layout); loggers that
     /// record more than the arm's state (RTDE) are read leniently.
     pub strict: bool,
     /// Resample onto this period, s, instead of rejecting irregular time stamps: each sample
     /// of the output is the linear interpolation of q, q̇ and τ between the two logged samples
-    /// around it (time stamps must still increase; a gap longer than `MAX_GAP_PERIODS` output
-    /// periods is an error, since nothing can be interpolated across it).
+    /// around it (a gap longer than `MAX_GAP_PERIODS` output periods ends a segment, since
+    /// nothing can be interpolated across it).
     pub resample: Option<f64>,
+    /// Rows held to put rows written out of time order back in place (a logger that writes
+    /// some rows up to this many rows early is repaired; one further off is an error).
+    pub reorder_window: usize,
 }
 
-/// The longest gap between logged samples that resampling interpolates across, in output
-/// periods.
+/// The longest gap between logged samples that is filled by interpolation (on the grid, or
+/// by resampling), in periods; a longer one ends a segment.
 pub const MAX_GAP_PERIODS: f64 = 10.0;
+
+/// Rows held by default to sort rows written out of order: 1 s at 1 kHz.
+pub const REORDER_WINDOW: usize = 1024;
 
 impl<const N: usize> ColumnMap<N> {
     /// The sessions' layout: `t,q1..,qd1..,tau1..`.
@@ -61,6 +67,7 @@ impl<const N: usize> ColumnMap<N> {
             dt_tolerance: 0.01,
             strict: true,
             resample: None,
+            reorder_window: REORDER_WINDOW,
         }
     }
 
@@ -79,6 +86,7 @@ impl<const N: usize> ColumnMap<N> {
             dt_tolerance: 0.05,
             strict: false,
             resample: None,
+            reorder_window: REORDER_WINDOW,
         }
     }
 }

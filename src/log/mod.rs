@@ -15,23 +15,31 @@
 //! 1 kHz, 35× the velocity noise of the UR5 sessions — and the observer's f(0⁺)·P term passes it
 //! at gain K, so thresholds calibrated on such logs come out higher.
 //!
-//! The sample period is read from the time column and must stay constant: every step within
-//! `dt_tolerance` (relative) of the first one. Every error names the file, the line, the column
-//! and what was expected.
+//! Logs as real loggers write them: rows written out of time order (within a window) are put
+//! back, repeated rows dropped, rows off the sample grid dropped, short gaps filled by
+//! interpolation, and a longer gap ends a segment (the observers restart after it); each repair
+//! is counted in [`LogFaults`]. The sample period is the median step of the first rows; every
+//! step must be a whole number of periods within `dt_tolerance` (relative), and a log with more
+//! than 10 % of its rows off the grid is an error (resample it). Every error names the file,
+//! the line, the column and what was expected.
 
 mod error;
+mod faults;
 mod labels;
 mod layout;
+mod ordered;
 mod read_ahead;
 mod reader;
 mod resample;
 mod rows;
 mod source;
+mod timeline;
 mod velocity;
 
 pub use error::LogError;
+pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
 pub use labels::{read_labels, Label};
-pub use layout::{ColumnMap, Effort, MAX_GAP_PERIODS};
+pub use layout::{ColumnMap, Effort, MAX_GAP_PERIODS, REORDER_WINDOW};
 pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
 

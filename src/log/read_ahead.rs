@@ -11,6 +11,7 @@ use std::sync::mpsc::{channel, sync_channel, Receiver, Sender};
 use std::thread::JoinHandle;
 
 use super::error::LogError;
+use super::faults::LogFaults;
 use super::reader::LogReader;
 use super::Sample;
 
@@ -21,8 +22,8 @@ pub const DEPTH: usize = 4;
 
 enum Message<const N: usize> {
     Block(Vec<Sample<N>>),
-    /// The log ended, with the error that ended it, if any.
-    End(Option<LogError>),
+    /// The log ended, with the error that ended it, if any, and the reader's repairs.
+    End(Option<LogError>, LogFaults),
 }
 
 /// An iterator over the samples of a [`LogReader`] that is read on its own thread.
@@ -33,6 +34,7 @@ pub struct ReadAhead<const N: usize> {
     /// The next sample of `block` to return.
     at: usize,
     ended: bool,
+    faults: Option<LogFaults>,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -65,7 +67,7 @@ impl<const N: usize> ReadAhead<N> {
                 return;
             }
             if let Some(e) = end {
-                let _ = full_tx.send(Message::End(e));
+                let _ = full_tx.send(Message::End(e, reader.faults().clone()));
                 return;
             }
         });
@@ -75,12 +77,18 @@ impl<const N: usize> ReadAhead<N> {
             block: Vec::new(),
             at: 0,
             ended: false,
+            faults: None,
             thread: Some(thread),
         }
     }
 }
 
 impl<const N: usize> ReadAhead<N> {
+    /// The reader's repairs ([`LogReader::faults`]), once the log has ended.
+    pub fn faults(&self) -> Option<&LogFaults> {
+        self.faults.as_ref()
+    }
+
     /// The samples not yet returned, a block at a time (the rest of the current block first),
     /// for a consumer that steps whole blocks: no copy of the samples one by one. The error
     /// that ended the log comes last, as from the iterator; then `None`.
@@ -110,8 +118,9 @@ impl<const N: usize> ReadAhead<N> {
                 self.block = b;
                 Ok(())
             }
-            Some(Message::End(e)) => {
+            Some(Message::End(e, faults)) => {
                 self.ended = true;
+                self.faults = Some(faults);
                 Err(e)
             }
             // The reader thread died without a word (it panicked): say so, once.

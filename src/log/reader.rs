@@ -1,12 +1,16 @@
-//! The streaming reader: rows, then velocities, then (optionally) resampling, as an iterator
-//! of samples that stops at the first error (returned as the last item).
+//! The streaming reader: rows, put back in time order, on the sample grid, with velocities,
+//! then (optionally) resampled, as an iterator of samples that stops at the first error
+//! (returned as the last item). What was repaired on the way is in [`LogReader::faults`].
 
 use std::path::Path;
 
 use super::error::LogError;
+use super::faults::LogFaults;
 use super::layout::ColumnMap;
+use super::ordered::Ordered;
 use super::resample::Resampler;
 use super::rows::Rows;
+use super::timeline::Timeline;
 use super::velocity::Velocities;
 use super::Sample;
 
@@ -14,7 +18,10 @@ use super::Sample;
 /// error (returned as the last item). Memory stays flat in the log's length.
 pub struct LogReader<const N: usize> {
     rows: Rows<N>,
+    ordered: Ordered<N>,
+    timeline: Timeline<N>,
     velocities: Velocities<N>,
+    faults: LogFaults,
     resampler: Option<Resampler<N>>,
     done: bool,
     count: usize,
@@ -29,7 +36,10 @@ impl<const N: usize> LogReader<N> {
     pub fn open(path: &Path, map: &ColumnMap<N>) -> Result<Self, LogError> {
         Ok(Self {
             rows: Rows::open(path, map)?,
+            ordered: Ordered::new(map.reorder_window),
+            timeline: Timeline::new(map.resample.is_none(), map.dt_tolerance),
             velocities: Velocities::new(),
+            faults: LogFaults::default(),
             resampler: map.resample.map(Resampler::new),
             done: false,
             count: 0,
@@ -41,8 +51,13 @@ impl<const N: usize> LogReader<N> {
     pub fn dt(&self) -> Option<f64> {
         match &self.resampler {
             Some(r) if self.count > 0 => Some(r.period),
-            _ => self.rows.dt,
+            _ => self.timeline.dt,
         }
+    }
+
+    /// What was repaired so far: reordered, repeated and off-grid rows, and gaps.
+    pub fn faults(&self) -> &LogFaults {
+        &self.faults
     }
 
     /// Samples returned so far.
@@ -53,16 +68,24 @@ impl<const N: usize> LogReader<N> {
     fn next_sample(&mut self) -> Result<Option<Sample<N>>, LogError> {
         let Self {
             rows,
+            ordered,
+            timeline,
             velocities,
             resampler,
+            faults,
             ..
         } = self;
         match resampler {
             Some(r) => {
-                let file = rows.file.clone();
-                r.next(&file, || velocities.next(rows))
+                let s = r.next(|| velocities.next(timeline, ordered, rows, faults));
+                if let Some(gap) = r.gap.take() {
+                    faults.add_gap(gap);
+                }
+                s
             }
-            None => Ok(velocities.next(rows)?.map(|(s, _)| s)),
+            None => Ok(velocities
+                .next(timeline, ordered, rows, faults)?
+                .map(|(s, _)| s)),
         }
     }
 }

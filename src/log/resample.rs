@@ -1,14 +1,14 @@
 //! Resampling onto a fixed period: each output sample on the grid t0 + k·period is the linear
-//! interpolation of q, q̇ and τ between the two logged samples around it. A gap longer than
-//! [`MAX_GAP_PERIODS`] periods is an error: nothing can be interpolated across it.
+//! interpolation of q, q̇ and τ between the two logged samples around it. Nothing is
+//! interpolated across a gap longer than [`MAX_GAP_PERIODS`] periods: it ends a segment, and
+//! the grid resumes at its first point after the gap.
 
 use nalgebra::SVector;
 
 use super::error::LogError;
+use super::faults::Gap;
 use super::layout::MAX_GAP_PERIODS;
-use super::source::line_at;
 use super::Sample;
-use std::path::Path;
 
 /// The adapter's state: the logged samples around the next output time (with the byte offset
 /// of the later one) and the grid.
@@ -17,6 +17,8 @@ pub(super) struct Resampler<const N: usize> {
     bracket: Option<(Sample<N>, Sample<N>, u64)>,
     grid_t0: f64,
     grid_k: u64,
+    /// A gap that ended a segment at the last call, for the reader's record.
+    pub(super) gap: Option<Gap>,
 }
 
 impl<const N: usize> Resampler<N> {
@@ -26,13 +28,13 @@ impl<const N: usize> Resampler<N> {
             bracket: None,
             grid_t0: 0.0,
             grid_k: 0,
+            gap: None,
         }
     }
 
     /// The next output sample, drawing logged samples (with their offsets) from `source`.
     pub(super) fn next(
         &mut self,
-        file: &Path,
         mut source: impl FnMut() -> Result<Option<(Sample<N>, u64)>, LogError>,
     ) -> Result<Option<Sample<N>>, LogError> {
         let period = self.period;
@@ -43,7 +45,7 @@ impl<const N: usize> Resampler<N> {
             self.grid_t0 = a.t;
             self.bracket = Some((a, a, offset));
         }
-        let t = self.grid_t0 + self.grid_k as f64 * period;
+        let mut t = self.grid_t0 + self.grid_k as f64 * period;
         loop {
             let Some((a, b, _)) = self.bracket else {
                 return Ok(None);
@@ -65,14 +67,18 @@ impl<const N: usize> Resampler<N> {
             }
             match source()? {
                 Some((c, offset)) => {
-                    let max = MAX_GAP_PERIODS * period;
-                    if c.t - b.t > max {
-                        return Err(LogError::ResampleGap {
-                            file: file.to_path_buf(),
-                            line: line_at(file, offset),
-                            gap: c.t - b.t,
-                            max,
+                    if c.t - b.t > MAX_GAP_PERIODS * period {
+                        // A new segment from c, on the same grid.
+                        self.gap = Some(Gap {
+                            t_before: b.t,
+                            t_after: c.t,
+                            missing: ((c.t - b.t) / period).round() as u64 - 1,
+                            filled: false,
                         });
+                        self.grid_k = ((c.t - self.grid_t0) / period).ceil() as u64;
+                        t = self.grid_t0 + self.grid_k as f64 * period;
+                        self.bracket = Some((c, c, offset));
+                        continue;
                     }
                     self.bracket = Some((b, c, offset));
                 }

@@ -19,10 +19,14 @@ pub(super) struct Raw<const N: usize> {
     /// Byte offset (in the decompressed stream) where the reader started looking for this row:
     /// its line is worked out only when an error needs it ([`line_at`]).
     pub(super) offset: u64,
+    /// The first row after a gap that ends a segment.
+    pub(super) segment_start: bool,
+    /// The row was written ahead of rows older than it (counted once as reordered).
+    pub(super) early: bool,
 }
 
 /// The rows of a log as they are written: header resolved once, every cell parsed and checked,
-/// currents turned into torques, time steps checked.
+/// currents turned into torques.
 pub(super) struct Rows<const N: usize> {
     pub(super) file: PathBuf,
     rdr: simd_csv::ZeroCopyReader<Box<dyn Read + Send>>,
@@ -32,8 +36,6 @@ pub(super) struct Rows<const N: usize> {
     cols: [[usize; N]; 3],
     has_qd: bool,
     torque_gain: SVector<f64, N>,
-    dt_tolerance: f64,
-    pub(super) dt: Option<f64>,
 }
 
 impl<const N: usize> Rows<N> {
@@ -162,12 +164,6 @@ impl<const N: usize> Rows<N> {
             cols,
             has_qd: map.qd.is_some(),
             torque_gain,
-            dt_tolerance: if map.resample.is_some() {
-                f64::INFINITY
-            } else {
-                map.dt_tolerance
-            },
-            dt: None,
         })
     }
 
@@ -231,35 +227,8 @@ impl<const N: usize> Rows<N> {
             qd: self.has_qd.then_some(v[1]),
             tau: v[2].component_mul(&self.torque_gain),
             offset,
+            segment_start: false,
+            early: false,
         }))
-    }
-
-    /// Checks the step from `prev` to `next`: increasing, and within the tolerance of the
-    /// first step.
-    pub(super) fn check_time(&mut self, prev: &Raw<N>, next: &Raw<N>) -> Result<(), LogError> {
-        let step = next.t - prev.t;
-        if !(step > 0.0) {
-            return Err(LogError::NonMonotonic {
-                file: self.file.clone(),
-                line: line_at(&self.file, next.offset),
-                t: next.t,
-                previous: prev.t,
-            });
-        }
-        match self.dt {
-            None => self.dt = Some(step),
-            Some(dt) => {
-                if (step - dt).abs() > self.dt_tolerance * dt {
-                    return Err(LogError::IrregularTime {
-                        file: self.file.clone(),
-                        line: line_at(&self.file, next.offset),
-                        step,
-                        dt,
-                        tolerance: self.dt_tolerance,
-                    });
-                }
-            }
-        }
-        Ok(())
     }
 }

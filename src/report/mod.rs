@@ -7,7 +7,7 @@ pub mod traces;
 
 use std::path::{Path, PathBuf};
 
-pub use events::{events_json, LogEpisode};
+pub use events::{events_json, events_json_with_repairs, LogEpisode, LogRepairs};
 pub use residuals::ResidualCsv;
 pub use traces::Traces;
 

@@ -56,6 +56,9 @@ pub struct InputSection {
     /// Resample irregular logs onto this period, s (linear interpolation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resample: Option<f64>,
+    /// Rows held to sort rows written out of time order (1024).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reorder_window: Option<usize>,
 }
 
 impl InputSection {
@@ -73,6 +76,7 @@ impl InputSection {
             motor: None,
             dt_tolerance: None,
             resample: None,
+            reorder_window: None,
         }
     }
 
@@ -129,6 +133,7 @@ impl InputSection {
                     dt_tolerance: 0.01,
                     strict: false,
                     resample: None,
+                    reorder_window: crate::log::REORDER_WINDOW,
                 }
             }
         };
@@ -137,6 +142,12 @@ impl InputSection {
                 return Err(format!("dt_tolerance = {t}: expected a fraction in (0, 1)"));
             }
             map.dt_tolerance = t;
+        }
+        if let Some(w) = self.reorder_window {
+            if !(1..=1 << 20).contains(&w) {
+                return Err(format!("reorder_window = {w}: expected 1 to 1048576 rows"));
+            }
+            map.reorder_window = w;
         }
         if let Some(p) = self.resample {
             if !(p.is_finite() && p > 0.0) {

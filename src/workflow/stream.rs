@@ -6,15 +6,15 @@ use observer_core::{
     CollisionMonitor, ConvolutionFilter, JointFriction, MonitorOutput, ObserverDynamics,
 };
 
-use crate::log::ReadAhead;
-use crate::log::{LogError, LogReader, Sample};
+use crate::log::{LogError, LogFaults, LogReader, ReadAhead, Sample};
 
 /// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
 pub const STEP_BLOCK: usize = 256;
 
 /// Steps `head` (samples already read, e.g. to find the period) and then the rest of `reader`
 /// through `monitor`, handing every output to `sink`; with `read_ahead` the log is parsed on
-/// a thread of its own. Stops at the first error of the log or the sink.
+/// a thread of its own. Returns what the reader repaired in the log. Stops at the first error
+/// of the log or the sink.
 ///
 /// # Errors
 /// The log's first [`LogError`] or the sink's first error.
@@ -24,7 +24,7 @@ pub fn stream_log<D, Fr, L, B, E, const OL: usize, const OB: usize, const N: usi
     reader: LogReader<N>,
     read_ahead: bool,
     mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
-) -> Result<(), E>
+) -> Result<LogFaults, E>
 where
     D: ObserverDynamics<f64, N>,
     Fr: JointFriction<f64, N>,
@@ -41,8 +41,10 @@ where
         while let Some(b) = ahead.next_block() {
             monitor.try_step_block(b?, &mut sink)?;
         }
+        Ok(ahead.faults().cloned().unwrap_or_default())
     } else {
-        for smp in reader {
+        let mut reader = reader;
+        for smp in reader.by_ref() {
             block.push(smp?);
             if block.len() == STEP_BLOCK {
                 monitor.try_step_block(&block, &mut sink)?;
@@ -50,6 +52,6 @@ where
             }
         }
         monitor.try_step_block(&block, &mut sink)?;
+        Ok(reader.faults().clone())
     }
-    Ok(())
 }

@@ -25,10 +25,10 @@ use crate::observer::ObserverOptions;
 use crate::sample::Sample;
 use crate::scalar::Scalar;
 use crate::startup::StartupOptions;
-use crate::supervisor::{Event, Priority, Supervisor, SupervisorOptions};
+use crate::supervisor::{Event, Priority, Supervisor, SupervisorOptions, SupervisorOutput};
 use crate::transfer::ConvolutionFilter;
 use crate::validate::ConfigError;
-use residuals::Pass;
+use residuals::{Passed, Run};
 
 /// What one monitor step produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +51,10 @@ pub struct MonitorOutput<T: Scalar, const N: usize> {
     pub closed: Option<Episode<T, N>>,
     /// Why this input sample was rejected, if it was.
     pub fault: Option<SampleFault>,
+    /// The time without samples before this one, s, when it ends a gap in a log: a new segment
+    /// starts here (the observers restart, detection re-arms after the warm-up, and the
+    /// episode in progress closed at the last sample before the gap, in `closed`).
+    pub gap: Option<T>,
 }
 
 /// The paper's collision detection and distinction scheme for any dynamics, friction model and
@@ -150,46 +154,57 @@ where
         Ok(self)
     }
 
-    /// The supervisor after the residuals of one sample.
+    /// The supervisor after the residuals of one sample (`qd` its velocities).
     #[inline(always)]
     fn supervise(
         supervisor: &mut Supervisor<T, N>,
-        start: T,
-        r: ResidualOutput<T, N>,
-        pass: Pass<T, N>,
+        residuals: &ResidualMonitor<T, D, Fr, L, B, OL, OB, N>,
+        qd: &SVector<T, N>,
+        p: Passed<T>,
     ) -> MonitorOutput<T, N> {
-        let (event, closed) = match pass {
-            Pass::Stopped => (None, None),
-            Pass::Ran {
-                clock,
-                qd,
-                restarted,
-            } => {
-                if restarted {
-                    supervisor.rearm(clock);
-                }
-                let out = supervisor.step(clock, &qd, &r.lpob, &r.bpob, &r.impact);
-                (out.event, out.closed)
-            }
+        let (lpob, bpob, impact) = residuals.last();
+        let interrupted = match p.gap {
+            Some((from, _)) => supervisor.interrupt(from),
+            None => None,
         };
-        MonitorOutput {
-            t: r.t,
-            lpob_thresholds: supervisor.lpob_thresholds(),
-            lpob: r.lpob,
-            bpob: r.bpob,
-            impact: r.impact,
-            priority: supervisor.priority(),
-            // Most samples have neither: a `None` is written as a tag, not copied in full.
-            event: event.map(|mut e| {
-                e.shift_time(start);
-                e
-            }),
-            closed: closed.map(|mut e| {
-                e.shift_time(start);
-                e
-            }),
-            fault: r.fault,
+        let mut out = match p.run {
+            Run::Stopped => SupervisorOutput::NOTHING,
+            Run::Fresh { restarted } => {
+                if restarted {
+                    supervisor.rearm(p.clock);
+                }
+                supervisor.step(p.clock, qd, lpob, bpob, impact)
+            }
+            Run::Bridged => supervisor.step(p.clock, residuals.held_qd(), lpob, bpob, impact),
+        };
+        if interrupted.is_some() {
+            out.closed = interrupted;
         }
+        let start = residuals.start_time();
+        let mut o = MonitorOutput {
+            t: p.clock + start,
+            lpob_thresholds: supervisor.lpob_thresholds(),
+            lpob: *lpob,
+            bpob: *bpob,
+            impact: *impact,
+            priority: supervisor.priority(),
+            event: None,
+            closed: None,
+            fault: p.fault,
+            gap: p.gap.map(|g| g.1),
+        };
+        // Most samples have neither: only then are the large options moved into the output.
+        if out.event.is_some() || out.closed.is_some() {
+            o.event = out.event.map(|mut e| {
+                e.shift_time(start);
+                e
+            });
+            o.closed = out.closed.map(|mut e| {
+                e.shift_time(start);
+                e
+            });
+        }
+        o
     }
 
     /// One sample with motor torques; time advances by `dt` per call, from the start time.
@@ -199,8 +214,8 @@ where
         qd: &SVector<T, N>,
         tau_motor: &SVector<T, N>,
     ) -> MonitorOutput<T, N> {
-        let (r, pass) = self.residuals.pass(q, qd, tau_motor, None);
-        Self::supervise(&mut self.supervisor, self.residuals.start_time(), r, pass)
+        let p = self.residuals.pass(q, qd, tau_motor, None, None);
+        Self::supervise(&mut self.supervisor, &self.residuals, qd, p)
     }
 
     /// As [`step`](Self::step) with motor currents (τ = n_har·K_dri·i_m).
@@ -218,8 +233,9 @@ where
     /// sample: the same outputs as [`step`](Self::step) one by one, bit for bit, but the
     /// dynamics of [`TERMS_BATCH`](crate::TERMS_BATCH) samples are evaluated at once
     /// ([`ObserverDynamics::observer_terms_batch`], SIMD lanes for the built-in arm models).
-    /// For log replay. The samples' own `t` is not read: the monitor's clock is the start
-    /// time + k·dt, on the grid a log reader delivers.
+    /// For log replay. The monitor's clock is the start time + k·dt, on the grid a log reader
+    /// delivers; a sample more than half a period after it ends a gap
+    /// ([`MonitorOutput::gap`]).
     pub fn step_block(
         &mut self,
         samples: &[Sample<T, N>],
@@ -244,10 +260,9 @@ where
         samples: &[Sample<T, N>],
         mut sink: impl FnMut(&Sample<T, N>, &MonitorOutput<T, N>) -> Result<(), E>,
     ) -> Result<(), E> {
-        let start = self.residuals.start_time();
         let supervisor = &mut self.supervisor;
-        self.residuals.pass_block(samples, |s, r, pass| {
-            sink(s, &Self::supervise(supervisor, start, r, pass))
+        self.residuals.pass_block(samples, |res, s, p| {
+            sink(s, &Self::supervise(supervisor, res, &s.qd, p))
         })
     }
 

@@ -33,22 +33,38 @@ pub struct ResidualOutput<T: Scalar, const N: usize> {
     pub impact: SVector<T, N>,
     /// Why this input sample was rejected, if it was.
     pub fault: Option<SampleFault>,
+    /// The time without samples before this one, s, when this sample ends a gap in a log
+    /// (its time is more than half a period after the clock's): a new segment starts here,
+    /// the observers restart and the clock jumps to the sample's time.
+    pub gap: Option<T>,
 }
 
-/// How a sample went through the observers, for what comes after them.
+/// How a sample went through the observers, for what comes after them: small, so that it
+/// is handed on in registers; the residuals stay in the monitor ([`ResidualMonitor::last`]).
 #[derive(Clone, Copy, Debug)]
-pub(crate) enum Pass<T: Scalar, const N: usize> {
-    /// The observers are stopped: the output holds.
+pub(crate) struct Passed<T: Scalar> {
+    /// The sample's time from the start, s (the supervisor's clock).
+    pub(crate) clock: T,
+    /// Why the sample was rejected, if it was.
+    pub(crate) fault: Option<SampleFault>,
+    /// A gap that ends at this sample: the clock of the last sample before it, and its length.
+    pub(crate) gap: Option<(T, T)>,
+    /// What the observers did.
+    pub(crate) run: Run,
+}
+
+/// What the observers did with a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Run {
+    /// They are stopped: the output holds.
     Stopped,
-    /// The residuals are new.
-    Ran {
-        /// The time from the start, s (the supervisor's clock).
-        clock: T,
-        /// The velocities the observers used (the held ones for a bridged sample).
-        qd: SVector<T, N>,
-        /// The observers restarted at this sample after an outage.
+    /// They ran on the sample itself (restarted at it after an outage, or not).
+    Fresh {
+        /// The observers restarted at this sample.
         restarted: bool,
     },
+    /// They ran on the held sample, which stood in for a rejected one.
+    Bridged,
 }
 
 /// What [`ResidualMonitor::admit`] decided for a sample.
@@ -315,8 +331,25 @@ where
         }
     }
 
+    /// A sample at `t` (s, on the log's clock) more than half a period after the clock's
+    /// time ends a gap: the clock jumps to it and the observers restart at it, as after an
+    /// outage. Returns the clock of the last sample before the gap and the gap's length.
+    fn resume_at(&mut self, t: T) -> Option<(T, T)> {
+        let dt = self.options.dt;
+        if self.k == 0 || !(t - self.time() > dt * T::of_f64(0.5)) {
+            return None;
+        }
+        let last = self.last_clock();
+        let k = ((t - self.start) / dt).round().as_f64();
+        self.k = self.k.max(k as u64);
+        self.stopped = true;
+        self.faults_in_row = 0;
+        Some((last, t - (last + self.start)))
+    }
+
     /// One sample through the checks and the observers. `terms` are the sample's own
     /// dynamics terms when the caller has them (from a batch); they are computed otherwise.
+    /// `t` is the sample's time where the caller has it (a log), to find gaps.
     #[inline(always)]
     pub(crate) fn pass(
         &mut self,
@@ -324,9 +357,19 @@ where
         qd: &SVector<T, N>,
         tau: &SVector<T, N>,
         terms: Option<&ObserverTerms<T, N>>,
-    ) -> (ResidualOutput<T, N>, Pass<T, N>) {
+        t: Option<T>,
+    ) -> Passed<T> {
+        let gap = match t {
+            Some(t) => self.resume_at(t),
+            None => None,
+        };
         match self.admit(q, qd, tau) {
-            Admitted::Stopped { t, fault } => (self.output(t, Some(fault)), Pass::Stopped),
+            Admitted::Stopped { t, fault } => Passed {
+                clock: t,
+                fault: Some(fault),
+                gap,
+                run: Run::Stopped,
+            },
             Admitted::Sample {
                 t,
                 bridged: true,
@@ -337,12 +380,12 @@ where
                 let held = self.held;
                 let terms = self.dynamics.observer_terms(&held.q, &held.qd);
                 self.filter(&held.qd, &held.tau, &terms);
-                let pass = Pass::Ran {
+                Passed {
                     clock: t,
-                    qd: held.qd,
-                    restarted: false,
-                };
-                (self.output(t, fault), pass)
+                    fault,
+                    gap,
+                    run: Run::Bridged,
+                }
             }
             // The inputs are used in place: no copy of them per step.
             Admitted::Sample {
@@ -358,24 +401,24 @@ where
                         self.filter(qd, tau, &terms);
                     }
                 }
-                let pass = Pass::Ran {
+                Passed {
                     clock: t,
-                    qd: *qd,
-                    restarted,
-                };
-                (self.output(t, fault), pass)
+                    fault,
+                    gap,
+                    run: Run::Fresh { restarted },
+                }
             }
         }
     }
 
-    /// Steps every sample of `samples` in order and hands each to `f` with its pass; the
-    /// dynamics of [`TERMS_BATCH`] samples are evaluated at once
+    /// Steps every sample of `samples` in order and hands each to `f` with the monitor as it
+    /// left it; the dynamics of [`TERMS_BATCH`] samples are evaluated at once
     /// ([`ObserverDynamics::observer_terms_batch`]). Stops at the first error of `f`.
     #[inline(always)]
     pub(crate) fn pass_block<E>(
         &mut self,
         samples: &[Sample<T, N>],
-        mut f: impl FnMut(&Sample<T, N>, ResidualOutput<T, N>, Pass<T, N>) -> Result<(), E>,
+        mut f: impl FnMut(&Self, &Sample<T, N>, Passed<T>) -> Result<(), E>,
     ) -> Result<(), E> {
         let mut chunks = samples.chunks_exact(TERMS_BATCH);
         for chunk in &mut chunks {
@@ -383,15 +426,28 @@ where
             let qd: [SVector<T, N>; TERMS_BATCH] = core::array::from_fn(|k| chunk[k].qd);
             let terms = self.dynamics.observer_terms_batch(&q, &qd);
             for k in 0..TERMS_BATCH {
-                let (out, pass) = self.pass(&q[k], &qd[k], &chunk[k].tau, Some(&terms[k]));
-                f(&chunk[k], out, pass)?;
+                let s = &chunk[k];
+                let p = self.pass(&q[k], &qd[k], &s.tau, Some(&terms[k]), Some(s.t));
+                f(self, s, p)?;
             }
         }
         for s in chunks.remainder() {
-            let (out, pass) = self.pass(&s.q, &s.qd, &s.tau, None);
-            f(s, out, pass)?;
+            let p = self.pass(&s.q, &s.qd, &s.tau, None, Some(s.t));
+            f(self, s, p)?;
         }
         Ok(())
+    }
+
+    /// The LPOB, BPOB and impact-band residuals of the last sample (held while stopped).
+    #[inline(always)]
+    pub(crate) fn last(&self) -> &(SVector<T, N>, SVector<T, N>, SVector<T, N>) {
+        &self.last
+    }
+
+    /// The velocities of the held sample (what a bridged sample used).
+    #[inline(always)]
+    pub(crate) fn held_qd(&self) -> &SVector<T, N> {
+        &self.held.qd
     }
 
     /// One sample with motor torques; time advances by `dt` per call, from the start time.
@@ -401,7 +457,8 @@ where
         qd: &SVector<T, N>,
         tau_motor: &SVector<T, N>,
     ) -> ResidualOutput<T, N> {
-        self.pass(q, qd, tau_motor, None).0
+        let p = self.pass(q, qd, tau_motor, None, None);
+        self.output(&p)
     }
 
     /// As [`step`](Self::step) with motor currents (τ = n_har·K_dri·i_m).
@@ -417,14 +474,15 @@ where
 
     /// Steps every sample of `samples` in order and hands each output to `sink` with its
     /// sample: the outputs of [`step`](Self::step) one by one, bit for bit, with the dynamics
-    /// of [`TERMS_BATCH`] samples evaluated at once.
+    /// of [`TERMS_BATCH`] samples evaluated at once. A sample more than half a period after
+    /// the clock ends a gap ([`ResidualOutput::gap`]).
     pub fn step_block(
         &mut self,
         samples: &[Sample<T, N>],
         mut sink: impl FnMut(&Sample<T, N>, &ResidualOutput<T, N>),
     ) {
-        let stepped = self.pass_block(samples, |s, out, _| {
-            sink(s, &out);
+        let stepped = self.pass_block(samples, |m, s, p| {
+            sink(s, &m.output(&p));
             Ok::<(), core::convert::Infallible>(())
         });
         if let Err(never) = stepped {
@@ -449,13 +507,14 @@ where
     }
 
     #[inline(always)]
-    fn output(&self, clock: T, fault: Option<SampleFault>) -> ResidualOutput<T, N> {
+    fn output(&self, p: &Passed<T>) -> ResidualOutput<T, N> {
         ResidualOutput {
-            t: clock + self.start,
+            t: p.clock + self.start,
             lpob: self.last.0,
             bpob: self.last.1,
             impact: self.last.2,
-            fault,
+            fault: p.fault,
+            gap: p.gap.map(|g| g.1),
         }
     }
 

@@ -110,6 +110,8 @@ pub struct Supervisor<T: Scalar, const N: usize> {
     impact_onset: Option<T>,
     /// Detection is armed from this time on (set at the first sample).
     armed_from: Option<T>,
+    /// N1 for the joint states of the last sample.
+    n1: SVector<T, N>,
 }
 
 fn track_peak<T: Scalar, const N: usize>(peak: &mut SVector<T, N>, x: &SVector<T, N>) {
@@ -127,9 +129,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     /// [`ConfigError`] from [`SupervisorOptions::validate`].
     pub fn new(options: SupervisorOptions<T, N>) -> Result<Self, ConfigError> {
         options.validate()?;
+        let states = JointStates::new(options.joint_states);
         Ok(Self {
             options,
-            states: JointStates::new(options.joint_states),
+            n1: options.lpob_thresholds.select(&states),
+            states,
             active: None,
             latched: false,
             lpob_onset: [None; N],
@@ -168,11 +172,22 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.lpob_onset = [None; N];
         self.impact_onset = None;
         self.armed_from = None;
+        self.n1 = self.options.lpob_thresholds.select(&self.states);
     }
 
     /// Disarms detection for the warm-up from `t` on (after the observers restarted).
     pub fn rearm(&mut self, t: T) {
         self.armed_from = Some(t + self.options.warmup);
+    }
+
+    /// A gap in the samples after `t`: the episode in progress is closed at `t` (nothing is
+    /// known of it after), and the onsets and joint states start again; the latch is kept.
+    pub fn interrupt(&mut self, t: T) -> Option<Episode<T, N>> {
+        self.states.reset();
+        self.n1 = self.options.lpob_thresholds.select(&self.states);
+        self.lpob_onset = [None; N];
+        self.impact_onset = None;
+        self.close(t)
     }
 
     /// Closes the episode in progress at `t` (the end of a log), deciding its link; the latch
@@ -183,7 +198,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
 
     /// The LPOB thresholds N1 in force now.
     pub fn lpob_thresholds(&self) -> SVector<T, N> {
-        self.options.lpob_thresholds.select(&self.states)
+        self.n1
     }
 
     fn event(a: &Active<T, N>, kind: EventKind, t: T, reaction: Reaction) -> Event<T, N> {
@@ -293,6 +308,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         impact: &SVector<T, N>,
     ) -> SupervisorOutput<T, N> {
         self.states.step(t, qd);
+        self.n1 = self.options.lpob_thresholds.select(&self.states);
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
         if t < armed_from {
             return SupervisorOutput::NOTHING;
@@ -317,7 +333,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         bpob: &SVector<T, N>,
         impact: &SVector<T, N>,
     ) -> Scan<T, N> {
-        let n1 = self.options.lpob_thresholds.select(&self.states);
+        let n1 = self.n1;
         let n2 = self.options.impact_thresholds.select(&self.states);
         let (release_fraction, impact_ratio, onset_fraction) = (
             self.options.release_fraction,
