@@ -15,15 +15,20 @@ fn main() {
     let verbose = std::env::var("VERBOSE").is_ok();
     for d in &dirs {
         let dir = Path::new(d);
-        let tests = ["calib_push", "test_00", "test_01", "test_02", "test_03"];
-        let r = pipeline::run_session(
-            dir,
-            if std::env::var("WITH_CALIB").is_ok() {
-                &tests[..]
-            } else {
-                &tests[1..]
-            },
-        );
+        // Every test log of the session (4 in `sessions/`, 8 in `reallike/`), in order.
+        let mut tests: Vec<String> = std::fs::read_dir(dir)
+            .unwrap_or_else(|e| panic!("{d}: {e}"))
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|n| n.starts_with("test_") && !n.contains(".truth.") && n.contains(".csv"))
+            .map(|n| n.split('.').next().unwrap_or_default().to_string())
+            .collect();
+        tests.sort();
+        tests.dedup();
+        if std::env::var("WITH_CALIB").is_ok() {
+            tests.insert(0, "calib_push".into());
+        }
+        let names: Vec<&str> = tests.iter().map(String::as_str).collect();
+        let r = pipeline::run_session(dir, &names);
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         if verbose {
             println!("== {name}");

@@ -300,5 +300,8 @@ fn observe_reports_a_gap_in_text_and_json() {
     assert_eq!(doc.repairs.len(), 1);
     assert_eq!(doc.repairs[0].log.as_deref(), Some("gap"));
     let g = doc.repairs[0].faults.gaps[0];
-    assert_eq!((g.t_before, g.t_after, g.missing, g.filled), (0.999, 1.2, 200, false));
+    assert_eq!(
+        (g.t_before, g.t_after, g.missing, g.filled),
+        (0.999, 1.2, 200, false)
+    );
 }

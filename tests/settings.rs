@@ -40,6 +40,7 @@ fn full_detector() -> DetectorFile {
     ));
     input.dt_tolerance = Some(0.05);
     input.resample = Some(1e-3);
+    input.reorder_window = Some(2048);
     DetectorFile {
         dt: 1e-3,
         robot: RobotSection {

@@ -15,6 +15,8 @@ pub(super) struct Ordered<const N: usize> {
     window: usize,
     last_out: Option<f64>,
     eof: bool,
+    /// An error of the rows, given once the rows before it have been handed on.
+    error: Option<LogError>,
     /// The median step of the first window of rows, once it has been read.
     pub(super) first_median_step: Option<f64>,
 }
@@ -26,6 +28,7 @@ impl<const N: usize> Ordered<N> {
             window: window.max(1),
             last_out: None,
             eof: false,
+            error: None,
             first_median_step: None,
         }
     }
@@ -37,15 +40,33 @@ impl<const N: usize> Ordered<N> {
         faults: &mut LogFaults,
     ) -> Result<Option<Raw<N>>, LogError> {
         while !self.eof && self.buf.len() <= self.window {
-            match rows.next_row()? {
-                Some(r) => self.insert(r, rows, faults)?,
-                None => self.eof = true,
+            let row = rows.next_row().and_then(|r| match r {
+                Some(r) => self.insert(r, rows, faults).map(|_| true),
+                None => Ok(false),
+            });
+            match row {
+                Ok(true) => {}
+                Ok(false) => self.eof = true,
+                Err(e) => {
+                    // The rows before the error are handed on first, as without the window.
+                    self.error = Some(e);
+                    self.eof = true;
+                }
             }
         }
         if self.first_median_step.is_none() {
             self.first_median_step = Some(self.median_step());
         }
-        Ok(self.buf.pop_front().inspect(|r| self.last_out = Some(r.t)))
+        match self.buf.pop_front() {
+            Some(r) => {
+                self.last_out = Some(r.t);
+                Ok(Some(r))
+            }
+            None => match self.error.take() {
+                Some(e) => Err(e),
+                None => Ok(None),
+            },
+        }
     }
 
     fn insert(
