@@ -84,6 +84,7 @@ fn monitor() -> ArmMonitor {
         model: builtin::UR5,
         friction: no_friction(),
         dt: 1e-3,
+        identify_friction: false,
     };
     setup
         .monitor(SupervisorOptions::new(

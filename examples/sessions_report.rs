@@ -28,7 +28,12 @@ fn main() {
             tests.insert(0, "calib_push".into());
         }
         let names: Vec<&str> = tests.iter().map(String::as_str).collect();
-        let r = pipeline::run_session(dir, &names);
+        // FRICTION_FROM_MOTION: ignore the sweeps; NO_FRICTION_ID: no identification either.
+        let options = pipeline::SessionOptions {
+            use_sweeps: std::env::var("FRICTION_FROM_MOTION").is_err(),
+            identify_friction: std::env::var("NO_FRICTION_ID").is_err(),
+        };
+        let r = pipeline::run_session_with(dir, &names, options);
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         if verbose {
             println!("== {name}");

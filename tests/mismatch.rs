@@ -162,6 +162,7 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
         model: builtin::UR5,
         friction,
         dt: DT,
+        identify_friction: false,
     };
     let cal = calibrate(
         &setup,

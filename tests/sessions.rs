@@ -13,7 +13,7 @@ use common::finite::{amax, nan_max};
 
 use std::path::PathBuf;
 
-use common::pipeline::{log_path, run_session, DT};
+use common::pipeline::{log_path, run_session, run_session_with, SessionOptions, DT};
 use common::scoring::TABLE_HEADER;
 use observer_core::ObserverOptions;
 use robots::builtin;
@@ -66,6 +66,40 @@ fn friction_session_meets_the_goals() {
 /// Eq. 40 on the sweeps, then the linear fit: the Coulomb and viscous coefficients of every
 /// joint match the simulated arm's (`session.json`, MuJoCo's frictionloss and damping): Coulomb
 /// within 0.02 N·m, viscous within 5 %.
+/// Issue 16, item 1: without sweeps, each joint's Coulomb and viscous friction is identified
+/// from the ordinary collision-free motion of `calib_free` and `calib_push`, jointly with the
+/// inertial correction. On the friction session it is within 0.05 N·m (Coulomb) and
+/// 0.05 N·m·s/rad (viscous) of the simulated arm's (`session.json`, `robot.friction`; measured:
+/// 0.0006–0.012 and 0.001–0.012), and the session still meets every goal with it.
+#[test]
+fn friction_identified_from_ordinary_motion_matches_the_simulated_arm() {
+    let dir = session("friction");
+    let options = SessionOptions {
+        use_sweeps: false,
+        identify_friction: true,
+    };
+    let r = run_session_with(&dir, &TESTS, options);
+    let (fc, fv) = r.friction.expect("identified");
+    let truth = common::fixture_at(&dir.join("session.json"));
+    let want = |key: &str| common::vec_f64(&truth["robot"]["friction"][key]);
+    let (tc, tv) = (want("coulomb_Nm"), want("viscous_Nms_per_rad"));
+    for j in 0..6 {
+        println!(
+            "joint {}: Coulomb {:.4} (true {:.4}), viscous {:.4} (true {:.4})",
+            j + 1,
+            fc[j],
+            tc[j],
+            fv[j],
+            tv[j]
+        );
+        assert!((fc[j] - tc[j]).abs() < 0.05, "joint {} Coulomb", j + 1);
+        assert!((fv[j] - tv[j]).abs() < 0.05, "joint {} viscous", j + 1);
+    }
+    let s = &r.score;
+    assert_eq!((s.found, s.false_alarms), (s.events, 0), "{:?}", s.problems);
+    assert_eq!((s.kind_right, s.link_right), (s.found, s.found));
+}
+
 #[test]
 fn friction_identified_from_the_sweeps_matches_the_simulated_arm() {
     let dir = session("friction");
@@ -209,6 +243,7 @@ fn startup_correction_is_calibrated_from_the_logs() {
         model: builtin::UR5,
         friction,
         dt: DT,
+        identify_friction: false,
     };
     let cal = calibrate(
         &setup,

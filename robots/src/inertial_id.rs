@@ -47,6 +47,19 @@ pub const PER_BODY: usize = 10;
 /// mass, of its mass × 0.1 m, of its mass × 0.01 m²).
 pub const PRIOR_SCALE: f64 = 0.1;
 
+/// Prior standard deviation of a friction coefficient (Coulomb, N·m; viscous, N·m·s/rad):
+/// wide, so the logs decide (real arms have 5–13 N·m of Coulomb friction).
+pub const FRICTION_PRIOR: f64 = 20.0;
+
+/// The compensation's Coulomb term for a unit coefficient: its smoothed sign of q̇ (the one
+/// [`SmoothStribeck`](crate::friction::SmoothStribeck) applies).
+fn unit_coulomb(qd: f64, epsilon: f64) -> f64 {
+    use observer_core::JointFriction as _;
+    let mut joints = [crate::friction::StribeckParams::zero(); 1];
+    joints[0].coulomb = 1.0;
+    crate::friction::SmoothStribeck { joints, epsilon }.friction(&SVector::<f64, 1>::new(qd))[0]
+}
+
 /// The symmetric unit matrices E_ab of the inertia units, in the order xx yy zz xy xz yz.
 const INERTIA_UNITS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
 
@@ -117,6 +130,9 @@ fn scale(k: usize, mass: f64) -> f64 {
 pub struct InertialFit<F, const O: usize, const N: usize> {
     base: SerialChain<f64, N>,
     units: Vec<(SerialChain<f64, N>, ResidualFilter<f64, F, O, N>)>,
+    /// With friction identification: per joint, the unit Coulomb and viscous observers, and
+    /// the compensation's sign smoothing ε.
+    friction: Option<(Vec<ResidualFilter<f64, F, O, N>>, f64)>,
     data: ChainData<f64, N>,
     ata: DMatrix<f64>,
     atb: DVector<f64>,
@@ -139,6 +155,10 @@ pub struct InertialCorrection<const N: usize> {
     pub rms_before: f64,
     /// RMS predicted by the fit after it, N·m.
     pub rms_after: f64,
+    /// With friction identification, the change of each joint's Coulomb (N·m) and viscous
+    /// (N·m·s/rad) coefficients that the logs ask for, to add to the compensation the logs
+    /// were replayed with.
+    pub friction_delta: Option<[(f64, f64); N]>,
     /// Rows used.
     pub rows: usize,
 }
@@ -191,6 +211,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             independent,
             base: *model,
             units,
+            friction: None,
             data: ChainData::new(),
             ata: DMatrix::zeros(p, p),
             atb: DVector::zeros(p),
@@ -199,10 +220,58 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         })
     }
 
+    /// Also identifies each joint's Coulomb and viscous friction, jointly with the inertial
+    /// parameters, from ordinary motion (no sweeps): two more columns per joint, the observer's
+    /// response to the compensation's own smoothed sign (scale `epsilon`, rad/s) and to q̇.
+    /// Their prior is weak ([`FRICTION_PRIOR`] N·m per unit), since a URDF says nothing of
+    /// friction.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unstable filter, a bad period or `epsilon` ≤ 0.
+    pub fn with_friction(
+        mut self,
+        filter: F,
+        dt: f64,
+        method: Discretization<f64>,
+        epsilon: f64,
+    ) -> Result<Self, ConfigError> {
+        if !(epsilon.is_finite() && epsilon > 0.0) {
+            return Err(ConfigError::OutOfRange {
+                field: "friction.epsilon",
+                value: epsilon,
+                expected: "a finite velocity > 0 (rad/s)",
+            });
+        }
+        let mut filters = Vec::with_capacity(2 * N);
+        for _ in 0..2 * N {
+            filters.push(ResidualFilter::new(
+                filter,
+                dt,
+                method,
+                Discretization::ZeroOrderHold,
+                ObserverStart::SteadyState,
+            )?);
+        }
+        let p = self.columns() + 2 * N;
+        self.ata = DMatrix::zeros(p, p);
+        self.atb = DVector::zeros(p);
+        self.friction = Some((filters, epsilon));
+        Ok(self)
+    }
+
+    fn columns(&self) -> usize {
+        N * PER_BODY + self.friction.as_ref().map_or(0, |_| 2 * N)
+    }
+
     /// Call before each log: the unit observers restart.
     pub fn start_log(&mut self) {
         for (_, f) in self.units.iter_mut() {
             f.reset();
+        }
+        if let Some((filters, _)) = self.friction.as_mut() {
+            for f in filters.iter_mut() {
+                f.reset();
+            }
         }
     }
 
@@ -219,7 +288,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             return;
         }
         let zero = SVector::<f64, N>::zeros();
-        let p = N * PER_BODY;
+        let p = self.columns();
         let mut y = DMatrix::zeros(N, p);
         for (col, (m, f)) in self.units.iter_mut().enumerate() {
             let terms: ObserverTerms<f64, N> = observer_terms(m, &mut self.data, q, qd);
@@ -227,6 +296,27 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             let s = scale(col % PER_BODY, self.base.joints[col / PER_BODY].mass);
             for row in 0..N {
                 y[(row, col)] = out[row] * s;
+            }
+        }
+        if let Some((filters, epsilon)) = self.friction.as_mut() {
+            let none = ObserverTerms {
+                momentum: zero,
+                coriolis_transpose: zero,
+                gravity: zero,
+            };
+            for (k, f) in filters.iter_mut().enumerate() {
+                let (joint, viscous) = (k / 2, k % 2 == 1);
+                let mut unit = zero;
+                unit[joint] = if viscous {
+                    qd[joint]
+                } else {
+                    unit_coulomb(qd[joint], *epsilon)
+                };
+                let out = f.step(&none, &unit, &zero);
+                let col = N * PER_BODY + k;
+                for row in 0..N {
+                    y[(row, col)] = out[row] * FRICTION_PRIOR / PRIOR_SCALE;
+                }
             }
         }
         if !r.iter().all(|v| v.is_finite()) {
@@ -255,7 +345,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         if self.rows == 0 {
             return None;
         }
-        let p = N * PER_BODY;
+        let p = self.columns();
         let ridge = |lambda: f64| {
             let a = &self.ata + DMatrix::identity(p, p) * lambda;
             let x = a.cholesky()?.solve(&self.atb);
@@ -312,10 +402,17 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             b.inertia = icom;
             delta_mass[i] = d.m;
         }
+        let friction_delta = self.friction.as_ref().map(|_| {
+            core::array::from_fn(|j| {
+                let at = |k: usize| x[N * PER_BODY + 2 * j + k] * FRICTION_PRIOR / PRIOR_SCALE;
+                (at(0), at(1))
+            })
+        });
         Some(InertialCorrection {
             model,
             delta_mass,
             kept_urdf,
+            friction_delta,
             rms_before: (self.sum_sq / self.rows as f64).sqrt(),
             rms_after: (after / self.rows as f64).sqrt(),
             rows: self.rows,

@@ -36,7 +36,9 @@ pub struct Args {
     /// Labels (`push,kind,link,t_start,t_end`) of each --push log, in the same order.
     #[arg(long, value_name = "LABELS.csv")]
     pub labels: Vec<PathBuf>,
-    /// Friction model from `tauwatch identify-friction` (default: no compensation).
+    /// Friction model from `tauwatch identify-friction` (sweeps). Without it, each joint's
+    /// Coulomb and viscous friction is identified from the collision-free logs' ordinary
+    /// motion, jointly with the model correction.
     #[arg(long, value_name = "friction.toml")]
     pub friction: Option<PathBuf>,
     /// Also calibrate the start-of-motion correction (Eq. 34) from the motion onsets.
@@ -99,11 +101,10 @@ pub fn run(args: &Args) -> CliResult<()> {
         .iter()
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
         .collect();
-    let setup = CalibrationSetup {
-        model: base,
-        friction,
-        dt,
-    };
+    let mut setup = CalibrationSetup::new(base, friction, dt);
+    if args.friction.is_none() {
+        setup = setup.identifying_friction();
+    }
     let cal = calibrate(&setup, &refs, CalibrationOptions::default())?;
     let startup = if args.startup {
         let free: Vec<&[Sample<6>]> = logs
@@ -111,7 +112,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             .filter(|(_, l, _)| l.is_empty())
             .map(|(s, _, _)| s.as_slice())
             .collect();
-        let corrected = setup.with_model(cal.model);
+        let corrected = setup.with_model(cal.model).with_friction(cal.friction);
         calibrate_startup(&corrected, &free, &cal.calibration, 0.3, 1.5)?
     } else {
         None
@@ -131,7 +132,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         },
         dt,
         filters: FilterSection::default(),
-        friction,
+        friction: cal.friction,
         model: cal
             .inertial
             .as_ref()
@@ -169,6 +170,25 @@ pub fn run(args: &Args) -> CliResult<()> {
             i.rms_before,
             i.rms_after,
             i.rows
+        );
+    }
+    if setup.identify_friction {
+        let c: Vec<String> = cal
+            .friction
+            .joints
+            .iter()
+            .map(|j| format!("{:.3}", j.coulomb))
+            .collect();
+        let v: Vec<String> = cal
+            .friction
+            .joints
+            .iter()
+            .map(|j| format!("{:.3}", j.viscous))
+            .collect();
+        say!(
+            "friction identified from the collision-free motion: Coulomb [{}] N·m, viscous [{}] N·m·s/rad",
+            c.join(", "),
+            v.join(", ")
         );
     }
     let row = |name: &str, v: &[f64]| {

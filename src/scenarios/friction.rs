@@ -129,6 +129,7 @@ pub fn friction_experiment(
             model: *model,
             friction,
             dt: 1e-3,
+            identify_friction: false,
         };
         let mut m = setup.residuals()?;
         let mut states = observer_core::JointStates::<f64, 6>::new(Default::default());

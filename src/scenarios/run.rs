@@ -137,6 +137,7 @@ impl Detector {
             model: self.model,
             friction: self.friction,
             dt: 1e-3,
+            identify_friction: false,
         }
     }
 }
@@ -204,6 +205,7 @@ pub fn run_scenario_into(
         model: *model,
         friction,
         dt: 1e-3,
+        identify_friction: false,
     };
     let cal = calibrate(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
     let detector = Detector {

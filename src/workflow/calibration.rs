@@ -5,6 +5,7 @@ use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, JointStateOptions, JointStates,
     ObserverOptions, SampleRole,
 };
+use robots::friction::SmoothStribeck;
 use robots::inertial_id::{InertialCorrection, InertialFit};
 use robots::SerialChain;
 
@@ -36,6 +37,8 @@ pub struct Calibrated<const N: usize> {
     /// The arm model with its masses and centres of mass corrected from the collision-free
     /// samples (the model the monitor should run).
     pub model: SerialChain<f64, N>,
+    /// The friction compensation the monitor should run: the setup's, or the identified one.
+    pub friction: SmoothStribeck<f64, N>,
     /// The inertial correction applied, if there were moving samples to fit it.
     pub inertial: Option<InertialCorrection<N>>,
     /// The thresholds, computed with the corrected model.
@@ -56,13 +59,13 @@ pub fn fit_inertial<const N: usize>(
     let dt = setup.dt;
     let lp = filters::LowPass1::from_cutoff_hz(filters::paper::LPOB_CUTOFF_HZ, dt)
         .map_err(ObserverError::from)?;
-    let mut fit = InertialFit::new(
-        &setup.model,
-        lp,
-        dt,
-        ObserverOptions::<f64, N>::new(dt).discretization,
-    )
-    .map_err(ObserverError::from)?;
+    let method = ObserverOptions::<f64, N>::new(dt).discretization;
+    let mut fit = InertialFit::new(&setup.model, lp, dt, method).map_err(ObserverError::from)?;
+    if setup.identify_friction {
+        fit = fit
+            .with_friction(lp, dt, method, setup.friction.epsilon)
+            .map_err(ObserverError::from)?;
+    }
     for (log, labels) in logs {
         let mut m = setup.residuals()?;
         fit.start_log();
@@ -90,12 +93,35 @@ pub fn calibrate<const N: usize>(
 ) -> Result<Calibrated<N>, WorkflowError> {
     let inertial = fit_inertial(setup, logs, options.joint_states)?;
     let corrected = inertial.as_ref().map_or(setup.model, |g| g.model);
-    let calibration = calibrate_thresholds(&setup.with_model(corrected), logs, options)?;
+    let friction = match inertial.as_ref().and_then(|g| g.friction_delta) {
+        Some(delta) => identified_friction(&setup.friction, &delta),
+        None => setup.friction,
+    };
+    let calibration = calibrate_thresholds(
+        &setup.with_model(corrected).with_friction(friction),
+        logs,
+        options,
+    )?;
     Ok(Calibrated {
         model: corrected,
+        friction,
         inertial,
         calibration,
     })
+}
+
+/// The compensation after the identified change: each coefficient moved by its delta, kept
+/// non-negative (friction dissipates; a negative fit is noise on a joint that barely moved).
+fn identified_friction<const N: usize>(
+    given: &SmoothStribeck<f64, N>,
+    delta: &[(f64, f64); N],
+) -> SmoothStribeck<f64, N> {
+    let mut f = *given;
+    for (j, (dc, dv)) in f.joints.iter_mut().zip(delta) {
+        j.coulomb = (j.coulomb + dc).max(0.0);
+        j.viscous = (j.viscous + dv).max(0.0);
+    }
+    f
 }
 
 /// The thresholds alone, on the setup's model as given.

@@ -40,13 +40,39 @@ pub type Residuals<const N: usize> =
 pub struct CalibrationSetup<const N: usize> {
     /// The arm model.
     pub model: SerialChain<f64, N>,
-    /// The friction compensation.
+    /// The friction compensation (from sweeps, or the starting point of its identification).
     pub friction: SmoothStribeck<f64, N>,
     /// The sample period, s.
     pub dt: f64,
+    /// Identify each joint's Coulomb and viscous friction from the collision-free motion,
+    /// jointly with the inertial correction (for arms without sweeps).
+    pub identify_friction: bool,
 }
 
 impl<const N: usize> CalibrationSetup<N> {
+    /// A setup that keeps `friction` as given.
+    pub fn new(model: SerialChain<f64, N>, friction: SmoothStribeck<f64, N>, dt: f64) -> Self {
+        Self {
+            model,
+            friction,
+            dt,
+            identify_friction: false,
+        }
+    }
+
+    /// The same setup, identifying friction from ordinary motion.
+    pub fn identifying_friction(self) -> Self {
+        Self {
+            identify_friction: true,
+            ..self
+        }
+    }
+
+    /// The same setup with another friction compensation.
+    pub fn with_friction(&self, friction: SmoothStribeck<f64, N>) -> Self {
+        Self { friction, ..*self }
+    }
+
     /// The paper's monitor on this setup with these supervisor settings.
     ///
     /// # Errors

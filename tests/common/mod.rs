@@ -19,6 +19,13 @@ pub fn fixture(name: &str) -> serde_json::Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("bad JSON in {}: {e}", path.display()))
 }
 
+/// Parses a JSON file anywhere under the repository (a session's `session.json`).
+pub fn fixture_at(path: &std::path::Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("bad JSON in {}: {e}", path.display()))
+}
+
 /// A JSON array of numbers.
 pub fn vec_f64(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()

@@ -36,18 +36,40 @@ pub struct SessionResult {
     pub episodes: Vec<(String, Vec<Episode<f64, 6>>)>,
 }
 
+/// How a session is calibrated.
+#[derive(Clone, Copy, Debug)]
+pub struct SessionOptions {
+    /// Friction from the sweeps where the session has them.
+    pub use_sweeps: bool,
+    /// Without sweeps, friction identified from the ordinary motion (else no compensation).
+    pub identify_friction: bool,
+}
+
+impl Default for SessionOptions {
+    fn default() -> Self {
+        Self {
+            use_sweeps: true,
+            identify_friction: true,
+        }
+    }
+}
+
 pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
+    run_session_with(dir, tests, SessionOptions::default())
+}
+
+pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> SessionResult {
     let mut coulomb = [0.0; 6];
     let mut viscous = [0.0; 6];
     let mut have = false;
     for j in 0..6 {
         let p = log_path(dir, &format!("sweep_j{}", j + 1));
-        if !p.exists() {
+        if !p.exists() || !o.use_sweeps {
             continue;
         }
         have = true;
         let log = read_log::<6>(&p).unwrap();
-        let fit = identify_joint(&log, j, DT).unwrap();
+        let fit = identify_joint(&log, j, log[1].t - log[0].t).unwrap();
         coulomb[j] = fit.coulomb;
         viscous[j] = fit.viscous;
     }
@@ -59,11 +81,13 @@ pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
     let free = read_log::<6>(&log_path(dir, "calib_free")).unwrap();
     let push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
     let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
-    let setup = CalibrationSetup {
-        model: builtin::UR5,
-        friction,
-        dt: DT,
-    };
+    // The log's own period (the reallike `heavy_friction_100hz` session is logged at 100 Hz).
+    let dt = free[1].t - free[0].t;
+    let mut setup = CalibrationSetup::new(builtin::UR5, friction, dt);
+    if !have && o.identify_friction {
+        // No sweeps: friction from the ordinary motion, with the inertial correction.
+        setup = setup.identifying_friction();
+    }
     let calibrated = calibrate(
         &setup,
         &[(&free, &[]), (&push, &labels)],
@@ -72,6 +96,7 @@ pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
     .unwrap();
     let calibration = calibrated.calibration;
     let model = calibrated.model;
+    let setup = setup.with_friction(calibrated.friction);
     let mut score = Score::default();
     let mut episodes = Vec::new();
     for name in tests {
@@ -90,7 +115,10 @@ pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
         gravity: calibrated.inertial,
         model,
         calibration,
-        friction: have.then_some((coulomb, viscous)),
+        friction: Some((
+            calibrated.friction.joints.map(|j| j.coulomb),
+            calibrated.friction.joints.map(|j| j.viscous),
+        )),
         episodes,
     }
 }
