@@ -85,6 +85,7 @@ fn monitor() -> ArmMonitor {
         friction: no_friction(),
         dt: 1e-3,
         identify_friction: false,
+        identify_torque_gain: false,
     };
     setup
         .monitor(SupervisorOptions::new(

@@ -163,6 +163,7 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
         friction,
         dt: DT,
         identify_friction: false,
+        identify_torque_gain: false,
     };
     let cal = calibrate(
         &setup,

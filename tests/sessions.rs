@@ -76,7 +76,7 @@ fn friction_identified_from_ordinary_motion_matches_the_simulated_arm() {
     let dir = session("friction");
     let options = SessionOptions {
         use_sweeps: false,
-        identify_friction: true,
+        ..SessionOptions::default()
     };
     let r = run_session_with(&dir, &TESTS, options);
     let (fc, fv) = r.friction.expect("identified");
@@ -244,6 +244,7 @@ fn startup_correction_is_calibrated_from_the_logs() {
         friction,
         dt: DT,
         identify_friction: false,
+        identify_torque_gain: false,
     };
     let cal = calibrate(
         &setup,
@@ -279,5 +280,70 @@ fn startup_correction_is_calibrated_from_the_logs() {
     }
     assert_eq!(score.found, score.events);
     assert_eq!(score.false_alarms, 0);
+    assert_eq!(score.kind_right, score.found);
+}
+
+/// Issue 16, item 2: the torque channel's gain and sign per joint. The noise-and-mismatch
+/// session's logs with each joint's torque multiplied by s_j·g_j = (1.17, 0.97, −0.86, 1.02,
+/// 1.08, 0.98) — a current channel converted with wrong constants, joint 3's sign flipped, the
+/// reallike `current_gains` condition — in every log, calibration included. Calibrated with
+/// the gain identified, the correction κ_j (what multiplies the logged torque) has every sign
+/// right and is within 5 % of 1/(s_j·g_j) on joints 1–3, whose gravity torques fix it (the
+/// wrist joints carry little torque, so the 5 % model mismatch of their bodies weighs on their
+/// gain: within 25 %, or left at 1 when the torque does not follow the model's; measured 1.2,
+/// 3.9, 1.7, 22.9, 1.5 and 2.0 % with joint 6 left at 1). With it every event is found with
+/// its kind and no false alarm; one contact's link comes out one joint too far out (3/4 links),
+/// so the link goal is not asserted here.
+#[test]
+fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
+    use tauwatch::workflow::{calibrate, replay, with_torque_gain, CalibrationSetup};
+    let dir = session("noise_mismatch");
+    let wrong = nalgebra::SVector::<f64, 6>::from([1.17, 0.97, -0.86, 1.02, 1.08, 0.98]);
+    let read =
+        |name: &str| with_torque_gain(&read_log::<6>(&log_path(&dir, name)).unwrap(), &wrong);
+    let (free, push) = (read("calib_free"), read("calib_push"));
+    let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
+    let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT)
+        .identifying_torque_gain();
+    let cal = calibrate(
+        &setup,
+        &[(&free, &[]), (&push, &labels)],
+        observer_core::CalibrationOptions::default(),
+    )
+    .unwrap();
+    let kappa = cal.torque_gain.expect("identified");
+    for j in 0..6 {
+        let want = 1.0 / wrong[j];
+        let err = (kappa[j] - want).abs() / want.abs();
+        println!(
+            "joint {}: κ = {:.4}, 1/(s·g) = {want:.4} ({:.1} %)",
+            j + 1,
+            kappa[j],
+            100.0 * err
+        );
+        assert!(kappa[j].signum() == want.signum(), "joint {} sign", j + 1);
+        let tol = if j < 3 { 0.05 } else { 0.25 };
+        assert!(err < tol || kappa[j] == 1.0, "joint {}", j + 1);
+    }
+    let mut score = common::scoring::Score::default();
+    for name in TESTS {
+        let log = with_torque_gain(&read(name), &kappa);
+        let mut m = setup
+            .with_model(cal.model)
+            .with_friction(cal.friction)
+            .monitor(cal.calibration.supervisor_options())
+            .unwrap();
+        let r = replay(&mut m, &log).unwrap();
+        score.add(
+            name,
+            &common::scoring::read_truth(&dir.join(format!("{name}.json"))),
+            &r.episodes,
+        );
+    }
+    println!("{TABLE_HEADER}\n{}", score.row("gains corrected"));
+    for p in &score.problems {
+        println!("  {p}");
+    }
+    assert_eq!((score.found, score.false_alarms), (score.events, 0));
     assert_eq!(score.kind_right, score.found);
 }

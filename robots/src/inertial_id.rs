@@ -51,6 +51,13 @@ pub const PRIOR_SCALE: f64 = 0.1;
 /// wide, so the logs decide (real arms have 5–13 N·m of Coulomb friction).
 pub const FRICTION_PRIOR: f64 = 20.0;
 
+/// Scale of a torque-gain column (a unit of the fit is this change of gain).
+pub const GAIN_PRIOR: f64 = 1.0;
+
+/// A joint's logged torque must correlate this well with the model's for its gain to be
+/// identified (below it the gain stays 1: the joint's torques say too little).
+pub const MIN_GAIN_CORRELATION: f64 = 0.9;
+
 /// The compensation's Coulomb term for a unit coefficient: its smoothed sign of q̇ (the one
 /// [`SmoothStribeck`](crate::friction::SmoothStribeck) applies).
 fn unit_coulomb(qd: f64, epsilon: f64) -> f64 {
@@ -133,6 +140,11 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     /// With friction identification: per joint, the unit Coulomb and viscous observers, and
     /// the compensation's sign smoothing ε.
     friction: Option<(Vec<ResidualFilter<f64, F, O, N>>, f64)>,
+    /// With torque-gain identification: per joint, the observer of the logged torque alone.
+    gain: Option<Vec<ResidualFilter<f64, F, O, N>>>,
+    /// Per joint, over the rows used: Σ m², Σ m·t and Σ t², with m the torque the model
+    /// explains and t the logged torque, both filtered as the observer does.
+    gain_sums: [[f64; 3]; N],
     data: ChainData<f64, N>,
     ata: DMatrix<f64>,
     atb: DVector<f64>,
@@ -159,6 +171,9 @@ pub struct InertialCorrection<const N: usize> {
     /// (N·m·s/rad) coefficients that the logs ask for, to add to the compensation the logs
     /// were replayed with.
     pub friction_delta: Option<[(f64, f64); N]>,
+    /// With torque-gain identification, the factor κ_j by which each joint's logged torque
+    /// must be multiplied to be the torque the model explains (−1: the sign is flipped).
+    pub torque_gain: Option<[f64; N]>,
     /// Rows used.
     pub rows: usize,
 }
@@ -212,6 +227,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             base: *model,
             units,
             friction: None,
+            gain: None,
+            gain_sums: [[0.0; 3]; N],
             data: ChainData::new(),
             ata: DMatrix::zeros(p, p),
             atb: DVector::zeros(p),
@@ -259,7 +276,44 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         Ok(self)
     }
 
+    /// Also identifies a gain κ_j per joint of the logged torque (a wrong or sign-flipped
+    /// current constant): the logged torque, filtered as the observer does, against the
+    /// torque the URDF model explains. The URDF's masses fix the scale; the other parameters
+    /// are then fitted on the corrected torques.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unstable filter or a bad period.
+    pub fn with_torque_gain(
+        mut self,
+        filter: F,
+        dt: f64,
+        method: Discretization<f64>,
+    ) -> Result<Self, ConfigError> {
+        let mut filters = Vec::with_capacity(N);
+        for _ in 0..N {
+            filters.push(ResidualFilter::new(
+                filter,
+                dt,
+                method,
+                Discretization::ZeroOrderHold,
+                ObserverStart::SteadyState,
+            )?);
+        }
+        self.gain = Some(filters);
+        let p = self.columns();
+        self.ata = DMatrix::zeros(p, p);
+        self.atb = DVector::zeros(p);
+        Ok(self)
+    }
+
     fn columns(&self) -> usize {
+        N * PER_BODY
+            + self.friction.as_ref().map_or(0, |_| 2 * N)
+            + self.gain.as_ref().map_or(0, |_| N)
+    }
+
+    /// The first gain column.
+    fn gain_column(&self) -> usize {
         N * PER_BODY + self.friction.as_ref().map_or(0, |_| 2 * N)
     }
 
@@ -273,14 +327,21 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 f.reset();
             }
         }
+        if let Some(filters) = self.gain.as_mut() {
+            for f in filters.iter_mut() {
+                f.reset();
+            }
+        }
     }
 
-    /// One sample: q, q̇, the monitor's residual r of the same sample, and which joints' rows
-    /// to use. Every sample of a log must be given (the unit observers filter in time).
+    /// One sample: q, q̇, the logged torque τ, the monitor's residual r of the same sample,
+    /// and which joints' rows to use. Every sample of a log must be given (the unit observers
+    /// filter in time).
     pub fn add(
         &mut self,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
         r: &SVector<f64, N>,
         use_row: &[bool; N],
     ) {
@@ -319,8 +380,37 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 }
             }
         }
+        let first_gain = self.gain_column();
+        if let Some(filters) = self.gain.as_mut() {
+            let none = ObserverTerms {
+                momentum: zero,
+                coriolis_transpose: zero,
+                gravity: zero,
+            };
+            for (j, f) in filters.iter_mut().enumerate() {
+                let mut unit = zero;
+                unit[j] = if tau[j].is_finite() { tau[j] } else { 0.0 };
+                let out = f.step(&none, &zero, &unit);
+                for row in 0..N {
+                    y[(row, first_gain + j)] = out[row] * GAIN_PRIOR / PRIOR_SCALE;
+                }
+            }
+        }
         if !r.iter().all(|v| v.is_finite()) {
             return;
+        }
+        if self.gain.is_some() {
+            for j in 0..N {
+                if use_row[j] {
+                    // out = −f*τ_j, so the filtered logged torque t and the model's m = r + t.
+                    let t = -y[(j, first_gain + j)] * PRIOR_SCALE / GAIN_PRIOR;
+                    let m = r[j] + t;
+                    let g = &mut self.gain_sums[j];
+                    g[0] += m * m;
+                    g[1] += m * t;
+                    g[2] += t * t;
+                }
+            }
         }
         for row in 0..N {
             if !use_row[row] {
@@ -346,18 +436,61 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             return None;
         }
         let p = self.columns();
+        let g0 = self.gain_column();
+        // The torque gains first, on the URDF model as it is: the logged torque against the
+        // torque the model explains, joint by joint. Fitted jointly with the masses they would
+        // trade against them (a scale error of both is invisible); with the URDF holding the
+        // scale, a wrong constant or sign shows as a gain. The other parameters are then fitted
+        // on the corrected torques.
+        let (a, b, sum_sq, gains) = match self.gain {
+            Some(_) => {
+                let agg = self.ata.view((g0, g0), (N, N)).into_owned();
+                let bg = self.atb.rows(g0, N).into_owned();
+                // κ_j from the logged torque regressed on the model's (t ≈ m/κ): the model's
+                // torque is a function of q and q̇, nearly free of the torque's noise, which as a
+                // regressor would bias the gain toward 0 on a joint of small torques. A joint
+                // whose torques do not follow the model's (|correlation| < MIN_GAIN_CORRELATION)
+                // keeps κ = 1.
+                let xg = DVector::from_iterator(
+                    N,
+                    (0..N).map(|j| {
+                        let [mm, mt, tt] = self.gain_sums[j];
+                        let rho = mt / (mm * tt).sqrt();
+                        let kappa = mm / mt;
+                        if rho.is_finite() && rho.abs() >= MIN_GAIN_CORRELATION && kappa.is_finite()
+                        {
+                            (kappa - 1.0) * PRIOR_SCALE / GAIN_PRIOR
+                        } else {
+                            0.0
+                        }
+                    }),
+                );
+                let aog = self.ata.view((0, g0), (g0, N)).into_owned();
+                let bo = self.atb.rows(0, g0) - &aog * &xg;
+                let left = self.sum_sq - 2.0 * xg.dot(&bg) + (xg.transpose() * &agg * &xg)[0];
+                let aoo = self.ata.view((0, 0), (g0, g0)).into_owned();
+                (aoo, bo, left, Some(xg))
+            }
+            None => (self.ata.clone(), self.atb.clone(), self.sum_sq, None),
+        };
+        let po = a.nrows();
         let ridge = |lambda: f64| {
-            let a = &self.ata + DMatrix::identity(p, p) * lambda;
-            let x = a.cholesky()?.solve(&self.atb);
-            let after = self.sum_sq - 2.0 * x.dot(&self.atb) + (x.transpose() * &self.ata * &x)[0];
+            let reg = &a + DMatrix::identity(po, po) * lambda;
+            let x = reg.cholesky()?.solve(&b);
+            let after = sum_sq - 2.0 * x.dot(&b) + (x.transpose() * &a * &x)[0];
             Some((x, after.max(0.0)))
         };
         // First pass, barely regularized: what the model leaves unexplained is the noise level.
-        let mean_diag = self.ata.trace() / p as f64;
+        let mean_diag = a.trace() / po.max(1) as f64;
         let (_, after0) = ridge(1e-4 * mean_diag.max(1e-12))?;
         let noise = (after0 / self.rows as f64).max(1e-12);
         let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
-        let (x, after) = ridge(lambda)?;
+        let (xo, after) = ridge(lambda)?;
+        let mut x = DVector::zeros(p);
+        x.rows_mut(0, po).copy_from(&xo);
+        if let Some(xg) = &gains {
+            x.rows_mut(g0, N).copy_from(xg);
+        }
         let mut model = self.base;
         let mut delta_mass = [0.0; N];
         let mut kept_urdf = [false; N];
@@ -408,11 +541,16 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 (at(0), at(1))
             })
         });
+        let torque_gain = self
+            .gain
+            .as_ref()
+            .map(|_| core::array::from_fn(|j| 1.0 + x[g0 + j] * GAIN_PRIOR / PRIOR_SCALE));
         Some(InertialCorrection {
             model,
             delta_mass,
             kept_urdf,
             friction_delta,
+            torque_gain,
             rms_before: (self.sum_sq / self.rows as f64).sqrt(),
             rms_after: (after / self.rows as f64).sqrt(),
             rows: self.rows,

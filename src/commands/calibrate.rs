@@ -44,6 +44,10 @@ pub struct Args {
     /// Also calibrate the start-of-motion correction (Eq. 34) from the motion onsets.
     #[arg(long)]
     pub startup: bool,
+    /// Identify a gain and sign per joint of the logged torque (motor currents converted with
+    /// published constants), report it, and write it as `[input] torque_gain`.
+    #[arg(long)]
+    pub identify_torque_gain: bool,
     /// Output file.
     #[arg(short, long, default_value = "detector.toml")]
     pub output: PathBuf,
@@ -105,6 +109,9 @@ pub fn run(args: &Args) -> CliResult<()> {
     if args.friction.is_none() {
         setup = setup.identifying_friction();
     }
+    if args.identify_torque_gain {
+        setup = setup.identifying_torque_gain();
+    }
     let cal = calibrate(&setup, &refs, CalibrationOptions::default())?;
     let startup = if args.startup {
         let free: Vec<&[Sample<6>]> = logs
@@ -139,7 +146,20 @@ pub fn run(args: &Args) -> CliResult<()> {
             .map(|_| InertialParameters::of_chain(&cal.model)),
         supervisor: c.supervisor_options(),
         startup: startup.as_ref().map(|s| s.options),
-        input: (section.format != LogFormat::Csv || section.resample.is_some()).then_some(section),
+        input: {
+            let mut section = section;
+            if let Some(k) = cal.torque_gain {
+                // On top of a gain the logs were already read with.
+                let before = section
+                    .torque_gain
+                    .unwrap_or(nalgebra::SVector::repeat(1.0));
+                section.torque_gain = Some(before.component_mul(&k));
+            }
+            (section.format != LogFormat::Csv
+                || section.resample.is_some()
+                || section.torque_gain.is_some())
+            .then_some(section)
+        },
         calibration: Some(CalibrationSection {
             logs: logs
                 .iter()
@@ -171,6 +191,18 @@ pub fn run(args: &Args) -> CliResult<()> {
             i.rms_after,
             i.rows
         );
+    }
+    if let Some(k) = &cal.torque_gain {
+        for (j, g) in k.iter().enumerate() {
+            if (g - 1.0).abs() > 0.1 {
+                say!(
+                    "joint {}: the logged torque is {:.3} × the torque the model explains; its {} (written as input.torque_gain)",
+                    j + 1,
+                    1.0 / g,
+                    if *g < 0.0 { "sign is flipped" } else { "constant is probably off" }
+                );
+            }
+        }
     }
     if setup.identify_friction {
         let c: Vec<String> = cal

@@ -1,6 +1,7 @@
 //! Where the quantities are in a log: the layouts of the known loggers and any other through
 //! column-name patterns.
 
+use nalgebra::SVector;
 use observer_core::MotorModel;
 
 /// What the effort columns of an `N`-joint log hold.
@@ -45,6 +46,9 @@ pub struct ColumnMap<const N: usize> {
     /// Rows held to put rows written out of time order back in place (a logger that writes
     /// some rows up to this many rows early is repaired; one further off is an error).
     pub reorder_window: usize,
+    /// Multiplies each joint's torque (after the motor model for currents): the correction of
+    /// a wrong or sign-flipped constant that `calibrate --identify-torque-gain` finds.
+    pub torque_gain: SVector<f64, N>,
 }
 
 /// The longest gap between logged samples that is filled by interpolation (on the grid, or
@@ -68,6 +72,7 @@ impl<const N: usize> ColumnMap<N> {
             strict: true,
             resample: None,
             reorder_window: REORDER_WINDOW,
+            torque_gain: SVector::repeat(1.0),
         }
     }
 
@@ -87,6 +92,7 @@ impl<const N: usize> ColumnMap<N> {
             strict: false,
             resample: None,
             reorder_window: REORDER_WINDOW,
+            torque_gain: SVector::repeat(1.0),
         }
     }
 }

@@ -90,7 +90,7 @@ impl<const N: usize> Rows<N> {
                     header: header.join(","),
                 })
         };
-        let (effort_pattern, torque_gain) = match &map.effort {
+        let (effort_pattern, effort_gain) = match &map.effort {
             Effort::Torque(p) => (p.clone(), SVector::repeat(1.0)),
             Effort::Current { pattern, motor } => {
                 if let Err(e) = motor.validate() {
@@ -163,7 +163,7 @@ impl<const N: usize> Rows<N> {
             time_scale: map.time_scale,
             cols,
             has_qd: map.qd.is_some(),
-            torque_gain,
+            torque_gain: effort_gain.component_mul(&map.torque_gain),
         })
     }
 

@@ -130,6 +130,7 @@ pub fn friction_experiment(
             friction,
             dt: 1e-3,
             identify_friction: false,
+            identify_torque_gain: false,
         };
         let mut m = setup.residuals()?;
         let mut states = observer_core::JointStates::<f64, 6>::new(Default::default());

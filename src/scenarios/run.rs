@@ -138,6 +138,7 @@ impl Detector {
             friction: self.friction,
             dt: 1e-3,
             identify_friction: false,
+            identify_torque_gain: false,
         }
     }
 }
@@ -206,6 +207,7 @@ pub fn run_scenario_into(
         friction,
         dt: 1e-3,
         identify_friction: false,
+        identify_torque_gain: false,
     };
     let cal = calibrate(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
     let detector = Detector {

@@ -59,6 +59,14 @@ pub struct InputSection {
     /// Rows held to sort rows written out of time order (1024).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reorder_window: Option<usize>,
+    /// Per joint, multiplies the logged torque (the correction of a wrong or sign-flipped
+    /// current constant, from `calibrate --identify-torque-gain`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "observer_core::serde_array::vector::option"
+    )]
+    pub torque_gain: Option<nalgebra::SVector<f64, 6>>,
 }
 
 impl InputSection {
@@ -77,6 +85,7 @@ impl InputSection {
             dt_tolerance: None,
             resample: None,
             reorder_window: None,
+            torque_gain: None,
         }
     }
 
@@ -134,6 +143,7 @@ impl InputSection {
                     strict: false,
                     resample: None,
                     reorder_window: crate::log::REORDER_WINDOW,
+                    torque_gain: nalgebra::SVector::repeat(1.0),
                 }
             }
         };
@@ -142,6 +152,19 @@ impl InputSection {
                 return Err(format!("dt_tolerance = {t}: expected a fraction in (0, 1)"));
             }
             map.dt_tolerance = t;
+        }
+        if let Some(k) = self.torque_gain {
+            if let Some((j, x)) = k
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !(x.is_finite() && **x != 0.0 && x.abs() <= 100.0))
+            {
+                return Err(format!(
+                    "torque_gain[{}] = {x}: expected a finite, non-zero factor within ±100",
+                    j + 1
+                ));
+            }
+            map.torque_gain = k;
         }
         if let Some(w) = self.reorder_window {
             if !(1..=1 << 20).contains(&w) {

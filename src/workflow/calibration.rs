@@ -39,6 +39,9 @@ pub struct Calibrated<const N: usize> {
     pub model: SerialChain<f64, N>,
     /// The friction compensation the monitor should run: the setup's, or the identified one.
     pub friction: SmoothStribeck<f64, N>,
+    /// The identified gain per joint of the logged torque (`[input] torque_gain`), if asked
+    /// for: the thresholds were calibrated on the torques it corrects.
+    pub torque_gain: Option<nalgebra::SVector<f64, N>>,
     /// The inertial correction applied, if there were moving samples to fit it.
     pub inertial: Option<InertialCorrection<N>>,
     /// The thresholds, computed with the corrected model.
@@ -66,6 +69,11 @@ pub fn fit_inertial<const N: usize>(
             .with_friction(lp, dt, method, setup.friction.epsilon)
             .map_err(ObserverError::from)?;
     }
+    if setup.identify_torque_gain {
+        fit = fit
+            .with_torque_gain(lp, dt, method)
+            .map_err(ObserverError::from)?;
+    }
     for (log, labels) in logs {
         let mut m = setup.residuals()?;
         fit.start_log();
@@ -75,7 +83,7 @@ pub fn fit_inertial<const N: usize>(
             let free = out.fault.is_none()
                 && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
             let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
-            fit.add(&s.q, &s.qd, &out.lpob, &rows);
+            fit.add(&s.q, &s.qd, &s.tau, &out.lpob, &rows);
         });
     }
     Ok(fit.solve())
@@ -97,17 +105,43 @@ pub fn calibrate<const N: usize>(
         Some(delta) => identified_friction(&setup.friction, &delta),
         None => setup.friction,
     };
-    let calibration = calibrate_thresholds(
-        &setup.with_model(corrected).with_friction(friction),
-        logs,
-        options,
-    )?;
+    let torque_gain = inertial
+        .as_ref()
+        .and_then(|g| g.torque_gain)
+        .map(nalgebra::SVector::from);
+    let corrected_setup = setup.with_model(corrected).with_friction(friction);
+    let calibration = match torque_gain {
+        Some(k) => {
+            let scaled: Vec<(Vec<Sample<N>>, &[Label])> = logs
+                .iter()
+                .map(|(log, labels)| (with_torque_gain(log, &k), *labels))
+                .collect();
+            let refs: Vec<(&[Sample<N>], &[Label])> =
+                scaled.iter().map(|(l, b)| (l.as_slice(), *b)).collect();
+            calibrate_thresholds(&corrected_setup, &refs, options)?
+        }
+        None => calibrate_thresholds(&corrected_setup, logs, options)?,
+    };
     Ok(Calibrated {
         model: corrected,
         friction,
+        torque_gain,
         inertial,
         calibration,
     })
+}
+
+/// The log with each joint's torque multiplied by its gain.
+pub fn with_torque_gain<const N: usize>(
+    log: &[Sample<N>],
+    gain: &nalgebra::SVector<f64, N>,
+) -> Vec<Sample<N>> {
+    log.iter()
+        .map(|s| Sample {
+            tau: s.tau.component_mul(gain),
+            ..*s
+        })
+        .collect()
 }
 
 /// The compensation after the identified change: each coefficient moved by its delta, kept

@@ -14,7 +14,8 @@ mod startup;
 mod stream;
 
 pub use calibration::{
-    calibrate, calibrate_thresholds, fit_inertial, role_at, Calibrated, PUSH_GUARD_S,
+    calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
+    PUSH_GUARD_S,
 };
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use replay::{replay, replay_into, Replay};
@@ -47,6 +48,9 @@ pub struct CalibrationSetup<const N: usize> {
     /// Identify each joint's Coulomb and viscous friction from the collision-free motion,
     /// jointly with the inertial correction (for arms without sweeps).
     pub identify_friction: bool,
+    /// Identify a gain (and sign) per joint of the logged torque, jointly with the inertial
+    /// correction (for logs of motor currents converted with published constants).
+    pub identify_torque_gain: bool,
 }
 
 impl<const N: usize> CalibrationSetup<N> {
@@ -57,6 +61,15 @@ impl<const N: usize> CalibrationSetup<N> {
             friction,
             dt,
             identify_friction: false,
+            identify_torque_gain: false,
+        }
+    }
+
+    /// The same setup, identifying each joint's torque gain and sign.
+    pub fn identifying_torque_gain(self) -> Self {
+        Self {
+            identify_torque_gain: true,
+            ..self
         }
     }
 

@@ -33,6 +33,7 @@ pub struct SessionResult {
     pub model: robots::SerialChain<f64, 6>,
     pub calibration: Calibration<f64, 6>,
     pub friction: Option<([f64; 6], [f64; 6])>,
+    pub torque_gain: Option<nalgebra::SVector<f64, 6>>,
     pub episodes: Vec<(String, Vec<Episode<f64, 6>>)>,
 }
 
@@ -43,6 +44,8 @@ pub struct SessionOptions {
     pub use_sweeps: bool,
     /// Without sweeps, friction identified from the ordinary motion (else no compensation).
     pub identify_friction: bool,
+    /// A gain and sign per joint of the logged torque identified, and applied to every log.
+    pub identify_torque_gain: bool,
 }
 
 impl Default for SessionOptions {
@@ -50,6 +53,7 @@ impl Default for SessionOptions {
         Self {
             use_sweeps: true,
             identify_friction: true,
+            identify_torque_gain: false,
         }
     }
 }
@@ -88,19 +92,25 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         // No sweeps: friction from the ordinary motion, with the inertial correction.
         setup = setup.identifying_friction();
     }
+    if o.identify_torque_gain {
+        setup = setup.identifying_torque_gain();
+    }
     let calibrated = calibrate(
         &setup,
         &[(&free, &[]), (&push, &labels)],
         CalibrationOptions::default(),
     )
     .unwrap();
-    let calibration = calibrated.calibration;
+    let calibration = calibrated.calibration.clone();
     let model = calibrated.model;
     let setup = setup.with_friction(calibrated.friction);
     let mut score = Score::default();
     let mut episodes = Vec::new();
     for name in tests {
-        let log = read_log::<6>(&log_path(dir, name)).unwrap();
+        let mut log = read_log::<6>(&log_path(dir, name)).unwrap();
+        if let Some(k) = &calibrated.torque_gain {
+            log = tauwatch::workflow::with_torque_gain(&log, k);
+        }
         let mut m = setup
             .with_model(model)
             .monitor(calibration.supervisor_options())
@@ -115,6 +125,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         gravity: calibrated.inertial,
         model,
         calibration,
+        torque_gain: calibrated.torque_gain,
         friction: Some((
             calibrated.friction.joints.map(|j| j.coulomb),
             calibrated.friction.joints.map(|j| j.viscous),
