@@ -101,7 +101,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         CalibrationOptions::default(),
     )
     .unwrap();
-    let calibration = calibrated.calibration.clone();
+    let calibration = calibrated.calibration;
     let model = calibrated.model;
     let setup = setup.with_friction(calibrated.friction);
     let mut score = Score::default();
