@@ -86,6 +86,7 @@ fn monitor() -> ArmMonitor {
         dt: 1e-3,
         identify_friction: false,
         identify_torque_gain: false,
+        identify_payload: false,
     };
     setup
         .monitor(SupervisorOptions::new(

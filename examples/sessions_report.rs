@@ -33,6 +33,8 @@ fn main() {
             use_sweeps: std::env::var("FRICTION_FROM_MOTION").is_err(),
             identify_friction: std::env::var("NO_FRICTION_ID").is_err(),
             identify_torque_gain: std::env::var("TORQUE_GAIN_ID").is_ok(),
+            identify_torque_delay: std::env::var("TORQUE_DELAY_ID").is_ok(),
+            identify_payload: std::env::var("PAYLOAD_ID").is_ok(),
         };
         let r = pipeline::run_session_with(dir, &names, options);
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
@@ -40,6 +42,9 @@ fn main() {
             println!("== {name}");
             if let Some((c, v)) = r.friction {
                 println!("friction Fc {c:.4?}\n         Fv {v:.4?}");
+            }
+            if let Some(d) = r.torque_delay {
+                println!("torque delay {:.0} ms", 1e3 * d);
             }
             if let Some(k) = &r.torque_gain {
                 println!("torque gain {:.3?}", k.as_slice());

@@ -25,6 +25,10 @@ enum Command {
     IdentifyFriction(commands::identify_friction::Args),
     /// Calibrate thresholds (and the model) on collision-free and labeled push logs.
     Calibrate(commands::calibrate::Args),
+    /// Say what is wrong with the calibration logs (logger faults, the torque channel's gain,
+    /// sign and delay, friction, the smallest detectable torque and force): calibrate's report
+    /// without writing detector.toml.
+    Check(commands::calibrate::Args),
     /// Replay logs through the detector and report episodes.
     Observe(commands::observe::Args),
     /// Reproduce the paper's experiments on a simulated arm, with a report folder.
@@ -43,6 +47,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::IdentifyFriction(a) => commands::identify_friction::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Check(a) => commands::calibrate::run_as(a, commands::calibrate::Mode::Check),
         Command::Observe(a) => commands::observe::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
     };

@@ -164,6 +164,7 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
         dt: DT,
         identify_friction: false,
         identify_torque_gain: false,
+        identify_payload: false,
     };
     let cal = calibrate(
         &setup,

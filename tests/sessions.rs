@@ -245,6 +245,7 @@ fn startup_correction_is_calibrated_from_the_logs() {
         dt: DT,
         identify_friction: false,
         identify_torque_gain: false,
+        identify_payload: false,
     };
     let cal = calibrate(
         &setup,
@@ -346,4 +347,58 @@ fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
     }
     assert_eq!((score.found, score.false_alarms), (score.events, 0));
     assert_eq!(score.kind_right, score.found);
+}
+
+/// Issue 16, item 4: what `check` and `calibrate` say of the torque channel. On the
+/// noise-and-mismatch session's calibration logs: as they are, no sentence of a flipped sign
+/// or a delay (the 5 % mass mismatch may show as a slope on a wrist joint); with joint 3's
+/// torque sign-flipped and scaled by 0.86, a sentence naming joint 3 and its slope (−0.86 within
+/// 0.05); with every torque logged 50 ms late (a pure delay), a sentence naming a delay within
+/// 5 ms of 50 ms.
+#[test]
+fn check_names_a_flipped_joint_and_a_late_torque() {
+    use tauwatch::workflow::{diagnose, with_torque_gain, CalibrationSetup};
+    let dir = session("noise_mismatch");
+    let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT);
+    let states = observer_core::CalibrationOptions::default().joint_states;
+    let say = |log: &[tauwatch::log::Sample<6>]| {
+        let d = diagnose(&setup, &[(log, &[])], states).unwrap();
+        let s = d.sentences();
+        println!("{s:#?}");
+        (d, s)
+    };
+    let (_, clean) = say(&free);
+    assert!(
+        !clean.iter().any(|l| l.contains("sign") || l.contains("lags")),
+        "{clean:?}"
+    );
+    let flipped = with_torque_gain(
+        &free,
+        &nalgebra::SVector::from([1.0, 1.0, -0.86, 1.0, 1.0, 1.0]),
+    );
+    let (d, s) = say(&flipped);
+    assert!(
+        (d.joints[2].slope + 0.86).abs() < 0.05,
+        "{}",
+        d.joints[2].slope
+    );
+    assert!(
+        s.iter()
+            .any(|l| l.starts_with("joint 3:") && l.contains("sign")),
+        "{s:?}"
+    );
+    let lag = 50;
+    let late: Vec<_> = free
+        .iter()
+        .enumerate()
+        .map(|(k, smp)| tauwatch::log::Sample {
+            tau: free[k.saturating_sub(lag)].tau,
+            ..*smp
+        })
+        .collect();
+    let (d, s) = say(&late);
+    let found = d.torque_delay().expect("a delay");
+    assert!((found - 0.05).abs() <= 0.005, "{found}");
+    assert!(s.iter().any(|l| l.contains("lags the state by")), "{s:?}");
 }

@@ -41,6 +41,7 @@ fn full_detector() -> DetectorFile {
     input.dt_tolerance = Some(0.05);
     input.resample = Some(1e-3);
     input.reorder_window = Some(2048);
+    input.torque_delay = Some(0.062);
     input.torque_gain = Some(SVector::from([1.0, 1.0, -0.9, 1.0, 1.1, 1.0]));
     DetectorFile {
         dt: 1e-3,

@@ -142,6 +142,8 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     friction: Option<(Vec<ResidualFilter<f64, F, O, N>>, f64)>,
     /// With torque-gain identification: per joint, the observer of the logged torque alone.
     gain: Option<Vec<ResidualFilter<f64, F, O, N>>>,
+    /// Prior scale of the last body's mass, kg, when a payload is looked for (else its own).
+    payload: Option<f64>,
     /// Per joint, over the rows used: Σ m², Σ m·t and Σ t², with m the torque the model
     /// explains and t the logged torque, both filtered as the observer does.
     gain_sums: [[f64; 3]; N],
@@ -228,6 +230,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             units,
             friction: None,
             gain: None,
+            payload: None,
             gain_sums: [[0.0; 3]; N],
             data: ChainData::new(),
             ata: DMatrix::zeros(p, p),
@@ -306,6 +309,26 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         Ok(self)
     }
 
+    /// Also looks for an unmodelled payload: the last body's mass and first moment get a prior
+    /// of `mass` kg (and `mass` × 0.2 m) instead of 10 % of the URDF's, so a tool of a few kg
+    /// is corrected where the logs see it ([`InertialCorrection::delta_mass`] of the last body
+    /// is its estimate).
+    pub fn with_payload(mut self, mass: f64) -> Self {
+        self.payload = Some(mass).filter(|m| m.is_finite() && *m > 0.0);
+        self
+    }
+
+    /// The scale of column k of body i (a unit of the fit; its prior is `PRIOR_SCALE` units).
+    fn column_scale(&self, i: usize, k: usize) -> f64 {
+        match self.payload {
+            Some(m) if i + 1 == N && k <= 3 => {
+                let base = if k == 0 { m } else { m * 0.2 };
+                base / PRIOR_SCALE
+            }
+            _ => scale(k, self.base.joints[i].mass),
+        }
+    }
+
     fn columns(&self) -> usize {
         N * PER_BODY
             + self.friction.as_ref().map_or(0, |_| 2 * N)
@@ -351,10 +374,13 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let zero = SVector::<f64, N>::zeros();
         let p = self.columns();
         let mut y = DMatrix::zeros(N, p);
+        let column_scales: Vec<f64> = (0..N * PER_BODY)
+            .map(|c| self.column_scale(c / PER_BODY, c % PER_BODY))
+            .collect();
         for (col, (m, f)) in self.units.iter_mut().enumerate() {
             let terms: ObserverTerms<f64, N> = observer_terms(m, &mut self.data, q, qd);
             let out = f.step(&terms, &zero, &zero);
-            let s = scale(col % PER_BODY, self.base.joints[col / PER_BODY].mass);
+            let s = column_scales[col];
             for row in 0..N {
                 y[(row, col)] = out[row] * s;
             }
@@ -503,7 +529,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             };
             for k in 0..PER_BODY {
                 let (_, b) = unit(k);
-                let w = x[i * PER_BODY + k] * scale(k, j.mass);
+                let w = x[i * PER_BODY + k] * self.column_scale(i, k);
                 d.m += w * b.m;
                 d.h += b.h * w;
                 d.io += b.io * w;

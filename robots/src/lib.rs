@@ -28,6 +28,7 @@ pub mod measurement;
 pub mod observer_terms;
 pub mod rnea;
 pub mod simulation;
+pub mod torque_fit;
 pub mod urdf;
 
 pub use chain::{Joint, JointKind, SerialChain};

@@ -7,12 +7,13 @@ use clap::Args as ClapArgs;
 use observer_core::CalibrationOptions;
 use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
-use tauwatch::log::{read_labels, read_log_with, Label, Sample};
+use tauwatch::log::{read_labels, Label, Sample};
 use tauwatch::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 use tauwatch::workflow::{
-    calibrate, calibrate_startup, CalibrationSetup, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+    calibrate, calibrate_startup, diagnose, with_torque_delay, CalibrationSetup,
+    FRICTION_SIGN_SCALE, PUSH_GUARD_S,
 };
 
 use super::args::{InputArgs, RobotArgs};
@@ -48,19 +49,46 @@ pub struct Args {
     /// published constants), report it, and write it as `[input] torque_gain`.
     #[arg(long)]
     pub identify_torque_gain: bool,
+    /// Find the torque channel's delay after the state (a late torque sensor) by
+    /// cross-correlation, calibrate on the realigned logs, and write it as
+    /// `[input] torque_delay`.
+    #[arg(long)]
+    pub identify_torque_delay: bool,
+    /// Look for an unmodelled payload (a tool) on the last body: its mass and centre of mass
+    /// are corrected with a prior of 10 kg instead of 10 % of the URDF's, and reported.
+    #[arg(long)]
+    pub identify_payload: bool,
     /// Output file.
     #[arg(short, long, default_value = "detector.toml")]
     pub output: PathBuf,
 }
 
-fn read_all(path: &Path, map: &tauwatch::log::ColumnMap<6>) -> CliResult<(Vec<Sample<6>>, f64)> {
-    let log = read_log_with::<6>(path, map)?;
-    let dt = log[1].t - log[0].t;
-    Ok((log, dt))
+/// A whole log, and what the reader repaired in it.
+fn read_all(
+    path: &Path,
+    map: &tauwatch::log::ColumnMap<6>,
+) -> CliResult<(Vec<Sample<6>>, tauwatch::log::LogFaults)> {
+    let mut reader = tauwatch::log::LogReader::<6>::open(path, map)?;
+    let log = reader.by_ref().collect::<Result<Vec<_>, _>>()?;
+    Ok((log, reader.faults().clone()))
+}
+
+/// What the run does with its result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// `calibrate`: write detector.toml.
+    Write,
+    /// `check`: report only.
+    Check,
 }
 
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<()> {
+    run_as(args, Mode::Write)
+}
+
+/// Runs the calibration and its report; writes detector.toml in [`Mode::Write`].
+pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     if !args.robot.given() {
         return Err(CliError(
             "calibrate needs --robot ur5|ur10|puma560 or --urdf FILE".into(),
@@ -84,12 +112,17 @@ pub fn run(args: &Args) -> CliResult<()> {
         None => SmoothStribeck::none(FRICTION_SIGN_SCALE),
     };
     let mut logs: Vec<(Vec<Sample<6>>, Vec<Label>, PathBuf)> = Vec::new();
+    let mut repairs = Vec::new();
     for p in &args.free {
-        logs.push((read_all(p, &map)?.0, Vec::new(), p.clone()));
+        let (log, faults) = read_all(p, &map)?;
+        repairs.push((p.clone(), faults, log.len()));
+        logs.push((log, Vec::new(), p.clone()));
     }
     for (p, l) in args.push.iter().zip(&args.labels) {
         let labels = read_labels(l)?;
-        logs.push((read_all(p, &map)?.0, labels, p.clone()));
+        let (log, faults) = read_all(p, &map)?;
+        repairs.push((p.clone(), faults, log.len()));
+        logs.push((log, labels, p.clone()));
     }
     let dt = logs[0].0[1].t - logs[0].0[0].t;
     for (log, _, p) in &logs {
@@ -101,6 +134,42 @@ pub fn run(args: &Args) -> CliResult<()> {
             )));
         }
     }
+    say!("logs ({} samples per second):", (1.0 / dt).round());
+    for (p, faults, n) in &repairs {
+        say!("  {}: {n} samples, {faults}", p.display());
+    }
+    let diagnosis = {
+        let refs: Vec<(&[Sample<6>], &[Label])> = logs
+            .iter()
+            .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
+            .collect();
+        diagnose(
+            &CalibrationSetup::new(base, friction, dt),
+            &refs,
+            CalibrationOptions::default().joint_states,
+        )?
+    };
+    let sentences = diagnosis.sentences();
+    if sentences.is_empty() {
+        say!("torque channel: every joint's torque follows the model's, without delay");
+    }
+    for line in &sentences {
+        say!("  {line}");
+    }
+    let delay = if args.identify_torque_delay {
+        diagnosis.torque_delay()
+    } else {
+        None
+    };
+    if let Some(d) = delay {
+        for (log, _, _) in logs.iter_mut() {
+            *log = with_torque_delay(log, d, dt);
+        }
+        say!(
+            "calibrating on the logs realigned by the torque delay of {:.0} ms",
+            1e3 * d
+        );
+    }
     let refs: Vec<(&[Sample<6>], &[Label])> = logs
         .iter()
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
@@ -111,6 +180,9 @@ pub fn run(args: &Args) -> CliResult<()> {
     }
     if args.identify_torque_gain {
         setup = setup.identifying_torque_gain();
+    }
+    if args.identify_payload {
+        setup = setup.identifying_payload();
     }
     let cal = calibrate(&setup, &refs, CalibrationOptions::default())?;
     let startup = if args.startup {
@@ -148,6 +220,9 @@ pub fn run(args: &Args) -> CliResult<()> {
         startup: startup.as_ref().map(|s| s.options),
         input: {
             let mut section = section;
+            if let Some(d) = delay {
+                section.torque_delay = Some(section.torque_delay.unwrap_or(0.0) + d);
+            }
             if let Some(k) = cal.torque_gain {
                 // On top of a gain the logs were already read with.
                 let before = section
@@ -157,7 +232,8 @@ pub fn run(args: &Args) -> CliResult<()> {
             }
             (section.format != LogFormat::Csv
                 || section.resample.is_some()
-                || section.torque_gain.is_some())
+                || section.torque_gain.is_some()
+                || section.torque_delay.is_some())
             .then_some(section)
         },
         calibration: Some(CalibrationSection {
@@ -173,11 +249,13 @@ pub fn run(args: &Args) -> CliResult<()> {
     };
     // Checked before anything is written: an invalid result never replaces a good file.
     file.validate(&args.output)?;
-    let text = file
-        .to_toml()
-        .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
-    write_atomic(&args.output, text.as_bytes())?;
-    DetectorFile::read(&args.output)?; // and the text parses back as observe will read it
+    if mode == Mode::Write {
+        let text = file
+            .to_toml()
+            .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
+        write_atomic(&args.output, text.as_bytes())?;
+        DetectorFile::read(&args.output)?; // and the text parses back as observe will read it
+    }
     say!(
         "calibrated on {} logs ({} collision-free, {} with pushes; samples within {PUSH_GUARD_S} s after a push ignored)",
         logs.len(),
@@ -191,6 +269,21 @@ pub fn run(args: &Args) -> CliResult<()> {
             i.rms_after,
             i.rows
         );
+    }
+    if args.identify_payload {
+        if let Some(i) = &cal.inertial {
+            let (before, after) = (&base.joints[5], &cal.model.joints[5]);
+            let dm = after.mass - before.mass;
+            if dm > 0.5 {
+                let c = (after.com * after.mass - before.com * before.mass) / dm;
+                say!(
+                    "an unmodelled payload of {dm:.2} kg on body 6, centre of mass ({:.3}, {:.3}, {:.3}) m in its frame (model residual RMS {:.3} -> {:.3} N·m)",
+                    c[0], c[1], c[2], i.rms_before, i.rms_after
+                );
+            } else {
+                say!("no payload found on body 6 (mass change {dm:.2} kg)");
+            }
+        }
     }
     if let Some(k) = &cal.torque_gain {
         for (j, g) in k.iter().enumerate() {
@@ -246,6 +339,53 @@ pub fn run(args: &Args) -> CliResult<()> {
             s.b
         );
     }
-    say!("wrote {}", args.output.display());
+    detectable(&cal.model, &cal.calibration, &logs[0].0);
+    if mode == Mode::Write {
+        say!("wrote {}", args.output.display());
+    }
     Ok(())
+}
+
+/// The smallest external torque each joint can detect (N1 moving and at rest), and the
+/// smallest force at the tool flange that is detected whatever its direction, at the first
+/// log's mean pose: min over directions d of max_j |(Jᵀd)_j| / N1_j, inverted.
+fn detectable(
+    model: &robots::SerialChain<f64, 6>,
+    c: &observer_core::Calibration<f64, 6>,
+    log: &[Sample<6>],
+) {
+    let n1 = c.lpob.moving;
+    say!(
+        "smallest detectable external torque (N1 moving; at rest): {}",
+        (0..6)
+            .map(|j| format!("joint {} {:.2}; {:.2} N·m", j + 1, n1[j], c.lpob.rest[j]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let q = log
+        .iter()
+        .fold(nalgebra::SVector::<f64, 6>::zeros(), |a, s| a + s.q)
+        / log.len().max(1) as f64;
+    let mut data = robots::ChainData::new();
+    robots::kinematics::forward_kinematics(model, &mut data, &q);
+    let jac = robots::kinematics::point_jacobian(&data, 6, &nalgebra::Vector3::zeros());
+    let linear = jac.fixed_rows::<3>(3).into_owned();
+    // Directions on a Fibonacci sphere: 2000 of them put every direction within 3°.
+    let k = 2000;
+    let mut worst = f64::INFINITY;
+    for i in 0..k {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = i as f64 * std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let d = nalgebra::Vector3::new(r * phi.cos(), r * phi.sin(), z);
+        let tau = linear.transpose() * d;
+        let seen = (0..6).map(|j| tau[j].abs() / n1[j]).fold(0.0, f64::max);
+        worst = worst.min(seen);
+    }
+    if worst > 0.0 && worst.is_finite() {
+        say!(
+            "smallest force at the tool flange detected in every direction (moving, at the mean pose of the first log): {:.1} N",
+            1.0 / worst
+        );
+    }
 }

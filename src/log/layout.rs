@@ -49,6 +49,9 @@ pub struct ColumnMap<const N: usize> {
     /// Multiplies each joint's torque (after the motor model for currents): the correction of
     /// a wrong or sign-flipped constant that `calibrate --identify-torque-gain` finds.
     pub torque_gain: SVector<f64, N>,
+    /// The torque channel's delay after the state, s: the torque logged at t + delay goes with
+    /// the state at t (a late torque sensor; `check` finds it).
+    pub torque_delay: f64,
 }
 
 /// The longest gap between logged samples that is filled by interpolation (on the grid, or
@@ -73,6 +76,7 @@ impl<const N: usize> ColumnMap<N> {
             resample: None,
             reorder_window: REORDER_WINDOW,
             torque_gain: SVector::repeat(1.0),
+            torque_delay: 0.0,
         }
     }
 
@@ -93,6 +97,7 @@ impl<const N: usize> ColumnMap<N> {
             resample: None,
             reorder_window: REORDER_WINDOW,
             torque_gain: SVector::repeat(1.0),
+            torque_delay: 0.0,
         }
     }
 }

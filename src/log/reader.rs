@@ -23,6 +23,9 @@ pub struct LogReader<const N: usize> {
     velocities: Velocities<N>,
     faults: LogFaults,
     resampler: Option<Resampler<N>>,
+    /// The torque delay, s, and the samples held to apply it.
+    delay: f64,
+    delayed: std::collections::VecDeque<Sample<N>>,
     done: bool,
     count: usize,
 }
@@ -41,6 +44,8 @@ impl<const N: usize> LogReader<N> {
             velocities: Velocities::new(),
             faults: LogFaults::default(),
             resampler: map.resample.map(Resampler::new),
+            delay: map.torque_delay,
+            delayed: std::collections::VecDeque::new(),
             done: false,
             count: 0,
         })
@@ -65,7 +70,35 @@ impl<const N: usize> LogReader<N> {
         self.count
     }
 
+    /// The next sample with the torque of `delay` later (the state's own torque).
     fn next_sample(&mut self) -> Result<Option<Sample<N>>, LogError> {
+        if !(self.delay > 0.0) {
+            return self.next_undelayed();
+        }
+        loop {
+            match self.dt().map(|dt| (self.delay / dt).round() as usize) {
+                // Less than half a period: nothing to move.
+                Some(0) => {
+                    return match self.delayed.pop_front() {
+                        Some(s) => Ok(Some(s)),
+                        None => self.next_undelayed(),
+                    }
+                }
+                Some(k) if self.delayed.len() > k => {
+                    let later = self.delayed[k].tau;
+                    return Ok(self.delayed.pop_front().map(|s| Sample { tau: later, ..s }));
+                }
+                _ => {}
+            }
+            match self.next_undelayed()? {
+                Some(s) => self.delayed.push_back(s),
+                // The last samples' torque was never logged: they end the log.
+                None => return Ok(None),
+            }
+        }
+    }
+
+    fn next_undelayed(&mut self) -> Result<Option<Sample<N>>, LogError> {
         let Self {
             rows,
             ordered,

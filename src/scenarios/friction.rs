@@ -131,6 +131,7 @@ pub fn friction_experiment(
             dt: 1e-3,
             identify_friction: false,
             identify_torque_gain: false,
+            identify_payload: false,
         };
         let mut m = setup.residuals()?;
         let mut states = observer_core::JointStates::<f64, 6>::new(Default::default());

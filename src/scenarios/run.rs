@@ -139,6 +139,7 @@ impl Detector {
             dt: 1e-3,
             identify_friction: false,
             identify_torque_gain: false,
+            identify_payload: false,
         }
     }
 }
@@ -208,6 +209,7 @@ pub fn run_scenario_into(
         dt: 1e-3,
         identify_friction: false,
         identify_torque_gain: false,
+        identify_payload: false,
     };
     let cal = calibrate(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
     let detector = Detector {

@@ -81,6 +81,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("input.dt_tolerance", "largest relative deviation of a time step"),
     ("input.resample", "s: logs are linearly interpolated onto this period"),
     ("input.reorder_window", "rows held to sort rows a logger wrote out of time order (1024)"),
+    ("input.torque_delay", "s: the torque channel's delay after the state (a late torque sensor)"),
     ("input.torque_gain", "per joint, multiplies the logged torque: a wrong or flipped constant's correction"),
     ("calibration", "information: what the thresholds leave on the calibration logs (threshold ÷ largest value seen)"),
     ("calibration.logs", "the logs calibrated on"),

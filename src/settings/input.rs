@@ -67,6 +67,9 @@ pub struct InputSection {
         with = "observer_core::serde_array::vector::option"
     )]
     pub torque_gain: Option<nalgebra::SVector<f64, 6>>,
+    /// The torque channel's delay after the state, s (a late torque sensor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_delay: Option<f64>,
 }
 
 impl InputSection {
@@ -86,6 +89,7 @@ impl InputSection {
             resample: None,
             reorder_window: None,
             torque_gain: None,
+            torque_delay: None,
         }
     }
 
@@ -144,6 +148,7 @@ impl InputSection {
                     resample: None,
                     reorder_window: crate::log::REORDER_WINDOW,
                     torque_gain: nalgebra::SVector::repeat(1.0),
+                    torque_delay: 0.0,
                 }
             }
         };
@@ -165,6 +170,12 @@ impl InputSection {
                 ));
             }
             map.torque_gain = k;
+        }
+        if let Some(d) = self.torque_delay {
+            if !(d.is_finite() && (0.0..=1.0).contains(&d)) {
+                return Err(format!("torque_delay = {d}: expected a delay in [0, 1] s"));
+            }
+            map.torque_delay = d;
         }
         if let Some(w) = self.reorder_window {
             if !(1..=1 << 20).contains(&w) {

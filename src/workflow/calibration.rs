@@ -69,6 +69,9 @@ pub fn fit_inertial<const N: usize>(
             .with_friction(lp, dt, method, setup.friction.epsilon)
             .map_err(ObserverError::from)?;
     }
+    if setup.identify_payload {
+        fit = fit.with_payload(super::PAYLOAD_PRIOR);
+    }
     if setup.identify_torque_gain {
         fit = fit
             .with_torque_gain(lp, dt, method)

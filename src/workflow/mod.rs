@@ -8,6 +8,7 @@
 //! ([`SmoothStribeck`] with no Stribeck term).
 
 mod calibration;
+mod diagnosis;
 mod friction;
 mod replay;
 mod startup;
@@ -17,6 +18,7 @@ pub use calibration::{
     calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
     PUSH_GUARD_S,
 };
+pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
@@ -51,7 +53,13 @@ pub struct CalibrationSetup<const N: usize> {
     /// Identify a gain (and sign) per joint of the logged torque, jointly with the inertial
     /// correction (for logs of motor currents converted with published constants).
     pub identify_torque_gain: bool,
+    /// Look for an unmodelled payload on the last body (a tool): its mass gets a prior of
+    /// [`PAYLOAD_PRIOR`] kg instead of 10 % of the URDF's.
+    pub identify_payload: bool,
 }
+
+/// Prior scale of an unmodelled payload's mass, kg.
+pub const PAYLOAD_PRIOR: f64 = 10.0;
 
 impl<const N: usize> CalibrationSetup<N> {
     /// A setup that keeps `friction` as given.
@@ -62,6 +70,15 @@ impl<const N: usize> CalibrationSetup<N> {
             dt,
             identify_friction: false,
             identify_torque_gain: false,
+            identify_payload: false,
+        }
+    }
+
+    /// The same setup, looking for an unmodelled payload.
+    pub fn identifying_payload(self) -> Self {
+        Self {
+            identify_payload: true,
+            ..self
         }
     }
 

@@ -34,6 +34,7 @@ pub struct SessionResult {
     pub calibration: Calibration<f64, 6>,
     pub friction: Option<([f64; 6], [f64; 6])>,
     pub torque_gain: Option<nalgebra::SVector<f64, 6>>,
+    pub torque_delay: Option<f64>,
     pub episodes: Vec<(String, Vec<Episode<f64, 6>>)>,
 }
 
@@ -46,6 +47,10 @@ pub struct SessionOptions {
     pub identify_friction: bool,
     /// A gain and sign per joint of the logged torque identified, and applied to every log.
     pub identify_torque_gain: bool,
+    /// The torque channel's delay found by cross-correlation, and every log realigned by it.
+    pub identify_torque_delay: bool,
+    /// An unmodelled payload looked for on the last body.
+    pub identify_payload: bool,
 }
 
 impl Default for SessionOptions {
@@ -54,6 +59,8 @@ impl Default for SessionOptions {
             use_sweeps: true,
             identify_friction: true,
             identify_torque_gain: false,
+            identify_torque_delay: false,
+            identify_payload: false,
         }
     }
 }
@@ -82,9 +89,24 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     } else {
         no_friction()
     };
-    let free = read_log::<6>(&log_path(dir, "calib_free")).unwrap();
-    let push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
+    let mut free = read_log::<6>(&log_path(dir, "calib_free")).unwrap();
+    let mut push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
     let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
+    let mut delay = None;
+    if o.identify_torque_delay {
+        let dt = free[1].t - free[0].t;
+        let d = tauwatch::workflow::diagnose(
+            &CalibrationSetup::new(builtin::UR5, friction, dt),
+            &[(&free, &[]), (&push, &labels)],
+            CalibrationOptions::default().joint_states,
+        )
+        .unwrap();
+        delay = d.torque_delay().map(|d| (d, dt));
+        if let Some((d, dt)) = delay {
+            free = tauwatch::workflow::with_torque_delay(&free, d, dt);
+            push = tauwatch::workflow::with_torque_delay(&push, d, dt);
+        }
+    }
     // The log's own period (the reallike `heavy_friction_100hz` session is logged at 100 Hz).
     let dt = free[1].t - free[0].t;
     let mut setup = CalibrationSetup::new(builtin::UR5, friction, dt);
@@ -94,6 +116,9 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     }
     if o.identify_torque_gain {
         setup = setup.identifying_torque_gain();
+    }
+    if o.identify_payload {
+        setup = setup.identifying_payload();
     }
     let calibrated = calibrate(
         &setup,
@@ -108,6 +133,9 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     let mut episodes = Vec::new();
     for name in tests {
         let mut log = read_log::<6>(&log_path(dir, name)).unwrap();
+        if let Some((d, dt)) = delay {
+            log = tauwatch::workflow::with_torque_delay(&log, d, dt);
+        }
         if let Some(k) = &calibrated.torque_gain {
             log = tauwatch::workflow::with_torque_gain(&log, k);
         }
@@ -126,6 +154,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         model,
         calibration,
         torque_gain: calibrated.torque_gain,
+        torque_delay: delay.map(|d| d.0),
         friction: Some((
             calibrated.friction.joints.map(|j| j.coulomb),
             calibrated.friction.joints.map(|j| j.viscous),

@@ -1,0 +1,120 @@
+//! What is wrong with a set of calibration logs, before any detection runs: how each joint's
+//! logged torque relates to the model's (slope, sign, correlation, delay), said in plain
+//! sentences with the number, for `tauwatch check` and `calibrate`.
+
+use observer_core::{JointStateOptions, JointStates, ObserverOptions, SampleRole};
+use robots::torque_fit::{JointTorqueFit, TorqueFit};
+
+use super::calibration::{role_at, PUSH_GUARD_S};
+use super::{CalibrationSetup, WorkflowError};
+use crate::log::{Label, Sample};
+use filters::paper::ObserverError;
+
+/// Longest torque delay looked for, s.
+pub const MAX_TORQUE_DELAY: f64 = 0.2;
+
+/// A correlation above this says the logged torque follows the model's.
+const FOLLOWS: f64 = 0.8;
+
+/// The diagnosis of one set of logs.
+#[derive(Clone, Debug)]
+pub struct Diagnosis<const N: usize> {
+    /// Per joint, the logged torque against the model's.
+    pub joints: [JointTorqueFit; N],
+    /// The channel's delay (s) and how much of the unexplained torque it leaves (ratio).
+    pub common_delay: Option<(f64, f64)>,
+}
+
+impl<const N: usize> Diagnosis<N> {
+    /// The delay of the torque channel after the state, s, when it explains the torque
+    /// clearly better than no delay (what is left unexplained falls below 90 %).
+    pub fn torque_delay(&self) -> Option<f64> {
+        self.common_delay
+            .filter(|(d, ratio)| *d > 0.0 && *ratio < 0.9)
+            .map(|(d, _)| d)
+    }
+
+    /// One plain sentence per problem found, with its number.
+    pub fn sentences(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, j) in self.joints.iter().enumerate() {
+            let n = i + 1;
+            if !j.slope.is_finite() || j.rows == 0 {
+                out.push(format!(
+                    "joint {n}: never moved long enough in the collision-free samples to be checked"
+                ));
+                continue;
+            }
+            if j.correlation.abs() < 0.5 {
+                continue; // too little torque on this joint to say anything
+            }
+            if j.slope < 0.0 {
+                out.push(format!(
+                    "joint {n}: the torque follows {:.2} × the model's (correlation {:.2}); its sign or constant is probably wrong",
+                    j.slope, j.correlation
+                ));
+            } else if (j.slope - 1.0).abs() > 0.15 && j.correlation.abs() >= FOLLOWS {
+                out.push(format!(
+                    "joint {n}: the torque follows {:.2} × the model's (correlation {:.2}); its constant, or the model's inertia seen by this joint, is off",
+                    j.slope, j.correlation
+                ));
+            }
+        }
+        if let (Some(d), Some((_, ratio))) = (self.torque_delay(), self.common_delay) {
+            out.push(format!(
+                "the torque lags the state by {:.0} ms: lined up, the model leaves {:.0} % of the torque it left unexplained; set [input] torque_delay = {d:.3} (calibrate --identify-torque-delay)",
+                1e3 * d,
+                100.0 * ratio
+            ));
+        }
+        out
+    }
+}
+
+/// Replays the logs through the setup's observers and fits each joint's logged torque
+/// against the model's over the collision-free samples of moving joints.
+///
+/// # Errors
+/// [`WorkflowError::Observer`] for an invalid period.
+pub fn diagnose<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    states: JointStateOptions<f64>,
+) -> Result<Diagnosis<N>, WorkflowError> {
+    let dt = setup.dt;
+    let lp = filters::LowPass1::from_cutoff_hz(filters::paper::LPOB_CUTOFF_HZ, dt)
+        .map_err(ObserverError::from)?;
+    let method = ObserverOptions::<f64, N>::new(dt).discretization;
+    let mut fit =
+        TorqueFit::<_, 1, N>::new(lp, dt, method, MAX_TORQUE_DELAY).map_err(ObserverError::from)?;
+    for (log, labels) in logs {
+        let mut m = setup.residuals()?;
+        fit.start_log();
+        let mut js = JointStates::<f64, N>::new(states);
+        m.step_block(log, |s, out| {
+            js.step(s.t, &s.qd);
+            let free = out.fault.is_none()
+                && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
+            let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
+            fit.add(&s.tau, &out.lpob, &rows);
+        });
+    }
+    Ok(Diagnosis {
+        joints: fit.finish(),
+        common_delay: fit.common_delay(FOLLOWS),
+    })
+}
+
+/// The log with the torque moved earlier by `delay` s (whole samples): the torque logged at
+/// t + delay goes with the state at t; the last samples, whose torque was never logged, are
+/// dropped.
+pub fn with_torque_delay<const N: usize>(log: &[Sample<N>], delay: f64, dt: f64) -> Vec<Sample<N>> {
+    let k = (delay / dt).round() as usize;
+    log.iter()
+        .zip(log.iter().skip(k))
+        .map(|(s, later)| Sample {
+            tau: later.tau,
+            ..*s
+        })
+        .collect()
+}
