@@ -370,7 +370,9 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
     };
     let (_, clean) = say(&free);
     assert!(
-        !clean.iter().any(|l| l.contains("sign") || l.contains("lags")),
+        !clean
+            .iter()
+            .any(|l| l.contains("sign") || l.contains("lags")),
         "{clean:?}"
     );
     let flipped = with_torque_gain(
