@@ -132,6 +132,30 @@ fn scale(k: usize, mass: f64) -> f64 {
     }
 }
 
+/// `count` observers of the filter discretized as the monitor's (model terms by `method`, the
+/// torque held), started in the steady state: the units of a fit.
+///
+/// # Errors
+/// [`ConfigError`] for an unstable filter or a bad period.
+pub fn unit_observers<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize>(
+    filter: F,
+    dt: f64,
+    method: Discretization<f64>,
+    count: usize,
+) -> Result<Vec<ResidualFilter<f64, F, O, N>>, ConfigError> {
+    (0..count)
+        .map(|_| {
+            ResidualFilter::new(
+                filter,
+                dt,
+                method,
+                Discretization::ZeroOrderHold,
+                ObserverStart::SteadyState,
+            )
+        })
+        .collect()
+}
+
 /// Accumulates the normal equations of the fit, sample by sample.
 #[derive(Clone, Debug)]
 pub struct InertialFit<F, const O: usize, const N: usize> {
@@ -262,16 +286,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 expected: "a finite velocity > 0 (rad/s)",
             });
         }
-        let mut filters = Vec::with_capacity(2 * N);
-        for _ in 0..2 * N {
-            filters.push(ResidualFilter::new(
-                filter,
-                dt,
-                method,
-                Discretization::ZeroOrderHold,
-                ObserverStart::SteadyState,
-            )?);
-        }
+        let filters = unit_observers(filter, dt, method, 2 * N)?;
         let p = self.columns() + 2 * N;
         self.ata = DMatrix::zeros(p, p);
         self.atb = DVector::zeros(p);
@@ -292,17 +307,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         dt: f64,
         method: Discretization<f64>,
     ) -> Result<Self, ConfigError> {
-        let mut filters = Vec::with_capacity(N);
-        for _ in 0..N {
-            filters.push(ResidualFilter::new(
-                filter,
-                dt,
-                method,
-                Discretization::ZeroOrderHold,
-                ObserverStart::SteadyState,
-            )?);
-        }
-        self.gain = Some(filters);
+        self.gain = Some(unit_observers(filter, dt, method, N)?);
         let p = self.columns();
         self.ata = DMatrix::zeros(p, p);
         self.atb = DVector::zeros(p);

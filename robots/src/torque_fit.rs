@@ -7,8 +7,10 @@
 
 use nalgebra::SVector;
 use observer_core::{
-    ConfigError, ConvolutionFilter, Discretization, ObserverStart, ObserverTerms, ResidualFilter,
+    ConfigError, ConvolutionFilter, Discretization, ObserverTerms, ResidualFilter,
 };
+
+use crate::inertial_id::unit_observers;
 
 /// What one joint's torques say.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,16 +65,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Torque
                 expected: "a finite delay ≥ 0 (s)",
             });
         }
-        let mut filters = Vec::with_capacity(N);
-        for _ in 0..N {
-            filters.push(ResidualFilter::new(
-                filter,
-                dt,
-                method,
-                Discretization::ZeroOrderHold,
-                ObserverStart::SteadyState,
-            )?);
-        }
+        let filters = unit_observers(filter, dt, method, N)?;
         let lags = (max_delay / dt).round() as usize + 1;
         Ok(Self {
             filters,

@@ -31,6 +31,32 @@ pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
     SampleRole::CollisionFree
 }
 
+/// Replays `log` through the setup's observers and hands each sample to `f` with its LPOB
+/// residual and which joints' rows a fit may use: collision-free (outside the labelled pushes
+/// and their decay, no input fault) and moving for longer than the transition hold (a joint at
+/// rest is held by static friction with any torque up to its breakaway value).
+///
+/// # Errors
+/// [`WorkflowError::Observer`] for an invalid period.
+pub fn each_free_moving<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    log: &[Sample<N>],
+    labels: &[Label],
+    states: JointStateOptions<f64>,
+    mut f: impl FnMut(&Sample<N>, &nalgebra::SVector<f64, N>, &[bool; N]),
+) -> Result<(), WorkflowError> {
+    let mut m = setup.residuals()?;
+    let mut js = JointStates::<f64, N>::new(states);
+    m.step_block(log, |s, out| {
+        js.step(s.t, &s.qd);
+        let free =
+            out.fault.is_none() && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
+        let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
+        f(s, &out.lpob, &rows);
+    });
+    Ok(())
+}
+
 /// The outcome of [`calibrate`].
 #[derive(Clone, Debug)]
 pub struct Calibrated<const N: usize> {
@@ -78,16 +104,10 @@ pub fn fit_inertial<const N: usize>(
             .map_err(ObserverError::from)?;
     }
     for (log, labels) in logs {
-        let mut m = setup.residuals()?;
         fit.start_log();
-        let mut js = JointStates::<f64, N>::new(states);
-        m.step_block(log, |s, out| {
-            js.step(s.t, &s.qd);
-            let free = out.fault.is_none()
-                && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
-            let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
-            fit.add(&s.q, &s.qd, &s.tau, &out.lpob, &rows);
-        });
+        each_free_moving(setup, log, labels, states, |s, lpob, rows| {
+            fit.add(&s.q, &s.qd, &s.tau, lpob, rows)
+        })?;
     }
     Ok(fit.solve())
 }

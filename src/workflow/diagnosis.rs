@@ -2,10 +2,10 @@
 //! logged torque relates to the model's (slope, sign, correlation, delay), said in plain
 //! sentences with the number, for `tauwatch check` and `calibrate`.
 
-use observer_core::{JointStateOptions, JointStates, ObserverOptions, SampleRole};
+use observer_core::{JointStateOptions, ObserverOptions};
 use robots::torque_fit::{JointTorqueFit, TorqueFit};
 
-use super::calibration::{role_at, PUSH_GUARD_S};
+use super::calibration::each_free_moving;
 use super::{CalibrationSetup, WorkflowError};
 use crate::log::{Label, Sample};
 use filters::paper::ObserverError;
@@ -88,16 +88,10 @@ pub fn diagnose<const N: usize>(
     let mut fit =
         TorqueFit::<_, 1, N>::new(lp, dt, method, MAX_TORQUE_DELAY).map_err(ObserverError::from)?;
     for (log, labels) in logs {
-        let mut m = setup.residuals()?;
         fit.start_log();
-        let mut js = JointStates::<f64, N>::new(states);
-        m.step_block(log, |s, out| {
-            js.step(s.t, &s.qd);
-            let free = out.fault.is_none()
-                && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
-            let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
-            fit.add(&s.tau, &out.lpob, &rows);
-        });
+        each_free_moving(setup, log, labels, states, |s, lpob, rows| {
+            fit.add(&s.tau, lpob, rows)
+        })?;
     }
     Ok(Diagnosis {
         joints: fit.finish(),
