@@ -187,3 +187,72 @@ fn rtde_and_velocity_free_logs_are_read() {
     assert!(got.iter().any(|(_, e)| e.kind == EpisodeKind::Collision
         && (e.t_detect - reference[0].1.t_detect).abs() < 5e-3));
 }
+
+/// Issue 16, item 6: logs at 100 Hz work end to end. The friction session's logs decimated to
+/// every 10th row (a 100 Hz logger of a 1 kHz controller, as the reallike
+/// `heavy_friction_100hz` session), no sweeps: `calibrate` identifies the friction from the
+/// ordinary motion and the detector runs at 0.01 s; `observe` finds both collisions of the test
+/// logs (the contacts too, all with no false alarm), their delay within 25 ms (2.5 periods).
+#[test]
+fn logs_at_100_hz_work_end_to_end() {
+    let dir = session("friction");
+    let tmp = tempfile::tempdir().unwrap();
+    let decimate = |name: &str| -> std::path::PathBuf {
+        let log = tauwatch::log::read_log::<6>(&dir.join(format!("{name}.csv.gz"))).unwrap();
+        let mut text = String::from(
+            "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6\n",
+        );
+        for s in log.iter().step_by(10) {
+            let mut row = vec![format!("{:.3}", s.t)];
+            for v in [&s.q, &s.qd, &s.tau] {
+                row.extend(v.iter().map(|x| format!("{x}")));
+            }
+            text.push_str(&row.join(","));
+            text.push('\n');
+        }
+        let p = tmp.path().join(format!("{name}.csv"));
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let detector = tmp.path().join("detector.toml");
+    let (free, push) = (decimate("calib_free"), decimate("calib_push"));
+    let labels = dir.join("calib_push.labels.csv");
+    let (code, out, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "--push",
+        s(&push),
+        "--labels",
+        s(&labels),
+        "-o",
+        s(&detector),
+    ]);
+    println!("{out}{err}");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("100 samples per second"), "{out}");
+    assert!(
+        out.contains("friction identified from the collision-free motion"),
+        "{out}"
+    );
+    let cfg = tauwatch::settings::DetectorFile::read(&detector).unwrap();
+    assert_eq!(cfg.dt, 0.01);
+    let mut score = Score::default();
+    for name in ["test_00", "test_01", "test_02", "test_03"] {
+        let log = decimate(name);
+        let (code, out, err) = run(&["observe", "--config", s(&detector), "--json", s(&log)]);
+        assert_eq!(code, 0, "{err}");
+        let eps: Vec<Episode<f64, 6>> = episodes(&out).into_iter().map(|(_, e)| e).collect();
+        score.add(name, &read_truth(&dir.join(format!("{name}.json"))), &eps);
+    }
+    println!("{TABLE_HEADER}\n{}", score.row("friction at 100 Hz"));
+    for p in &score.problems {
+        println!("  {p}");
+    }
+    assert_eq!(score.collisions_found, score.collisions);
+    assert_eq!(score.false_alarms, 0);
+    let delay = score.max_delay_ms();
+    assert!(delay.is_finite() && delay <= 25.0, "{delay} ms");
+}

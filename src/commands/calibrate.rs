@@ -138,26 +138,40 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     for (p, faults, n) in &repairs {
         say!("  {}: {n} samples, {faults}", p.display());
     }
-    let diagnosis = {
-        let refs: Vec<(&[Sample<6>], &[Label])> = logs
-            .iter()
-            .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
-            .collect();
-        diagnose(
-            &CalibrationSetup::new(base, friction, dt),
-            &refs,
-            CalibrationOptions::default().joint_states,
-        )?
-    };
-    let sentences = diagnosis.sentences();
-    if sentences.is_empty() {
-        say!("torque channel: every joint's torque follows the model's, without delay");
-    }
+    let states = CalibrationOptions::default().joint_states;
+    let refs: Vec<(&[Sample<6>], &[Label])> = logs
+        .iter()
+        .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
+        .collect();
+    // The torque channel against the URDF's model: a constant or sign shows here, before a
+    // model correction could absorb part of it.
+    let before = diagnose(&CalibrationSetup::new(base, friction, dt), &refs, states)?;
+    let sentences = before.torque_sentences();
     for line in &sentences {
         say!("  {line}");
     }
+    let mut setup = CalibrationSetup::new(base, friction, dt);
+    if args.friction.is_none() {
+        setup = setup.identifying_friction();
+    }
+    if args.identify_torque_gain {
+        setup = setup.identifying_torque_gain();
+    }
+    if args.identify_payload {
+        setup = setup.identifying_payload();
+    }
+    let first = calibrate(&setup, &refs, CalibrationOptions::default())?;
+    // The delay against the URDF's model: a model corrected on the late torque would absorb
+    // the lag (as would friction fitted on it).
+    let delay_sentence = before.delay_sentence();
+    if sentences.is_empty() && delay_sentence.is_none() {
+        say!("torque channel: every joint's torque follows the model's, without delay");
+    }
+    if let Some(line) = &delay_sentence {
+        say!("  {line}");
+    }
     let delay = if args.identify_torque_delay {
-        diagnosis.torque_delay()
+        before.torque_delay()
     } else {
         None
     };
@@ -174,17 +188,10 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         .iter()
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
         .collect();
-    let mut setup = CalibrationSetup::new(base, friction, dt);
-    if args.friction.is_none() {
-        setup = setup.identifying_friction();
-    }
-    if args.identify_torque_gain {
-        setup = setup.identifying_torque_gain();
-    }
-    if args.identify_payload {
-        setup = setup.identifying_payload();
-    }
-    let cal = calibrate(&setup, &refs, CalibrationOptions::default())?;
+    let cal = match delay {
+        Some(_) => calibrate(&setup, &refs, CalibrationOptions::default())?,
+        None => first,
+    };
     let startup = if args.startup {
         let free: Vec<&[Sample<6>]> = logs
             .iter()

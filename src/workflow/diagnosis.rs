@@ -13,6 +13,13 @@ use filters::paper::ObserverError;
 /// Longest torque delay looked for, s.
 pub const MAX_TORQUE_DELAY: f64 = 0.2;
 
+/// A delay is reported when, lined up by it, the model leaves less than this share of the
+/// torque it left unexplained. Measured: 0.76 for the reallike `sensor_delay` session (61 ms
+/// late), 0.83 and 0.92 for unmodelled friction that only looks like a lag (the friction
+/// session at 100 Hz, `heavy_friction_100hz`), 0.67 for a pure 50 ms delay, ≈ 1 for logs on
+/// time. Friction and a lag trade against each other in the fit, so the margin is small.
+pub const DELAY_EVIDENCE: f64 = 0.8;
+
 /// A correlation above this says the logged torque follows the model's.
 const FOLLOWS: f64 = 0.8;
 
@@ -27,15 +34,22 @@ pub struct Diagnosis<const N: usize> {
 
 impl<const N: usize> Diagnosis<N> {
     /// The delay of the torque channel after the state, s, when it explains the torque
-    /// clearly better than no delay (what is left unexplained falls below 90 %).
+    /// clearly better than no delay: what is left unexplained falls below [`DELAY_EVIDENCE`].
     pub fn torque_delay(&self) -> Option<f64> {
         self.common_delay
-            .filter(|(d, ratio)| *d > 0.0 && *ratio < 0.9)
+            .filter(|(d, ratio)| *d > 0.0 && *ratio < DELAY_EVIDENCE)
             .map(|(d, _)| d)
     }
 
     /// One plain sentence per problem found, with its number.
     pub fn sentences(&self) -> Vec<String> {
+        let mut out = self.torque_sentences();
+        out.extend(self.delay_sentence());
+        out
+    }
+
+    /// The sentences of the torque channel's gain and sign, joint by joint.
+    pub fn torque_sentences(&self) -> Vec<String> {
         let mut out = Vec::new();
         for (i, j) in self.joints.iter().enumerate() {
             let n = i + 1;
@@ -60,14 +74,21 @@ impl<const N: usize> Diagnosis<N> {
                 ));
             }
         }
-        if let (Some(d), Some((_, ratio))) = (self.torque_delay(), self.common_delay) {
-            out.push(format!(
+        out
+    }
+
+    /// The sentence of the torque channel's delay, if it has one.
+    pub fn delay_sentence(&self) -> Option<String> {
+        let (Some(d), Some((_, ratio))) = (self.torque_delay(), self.common_delay) else {
+            return None;
+        };
+        {
+            Some(format!(
                 "the torque lags the state by {:.0} ms: lined up, the model leaves {:.0} % of the torque it left unexplained; set [input] torque_delay = {d:.3} (calibrate --identify-torque-delay)",
                 1e3 * d,
                 100.0 * ratio
-            ));
+            ))
         }
-        out
     }
 }
 

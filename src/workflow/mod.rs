@@ -18,7 +18,7 @@ pub use calibration::{
     calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
     PUSH_GUARD_S,
 };
-pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, MAX_TORQUE_DELAY};
+pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
