@@ -305,3 +305,89 @@ fn observe_reports_a_gap_in_text_and_json() {
         (0.999, 1.2, 200, false)
     );
 }
+
+/// Issue 16, item 6: a controller's own units and conventions. The clean log written in
+/// degrees and degrees per second, joint 2 counted the other way and joint 3 from another zero
+/// (`q_log = −q` and `q_log = q − 0.3 rad`, in degrees) is read back with `angle_unit = deg`,
+/// `q_sign` and `q_offset` as the SI log (1e-9 rad, 1e-9 rad/s: the degrees are printed with
+/// 12 significant digits); and `observe --angle-unit deg --q-sign … --q-offset …` on it gives
+/// the episodes of the SI log.
+#[test]
+fn degrees_signs_and_offsets_are_read_as_the_model_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    // clean/test_00: a collision on link 2 at 3.64 s.
+    let clean = read_log::<6>(&session("clean").join("test_00.csv.gz")).unwrap();
+    let sign = [1.0, -1.0, 1.0, 1.0, 1.0, 1.0];
+    let offset = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0];
+    let deg = 180.0 / std::f64::consts::PI;
+    let lines: Vec<String> = clean
+        .iter()
+        .map(|s| {
+            let mut row = vec![format!("{}", s.t)];
+            row.extend((0..6).map(|j| format!("{:.12e}", sign[j] * (s.q[j] - offset[j]) * deg)));
+            row.extend((0..6).map(|j| format!("{:.12e}", sign[j] * s.qd[j] * deg)));
+            row.extend(s.tau.iter().map(|x| format!("{x}")));
+            row.join(",")
+        })
+        .collect();
+    let path = write(tmp.path(), "deg.csv", &lines);
+    let map = ColumnMap {
+        angle_unit: tauwatch::log::AngleUnit::Deg,
+        q_sign: nalgebra::SVector::from(sign),
+        q_offset: nalgebra::SVector::from(offset),
+        ..ColumnMap::csv()
+    };
+    let got: Vec<_> = LogReader::<6>::open(&path, &map)
+        .unwrap()
+        .map(|s| s.unwrap())
+        .collect();
+    assert_eq!(got.len(), clean.len());
+    for (g, w) in got.iter().zip(&clean) {
+        assert!(
+            (g.q - w.q).amax() < 1e-9 && (g.qd - w.qd).amax() < 1e-9,
+            "{}",
+            g.t
+        );
+        assert_eq!(g.tau, w.tau);
+    }
+    let si = write(
+        tmp.path(),
+        "si.csv",
+        &clean.iter().map(line).collect::<Vec<_>>(),
+    );
+    let observe = |extra: &[&str], log: &Path| {
+        let mut args = vec![
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "3",
+            "--impact-threshold",
+            "3",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        args.push(log.to_str().unwrap());
+        let (code, out, err) = common::cli::run(&args);
+        assert_eq!(code, 0, "{err}");
+        let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
+        doc.events
+            .into_iter()
+            .map(|e| (e.episode.kind, e.episode.link, e.episode.t_detect))
+            .collect::<Vec<_>>()
+    };
+    let want = observe(&[], &si);
+    let got = observe(
+        &[
+            "--angle-unit",
+            "deg",
+            "--q-sign",
+            "1,-1,1,1,1,1",
+            "--q-offset",
+            "0,0,0.3,0,0,0",
+        ],
+        &path,
+    );
+    assert!(!want.is_empty(), "the SI log has episodes to compare");
+    assert_eq!(got, want);
+}

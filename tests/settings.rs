@@ -42,6 +42,9 @@ fn full_detector() -> DetectorFile {
     input.resample = Some(1e-3);
     input.reorder_window = Some(2048);
     input.torque_delay = Some(0.062);
+    input.angle_unit = Some(tauwatch::log::AngleUnit::Deg);
+    input.q_sign = Some(SVector::from([1.0, -1.0, 1.0, 1.0, 1.0, 1.0]));
+    input.q_offset = Some(SVector::from([0.0, 0.1, 0.0, 0.0, 0.0, 0.0]));
     input.torque_gain = Some(SVector::from([1.0, 1.0, -0.9, 1.0, 1.1, 1.0]));
     DetectorFile {
         dt: 1e-3,

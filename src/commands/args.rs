@@ -56,6 +56,23 @@ pub struct InputArgs {
     /// q, q̇ and τ; without it an irregular log is rejected).
     #[arg(long, value_name = "SECONDS")]
     pub resample: Option<f64>,
+    /// The unit of q and q̇ in the logs: rad (default) or deg.
+    #[arg(long, value_name = "rad|deg", value_parser = parse_angle_unit)]
+    pub angle_unit: Option<tauwatch::log::AngleUnit>,
+    /// Per joint, 1 or -1: the log's joint direction against the model's, comma separated.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub q_sign: Option<Vec<f64>>,
+    /// Per joint, rad: the model's q at the log's zero (q = sign·unit·q_log + offset).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub q_offset: Option<Vec<f64>>,
+}
+
+fn parse_angle_unit(s: &str) -> Result<tauwatch::log::AngleUnit, String> {
+    match s {
+        "rad" => Ok(tauwatch::log::AngleUnit::Rad),
+        "deg" => Ok(tauwatch::log::AngleUnit::Deg),
+        _ => Err(format!("`{s}`: expected rad or deg")),
+    }
 }
 
 impl InputArgs {
@@ -86,10 +103,28 @@ impl InputArgs {
         if self.resample.is_some() {
             s.resample = self.resample;
         }
+        if self.angle_unit.is_some() {
+            s.angle_unit = self.angle_unit;
+        }
+        if let Some(v) = six(&self.q_sign) {
+            s.q_sign = Some(v);
+        }
+        if let Some(v) = six(&self.q_offset) {
+            s.q_offset = Some(v);
+        }
         s
     }
 
     pub fn column_map(&self, base: Option<&InputSection>) -> CliResult<ColumnMap<6>> {
+        for (name, v) in [("--q-sign", &self.q_sign), ("--q-offset", &self.q_offset)] {
+            if let Some(v) = v {
+                if v.len() != 6 {
+                    return Err(CliError(format!(
+                        "{name}: expected 6 numbers separated by commas, got {v:?}"
+                    )));
+                }
+            }
+        }
         for (name, v) in [
             ("--gear-ratio", &self.gear_ratio),
             ("--torque-constant", &self.torque_constant),

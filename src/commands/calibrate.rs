@@ -240,7 +240,10 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             (section.format != LogFormat::Csv
                 || section.resample.is_some()
                 || section.torque_gain.is_some()
-                || section.torque_delay.is_some())
+                || section.torque_delay.is_some()
+                || section.angle_unit.is_some()
+                || section.q_sign.is_some()
+                || section.q_offset.is_some())
             .then_some(section)
         },
         calibration: Some(CalibrationSection {

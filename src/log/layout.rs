@@ -4,6 +4,27 @@
 use nalgebra::SVector;
 use observer_core::MotorModel;
 
+/// The unit of a log's joint angles (q) and angular velocities (q̇).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AngleUnit {
+    /// rad and rad/s (SI, the default).
+    #[default]
+    Rad,
+    /// Degrees and degrees per second (many controllers' own logs).
+    Deg,
+}
+
+impl AngleUnit {
+    /// rad per unit.
+    pub fn to_rad(self) -> f64 {
+        match self {
+            AngleUnit::Rad => 1.0,
+            AngleUnit::Deg => core::f64::consts::PI / 180.0,
+        }
+    }
+}
+
 /// What the effort columns of an `N`-joint log hold.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Effort<const N: usize> {
@@ -52,6 +73,12 @@ pub struct ColumnMap<const N: usize> {
     /// The torque channel's delay after the state, s: the torque logged at t + delay goes with
     /// the state at t (a late torque sensor; `check` finds it).
     pub torque_delay: f64,
+    /// The unit of q and q̇.
+    pub angle_unit: AngleUnit,
+    /// Per joint, ±1: the log's joint direction against the model's (applied to q and q̇).
+    pub q_sign: SVector<f64, N>,
+    /// Per joint, the model's q at the log's zero, rad: q = sign·unit·q_log + offset.
+    pub q_offset: SVector<f64, N>,
 }
 
 /// The longest gap between logged samples that is filled by interpolation (on the grid, or
@@ -77,6 +104,9 @@ impl<const N: usize> ColumnMap<N> {
             reorder_window: REORDER_WINDOW,
             torque_gain: SVector::repeat(1.0),
             torque_delay: 0.0,
+            angle_unit: AngleUnit::Rad,
+            q_sign: SVector::repeat(1.0),
+            q_offset: SVector::zeros(),
         }
     }
 
@@ -98,6 +128,9 @@ impl<const N: usize> ColumnMap<N> {
             reorder_window: REORDER_WINDOW,
             torque_gain: SVector::repeat(1.0),
             torque_delay: 0.0,
+            angle_unit: AngleUnit::Rad,
+            q_sign: SVector::repeat(1.0),
+            q_offset: SVector::zeros(),
         }
     }
 }

@@ -36,6 +36,9 @@ pub(super) struct Rows<const N: usize> {
     cols: [[usize; N]; 3],
     has_qd: bool,
     torque_gain: SVector<f64, N>,
+    /// q = q_gain·q_log + q_offset, q̇ = q_gain·q̇_log (unit and sign).
+    q_gain: SVector<f64, N>,
+    q_offset: SVector<f64, N>,
 }
 
 impl<const N: usize> Rows<N> {
@@ -164,6 +167,8 @@ impl<const N: usize> Rows<N> {
             cols,
             has_qd: map.qd.is_some(),
             torque_gain: effort_gain.component_mul(&map.torque_gain),
+            q_gain: map.q_sign * map.angle_unit.to_rad(),
+            q_offset: map.q_offset,
         })
     }
 
@@ -223,8 +228,8 @@ impl<const N: usize> Rows<N> {
         }
         Ok(Some(Raw {
             t,
-            q: v[0],
-            qd: self.has_qd.then_some(v[1]),
+            q: v[0].component_mul(&self.q_gain) + self.q_offset,
+            qd: self.has_qd.then(|| v[1].component_mul(&self.q_gain)),
             tau: v[2].component_mul(&self.torque_gain),
             offset,
             segment_start: false,

@@ -70,6 +70,23 @@ pub struct InputSection {
     /// The torque channel's delay after the state, s (a late torque sensor).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_delay: Option<f64>,
+    /// The unit of q and q̇: `rad` (default) or `deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle_unit: Option<crate::log::AngleUnit>,
+    /// Per joint, ±1: the log's joint direction against the model's.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "observer_core::serde_array::vector::option"
+    )]
+    pub q_sign: Option<nalgebra::SVector<f64, 6>>,
+    /// Per joint, the model's q at the log's zero, rad.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "observer_core::serde_array::vector::option"
+    )]
+    pub q_offset: Option<nalgebra::SVector<f64, 6>>,
 }
 
 impl InputSection {
@@ -90,6 +107,9 @@ impl InputSection {
             reorder_window: None,
             torque_gain: None,
             torque_delay: None,
+            angle_unit: None,
+            q_sign: None,
+            q_offset: None,
         }
     }
 
@@ -149,6 +169,9 @@ impl InputSection {
                     reorder_window: crate::log::REORDER_WINDOW,
                     torque_gain: nalgebra::SVector::repeat(1.0),
                     torque_delay: 0.0,
+                    angle_unit: crate::log::AngleUnit::Rad,
+                    q_sign: nalgebra::SVector::repeat(1.0),
+                    q_offset: nalgebra::SVector::zeros(),
                 }
             }
         };
@@ -170,6 +193,28 @@ impl InputSection {
                 ));
             }
             map.torque_gain = k;
+        }
+        if let Some(u) = self.angle_unit {
+            map.angle_unit = u;
+        }
+        if let Some(sg) = self.q_sign {
+            if let Some((j, x)) = sg.iter().enumerate().find(|(_, x)| x.abs() != 1.0) {
+                return Err(format!("q_sign[{}] = {x}: expected 1 or -1", j + 1));
+            }
+            map.q_sign = sg;
+        }
+        if let Some(o) = self.q_offset {
+            if let Some((j, x)) = o
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !(x.is_finite() && x.abs() <= 100.0))
+            {
+                return Err(format!(
+                    "q_offset[{}] = {x}: expected a finite offset within ±100 rad",
+                    j + 1
+                ));
+            }
+            map.q_offset = o;
         }
         if let Some(d) = self.torque_delay {
             if !(d.is_finite() && (0.0..=1.0).contains(&d)) {
