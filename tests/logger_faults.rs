@@ -391,3 +391,50 @@ fn degrees_signs_and_offsets_are_read_as_the_model_counts() {
     assert!(!want.is_empty(), "the SI log has episodes to compare");
     assert_eq!(got, want);
 }
+
+/// Issue 16, item 6: a whitespace-separated file without a header (a controller's own text
+/// log: fields aligned with runs of spaces and tabs, columns by number). With
+/// `delimiter = "blanks"`, `header = false` and patterns `{j+1}` (q1 in column 2), it reads as
+/// the clean CSV (`==`: the same numbers printed), and an error names the file's own line.
+#[test]
+fn blank_separated_files_without_a_header_are_read_by_column_number() {
+    let tmp = tempfile::tempdir().unwrap();
+    let clean = clean_rows(500);
+    let mut text = String::new();
+    for (k, s) in clean.iter().enumerate() {
+        let mut cells = vec![format!("{}", s.t)];
+        for v in [&s.q, &s.qd, &s.tau] {
+            cells.extend(v.iter().map(|x| format!("{x}")));
+        }
+        // Leading blanks, runs of spaces and a tab, trailing blanks.
+        let sep = if k % 2 == 0 { "   " } else { " \t " };
+        text.push_str(&format!("  {}  \n", cells.join(sep)));
+    }
+    let p = tmp.path().join("controller.txt");
+    std::fs::write(&p, &text).unwrap();
+    let map = ColumnMap::<6> {
+        blank_separated: true,
+        header: false,
+        time: "1".into(),
+        q: "{j+1}".into(),
+        qd: Some("{j+7}".into()),
+        effort: tauwatch::log::Effort::Torque("{j+13}".into()),
+        strict: true,
+        ..ColumnMap::csv()
+    };
+    let got: Vec<_> = LogReader::<6>::open(&p, &map)
+        .unwrap()
+        .map(|s| s.unwrap())
+        .collect();
+    assert_eq!(got, clean);
+    // A bad cell on the file's line 301 is reported there.
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[300] = lines[300].replacen(&format!("{}", clean[300].q[2]), "x", 1);
+    std::fs::write(&p, lines.join("\n")).unwrap();
+    let r: Result<Vec<_>, _> = LogReader::<6>::open(&p, &map).unwrap().collect();
+    let e = r.unwrap_err().to_string();
+    assert!(
+        e.contains("controller.txt") && e.contains("line 301") && e.contains("`4`"),
+        "{e}"
+    );
+}

@@ -29,6 +29,7 @@ fn full_detector() -> DetectorFile {
     let mut input = InputSection::csv();
     input.format = LogFormat::Custom;
     input.delimiter = Some("space".into());
+    input.header = Some(true);
     input.time = Some("time".into());
     input.time_scale = Some(1e-3);
     input.q = Some("q_{i}".into());

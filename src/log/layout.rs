@@ -44,6 +44,11 @@ pub enum Effort<const N: usize> {
 pub struct ColumnMap<const N: usize> {
     /// Field delimiter.
     pub delimiter: u8,
+    /// Fields are separated by runs of blanks (spaces, tabs), not by `delimiter`.
+    pub blank_separated: bool,
+    /// The first line names the columns; without a header, the columns are named by their
+    /// 1-based numbers ("1", "2", …) and the first line is data.
+    pub header: bool,
     /// The time column.
     pub time: String,
     /// Multiplies the time column to give seconds (1 for s, 1e-3 for ms).
@@ -93,6 +98,8 @@ impl<const N: usize> ColumnMap<N> {
     pub fn csv() -> Self {
         Self {
             delimiter: b',',
+            blank_separated: false,
+            header: true,
             time: "t".into(),
             time_scale: 1.0,
             q: "q{j}".into(),
@@ -114,6 +121,8 @@ impl<const N: usize> ColumnMap<N> {
     pub fn rtde(motor: MotorModel<f64, N>) -> Self {
         Self {
             delimiter: b' ',
+            blank_separated: false,
+            header: true,
             time: "timestamp".into(),
             time_scale: 1.0,
             q: "actual_q_{i}".into(),
@@ -135,8 +144,35 @@ impl<const N: usize> ColumnMap<N> {
     }
 }
 
+/// The column of `joint` (0-based) for a pattern: `{j}` is the 1-based joint, `{i}` the
+/// 0-based one, and `{j+K}` / `{i+K}` add K (columns by number in a log without a header:
+/// `q = "{j+1}"` puts q1 in column 2).
 pub(super) fn column_name(pattern: &str, joint: usize) -> String {
-    pattern
-        .replace("{j}", &(joint + 1).to_string())
-        .replace("{i}", &joint.to_string())
+    let mut out = String::with_capacity(pattern.len());
+    let mut rest = pattern;
+    while let Some(open) = rest.find('{') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        let Some(close) = after.find('}') else {
+            out.push_str(&rest[open..]);
+            return out;
+        };
+        let inner = &after[..close];
+        let (var, add) = match inner.split_once('+') {
+            Some((v, k)) => (v.trim(), k.trim().parse::<usize>().ok()),
+            None => (inner.trim(), Some(0)),
+        };
+        match (var, add) {
+            ("j", Some(k)) => out.push_str(&(joint + 1 + k).to_string()),
+            ("i", Some(k)) => out.push_str(&(joint + k).to_string()),
+            _ => {
+                out.push('{');
+                out.push_str(inner);
+                out.push('}');
+            }
+        }
+        rest = &after[close + 1..];
+    }
+    out.push_str(rest);
+    out
 }

@@ -7,7 +7,7 @@ use nalgebra::SVector;
 
 use super::error::LogError;
 use super::layout::{column_name, ColumnMap, Effort};
-use super::source::{line_at, number, open};
+use super::source::{line_at, number, open, open_blank_separated};
 
 /// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
 #[derive(Clone, Copy)]
@@ -30,6 +30,14 @@ pub(super) struct Raw<const N: usize> {
 pub(super) struct Rows<const N: usize> {
     pub(super) file: PathBuf,
     rdr: simd_csv::ZeroCopyReader<Box<dyn Read + Send>>,
+    layout: RowLayout<N>,
+    /// A log without a header: its first line, parsed, returned first.
+    first: Option<Raw<N>>,
+}
+
+/// Where each quantity is in a row and how it is scaled.
+struct RowLayout<const N: usize> {
+    file: PathBuf,
     header: Vec<String>,
     time_col: usize,
     time_scale: f64,
@@ -54,19 +62,36 @@ impl<const N: usize> Rows<N> {
                 return Err(LogError::ResamplePeriod { file, period });
             }
         }
+        let (source, delimiter) = if map.blank_separated {
+            (open_blank_separated(path)?, b',')
+        } else {
+            (open(path)?, map.delimiter)
+        };
         let mut rdr = simd_csv::ZeroCopyReaderBuilder::new()
             .has_headers(true)
-            .delimiter(map.delimiter)
+            .delimiter(delimiter)
             .buffer_capacity(1 << 16)
             .flexible(false)
-            .from_reader(open(path)?);
+            .from_reader(source);
         let raw_header = rdr.byte_headers().map_err(|e| LogError::Malformed {
             file: file.clone(),
             line: 1,
             message: e.to_string(),
         })?;
-        let mut header = Vec::with_capacity(raw_header.len());
-        for (c, h) in raw_header.iter().enumerate() {
+        // Without a header the first line is data: its cells are kept to parse as the first
+        // row, and the columns are named by number.
+        let first_line: Option<Vec<Vec<u8>>> =
+            (!map.header).then(|| raw_header.iter().map(|c| c.to_vec()).collect());
+        let numbered: Vec<Vec<u8>> = (1..=raw_header.len())
+            .map(|c| c.to_string().into_bytes())
+            .collect();
+        let names: Vec<&[u8]> = if map.header {
+            raw_header.iter().collect()
+        } else {
+            numbered.iter().map(Vec::as_slice).collect()
+        };
+        let mut header = Vec::with_capacity(names.len());
+        for (c, h) in names.into_iter().enumerate() {
             let name = std::str::from_utf8(h.trim_ascii()).map_err(|_| LogError::Malformed {
                 file: file.clone(),
                 line: 1,
@@ -118,9 +143,10 @@ impl<const N: usize> Rows<N> {
             for i in 0..N {
                 cols[k][i] = find(&column_name(p, i))?;
             }
-            // A column for joint N+1 means the log is of a bigger arm.
+            // A column for joint N+1 means the log is of a bigger arm (columns named by
+            // number say nothing of it).
             let extra = column_name(p, N);
-            if header.contains(&extra) {
+            if map.header && header.contains(&extra) {
                 return Err(LogError::ExtraJoint {
                     file,
                     column: extra,
@@ -158,10 +184,9 @@ impl<const N: usize> Rows<N> {
                 });
             }
         }
-        Ok(Self {
+        let layout = RowLayout {
             time_col,
-            file,
-            rdr,
+            file: file.clone(),
             header,
             time_scale: map.time_scale,
             cols,
@@ -169,11 +194,24 @@ impl<const N: usize> Rows<N> {
             torque_gain: effort_gain.component_mul(&map.torque_gain),
             q_gain: map.q_sign * map.angle_unit.to_rad(),
             q_offset: map.q_offset,
+        };
+        let first = match first_line {
+            Some(cells) => Some(layout.parse(|c| cells.get(c).map(Vec::as_slice), 0)?),
+            None => None,
+        };
+        Ok(Self {
+            file,
+            rdr,
+            layout,
+            first,
         })
     }
 
     /// The next row, `None` at the end of the file.
     pub(super) fn next_row(&mut self) -> Result<Option<Raw<N>>, LogError> {
+        if let Some(r) = self.first.take() {
+            return Ok(Some(r));
+        }
         let offset = self.rdr.position();
         let record = match self.rdr.read_byte_record() {
             Ok(Some(r)) => r,
@@ -194,12 +232,23 @@ impl<const N: usize> Rows<N> {
                 });
             }
         };
+        self.layout.parse(|c| record.unquote(c), offset).map(Some)
+    }
+}
+
+impl<const N: usize> RowLayout<N> {
+    /// One row from its cells (`cell(c)` the bytes of column c).
+    fn parse<'a>(
+        &self,
+        cell_bytes: impl Fn(usize) -> Option<&'a [u8]>,
+        offset: u64,
+    ) -> Result<Raw<N>, LogError> {
         // Zero-copy records (SIMD field splitting) and fast-float2: no UTF-8 validation and a
         // correctly rounded parse at a fraction of `str::parse`'s cost (parsing is most of a
         // replay's time).
         let mut bad: Option<usize> = None;
         let mut cell = |c: usize| -> f64 {
-            let v = number(record.unquote(c).unwrap_or(b""));
+            let v = number(cell_bytes(c).unwrap_or(b""));
             if v.is_finite() {
                 v
             } else {
@@ -218,7 +267,7 @@ impl<const N: usize> Rows<N> {
             }
         }
         if let Some(c) = bad {
-            let value = String::from_utf8_lossy(record.unquote(c).unwrap_or(b"")).into_owned();
+            let value = String::from_utf8_lossy(cell_bytes(c).unwrap_or(b"")).into_owned();
             return Err(LogError::BadValue {
                 file: self.file.clone(),
                 line: line_at(&self.file, offset),
@@ -226,7 +275,7 @@ impl<const N: usize> Rows<N> {
                 value,
             });
         }
-        Ok(Some(Raw {
+        Ok(Raw {
             t,
             q: v[0].component_mul(&self.q_gain) + self.q_offset,
             qd: self.has_qd.then(|| v[1].component_mul(&self.q_gain)),
@@ -234,6 +283,6 @@ impl<const N: usize> Rows<N> {
             offset,
             segment_start: false,
             early: false,
-        }))
+        })
     }
 }

@@ -21,6 +21,70 @@ pub(super) fn open(path: &Path) -> Result<Box<dyn Read + Send>, LogError> {
     }
 }
 
+/// Opens a log whose fields are separated by runs of blanks (spaces, tabs): each run becomes
+/// one comma and as many spaces, so the byte offsets (and the lines errors name) are the
+/// file's; blanks at the start or end of a line stay blanks, which the number parser allows.
+pub(super) fn open_blank_separated(path: &Path) -> Result<Box<dyn Read + Send>, LogError> {
+    Ok(Box::new(Blanks {
+        inner: open(path)?,
+        out: std::collections::VecDeque::new(),
+        run: 0,
+        in_line: false,
+        buf: vec![0; 1 << 16],
+    }))
+}
+
+/// The blank-run transform of [`open_blank_separated`].
+struct Blanks<R> {
+    inner: R,
+    out: std::collections::VecDeque<u8>,
+    /// Blanks held since the last field character of the line.
+    run: usize,
+    /// A field character has been seen on this line.
+    in_line: bool,
+    buf: Vec<u8>,
+}
+
+impl<R: Read> Read for Blanks<R> {
+    fn read(&mut self, dst: &mut [u8]) -> std::io::Result<usize> {
+        while self.out.is_empty() {
+            let n = self.inner.read(&mut self.buf)?;
+            if n == 0 {
+                // The end: held blanks stay blanks.
+                self.out.extend(std::iter::repeat_n(b' ', self.run));
+                self.run = 0;
+                break;
+            }
+            for &b in &self.buf[..n] {
+                match b {
+                    b' ' | b'\t' if self.in_line => self.run += 1,
+                    b' ' | b'\t' => self.out.push_back(b' '),
+                    b'\n' | b'\r' => {
+                        self.out.extend(std::iter::repeat_n(b' ', self.run));
+                        self.out.push_back(b);
+                        self.run = 0;
+                        self.in_line = false;
+                    }
+                    _ => {
+                        if self.run > 0 {
+                            self.out.push_back(b',');
+                            self.out.extend(std::iter::repeat_n(b' ', self.run - 1));
+                            self.run = 0;
+                        }
+                        self.out.push_back(b);
+                        self.in_line = true;
+                    }
+                }
+            }
+        }
+        let n = dst.len().min(self.out.len());
+        for (d, b) in dst.iter_mut().zip(self.out.drain(..n)) {
+            *d = b;
+        }
+        Ok(n)
+    }
+}
+
 /// A cell's number, NaN for anything but a number (blanks around it are allowed).
 #[inline(always)]
 pub(super) fn number(text: &[u8]) -> f64 {

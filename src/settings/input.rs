@@ -26,9 +26,14 @@ pub enum LogFormat {
 pub struct InputSection {
     /// The layout.
     pub format: LogFormat,
-    /// Custom layout: delimiter (one character).
+    /// Custom layout: delimiter (one character, `space`, `tab`, or `blanks` for runs of
+    /// spaces and tabs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delimiter: Option<String>,
+    /// Custom layout: `false` when the first line is data (columns named by number: `"1"`,
+    /// `"2"`, …, patterns such as `q = "{j+1}"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub header: Option<bool>,
     /// Custom: time column.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time: Option<String>,
@@ -95,6 +100,7 @@ impl InputSection {
         Self {
             format: LogFormat::Csv,
             delimiter: None,
+            header: None,
             time: None,
             time_scale: None,
             q: None,
@@ -146,18 +152,22 @@ impl InputSection {
                     }
                 };
                 let delim = self.delimiter.clone().unwrap_or_else(|| ",".into());
+                let blank_separated = delim == "blanks";
                 let d = match delim.as_str() {
+                    "blanks" => b',',
                     "space" | " " => b' ',
                     "tab" | "\t" => b'\t',
                     s if s.len() == 1 => s.as_bytes()[0],
                     s => {
                         return Err(format!(
-                            "delimiter `{s}`: expected one character, `space` or `tab`"
+                            "delimiter `{s}`: expected one character, `space`, `tab` or `blanks`"
                         ))
                     }
                 };
                 ColumnMap {
                     delimiter: d,
+                    blank_separated,
+                    header: self.header.unwrap_or(true),
                     time: need(&self.time, "time")?,
                     time_scale: self.time_scale.unwrap_or(1.0),
                     q: need(&self.q, "q")?,
