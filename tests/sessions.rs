@@ -404,3 +404,83 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
     assert!((found - 0.05).abs() <= 0.005, "{found}");
     assert!(s.iter().any(|l| l.contains("lags the state by")), "{s:?}");
 }
+
+/// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'
+/// measurement noise) is calibrated collision-free without a tool; a 3 kg tool is then
+/// mounted 0.15 m out on the flange and the arm runs another collision-free motion. The
+/// detector without the payload raises episodes on it (the tool's gravity torque is far above
+/// the wrist's N1); with the payload declared (`[payload]`, `observe --payload`: the model's last
+/// body gains it) there is no false alarm.
+#[test]
+fn a_declared_payload_needs_no_recalibration() {
+    use robots::inertial::Payload;
+    use robots::simulation::PointToPoint;
+    use tauwatch::scenarios::{simulate, Noise, SimSettings};
+    use tauwatch::workflow::{calibrate, replay, CalibrationSetup};
+    let ur5 = builtin::UR5;
+    let settings = SimSettings::default();
+    let mut rng = Noise::new(7);
+    let motion = |from: [f64; 6], to: [f64; 6]| PointToPoint {
+        from: nalgebra::SVector::from(from),
+        to: nalgebra::SVector::from(to),
+        start: 0.5,
+        duration: 2.0,
+    };
+    let calib = simulate(
+        &ur5,
+        &ur5,
+        motion(
+            [0.0, -1.2, 1.4, -0.5, 1.2, 0.0],
+            [0.8, -0.6, 0.8, -0.9, 1.6, 0.5],
+        ),
+        &[],
+        3.5,
+        &settings,
+        &mut rng,
+    )
+    .unwrap();
+    let setup = CalibrationSetup::new(ur5, tauwatch::workflow::no_friction(), DT);
+    let cal = calibrate(
+        &setup,
+        &[(&calib.log, &[])],
+        observer_core::CalibrationOptions::default(),
+    )
+    .unwrap();
+    let tool = Payload::point(3.0, nalgebra::Vector3::new(0.0, 0.15, 0.0));
+    let with_tool = tool.attach_to(&ur5);
+    let test = simulate(
+        &ur5,
+        &with_tool,
+        motion(
+            [0.3, -1.0, 1.2, -0.7, 1.4, 0.2],
+            [-0.4, -1.4, 1.6, -0.4, 1.0, -0.3],
+        ),
+        &[],
+        3.5,
+        &settings,
+        &mut rng,
+    )
+    .unwrap();
+    let episodes = |model: robots::SerialChain<f64, 6>| {
+        let mut m = setup
+            .with_model(model)
+            .monitor(cal.calibration.supervisor_options())
+            .unwrap();
+        replay(&mut m, &test.log).unwrap().episodes
+    };
+    let without = episodes(cal.model);
+    let declared = episodes(tool.attach_to(&cal.model));
+    println!(
+        "without the payload: {} episode(s); declared: {}",
+        without.len(),
+        declared.len()
+    );
+    for e in &declared {
+        println!("  {e}");
+    }
+    assert!(
+        !without.is_empty(),
+        "the undeclared tool is seen as a force"
+    );
+    assert!(declared.is_empty(), "no false alarm with the tool declared");
+}

@@ -56,6 +56,11 @@ fn full_detector() -> DetectorFile {
         filters: FilterSection::default(),
         friction,
         model: Some(InertialParameters::of_chain(&ur5)),
+        payload: Some(robots::inertial::Payload {
+            mass: 2.5,
+            com: nalgebra::Vector3::new(0.0, 0.13, 0.0),
+            inertia: [0.004, 0.003, 0.004, 0.0, 0.0, 0.0],
+        }),
         supervisor,
         startup: Some(StartupOptions {
             a: SVector::repeat(0.3),

@@ -170,10 +170,129 @@ impl<T: Scalar, const N: usize> InertialParameters<T, N> {
     }
 }
 
+/// A tool or load rigidly attached to the last body (a tool change): its mass, its centre of
+/// mass in the last body's frame, and its inertia about that centre (zero for a point mass).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Payload<T: Scalar> {
+    /// kg (≥ 0).
+    pub mass: T,
+    /// Centre of mass in the last body's frame, m.
+    pub com: Vector3<T>,
+    /// Rotational inertia about the centre of mass, kg·m²: xx, yy, zz, xy, xz, yz.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub inertia: [T; 6],
+}
+
+impl<T: Scalar> Payload<T> {
+    /// A point mass at `com`.
+    pub fn point(mass: T, com: Vector3<T>) -> Self {
+        Self {
+            mass,
+            com,
+            inertia: [T::zero(); 6],
+        }
+    }
+
+    /// Checks the mass is finite and ≥ 0, the centre of mass within [`MAX_COM_DISTANCE`], and
+    /// the inertia finite and positive semi-definite.
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming `payload.mass`, `payload.com` or `payload.inertia`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |field: &'static str, value: f64, expected: &'static str| {
+            Err(ConfigError::OutOfRange {
+                field,
+                value,
+                expected,
+            })
+        };
+        if !(self.mass.is_finite() && self.mass >= T::zero()) {
+            return bad("payload.mass", self.mass.as_f64(), "a finite mass ≥ 0 (kg)");
+        }
+        let d = self.com.norm();
+        if !(d.is_finite() && d.as_f64() <= MAX_COM_DISTANCE) {
+            return bad(
+                "payload.com",
+                d.as_f64(),
+                "a centre of mass within 10 m (m)",
+            );
+        }
+        let m = BodyInertia::new(self.mass, self.com, &Matrix3::zeros());
+        let i = BodyInertia {
+            inertia: self.inertia,
+            ..m
+        }
+        .inertia_matrix();
+        if let Some(x) = self.inertia.iter().find(|x| !x.is_finite()) {
+            return bad("payload.inertia", x.as_f64(), "finite entries (kg·m²)");
+        }
+        let min = i.symmetric_eigenvalues().min();
+        if min < -T::of_f64(1e-12) {
+            return bad(
+                "payload.inertia",
+                min.as_f64(),
+                "a positive semi-definite inertia (smallest principal moment shown, kg·m²)",
+            );
+        }
+        Ok(())
+    }
+
+    /// `chain` with the payload rigidly added to its last body: the combined mass, centre of
+    /// mass, and inertia about it (parallel-axis theorem).
+    pub fn attach_to<const N: usize>(&self, chain: &SerialChain<T, N>) -> SerialChain<T, N> {
+        let mut c = *chain;
+        let Some(b) = c.joints.last_mut() else {
+            return c;
+        };
+        let (m1, mp) = (b.mass, self.mass);
+        let m = m1 + mp;
+        if !(m > T::zero()) {
+            return c;
+        }
+        let com = (b.com * m1 + self.com * mp) / m;
+        let shift = |mass: T, r: Vector3<T>| {
+            (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * mass
+        };
+        let ip = BodyInertia {
+            mass: mp,
+            com: self.com,
+            inertia: self.inertia,
+        }
+        .inertia_matrix();
+        b.inertia = b.inertia + shift(m1, b.com - com) + ip + shift(mp, self.com - com);
+        b.mass = m;
+        b.com = com;
+        c
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::builtin;
+
+    /// Attaching a point payload keeps the body's mass moments: m·c and the inertia about the
+    /// frame's origin add exactly (1e-12), and a zero payload changes nothing.
+    #[test]
+    fn a_payload_adds_its_moments() {
+        let ur5 = builtin::UR5;
+        let p = Payload::point(2.5, Vector3::new(0.0, 0.13, 0.01));
+        assert_eq!(p.validate(), Ok(()));
+        let with = p.attach_to(&ur5);
+        let (a, b) = (&ur5.joints[5], &with.joints[5]);
+        assert!((b.mass - a.mass - 2.5).abs() < 1e-12);
+        assert!((b.com * b.mass - (a.com * a.mass + p.com * 2.5)).norm() < 1e-12);
+        let about_origin = |m: f64, c: Vector3<f64>, i: Matrix3<f64>| {
+            i + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m
+        };
+        let want =
+            about_origin(a.mass, a.com, a.inertia) + about_origin(2.5, p.com, Matrix3::zeros());
+        assert!((about_origin(b.mass, b.com, b.inertia) - want).norm() < 1e-12);
+        assert_eq!(Payload::point(0.0, Vector3::zeros()).attach_to(&ur5), ur5);
+        assert!(Payload::point(-1.0, Vector3::zeros()).validate().is_err());
+    }
 
     /// The UR5's own parameters pass, and a round trip through the chain is exact.
     #[test]

@@ -223,6 +223,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .inertial
             .as_ref()
             .map(|_| InertialParameters::of_chain(&cal.model)),
+        payload: None,
         supervisor: c.supervisor_options(),
         startup: startup.as_ref().map(|s| s.options),
         input: {

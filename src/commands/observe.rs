@@ -39,6 +39,15 @@ pub struct Args {
     /// N2 on every joint and state, N·m (without --config: required).
     #[arg(long, value_name = "N·m")]
     pub impact_threshold: Option<f64>,
+    /// A tool on the last body the calibration did not have (a tool change): mass in kg and
+    /// centre of mass in the last body's frame in m, `MASS,X,Y,Z` (overrides `[payload]`).
+    #[arg(
+        long,
+        value_name = "KG,X,Y,Z",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub payload: Option<Vec<f64>>,
     /// Print the episodes as JSON: {"events": [...]} (one entry per episode).
     #[arg(long)]
     pub json: bool,
@@ -83,6 +92,27 @@ fn setup(args: &Args) -> CliResult<Setup> {
     let model = match &cfg {
         Some(c) if !args.robot.given() => c.apply_model(&base),
         _ => base,
+    };
+    let model = match &args.payload {
+        Some(v) => {
+            let [mass, x, y, z] = v[..] else {
+                return Err(CliError(format!(
+                    "--payload: expected MASS,X,Y,Z (kg, m), got {v:?}"
+                )));
+            };
+            let p = robots::inertial::Payload::point(mass, nalgebra::Vector3::new(x, y, z));
+            p.validate()
+                .map_err(|e| CliError(format!("--payload: {e}")))?;
+            // The flag replaces the file's payload: the model without it, then this one.
+            let without = match &cfg {
+                Some(c) if !args.robot.given() => {
+                    c.model.as_ref().map_or(base, |m| m.apply_to(&base))
+                }
+                _ => base,
+            };
+            p.attach_to(&without)
+        }
+        None => model,
     };
     let friction = match (&args.friction, &cfg) {
         (Some(p), _) => FrictionFile::read(p)?.model(FRICTION_SIGN_SCALE),

@@ -74,6 +74,10 @@ pub struct DetectorFile {
     /// Corrected inertial parameters (absent: the URDF's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<InertialParameters<f64, 6>>,
+    /// A tool on the last body that the model (and the calibration) did not have: added to
+    /// the last body after `[model]` (a tool change needs no recalibration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<robots::inertial::Payload<f64>>,
     /// Thresholds, distinction, episodes, joint states, isolation and reactions.
     pub supervisor: SupervisorOptions<f64, 6>,
     /// Eq. 34, if enabled.
@@ -156,6 +160,9 @@ impl DetectorFile {
             ));
         }
         self.friction.validate().map_err(config("friction"))?;
+        if let Some(p) = &self.payload {
+            p.validate().map_err(config("payload"))?;
+        }
         if let Some(m) = &self.model {
             m.validate().map_err(config("model"))?;
         }
@@ -171,11 +178,15 @@ impl DetectorFile {
         Ok(())
     }
 
-    /// Applies the `[model]` correction to the URDF's model.
+    /// Applies the `[model]` correction to the URDF's model, then adds the `[payload]`.
     pub fn apply_model(&self, base: &SerialChain<f64, 6>) -> SerialChain<f64, 6> {
-        match &self.model {
+        let corrected = match &self.model {
             Some(c) => c.apply_to(base),
             None => *base,
+        };
+        match &self.payload {
+            Some(p) => p.attach_to(&corrected),
+            None => corrected,
         }
     }
 
