@@ -410,7 +410,8 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
 /// mounted 0.15 m out on the flange and the arm runs another collision-free motion. The
 /// detector without the payload raises episodes on it (the tool's gravity torque is far above
 /// the wrist's N1); with the payload declared (`[payload]`, `observe --payload`: the model's last
-/// body gains it) there is no false alarm.
+/// body gains it) there is no false alarm; and the diagnosis of the tool's log says "an
+/// unmodelled payload".
 #[test]
 fn a_declared_payload_needs_no_recalibration() {
     use robots::inertial::Payload;

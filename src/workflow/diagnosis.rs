@@ -74,6 +74,25 @@ impl<const N: usize> Diagnosis<N> {
                 ));
             }
         }
+        // Several proximal joints carrying more torque than the model, all the same way: a
+        // load the model lacks (a tool, a payload) more likely than several wrong constants.
+        let heavy: Vec<usize> = (0..N.min(3))
+            .filter(|&i| {
+                let j = &self.joints[i];
+                j.slope > 1.15 && j.correlation >= FOLLOWS
+            })
+            .collect();
+        if heavy.len() >= 2 {
+            let slopes: Vec<String> = heavy
+                .iter()
+                .map(|&i| format!("joint {} {:.2}", i + 1, self.joints[i].slope))
+                .collect();
+            out.push(format!(
+                "joints {} all carry more torque than the model ({}): an unmodelled payload or masses heavier than the URDF's is more likely than wrong constants (calibrate --identify-payload)",
+                heavy.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join(", "),
+                slopes.join(", ")
+            ));
+        }
         out
     }
 
