@@ -387,3 +387,45 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
     );
     assert!(!out.exists(), "no failed calibrate leaves a detector.toml");
 }
+
+/// The flags of issue 16 refuse bad values on one line naming the flag, exit code 2: a
+/// payload without its centre of mass or with a negative mass, a joint direction that is not
+/// ±1, a wrong number of joints, a NaN offset, an angle unit that is neither rad nor deg.
+#[test]
+fn bad_payload_and_log_convention_flags_are_one_line_errors() {
+    let log = session("clean").join("test_00.csv.gz");
+    let observe = |extra: &[&str]| {
+        let mut a = vec![
+            "observe",
+            "--robot",
+            "ur5",
+            "--lpob-threshold",
+            "3",
+            "--impact-threshold",
+            "3",
+        ];
+        a.extend_from_slice(extra);
+        a.push(s(&log));
+        a.iter().map(|x| x.to_string()).collect::<Vec<_>>()
+    };
+    for (extra, needles) in [
+        (&["--payload", "2.5"][..], &["--payload", "MASS,X,Y,Z"][..]),
+        (
+            &["--payload", "-2.5,0,0.1,0"],
+            &["--payload", "payload.mass", "-2.5"],
+        ),
+        (&["--q-sign", "1,1,2,1,1,1"], &["q_sign[3]", "2"]),
+        (&["--q-sign", "1,1,1"], &["--q-sign", "6 numbers"]),
+        (&["--q-offset", "0,0,nan,0,0,0"], &["q_offset[3]", "NaN"]),
+    ] {
+        let args = observe(extra);
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        fails_with(&a, needles);
+    }
+    // A value clap itself refuses: its own message (with its help hint), exit code 2.
+    let args = observe(&["--angle-unit", "grad"]);
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, _, err) = run(&a);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("grad") && err.contains("rad or deg"), "{err}");
+}

@@ -294,6 +294,43 @@ fn bad_detector_values_are_refused_naming_file_key_and_value() {
             "format",
             &["excel", "custom"],
         ),
+        // The logger and torque-channel keys of issue 16.
+        (
+            "torque_gain = [1.0,",
+            "torque_gain = [0.0,",
+            "zero_gain",
+            &["torque_gain[1]", "0"],
+        ),
+        (
+            "q_sign = [1.0,",
+            "q_sign = [2.0,",
+            "two_sign",
+            &["q_sign[1]", "2"],
+        ),
+        (
+            "reorder_window = 2048",
+            "reorder_window = 0",
+            "no_window",
+            &["reorder_window", "0"],
+        ),
+        (
+            "torque_delay = 0.062",
+            "torque_delay = -0.062",
+            "negative_delay",
+            &["torque_delay", "-0.062"],
+        ),
+        (
+            "angle_unit = \"deg\"",
+            "angle_unit = \"grad\"",
+            "grad",
+            &["grad", "deg"],
+        ),
+        (
+            "mass = 2.5",
+            "mass = -2.5",
+            "negative_payload",
+            &["payload.mass", "-2.5"],
+        ),
     ];
     for (from, to, name, needles) in cases {
         assert!(

@@ -39,6 +39,7 @@ use crate::chain::SerialChain;
 use crate::data::ChainData;
 use crate::inertial::BodyInertia;
 use crate::observer_terms::observer_terms;
+use crate::torque_fit::TorqueFit;
 
 /// Parameters per body.
 pub const PER_BODY: usize = 10;
@@ -164,13 +165,12 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     /// With friction identification: per joint, the unit Coulomb and viscous observers, and
     /// the compensation's sign smoothing ε.
     friction: Option<(Vec<ResidualFilter<f64, F, O, N>>, f64)>,
-    /// With torque-gain identification: per joint, the observer of the logged torque alone.
-    gain: Option<Vec<ResidualFilter<f64, F, O, N>>>,
+    /// With torque-gain identification: the logged torque against the model's, at no delay.
+    gain: Option<TorqueFit<F, O, N>>,
     /// Prior scale of the last body's mass, kg, when a payload is looked for (else its own).
     payload: Option<f64>,
-    /// Per joint, over the rows used: Σ m², Σ m·t and Σ t², with m the torque the model
-    /// explains and t the logged torque, both filtered as the observer does.
-    gain_sums: [[f64; 3]; N],
+    /// The scale of each inertial column (see `column_scale`), kept for the per-sample loop.
+    scales: Vec<f64>,
     data: ChainData<f64, N>,
     ata: DMatrix<f64>,
     atb: DVector<f64>,
@@ -248,20 +248,22 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             den[O - 1].abs().powf(1.0 / O as f64)
         };
         let independent = (bandwidth * dt / 2.0).clamp(1e-6, 1.0);
-        Ok(Self {
+        let mut fit = Self {
             independent,
             base: *model,
             units,
             friction: None,
             gain: None,
             payload: None,
-            gain_sums: [[0.0; 3]; N],
+            scales: Vec::new(),
             data: ChainData::new(),
             ata: DMatrix::zeros(p, p),
             atb: DVector::zeros(p),
             rows: 0,
             sum_sq: 0.0,
-        })
+        };
+        fit.scales = fit.inertial_scales();
+        Ok(fit)
     }
 
     /// Also identifies each joint's Coulomb and viscous friction, jointly with the inertial
@@ -307,7 +309,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         dt: f64,
         method: Discretization<f64>,
     ) -> Result<Self, ConfigError> {
-        self.gain = Some(unit_observers(filter, dt, method, N)?);
+        self.gain = Some(TorqueFit::new(filter, dt, method, 0.0)?);
         let p = self.columns();
         self.ata = DMatrix::zeros(p, p);
         self.atb = DVector::zeros(p);
@@ -320,7 +322,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// is its estimate).
     pub fn with_payload(mut self, mass: f64) -> Self {
         self.payload = Some(mass).filter(|m| m.is_finite() && *m > 0.0);
+        self.scales = self.inertial_scales();
         self
+    }
+
+    fn inertial_scales(&self) -> Vec<f64> {
+        (0..N * PER_BODY)
+            .map(|c| self.column_scale(c / PER_BODY, c % PER_BODY))
+            .collect()
     }
 
     /// The scale of column k of body i (a unit of the fit; its prior is `PRIOR_SCALE` units).
@@ -355,10 +364,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 f.reset();
             }
         }
-        if let Some(filters) = self.gain.as_mut() {
-            for f in filters.iter_mut() {
-                f.reset();
-            }
+        if let Some(g) = self.gain.as_mut() {
+            g.start_log();
         }
     }
 
@@ -379,13 +386,10 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let zero = SVector::<f64, N>::zeros();
         let p = self.columns();
         let mut y = DMatrix::zeros(N, p);
-        let column_scales: Vec<f64> = (0..N * PER_BODY)
-            .map(|c| self.column_scale(c / PER_BODY, c % PER_BODY))
-            .collect();
         for (col, (m, f)) in self.units.iter_mut().enumerate() {
             let terms: ObserverTerms<f64, N> = observer_terms(m, &mut self.data, q, qd);
             let out = f.step(&terms, &zero, &zero);
-            let s = column_scales[col];
+            let s = self.scales[col];
             for row in 0..N {
                 y[(row, col)] = out[row] * s;
             }
@@ -412,36 +416,15 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             }
         }
         let first_gain = self.gain_column();
-        if let Some(filters) = self.gain.as_mut() {
-            let none = ObserverTerms {
-                momentum: zero,
-                coriolis_transpose: zero,
-                gravity: zero,
-            };
-            for (j, f) in filters.iter_mut().enumerate() {
-                let mut unit = zero;
-                unit[j] = if tau[j].is_finite() { tau[j] } else { 0.0 };
-                let out = f.step(&none, &zero, &unit);
-                for row in 0..N {
-                    y[(row, first_gain + j)] = out[row] * GAIN_PRIOR / PRIOR_SCALE;
-                }
+        if let Some(g) = self.gain.as_mut() {
+            // The observer of the logged torque alone gives −f*τ_j on its joint's row.
+            let t = g.add(tau, r, use_row);
+            for j in 0..N {
+                y[(j, first_gain + j)] = -t[j] * GAIN_PRIOR / PRIOR_SCALE;
             }
         }
         if !r.iter().all(|v| v.is_finite()) {
             return;
-        }
-        if self.gain.is_some() {
-            for j in 0..N {
-                if use_row[j] {
-                    // out = −f*τ_j, so the filtered logged torque t and the model's m = r + t.
-                    let t = -y[(j, first_gain + j)] * PRIOR_SCALE / GAIN_PRIOR;
-                    let m = r[j] + t;
-                    let g = &mut self.gain_sums[j];
-                    g[0] += m * m;
-                    g[1] += m * t;
-                    g[2] += t * t;
-                }
-            }
         }
         for row in 0..N {
             if !use_row[row] {
@@ -473,8 +456,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         // trade against them (a scale error of both is invisible); with the URDF holding the
         // scale, a wrong constant or sign shows as a gain. The other parameters are then fitted
         // on the corrected torques.
-        let (a, b, sum_sq, gains) = match self.gain {
-            Some(_) => {
+        let (a, b, sum_sq, gains) = match &self.gain {
+            Some(g) => {
+                let sums = g.sums_at_no_delay();
                 let agg = self.ata.view((g0, g0), (N, N)).into_owned();
                 let bg = self.atb.rows(g0, N).into_owned();
                 // κ_j from the logged torque regressed on the model's (t ≈ m/κ): the model's
@@ -485,7 +469,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 let xg = DVector::from_iterator(
                     N,
                     (0..N).map(|j| {
-                        let [mm, mt, tt] = self.gain_sums[j];
+                        let [mt, mm, tt] = sums[j];
                         let rho = mt / (mm * tt).sqrt();
                         let kappa = mm / mt;
                         if rho.is_finite() && rho.abs() >= MIN_GAIN_CORRELATION && kappa.is_finite()

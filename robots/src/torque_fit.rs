@@ -37,10 +37,8 @@ pub struct TorqueFit<F, const O: usize, const N: usize> {
     dt: f64,
     /// The model's torque over the last `lags` samples (newest first), and whether the row
     /// counts.
-    history: Vec<(SVector<f64, N>, [bool; N])>,
+    history: std::collections::VecDeque<(SVector<f64, N>, [bool; N])>,
     lags: usize,
-    /// Σ m·τ, Σ m², Σ τ² per joint, at no delay.
-    level: [[f64; 3]; N],
     /// Per joint and delay k: Σ m(t−k)·τ(t), Σ m(t−k)², Σ τ(t)².
     sums: Vec<[[f64; 3]; N]>,
     rows: [usize; N],
@@ -70,9 +68,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Torque
         Ok(Self {
             filters,
             dt,
-            history: Vec::with_capacity(lags),
+            history: std::collections::VecDeque::with_capacity(lags),
             lags,
-            level: [[0.0; 3]; N],
             sums: vec![[[0.0; 3]; N]; lags],
             rows: [0; N],
         })
@@ -87,8 +84,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Torque
     }
 
     /// One sample: the logged torque, the monitor's LPOB residual of the same sample, and the
-    /// joints whose rows count (moving, collision-free).
-    pub fn add(&mut self, tau: &SVector<f64, N>, r: &SVector<f64, N>, use_row: &[bool; N]) {
+    /// joints whose rows count (moving, collision-free). Returns the logged torque filtered as
+    /// the observer filters it (every sample must be given: the observers filter in time).
+    pub fn add(
+        &mut self,
+        tau: &SVector<f64, N>,
+        r: &SVector<f64, N>,
+        use_row: &[bool; N],
+    ) -> SVector<f64, N> {
         let zero = SVector::<f64, N>::zeros();
         let none = ObserverTerms {
             momentum: zero,
@@ -103,33 +106,27 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Torque
             t[j] = -f.step(&none, &zero, &unit)[j];
         }
         if !r.iter().chain(t.iter()).all(|v| v.is_finite()) {
-            return;
+            return t;
         }
         let m = r + t;
         for j in 0..N {
-            if use_row[j] {
-                let l = &mut self.level[j];
-                l[0] += m[j] * t[j];
-                l[1] += m[j] * m[j];
-                l[2] += t[j] * t[j];
-                self.rows[j] += 1;
-            }
+            self.rows[j] += usize::from(use_row[j]);
         }
-        let (dm, dtau) = (m, t);
         if self.history.len() == self.lags {
-            self.history.pop();
+            self.history.pop_back();
         }
-        self.history.insert(0, (dm, *use_row));
+        self.history.push_front((m, *use_row));
         for (k, (mk, used)) in self.history.iter().enumerate() {
             for j in 0..N {
                 if use_row[j] && used[j] {
                     let s = &mut self.sums[k][j];
-                    s[0] += mk[j] * dtau[j];
+                    s[0] += mk[j] * t[j];
                     s[1] += mk[j] * mk[j];
-                    s[2] += dtau[j] * dtau[j];
+                    s[2] += t[j] * t[j];
                 }
             }
         }
+        t
     }
 
     /// The one delay of the channel: the delay that minimizes the sum over the joints whose
@@ -164,10 +161,17 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Torque
         Some((best.0 as f64 * self.dt, best.1.sqrt()))
     }
 
+    /// Per joint at no delay: Σ m·τ, Σ m², Σ τ² over the rows used (m the model's torque, τ the
+    /// logged one, both filtered).
+    pub fn sums_at_no_delay(&self) -> [[f64; 3]; N] {
+        self.sums[0]
+    }
+
     /// The fit per joint.
     pub fn finish(&self) -> [JointTorqueFit; N] {
         core::array::from_fn(|j| {
-            let [mt, mm, tt] = self.level[j];
+            // No delay is the first of the delays tried.
+            let [mt, mm, tt] = self.sums[0][j];
             let (slope, correlation) = (mt / mm, mt / (mm * tt).sqrt());
             // The logged torque regressed on the model's k samples earlier: what is left,
             // relative to the logged torque's energy.

@@ -50,6 +50,9 @@ pub fn run(args: &Args) -> CliResult<()> {
                 cols[12 + i].push(s.tau[i]);
             }
         }
+        if !reader.faults().is_clean() {
+            say!("{}: log repaired: {}", path.display(), reader.faults());
+        }
         let dt = reader.dt().unwrap_or(1e-3);
         // The swept joint moves the most; a sweep moves one joint.
         let range = |v: &Vec<f64>| {

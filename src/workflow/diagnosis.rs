@@ -130,7 +130,7 @@ pub fn diagnose<const N: usize>(
     for (log, labels) in logs {
         fit.start_log();
         each_free_moving(setup, log, labels, states, |s, lpob, rows| {
-            fit.add(&s.tau, lpob, rows)
+            fit.add(&s.tau, lpob, rows);
         })?;
     }
     Ok(Diagnosis {
