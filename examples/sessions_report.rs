@@ -60,6 +60,11 @@ fn main() {
                 "N1 rest {:.3?}\nN1 move {:.3?}\nN2 rest {:.3?}\nN2 move {:.3?}",
                 c.lpob.rest, c.lpob.moving, c.impact.rest, c.impact.moving
             );
+            let e = &c.lpob_envelope;
+            println!(
+                "N1 per rad/s {:.3?}\nN1 per N·m dynamic {:.3?}\nN1 per N·m change {:.3?}\nN1 per N·m gravity {:.4?}",
+                e.speed, e.dynamic, e.change, e.gravity
+            );
             for (log, eps) in &r.episodes {
                 for e in eps {
                     println!("  {log}: {e}");

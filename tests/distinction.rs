@@ -12,7 +12,7 @@ mod sim;
 use filters::paper::paper_monitor;
 use nalgebra::SVector;
 use observer_core::{
-    CollisionReaction, Episode, EpisodeKind, Event, EventKind, NoFriction, ObserverOptions,
+    CollisionReaction, Episode, EpisodeKind, Event, EventKind, Motion, NoFriction, ObserverOptions,
     Priority, Reaction, StartupOptions, Supervisor, SupervisorOptions,
 };
 use robots::friction::SmoothStribeck;
@@ -45,7 +45,14 @@ fn drive(
     for k in 0..n {
         let t = k as f64 * DT;
         let y = impact(t);
-        let out = sup.step(t, &V6::zeros(), &lpob(t), &y, &y);
+        let zero = V6::zeros();
+        let at_rest = Motion {
+            qd: &zero,
+            dynamic: &zero,
+            model: &zero,
+            gravity: &zero,
+        };
+        let out = sup.step(t, &at_rest, &lpob(t), &y, &y);
         if let Some(e) = out.event {
             tr.events.push((t, e));
         }

@@ -6,114 +6,14 @@
 
 mod common;
 
-use common::arm::{force, gains, motion, DT, V6};
-use common::scoring::{Score, TruthEvent};
-use nalgebra::Vector3;
+use common::arm::{force, motion, DT};
+use common::mismatched::{simulate, truth_event, COULOMB, VISCOUS};
+use common::scoring::Score;
 use observer_core::{CalibrationOptions, EpisodeKind};
-use robots::friction::{SmoothStribeck, StribeckParams};
-use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated, Simulator};
-use robots::{builtin, SerialChain};
-use tauwatch::log::{Label, Sample};
+use robots::builtin;
+use robots::simulation::{ExternalForce, ForceProfile};
+use tauwatch::log::Label;
 use tauwatch::workflow::{calibrate, friction_model, replay, CalibrationSetup};
-
-/// A deterministic normal generator (xorshift64* and Box–Muller), so runs repeat exactly.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
-    fn vector(&mut self, sigma: f64) -> V6 {
-        V6::from_fn(|_, _| sigma * self.normal())
-    }
-}
-
-/// The simulated arm: the UR5 with masses changed by ±5 % and centres of mass moved by 1–2 cm.
-fn plant_model() -> SerialChain<f64, 6> {
-    let mut m = builtin::UR5;
-    let scale = [1.05, 0.95, 1.04, 0.96, 1.05, 0.95];
-    let shift = [0.01, -0.02, 0.015, -0.01, 0.01, -0.01];
-    for (i, j) in m.joints.iter_mut().enumerate() {
-        j.mass *= scale[i];
-        j.inertia *= scale[i];
-        j.com += Vector3::new(shift[i], -0.5 * shift[i], 0.5 * shift[i]);
-    }
-    m
-}
-
-const COULOMB: [f64; 6] = [2.0, 1.5, 1.2, 0.4, 0.4, 0.3];
-const VISCOUS: [f64; 6] = [1.5, 1.2, 1.0, 0.6, 0.6, 0.5];
-
-fn plant_friction() -> SmoothStribeck<f64, 6> {
-    let mut joints = [StribeckParams::zero(); 6];
-    for i in 0..6 {
-        joints[i].coulomb = COULOMB[i];
-        joints[i].viscous = VISCOUS[i];
-    }
-    SmoothStribeck {
-        joints,
-        epsilon: 0.02,
-    }
-}
-
-/// Simulates and logs with noise (τ 0.1 N·m, q 1e-5 rad, q̇ 2e-4 rad/s), as a drive would.
-fn simulate(
-    trajectory: PointToPoint<6>,
-    forces: &[ExternalForce],
-    seconds: f64,
-    seed: u64,
-) -> (Vec<Sample<6>>, Vec<Simulated<6>>) {
-    let mut sim =
-        Simulator::new(plant_model(), plant_friction(), gains(), trajectory, DT, 10).unwrap();
-    for f in forces {
-        sim.push(*f).unwrap();
-    }
-    let truth = sim.run(seconds).expect("the simulation stays physical");
-    let mut noise = Noise(seed);
-    let log = truth
-        .iter()
-        .map(|s| {
-            Sample::new(
-                s.t,
-                s.q + noise.vector(1e-5),
-                s.qd + noise.vector(2e-4),
-                s.tau + noise.vector(0.1),
-            )
-        })
-        .collect();
-    (log, truth)
-}
-
-/// The ground truth of one force from the simulated external torque.
-fn truth_event(
-    kind: EpisodeKind,
-    link: usize,
-    start: f64,
-    end: f64,
-    sim: &[Simulated<6>],
-) -> TruthEvent {
-    let mut peak = [0.0f64; 6];
-    for s in sim.iter().filter(|s| s.t >= start && s.t <= end) {
-        for i in 0..6 {
-            peak[i] = peak[i].max(s.tau_ext[i].abs());
-        }
-    }
-    TruthEvent {
-        kind,
-        link,
-        t_start: start,
-        t_end: end,
-        peak_tau: peak,
-    }
-}
 
 /// The plant differs from the model in masses, centres of mass, friction and noise. The
 /// library's calibration (inertial correction, then the threshold rule) on a collision-free run

@@ -237,7 +237,7 @@ fn start_while_moving_has_no_transient() {
     .unwrap();
     let mut d = dynamics();
     // The same filters started as if the arm were at rest (P(0) and the input history zero).
-    naive.start(&V6::zeros(), &V6::zeros(), &V6::zeros());
+    naive.start(&V6::zeros(), &V6::zeros(), &V6::zeros(), &V6::zeros());
     let bad = max_abs(
         tail.iter()
             .map(|s| amax(&naive.step(&d.observer_terms(&s.q, &s.qd), &V6::zeros(), &s.tau))),

@@ -20,6 +20,7 @@
 pub mod calibration;
 pub mod discretize;
 pub mod dynamics;
+pub mod envelope;
 pub mod episode;
 pub mod filter;
 pub mod filter_bank;
@@ -50,6 +51,7 @@ pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics,
     ObserverTerms, TERMS_BATCH,
 };
+pub use envelope::{Motion, MotionFeatures, MotionTracker, ThresholdEnvelope, MAX_DYNAMIC_SLOPE};
 pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};

@@ -103,8 +103,10 @@ impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
 #[derive(Clone, Debug)]
 pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     filter: F,
-    /// f * (G + F − Cᵀq̇) with the model-term discretization.
+    /// f * (G + F) with the model-term discretization.
     f_bank: FilterBank<T, ORDER, N>,
+    /// f * Cᵀq̇, kept apart so that the model's dynamic torque f * (Mq̈ + Cq̇) is known.
+    coriolis_bank: FilterBank<T, ORDER, N>,
     /// f * τ_m with the torque hold.
     torque_bank: FilterBank<T, ORDER, N>,
     /// ḟ * P.
@@ -118,6 +120,10 @@ pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     b_cont: SVector<T, ORDER>,
     started: bool,
     residual: SVector<T, N>,
+    /// f * (Mq̈ + Cq̇) = ḟ*P + f(0⁺)P − f*Cᵀq̇ of the last sample.
+    dynamic: SVector<T, N>,
+    /// f * (G + F) of the last sample.
+    static_torque: SVector<T, N>,
 }
 
 impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usize>
@@ -160,6 +166,7 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             f0: filter.initial_value(),
             filter,
             f_bank: FilterBank::new(fd),
+            coriolis_bank: FilterBank::new(fd),
             torque_bank: FilterBank::new(ft),
             fdot_bank: FilterBank::new(gd),
             start_mode: start,
@@ -167,37 +174,55 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             b_cont: f_ss.b,
             started: false,
             residual: SVector::zeros(),
+            dynamic: SVector::zeros(),
+            static_torque: SVector::zeros(),
         })
     }
 
-    /// Starts at a sample with generalized momentum P(0), model input u(0) = G + F − Cᵀq̇ and
+    /// Starts at a sample with generalized momentum P(0), model terms G + F and Cᵀq̇ and
     /// motor torque τ(0), as the [`ObserverStart`] mode says. [`step`](Self::step) calls it on
     /// the first sample after a reset.
-    pub fn start(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>, tau0: &SVector<T, N>) {
+    pub fn start(
+        &mut self,
+        p0: &SVector<T, N>,
+        gf0: &SVector<T, N>,
+        ctq0: &SVector<T, N>,
+        tau0: &SVector<T, N>,
+    ) {
         match self.next_start.take().unwrap_or(self.start_mode) {
             ObserverStart::SteadyState => {
                 // Constant inputs forever: every bank at its steady state (a strictly stable
                 // filter always has one). ḟ has DC gain −f(0⁺), so ḟ*P + f(0⁺)P = 0 and the
-                // residual is F(0)·(u − τ).
-                let ok = self.f_bank.reset_to_steady_state(u0).is_ok()
+                // residual is F(0)·(G + F − Cᵀq̇ − τ).
+                let ok = self.f_bank.reset_to_steady_state(gf0).is_ok()
+                    && self.coriolis_bank.reset_to_steady_state(ctq0).is_ok()
                     && self.torque_bank.reset_to_steady_state(tau0).is_ok()
                     && self.fdot_bank.reset_to_steady_state(p0).is_ok();
                 if !ok {
-                    self.start_moving(p0, u0, tau0);
+                    self.start_moving(p0, gf0, ctq0, tau0);
                 }
             }
-            ObserverStart::Moving => self.start_moving(p0, u0, tau0),
+            ObserverStart::Moving => self.start_moving(p0, gf0, ctq0, tau0),
         }
         self.residual = SVector::zeros();
+        self.dynamic = SVector::zeros();
         self.started = true;
     }
 
     /// The convolutions of Eq. 30 start at this instant, so the −f·P(0) term of Eq. 11 puts f's
     /// continuous state at −B·P(0) and ḟ's at zero; an arm that is already moving then gives no
     /// start transient.
-    fn start_moving(&mut self, p0: &SVector<T, N>, u0: &SVector<T, N>, tau0: &SVector<T, N>) {
+    fn start_moving(
+        &mut self,
+        p0: &SVector<T, N>,
+        gf0: &SVector<T, N>,
+        ctq0: &SVector<T, N>,
+        tau0: &SVector<T, N>,
+    ) {
         self.f_bank
-            .set_continuous_state(&(-(self.b_cont * p0.transpose())), u0);
+            .set_continuous_state(&(-(self.b_cont * p0.transpose())), gf0);
+        self.coriolis_bank
+            .set_continuous_state(&SMatrix::zeros(), ctq0);
         self.torque_bank
             .set_continuous_state(&SMatrix::zeros(), tau0);
         self.fdot_bank.set_continuous_state(&SMatrix::zeros(), p0);
@@ -220,14 +245,31 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         // H = G + F − Cᵀq̇ (Eq. 8 with Eq. 2). The paper prints +Cᵀq̇ in Eq. 13, 14 and 30: a sign
         // error, since −Ṁq̇ + Cq̇ = −(C + Cᵀ)q̇ + Cq̇ = −Cᵀq̇. The De Luca equivalence test fails
         // with the printed sign.
-        let u = terms.gravity + friction - terms.coriolis_transpose;
+        // Filtered apart (f is linear): G + F, and Cᵀq̇, so the dynamic torque is known too.
+        let gf = terms.gravity + friction;
         if !self.started {
-            self.start(&terms.momentum, &u, tau_motor);
+            self.start(&terms.momentum, &gf, &terms.coriolis_transpose, tau_motor);
         }
-        let filtered = self.f_bank.step(&u) - self.torque_bank.step(tau_motor);
         let fdot_p = self.fdot_bank.step(&terms.momentum);
-        self.residual = fdot_p + terms.momentum * self.f0 + filtered;
+        self.dynamic =
+            fdot_p + terms.momentum * self.f0 - self.coriolis_bank.step(&terms.coriolis_transpose);
+        self.static_torque = self.f_bank.step(&gf);
+        self.residual = self.dynamic + self.static_torque - self.torque_bank.step(tau_motor);
         self.residual
+    }
+
+    /// The model's whole joint torque of the last sample through the filter,
+    /// f * (Mq̈ + Cq̇ + G + F) = τ̂_f of Eq. 30: what the torque channel should read, filtered.
+    pub fn model_torque(&self) -> SVector<T, N> {
+        self.dynamic + self.static_torque
+    }
+
+    /// The model's dynamic torque of the last sample through the filter, f * (Mq̈ + Cq̇)
+    /// = ḟ*P + f(0⁺)P − f*Cᵀq̇ (Eq. 10–13 without G and F): what the arm's own motion asks
+    /// of the motors, with no acceleration differentiated. It is what an inertial error
+    /// ΔM·q̈ scales with, so thresholds grow with it ([`crate::envelope`]).
+    pub fn dynamic_torque(&self) -> &SVector<T, N> {
+        &self.dynamic
     }
 
     /// The last residual.
@@ -251,9 +293,12 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
     pub fn reset(&mut self) {
         self.started = false;
         self.f_bank.reset();
+        self.coriolis_bank.reset();
         self.torque_bank.reset();
         self.fdot_bank.reset();
         self.residual = SVector::zeros();
+        self.dynamic = SVector::zeros();
+        self.static_torque = SVector::zeros();
     }
 }
 

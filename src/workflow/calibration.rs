@@ -3,7 +3,7 @@
 
 use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, JointStateOptions, JointStates,
-    ObserverOptions, SampleRole,
+    Motion, ObserverOptions, SampleRole,
 };
 use robots::friction::SmoothStribeck;
 use robots::inertial_id::{InertialCorrection, InertialFit};
@@ -197,7 +197,13 @@ pub fn calibrate_thresholds<const N: usize>(
         m.step_block(log, |s, out| {
             if out.fault.is_none() {
                 let role = role_at(s.t, labels, PUSH_GUARD_S);
-                cal.observe(s.t, &s.qd, &out.lpob, &out.impact, role);
+                let motion = Motion {
+                    qd: &s.qd,
+                    dynamic: &out.dynamic,
+                    model: &out.model,
+                    gravity: &out.gravity,
+                };
+                cal.observe(s.t, &motion, &out.lpob, &out.impact, role);
             }
         });
     }

@@ -20,6 +20,7 @@ pub use residuals::{ResidualMonitor, ResidualOutput, IMPACT_BAND_HZ};
 use nalgebra::SVector;
 
 use crate::dynamics::{JointFriction, ObserverDynamics};
+use crate::envelope::Motion;
 use crate::episode::Episode;
 use crate::observer::ObserverOptions;
 use crate::sample::Sample;
@@ -173,9 +174,25 @@ where
                 if restarted {
                     supervisor.rearm(p.clock);
                 }
-                supervisor.step(p.clock, qd, lpob, bpob, impact)
+                let (dynamic, model, gravity) = residuals.motion();
+                let m = Motion {
+                    qd,
+                    dynamic,
+                    model,
+                    gravity,
+                };
+                supervisor.step(p.clock, &m, lpob, bpob, impact)
             }
-            Run::Bridged => supervisor.step(p.clock, residuals.held_qd(), lpob, bpob, impact),
+            Run::Bridged => {
+                let (dynamic, model, gravity) = residuals.motion();
+                let m = Motion {
+                    qd: residuals.held_qd(),
+                    dynamic,
+                    model,
+                    gravity,
+                };
+                supervisor.step(p.clock, &m, lpob, bpob, impact)
+            }
         };
         if interrupted.is_some() {
             out.closed = interrupted;

@@ -31,6 +31,13 @@ pub struct ResidualOutput<T: Scalar, const N: usize> {
     pub bpob: SVector<T, N>,
     /// The impact band: the BPOB through one more high-pass section.
     pub impact: SVector<T, N>,
+    /// The model's dynamic torque through the LPOB filter, f * (Mq̈ + Cq̇), N·m (what the
+    /// thresholds' envelope scales with, [`crate::envelope`]).
+    pub dynamic: SVector<T, N>,
+    /// The model's whole torque through the LPOB filter, τ̂_f (Eq. 30), N·m.
+    pub model: SVector<T, N>,
+    /// The model's gravity torque G(q) of the sample (of the held one when bridged), N·m.
+    pub gravity: SVector<T, N>,
     /// Why this input sample was rejected, if it was.
     pub fault: Option<SampleFault>,
     /// The time without samples before this one, s, when this sample ends a gap in a log
@@ -134,6 +141,9 @@ pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: us
     faults_in_row: u32,
     stopped: bool,
     last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
+    /// The LPOB's dynamic and whole model torques and the gravity torque of the last
+    /// filtered sample.
+    motion: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
     /// Samples stepped so far; time is k·dt from the start (no accumulated rounding).
     k: u64,
     /// The time of the first sample, s. The supervisor counts from 0 (so its timings keep
@@ -195,6 +205,7 @@ where
             faults_in_row: 0,
             stopped: false,
             last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
+            motion: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
             k: 0,
             start: T::zero(),
         })
@@ -444,6 +455,13 @@ where
         &self.last
     }
 
+    /// The LPOB's dynamic and whole model torques and the gravity torque of the last
+    /// filtered sample.
+    #[inline(always)]
+    pub(crate) fn motion(&self) -> &(SVector<T, N>, SVector<T, N>, SVector<T, N>) {
+        &self.motion
+    }
+
     /// The velocities of the held sample (what a bridged sample used).
     #[inline(always)]
     pub(crate) fn held_qd(&self) -> &SVector<T, N> {
@@ -504,6 +522,11 @@ where
         }
         let impact = self.impact.step(&bpob);
         self.last = (lpob, bpob, impact);
+        self.motion = (
+            *self.lpob.dynamic_torque(),
+            self.lpob.model_torque(),
+            terms.gravity,
+        );
     }
 
     #[inline(always)]
@@ -513,6 +536,9 @@ where
             lpob: self.last.0,
             bpob: self.last.1,
             impact: self.last.2,
+            dynamic: self.motion.0,
+            model: self.motion.1,
+            gravity: self.motion.2,
             fault: p.fault,
             gap: p.gap.map(|g| g.1),
         }
@@ -531,6 +557,7 @@ where
         self.faults_in_row = 0;
         self.stopped = false;
         self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+        self.motion = (SVector::zeros(), SVector::zeros(), SVector::zeros());
         self.k = 0;
     }
 

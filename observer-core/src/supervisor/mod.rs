@@ -62,6 +62,7 @@ pub use options::{CollisionReaction, IsolationOptions, SupervisorOptions};
 
 use nalgebra::SVector;
 
+use crate::envelope::{Motion, MotionTracker};
 use crate::episode::{Episode, EpisodeKind, Reaction};
 use crate::scalar::Scalar;
 use crate::thresholds::JointStates;
@@ -103,6 +104,10 @@ impl<T: Scalar, const N: usize> Active<T, N> {
 pub struct Supervisor<T: Scalar, const N: usize> {
     options: SupervisorOptions<T, N>,
     states: JointStates<T, N>,
+    /// The state features the envelope of N1 scales with.
+    motion: MotionTracker<T, N>,
+    /// Whether N1 has a state-dependent part at all (else the tracker is skipped).
+    enveloped: bool,
     active: Option<Active<T, N>>,
     latched: bool,
     /// Per joint, the first sample of the current run above the release level.
@@ -134,6 +139,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             options,
             n1: options.lpob_thresholds.select(&states),
             states,
+            motion: MotionTracker::new(options.lpob_envelope.hold),
+            enveloped: !options.lpob_envelope.is_constant(),
             active: None,
             latched: false,
             lpob_onset: [None; N],
@@ -167,6 +174,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     /// cell safe).
     pub fn reset(&mut self) {
         self.states.reset();
+        self.motion.reset();
         self.active = None;
         self.latched = false;
         self.lpob_onset = [None; N];
@@ -184,6 +192,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     /// known of it after), and the onsets and joint states start again; the latch is kept.
     pub fn interrupt(&mut self, t: T) -> Option<Episode<T, N>> {
         self.states.reset();
+        self.motion.reset();
         self.n1 = self.options.lpob_thresholds.select(&self.states);
         self.lpob_onset = [None; N];
         self.impact_onset = None;
@@ -194,6 +203,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     /// is kept.
     pub fn close_episode(&mut self, t: T) -> Option<Episode<T, N>> {
         self.close(t)
+    }
+
+    /// The state features of the last sample (all zero unless N1 has an envelope).
+    pub fn motion_features(&self) -> &crate::envelope::MotionFeatures<T, N> {
+        self.motion.features()
     }
 
     /// The LPOB thresholds N1 in force now.
@@ -295,20 +309,24 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         e
     }
 
-    /// One sample at time `t` (s): joint velocities (for the joint states), the LPOB and BPOB
-    /// residuals and the impact band. Returns the event decided at this sample and the episode
-    /// that closed at it, if any. Samples with NaN never exceed a threshold and never release
-    /// an episode.
+    /// One sample at time `t` (s): the arm's motion (velocities for the joint states, the
+    /// dynamic and gravity torques for the envelope of N1), the LPOB and BPOB residuals and the
+    /// impact band. Returns the event decided at this sample and the episode that closed at
+    /// it, if any. Samples with NaN never exceed a threshold and never release an episode.
     pub fn step(
         &mut self,
         t: T,
-        qd: &SVector<T, N>,
+        motion: &Motion<'_, T, N>,
         lpob: &SVector<T, N>,
         bpob: &SVector<T, N>,
         impact: &SVector<T, N>,
     ) -> SupervisorOutput<T, N> {
-        self.states.step(t, qd);
+        self.states.step(t, motion.qd);
         self.n1 = self.options.lpob_thresholds.select(&self.states);
+        if self.enveloped {
+            let features = self.motion.step(t, motion);
+            self.n1 += self.options.lpob_envelope.evaluate(features);
+        }
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
         if t < armed_from {
             return SupervisorOutput::NOTHING;

@@ -2,6 +2,7 @@
 
 use nalgebra::SVector;
 
+use crate::envelope::ThresholdEnvelope;
 use crate::scalar::Scalar;
 use crate::thresholds::{JointStateOptions, JointThresholds};
 use crate::validate::{in_range, non_negative, ConfigError};
@@ -57,8 +58,11 @@ impl<T: Scalar> Default for IsolationOptions<T> {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SupervisorOptions<T: Scalar, const N: usize> {
-    /// N1: LPOB thresholds per joint and joint state, N·m.
+    /// N1: LPOB thresholds per joint and joint state, N·m (the constant part A of the envelope).
     pub lpob_thresholds: JointThresholds<T, N>,
+    /// How N1 grows with the arm's state (zero slopes by default: constant thresholds).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub lpob_envelope: ThresholdEnvelope<T, N>,
     /// N2: impact-band thresholds per joint and joint state, N·m.
     pub impact_thresholds: JointThresholds<T, N>,
     /// ρ: a collision needs impact band ≥ ρ·LPOB on the joint (0.25).
@@ -104,6 +108,7 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
     pub fn scheduled(lpob: JointThresholds<T, N>, impact: JointThresholds<T, N>) -> Self {
         Self {
             lpob_thresholds: lpob,
+            lpob_envelope: ThresholdEnvelope::default(),
             impact_thresholds: impact,
             impact_ratio: T::of_f64(0.25),
             upgrade_window: T::of_f64(0.05),
@@ -127,6 +132,7 @@ impl<T: Scalar, const N: usize> SupervisorOptions<T, N> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.lpob_thresholds
             .validate("lpob_thresholds.rest", "lpob_thresholds.moving")?;
+        self.lpob_envelope.validate()?;
         self.impact_thresholds
             .validate("impact_thresholds.rest", "impact_thresholds.moving")?;
         in_range(

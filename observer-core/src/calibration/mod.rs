@@ -20,10 +20,26 @@
 //! (both tested in `tests/distinction.rs`). A state a joint never visited in the logs takes the
 //! other state's threshold. Nothing here looks at test logs: a test log is only replayed.
 //!
+//! # Thresholds that grow with the motion (with `std`)
+//! With [`CalibrationOptions::envelope`], N1 is not the peak but the tightest upper envelope
+//! of the collision-free LPOB in the arm's state ([`crate::envelope`]: a constant per joint
+//! state plus slopes in the speed, the held dynamic torque and the gravity torque), fitted as a
+//! linear program over every collision-free sample ([`envelope_fit`]) and multiplied by the
+//! margin. Where the residual does not grow with the state the slopes are zero and N1 is
+//! today's margin × peak; where it does (an inertial error, a late torque channel), a motion
+//! faster than the calibrated ones gets a threshold that grows with it instead of a false
+//! alarm. The fit stores the samples, so it needs `std`; without it N1 is the peak rule.
+//!
 //! [`Calibration::margins`] reports what the thresholds leave on the calibration data.
+
+#[cfg(feature = "std")]
+mod envelope_fit;
 
 use nalgebra::SVector;
 
+#[cfg(feature = "std")]
+use crate::envelope::MAX_DYNAMIC_SLOPE;
+use crate::envelope::{Motion, MotionTracker, ThresholdEnvelope};
 use crate::scalar::Scalar;
 use crate::supervisor::SupervisorOptions;
 use crate::thresholds::{JointStateOptions, JointStates, JointThresholds};
@@ -46,6 +62,11 @@ pub struct CalibrationOptions<T: Scalar> {
     pub joint_states: JointStateOptions<T>,
     /// The first samples of each log are not used, s (the supervisor's warm-up, 0.05).
     pub warmup: T,
+    /// Fit N1 as an envelope in the arm's state (see the module documentation; true). Needs
+    /// `std`; without it N1 is the peak rule.
+    pub envelope: bool,
+    /// The hold time constant of the dynamic torque for the envelope, s (0.1).
+    pub envelope_hold: T,
 }
 
 impl<T: Scalar> Default for CalibrationOptions<T> {
@@ -57,6 +78,8 @@ impl<T: Scalar> Default for CalibrationOptions<T> {
             impact_floor: T::of_f64(0.7),
             joint_states: JointStateOptions::default(),
             warmup: T::of_f64(0.05),
+            envelope: true,
+            envelope_hold: ThresholdEnvelope::<T, 1>::default().hold,
         }
     }
 }
@@ -82,6 +105,7 @@ impl<T: Scalar> CalibrationOptions<T> {
         positive("lpob_floor", self.lpob_floor)?;
         positive("impact_floor", self.impact_floor)?;
         non_negative("warmup", self.warmup)?;
+        non_negative("envelope_hold", self.envelope_hold)?;
         self.joint_states.validate()
     }
 }
@@ -186,11 +210,15 @@ pub enum CalibrationError {
     Config(#[from] ConfigError),
 }
 
-/// Accumulates residual peaks over calibration logs; allocation-free.
-#[derive(Clone, Copy, Debug)]
+/// Accumulates residual peaks over calibration logs (allocation-free), and with `std` and
+/// [`CalibrationOptions::envelope`] the collision-free samples of the envelope fit.
+#[derive(Clone, Debug)]
 pub struct Calibrator<T: Scalar, const N: usize> {
     options: CalibrationOptions<T>,
     states: JointStates<T, N>,
+    motion: MotionTracker<T, N>,
+    #[cfg(feature = "std")]
+    samples: [std::vec::Vec<envelope_fit::EnvelopeSample>; N],
     free_lpob: StatePeaks<T, N>,
     free_impact: StatePeaks<T, N>,
     push_lpob: StatePeaks<T, N>,
@@ -209,6 +237,9 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
         Ok(Self {
             options,
             states: JointStates::new(options.joint_states),
+            motion: MotionTracker::new(options.envelope_hold),
+            #[cfg(feature = "std")]
+            samples: core::array::from_fn(|_| std::vec::Vec::new()),
             free_lpob: StatePeaks::new(),
             free_impact: StatePeaks::new(),
             push_lpob: StatePeaks::new(),
@@ -221,19 +252,23 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
     /// Call before each log: the joint states restart at rest.
     pub fn start_log(&mut self) {
         self.states.reset();
+        self.motion.reset();
         self.log_start = None;
     }
 
-    /// One monitor sample at time `t` with joint velocities, LPOB residual and impact band.
+    /// One monitor sample at time `t` with the arm's motion (velocities, dynamic and gravity
+    /// torques), the LPOB residual and the impact band.
     pub fn observe(
         &mut self,
         t: T,
-        qd: &SVector<T, N>,
+        motion: &Motion<'_, T, N>,
         lpob: &SVector<T, N>,
         impact: &SVector<T, N>,
         role: SampleRole,
     ) {
-        self.states.step(t, qd);
+        self.states.step(t, motion.qd);
+        #[cfg_attr(not(feature = "std"), allow(unused_variables))]
+        let features = *self.motion.step(t, motion);
         let start = *self.log_start.get_or_insert(t);
         if role == SampleRole::Ignore || t - start < self.options.warmup {
             return;
@@ -247,6 +282,21 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             SampleRole::CollisionFree => {
                 self.free_lpob.observe(&self.states, lpob);
                 self.free_impact.observe(&self.states, impact);
+                #[cfg(feature = "std")]
+                if self.options.envelope {
+                    for i in 0..N {
+                        if lpob[i].is_finite() {
+                            self.samples[i].push(envelope_fit::EnvelopeSample {
+                                moving: self.states.settled_moving(i),
+                                speed: features.speed[i].as_f64(),
+                                dynamic: features.dynamic[i].as_f64(),
+                                change: features.change[i].as_f64(),
+                                gravity: features.gravity[i].as_f64(),
+                                residual: lpob[i].abs().as_f64(),
+                            });
+                        }
+                    }
+                }
             }
             SampleRole::Push => {
                 self.push_lpob.observe(&self.states, lpob);
@@ -270,11 +320,25 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             return Err(CalibrationError::NoCollisionFreeSamples);
         }
         let o = &self.options;
-        let lpob = self.free_lpob.thresholds(o.lpob_margin, o.lpob_floor);
+        #[cfg_attr(not(feature = "std"), allow(unused_mut))]
+        let mut lpob = self.free_lpob.thresholds(o.lpob_margin, o.lpob_floor);
+        #[cfg_attr(not(feature = "std"), allow(unused_mut))]
+        let mut lpob_envelope = ThresholdEnvelope {
+            hold: o.envelope_hold,
+            ..ThresholdEnvelope::default()
+        };
+        #[cfg_attr(not(feature = "std"), allow(unused_mut))]
+        let mut lpob_margins = ratio(&lpob, &self.free_lpob);
+        #[cfg(feature = "std")]
+        if o.envelope {
+            lpob_margins = self.fit_envelope(&mut lpob, &mut lpob_envelope);
+        }
         let impact_source = self.free_impact.max(&self.push_impact);
         let impact = impact_source.thresholds(o.impact_margin, o.impact_floor);
         Ok(Calibration {
             lpob,
+            lpob_envelope,
+            lpob_margins,
             impact,
             free_lpob: self.free_lpob,
             free_impact: self.free_impact,
@@ -286,11 +350,56 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
     }
 }
 
+#[cfg(feature = "std")]
+impl<T: Scalar, const N: usize> Calibrator<T, N> {
+    /// Replaces each joint's N1 by margin × its envelope where the fit succeeds (floored as the
+    /// peak rule is); a joint whose fit fails keeps the peak rule. Returns the margins left:
+    /// per joint and state, the smallest N1 ÷ |r| over the samples.
+    fn fit_envelope(
+        &self,
+        lpob: &mut JointThresholds<T, N>,
+        env: &mut ThresholdEnvelope<T, N>,
+    ) -> JointThresholds<T, N> {
+        let o = &self.options;
+        let margin = o.lpob_margin.as_f64();
+        let floor = o.lpob_floor.as_f64();
+        let mut left = ratio(lpob, &self.free_lpob);
+        for i in 0..N {
+            let Some(e) = envelope_fit::fit_joint(&self.samples[i], MAX_DYNAMIC_SLOPE / margin)
+            else {
+                continue;
+            };
+            let of = |x: f64| T::of_f64(x * margin);
+            lpob.rest[i] = of(e.rest).max(o.lpob_floor);
+            lpob.moving[i] = of(e.moving).max(o.lpob_floor);
+            env.speed[i] = of(e.speed);
+            env.dynamic[i] = of(e.dynamic);
+            env.change[i] = of(e.change);
+            env.gravity[i] = of(e.gravity);
+            let (mut rest, mut moving) = (f64::MAX, f64::MAX);
+            for s in &self.samples[i] {
+                if s.residual > 0.0 {
+                    let n1 = (margin * e.at(s)).max(floor);
+                    let m = if s.moving { &mut moving } else { &mut rest };
+                    *m = m.min(n1 / s.residual);
+                }
+            }
+            left.rest[i] = T::of_f64(rest);
+            left.moving[i] = T::of_f64(moving);
+        }
+        left
+    }
+}
+
 /// The calibrated thresholds and the peaks they came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration<T: Scalar, const N: usize> {
-    /// N1 per joint and state.
+    /// N1 per joint and state (the constant part of the envelope).
     pub lpob: JointThresholds<T, N>,
+    /// How N1 grows with the arm's state.
+    pub lpob_envelope: ThresholdEnvelope<T, N>,
+    /// The smallest N1 ÷ |LPOB| over the collision-free samples, per joint and state.
+    pub lpob_margins: JointThresholds<T, N>,
     /// N2 per joint and state.
     pub impact: JointThresholds<T, N>,
     /// LPOB peaks on the collision-free samples.
@@ -321,6 +430,7 @@ impl<T: Scalar, const N: usize> Calibration<T, N> {
     /// The supervisor's defaults with these thresholds and joint-state rule.
     pub fn supervisor_options(&self) -> SupervisorOptions<T, N> {
         let mut o = SupervisorOptions::scheduled(self.lpob, self.impact);
+        o.lpob_envelope = self.lpob_envelope;
         o.joint_states = self.joint_states;
         o.warmup = self.warmup;
         o
@@ -328,22 +438,27 @@ impl<T: Scalar, const N: usize> Calibration<T, N> {
 
     /// The margins the thresholds leave on the calibration data.
     pub fn margins(&self) -> Margins<T, N> {
-        let ratio = |n: &JointThresholds<T, N>, p: &StatePeaks<T, N>| {
-            let f = |a: T, b: T| {
-                if b > T::zero() {
-                    a / b
-                } else {
-                    T::max_value().unwrap_or(a)
-                }
-            };
-            JointThresholds {
-                rest: SVector::from_fn(|i, _| f(n.rest[i], p.rest[i])),
-                moving: SVector::from_fn(|i, _| f(n.moving[i], p.moving[i])),
-            }
-        };
         Margins {
-            lpob: ratio(&self.lpob, &self.free_lpob),
+            lpob: self.lpob_margins,
             impact: ratio(&self.impact, &self.free_impact.max(&self.push_impact)),
         }
+    }
+}
+
+/// Threshold ÷ peak per joint and state (∞ where a state had no data).
+fn ratio<T: Scalar, const N: usize>(
+    n: &JointThresholds<T, N>,
+    p: &StatePeaks<T, N>,
+) -> JointThresholds<T, N> {
+    let f = |a: T, b: T| {
+        if b > T::zero() {
+            a / b
+        } else {
+            T::max_value().unwrap_or(a)
+        }
+    };
+    JointThresholds {
+        rest: SVector::from_fn(|i, _| f(n.rest[i], p.rest[i])),
+        moving: SVector::from_fn(|i, _| f(n.moving[i], p.moving[i])),
     }
 }

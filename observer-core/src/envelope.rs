@@ -1,0 +1,253 @@
+//! Thresholds bounded by the arm's state, not one number per joint (time-variant thresholds,
+//! as in Sotoudehnejad et al. 2012, "Counteracting modeling errors for sensitive
+//! observer-based manipulator collision detection").
+//!
+//! A model is never exact, and its errors scale with the motion: an inertial error ΔM·q̈ with
+//! the dynamic torque, a friction error with the speed, a mass or centre-of-mass error with
+//! gravity, and a torque channel that lags the state by d with the torque's change over d.
+//! A threshold fitted on calibration motions as one number is exceeded by a motion twice as
+//! fast. So N1 is
+//!
+//! N1_i(t) = A_i\[state\] + b_i·|q̇_i| + c_i·D_i(t) + e_i·Δ_i(t) + d_i·|G_i(q)|,
+//!
+//! with A_i the rest/moving constant of [`crate::thresholds`] and
+//! * D_i the **held dynamic torque**: the peak of |f * (Mq̈ + Cq̇)_i| (the model's own motion
+//!   torque through the LPOB filter,
+//!   [`ResidualFilter::dynamic_torque`](crate::ResidualFilter::dynamic_torque)) decaying with
+//!   time constant `hold`: what an inertial error scales with;
+//! * Δ_i the **recent change of the model torque**: |τ̂_i − LP_hold(τ̂_i)|, the model's whole
+//!   torque τ̂ = f * (Mq̈ + Cq̇ + G + F) less its own low-pass at `hold`. A torque channel
+//!   that is smoothed or late by d reads τ̂(t − d), so its residual is the change of τ̂ over
+//!   d, which this covers — the change of gravity and friction included, which D misses.
+//!
+//! # Why these features and not the acceleration
+//! Every feature that a collision moves lifts the threshold just when the collision should
+//! cross it. A collision's torque τ_ext accelerates the arm: q̈ = M⁻¹τ_ext, which on a wrist
+//! (M ≈ 0.01 kg·m²) is a hundred times τ_ext, so a term c·‖q̈‖ would hide every wrist impact.
+//! The model's torques see the collision as τ_ext itself, one to one (a high-pass of a step is
+//! at most the step): with (c + e)·margin < 1 the threshold rises by at most (c + e)·margin·|r|,
+//! and a collision of external torque τ is still found once (1 − (c + e)·margin)·τ exceeds the
+//! rest of the threshold. The calibration keeps (c + e)·margin ≤ [`MAX_DYNAMIC_SLOPE`] for
+//! that reason. Speed and gravity do not move within the milliseconds of a detection at all.
+
+use nalgebra::SVector;
+
+use crate::scalar::Scalar;
+use crate::validate::{non_negative, ConfigError};
+
+/// The largest sum of the torque slopes (c + e)·margin the calibration sets: a collision
+/// raises the threshold by at most this fraction of its own residual.
+pub const MAX_DYNAMIC_SLOPE: f64 = 0.5;
+
+/// The slopes of N1 in the arm's state (the module documentation's b, c, d), per joint; zero
+/// slopes give the constant thresholds of [`crate::thresholds`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
+pub struct ThresholdEnvelope<T: Scalar, const N: usize> {
+    /// b: N·m per rad/s of the joint's speed (friction-model error).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub speed: SVector<T, N>,
+    /// c: N·m per N·m of the held dynamic torque (inertial error).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub dynamic: SVector<T, N>,
+    /// e: N·m per N·m of the model torque's recent change (a smoothed or late torque channel).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub change: SVector<T, N>,
+    /// d: N·m per N·m of the joint's gravity torque (mass and centre-of-mass errors).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub gravity: SVector<T, N>,
+    /// The held dynamic torque decays, and the change is taken against a low-pass, with this
+    /// time constant, s (0.1: longer than the LPOB's 8 ms and than the 40–100 ms by which a
+    /// torque sensor's channel may lag).
+    pub hold: T,
+}
+
+impl<T: Scalar, const N: usize> Default for ThresholdEnvelope<T, N> {
+    /// Zero slopes: the thresholds do not depend on the state.
+    fn default() -> Self {
+        Self {
+            speed: SVector::zeros(),
+            dynamic: SVector::zeros(),
+            change: SVector::zeros(),
+            gravity: SVector::zeros(),
+            hold: T::of_f64(0.1),
+        }
+    }
+}
+
+impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
+    /// The state-dependent part of the threshold for these features.
+    #[inline]
+    pub fn evaluate(&self, f: &MotionFeatures<T, N>) -> SVector<T, N> {
+        SVector::from_fn(|i, _| {
+            self.speed[i] * f.speed[i]
+                + self.dynamic[i] * f.dynamic[i]
+                + self.change[i] * f.change[i]
+                + self.gravity[i] * f.gravity[i]
+        })
+    }
+
+    /// Whether every slope is zero (then the features need not be tracked).
+    pub fn is_constant(&self) -> bool {
+        self.speed
+            .iter()
+            .chain(self.dynamic.iter())
+            .chain(self.change.iter())
+            .chain(self.gravity.iter())
+            .all(|s| *s == T::zero())
+    }
+
+    /// Checks every slope and the hold are finite and ≥ 0, and each joint's torque slopes
+    /// c + e below 1 (at 1 a collision lifts the threshold as fast as its residual rises).
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the field (`lpob_envelope.speed`, …).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for (field, v) in [
+            ("lpob_envelope.speed", &self.speed),
+            ("lpob_envelope.dynamic", &self.dynamic),
+            ("lpob_envelope.change", &self.change),
+            ("lpob_envelope.gravity", &self.gravity),
+        ] {
+            for x in v.iter() {
+                non_negative(field, *x)?;
+            }
+        }
+        for (c, e) in self.dynamic.iter().zip(self.change.iter()) {
+            if !(*c + *e < T::one()) {
+                return Err(ConfigError::OutOfRange {
+                    field: "lpob_envelope.dynamic",
+                    value: (*c + *e).as_f64(),
+                    expected: "dynamic + change < 1 per joint: at 1 a collision lifts N1 as fast as its residual",
+                });
+            }
+        }
+        non_negative("lpob_envelope.hold", self.hold)
+    }
+}
+
+/// The arm's state as the thresholds see it, per joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionFeatures<T: Scalar, const N: usize> {
+    /// |q̇_i|, rad/s.
+    pub speed: SVector<T, N>,
+    /// The held |f * (Mq̈ + Cq̇)_i|, N·m.
+    pub dynamic: SVector<T, N>,
+    /// |τ̂_i − LP_hold(τ̂_i)|, the model torque's recent change, N·m.
+    pub change: SVector<T, N>,
+    /// |G_i(q)|, N·m.
+    pub gravity: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> MotionFeatures<T, N> {
+    /// All zero (an arm at rest with no gravity load).
+    pub fn zero() -> Self {
+        Self {
+            speed: SVector::zeros(),
+            dynamic: SVector::zeros(),
+            change: SVector::zeros(),
+            gravity: SVector::zeros(),
+        }
+    }
+}
+
+/// One sample's raw state for the thresholds: velocities, the model's filtered dynamic torque
+/// and its gravity torque.
+#[derive(Clone, Copy, Debug)]
+pub struct Motion<'a, T: Scalar, const N: usize> {
+    /// q̇, rad/s.
+    pub qd: &'a SVector<T, N>,
+    /// f * (Mq̈ + Cq̇), N·m ([`ResidualFilter::dynamic_torque`](crate::ResidualFilter::dynamic_torque)).
+    pub dynamic: &'a SVector<T, N>,
+    /// τ̂_f = f * (Mq̈ + Cq̇ + G + F), N·m ([`ResidualFilter::model_torque`](crate::ResidualFilter::model_torque)).
+    pub model: &'a SVector<T, N>,
+    /// G(q), N·m.
+    pub gravity: &'a SVector<T, N>,
+}
+
+/// Turns each sample's [`Motion`] into [`MotionFeatures`] (the hold of the dynamic torque);
+/// allocation-free.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionTracker<T: Scalar, const N: usize> {
+    hold: T,
+    features: MotionFeatures<T, N>,
+    /// LP_hold(τ̂).
+    model_lowpass: SVector<T, N>,
+    last_t: Option<T>,
+    /// The last step's period and its decay factor (the period rarely changes: one `exp`).
+    decay: (T, T),
+}
+
+impl<T: Scalar, const N: usize> MotionTracker<T, N> {
+    /// A tracker whose held dynamic torque decays with time constant `hold` (s).
+    pub fn new(hold: T) -> Self {
+        Self {
+            hold,
+            features: MotionFeatures::zero(),
+            model_lowpass: SVector::zeros(),
+            last_t: None,
+            decay: (T::zero(), T::one()),
+        }
+    }
+
+    /// The sample at time `t`. A non-finite value leaves its feature as it was.
+    #[inline]
+    pub fn step(&mut self, t: T, m: &Motion<'_, T, N>) -> &MotionFeatures<T, N> {
+        let first = self.last_t.is_none();
+        let decay = match self.last_t {
+            Some(last) if self.hold > T::zero() => {
+                let dt = (t - last).max(T::zero());
+                if dt != self.decay.0 {
+                    self.decay = (dt, (-dt / self.hold).exp());
+                }
+                self.decay.1
+            }
+            _ => T::zero(),
+        };
+        self.last_t = Some(t);
+        let f = &mut self.features;
+        for i in 0..N {
+            if m.qd[i].is_finite() {
+                f.speed[i] = m.qd[i].abs();
+            }
+            if m.gravity[i].is_finite() {
+                f.gravity[i] = m.gravity[i].abs();
+            }
+            let d = m.dynamic[i].abs();
+            if d.is_finite() {
+                let held = f.dynamic[i] * decay;
+                f.dynamic[i] = if d > held { d } else { held };
+            }
+            let tau = m.model[i];
+            if tau.is_finite() {
+                // The low-pass starts at the first torque: a log begins at rest, no change.
+                let lp = &mut self.model_lowpass[i];
+                *lp = if first {
+                    tau
+                } else {
+                    tau + (*lp - tau) * decay
+                };
+                f.change[i] = (tau - *lp).abs();
+            }
+        }
+        &self.features
+    }
+
+    /// The features of the last sample.
+    pub fn features(&self) -> &MotionFeatures<T, N> {
+        &self.features
+    }
+
+    /// Forgets the past (a new log, a restart).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.hold);
+    }
+}
