@@ -49,7 +49,27 @@ fn bad_supervisor_options_are_rejected_by_name() {
         assert!(msg.contains("impact_thresholds.rest[4]"), "{msg}");
     }
     let base = SupervisorOptions::new(V6::repeat(1.0), V6::repeat(1.0));
-    let cases: [(&str, Setter); 7] = [
+    let cases: [(&str, Setter); 11] = [
+        (
+            "lpob_envelope.speed",
+            Box::new(|o| o.lpob_envelope.speed[2] = -0.1),
+        ),
+        (
+            "lpob_envelope.gravity",
+            Box::new(|o| o.lpob_envelope.gravity[0] = f64::NAN),
+        ),
+        // A collision's own dynamic torque would lift N1 as fast as its residual.
+        (
+            "lpob_envelope.dynamic",
+            Box::new(|o| {
+                o.lpob_envelope.dynamic[1] = 0.6;
+                o.lpob_envelope.change[1] = 0.4;
+            }),
+        ),
+        (
+            "lpob_envelope.hold",
+            Box::new(|o| o.lpob_envelope.hold = -1.0),
+        ),
         ("onset_fraction", Box::new(|o| o.onset_fraction = 2.0)),
         ("pause_after", Box::new(|o| o.pause_after = f64::NAN)),
         ("pause_after", Box::new(|o| o.pause_after = -0.5)),

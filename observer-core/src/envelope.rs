@@ -8,9 +8,12 @@
 //! A threshold fitted on calibration motions as one number is exceeded by a motion twice as
 //! fast. So N1 is
 //!
-//! N1_i(t) = A_i\[state\] + b_i·|q̇_i| + c_i·D_i(t) + e_i·Δ_i(t) + d_i·|G_i(q)|,
+//! N1_i(t) = max(N_i\[state\], A_i\[state\] + b_i·|q̇_i| + c_i·D_i(t) + e_i·Δ_i(t) + d_i·|G_i(q)|),
 //!
-//! with A_i the rest/moving constant of [`crate::thresholds`] and
+//! with N_i the constant thresholds of [`crate::thresholds`] (the peak rule: the envelope only
+//! ever raises N1, so a detector with an envelope is never more sensitive, nor more prone to
+//! false alarms, than one without it where the arm moves as it did in calibration), A_i the
+//! envelope's own constant per joint state, and
 //! * D_i the **held dynamic torque**: the peak of |f * (Mq̈ + Cq̇)_i| (the model's own motion
 //!   torque through the LPOB filter,
 //!   [`ResidualFilter::dynamic_torque`](crate::ResidualFilter::dynamic_torque)) decaying with
@@ -33,6 +36,7 @@
 use nalgebra::SVector;
 
 use crate::scalar::Scalar;
+use crate::thresholds::JointStates;
 use crate::validate::{non_negative, ConfigError};
 
 /// The largest sum of the torque slopes (c + e)·margin the calibration sets: a collision
@@ -52,6 +56,12 @@ pub const MAX_DYNAMIC_SLOPE: f64 = 0.5;
     ))
 )]
 pub struct ThresholdEnvelope<T: Scalar, const N: usize> {
+    /// A while the joint rests or has just started or stopped, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub rest: SVector<T, N>,
+    /// A while the joint has been moving, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub moving: SVector<T, N>,
     /// b: N·m per rad/s of the joint's speed (friction-model error).
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub speed: SVector<T, N>,
@@ -71,9 +81,11 @@ pub struct ThresholdEnvelope<T: Scalar, const N: usize> {
 }
 
 impl<T: Scalar, const N: usize> Default for ThresholdEnvelope<T, N> {
-    /// Zero slopes: the thresholds do not depend on the state.
+    /// Zero: the thresholds do not depend on the state.
     fn default() -> Self {
         Self {
+            rest: SVector::zeros(),
+            moving: SVector::zeros(),
             speed: SVector::zeros(),
             dynamic: SVector::zeros(),
             change: SVector::zeros(),
@@ -84,18 +96,25 @@ impl<T: Scalar, const N: usize> Default for ThresholdEnvelope<T, N> {
 }
 
 impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
-    /// The state-dependent part of the threshold for these features.
+    /// The envelope for these joint states and features (N1 is the larger of it and the
+    /// constant thresholds).
     #[inline]
-    pub fn evaluate(&self, f: &MotionFeatures<T, N>) -> SVector<T, N> {
+    pub fn evaluate(&self, states: &JointStates<T, N>, f: &MotionFeatures<T, N>) -> SVector<T, N> {
         SVector::from_fn(|i, _| {
-            self.speed[i] * f.speed[i]
+            let a = if states.settled_moving(i) {
+                self.moving[i]
+            } else {
+                self.rest[i]
+            };
+            a + self.speed[i] * f.speed[i]
                 + self.dynamic[i] * f.dynamic[i]
                 + self.change[i] * f.change[i]
                 + self.gravity[i] * f.gravity[i]
         })
     }
 
-    /// Whether every slope is zero (then the features need not be tracked).
+    /// Whether every slope is zero (then the envelope is a constant that the features do not
+    /// move).
     pub fn is_constant(&self) -> bool {
         self.speed
             .iter()
@@ -112,6 +131,8 @@ impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
     /// [`ConfigError::OutOfRange`] naming the field (`lpob_envelope.speed`, …).
     pub fn validate(&self) -> Result<(), ConfigError> {
         for (field, v) in [
+            ("lpob_envelope.rest", &self.rest),
+            ("lpob_envelope.moving", &self.moving),
             ("lpob_envelope.speed", &self.speed),
             ("lpob_envelope.dynamic", &self.dynamic),
             ("lpob_envelope.change", &self.change),
@@ -249,5 +270,47 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
     /// Forgets the past (a new log, a restart).
     pub fn reset(&mut self) {
         *self = Self::new(self.hold);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SVector;
+
+    type V1 = SVector<f64, 1>;
+
+    /// The held dynamic torque decays as exp(−t/hold) once the torque is gone, and the change
+    /// of a model-torque step is the step, then decays the same way (a first-order high-pass).
+    #[test]
+    fn the_hold_and_the_change_decay_with_their_time_constant() {
+        let hold = 0.1;
+        let mut tr = MotionTracker::<f64, 1>::new(hold);
+        let (qd, g) = (V1::new(0.5), V1::new(-3.0));
+        let dt = 1e-3;
+        let mut last = MotionFeatures::zero();
+        for k in 0..=300 {
+            let t = k as f64 * dt;
+            // 10 N·m of dynamic torque until 0.1 s; the model torque steps by 4 N·m at 0.1 s.
+            let d = V1::new(if t < 0.1 { 10.0 } else { 0.0 });
+            let m = V1::new(if t < 0.1 { 1.0 } else { 5.0 });
+            last = *tr.step(
+                t,
+                &Motion {
+                    qd: &qd,
+                    dynamic: &d,
+                    model: &m,
+                    gravity: &g,
+                },
+            );
+            if k == 100 {
+                assert!((last.change[0] - 4.0 * (-dt / hold).exp()).abs() < 1e-12);
+            }
+        }
+        // 0.2 s after the last 10 N·m sample (t = 0.099 s): 10·exp(−0.201/0.1).
+        let expected = 10.0 * (-0.201f64 / hold).exp();
+        assert!((last.dynamic[0] - expected).abs() < 1e-9, "{:?}", last);
+        assert!((last.change[0] - 4.0 * (-0.201f64 / hold).exp()).abs() < 1e-9);
+        assert_eq!((last.speed[0], last.gravity[0]), (0.5, 3.0));
     }
 }

@@ -338,6 +338,17 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     );
     row("N1 rest (N·m)", c.lpob.rest.as_slice());
     row("N1 moving (N·m)", c.lpob.moving.as_slice());
+    let e = &c.lpob_envelope;
+    if !e.is_constant() {
+        // N1 grows with the arm's state (observer_core::envelope): the larger of the rows above
+        // and A + the slopes × the state.
+        row("envelope A rest (N·m)", e.rest.as_slice());
+        row("envelope A moving", e.moving.as_slice());
+        row("+ per rad/s", e.speed.as_slice());
+        row("+ per N·m dynamic", e.dynamic.as_slice());
+        row("+ per N·m change", e.change.as_slice());
+        row("+ per N·m gravity", e.gravity.as_slice());
+    }
     row("N2 rest (N·m)", c.impact.rest.as_slice());
     row("N2 moving (N·m)", c.impact.moving.as_slice());
     row("margin N1 rest", finite(margins.lpob.rest).as_slice());
@@ -367,11 +378,16 @@ fn detectable(
 ) {
     let n1 = c.lpob.moving;
     say!(
-        "smallest detectable external torque (N1 moving; at rest): {}",
+        "smallest detectable external torque (N1 moving; at rest): {}{}",
         (0..6)
             .map(|j| format!("joint {} {:.2}; {:.2} N·m", j + 1, n1[j], c.lpob.rest[j]))
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        if c.lpob_envelope.is_constant() {
+            ""
+        } else {
+            " (N1 grows with the motion by the envelope above)"
+        }
     );
     let q = log
         .iter()

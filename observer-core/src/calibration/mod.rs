@@ -21,14 +21,15 @@
 //! other state's threshold. Nothing here looks at test logs: a test log is only replayed.
 //!
 //! # Thresholds that grow with the motion (with `std`)
-//! With [`CalibrationOptions::envelope`], N1 is not the peak but the tightest upper envelope
-//! of the collision-free LPOB in the arm's state ([`crate::envelope`]: a constant per joint
-//! state plus slopes in the speed, the held dynamic torque and the gravity torque), fitted as a
-//! linear program over every collision-free sample ([`envelope_fit`]) and multiplied by the
-//! margin. Where the residual does not grow with the state the slopes are zero and N1 is
-//! today's margin × peak; where it does (an inertial error, a late torque channel), a motion
-//! faster than the calibrated ones gets a threshold that grows with it instead of a false
-//! alarm. The fit stores the samples, so it needs `std`; without it N1 is the peak rule.
+//! With [`CalibrationOptions::envelope`], N1 is also bounded by the tightest upper envelope of
+//! the collision-free LPOB in the arm's state ([`crate::envelope`]: a constant per joint state
+//! plus slopes in the speed, the held dynamic torque, the model torque's change and the gravity
+//! torque), fitted as a linear program over every collision-free sample (`envelope_fit`) and
+//! multiplied by the margin; N1 is the larger of it and the peak rule. On motions like the
+//! calibrated ones the peak rule decides, as before; where the residual grows with the state
+//! (an inertial error, a late torque channel) a motion faster than the calibrated ones gets a
+//! threshold that grows with it instead of a false alarm. The fit stores the samples, so it
+//! needs `std`; without it N1 is the peak rule alone.
 //!
 //! [`Calibration::margins`] reports what the thresholds leave on the calibration data.
 
@@ -320,8 +321,7 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             return Err(CalibrationError::NoCollisionFreeSamples);
         }
         let o = &self.options;
-        #[cfg_attr(not(feature = "std"), allow(unused_mut))]
-        let mut lpob = self.free_lpob.thresholds(o.lpob_margin, o.lpob_floor);
+        let lpob = self.free_lpob.thresholds(o.lpob_margin, o.lpob_floor);
         #[cfg_attr(not(feature = "std"), allow(unused_mut))]
         let mut lpob_envelope = ThresholdEnvelope {
             hold: o.envelope_hold,
@@ -331,7 +331,7 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
         let mut lpob_margins = ratio(&lpob, &self.free_lpob);
         #[cfg(feature = "std")]
         if o.envelope {
-            lpob_margins = self.fit_envelope(&mut lpob, &mut lpob_envelope);
+            lpob_margins = self.fit_envelope(&lpob, &mut lpob_envelope);
         }
         let impact_source = self.free_impact.max(&self.push_impact);
         let impact = impact_source.thresholds(o.impact_margin, o.impact_floor);
@@ -352,12 +352,13 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
 
 #[cfg(feature = "std")]
 impl<T: Scalar, const N: usize> Calibrator<T, N> {
-    /// Replaces each joint's N1 by margin × its envelope where the fit succeeds (floored as the
-    /// peak rule is); a joint whose fit fails keeps the peak rule. Returns the margins left:
-    /// per joint and state, the smallest N1 ÷ |r| over the samples.
+    /// Sets each joint's envelope to margin × its fit where the fit succeeds (its constants
+    /// floored as the peak rule's are); a joint whose fit fails has none. Returns the margins
+    /// left: per joint and state, the smallest N1 ÷ |r| over the samples, N1 the larger of the
+    /// peak rule and the envelope.
     fn fit_envelope(
         &self,
-        lpob: &mut JointThresholds<T, N>,
+        lpob: &JointThresholds<T, N>,
         env: &mut ThresholdEnvelope<T, N>,
     ) -> JointThresholds<T, N> {
         let o = &self.options;
@@ -370,8 +371,8 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
                 continue;
             };
             let of = |x: f64| T::of_f64(x * margin);
-            lpob.rest[i] = of(e.rest).max(o.lpob_floor);
-            lpob.moving[i] = of(e.moving).max(o.lpob_floor);
+            env.rest[i] = of(e.rest).max(o.lpob_floor);
+            env.moving[i] = of(e.moving).max(o.lpob_floor);
             env.speed[i] = of(e.speed);
             env.dynamic[i] = of(e.dynamic);
             env.change[i] = of(e.change);
@@ -379,7 +380,12 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             let (mut rest, mut moving) = (f64::MAX, f64::MAX);
             for s in &self.samples[i] {
                 if s.residual > 0.0 {
-                    let n1 = (margin * e.at(s)).max(floor);
+                    let constant = if s.moving {
+                        lpob.moving[i]
+                    } else {
+                        lpob.rest[i]
+                    };
+                    let n1 = (margin * e.at(s)).max(floor).max(constant.as_f64());
                     let m = if s.moving { &mut moving } else { &mut rest };
                     *m = m.min(n1 / s.residual);
                 }
@@ -394,7 +400,7 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
 /// The calibrated thresholds and the peaks they came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration<T: Scalar, const N: usize> {
-    /// N1 per joint and state (the constant part of the envelope).
+    /// N1 per joint and state by the peak rule (N1 is the larger of it and the envelope).
     pub lpob: JointThresholds<T, N>,
     /// How N1 grows with the arm's state.
     pub lpob_envelope: ThresholdEnvelope<T, N>,

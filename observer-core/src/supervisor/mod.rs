@@ -117,6 +117,11 @@ pub struct Supervisor<T: Scalar, const N: usize> {
     armed_from: Option<T>,
     /// N1 for the joint states of the last sample.
     n1: SVector<T, N>,
+    /// The constant N1 of those joint states, without the envelope: what a collision's
+    /// isolation compares with, since the envelope grows with an impact's own torque (the
+    /// dynamic torque of the deceleration it causes). A contact, slow, moves it little, and its
+    /// isolation compares with the whole N1, which covers the model's error on the way.
+    n1_constant: SVector<T, N>,
 }
 
 fn track_peak<T: Scalar, const N: usize>(peak: &mut SVector<T, N>, x: &SVector<T, N>) {
@@ -138,9 +143,12 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         Ok(Self {
             options,
             n1: options.lpob_thresholds.select(&states),
+            n1_constant: options.lpob_thresholds.select(&states),
             states,
             motion: MotionTracker::new(options.lpob_envelope.hold),
-            enveloped: !options.lpob_envelope.is_constant(),
+            enveloped: !options.lpob_envelope.is_constant()
+                || options.lpob_envelope.rest.iter().any(|a| *a > T::zero())
+                || options.lpob_envelope.moving.iter().any(|a| *a > T::zero()),
             active: None,
             latched: false,
             lpob_onset: [None; N],
@@ -181,6 +189,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.impact_onset = None;
         self.armed_from = None;
         self.n1 = self.options.lpob_thresholds.select(&self.states);
+        self.n1_constant = self.n1;
     }
 
     /// Disarms detection for the warm-up from `t` on (after the observers restarted).
@@ -194,6 +203,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.states.reset();
         self.motion.reset();
         self.n1 = self.options.lpob_thresholds.select(&self.states);
+        self.n1_constant = self.n1;
         self.lpob_onset = [None; N];
         self.impact_onset = None;
         self.close(t)
@@ -323,9 +333,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     ) -> SupervisorOutput<T, N> {
         self.states.step(t, motion.qd);
         self.n1 = self.options.lpob_thresholds.select(&self.states);
+        self.n1_constant = self.n1;
         if self.enveloped {
             let features = self.motion.step(t, motion);
-            self.n1 += self.options.lpob_envelope.evaluate(features);
+            let envelope = self.options.lpob_envelope.evaluate(&self.states, features);
+            self.n1 = self.n1.sup(&envelope);
         }
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
         if t < armed_from {
@@ -360,6 +372,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         );
         let mut s = Scan {
             n1,
+            isolation_n1: self.n1_constant,
             above: false,
             below_release: true,
             onset: None,
@@ -419,7 +432,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     ) -> SupervisorOutput<T, N> {
         let mut out = SupervisorOutput::NOTHING;
         if s.impact_hit {
-            out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.n1, None));
+            out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.isolation_n1, None));
         } else if s.above {
             out.event =
                 Some(self.open_contact(t, s.onset.unwrap_or(t), r.lpob, r.bpob, &s.n1, false));
@@ -440,11 +453,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         a.track(r);
         if s.impact_hit {
             if t - a.episode.t_detect <= o.upgrade_window {
-                out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.n1, Some(a)));
+                out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.isolation_n1, Some(a)));
             } else {
                 self.active = Some(a);
                 out.closed = self.close(t);
-                out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.n1, None));
+                out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.isolation_n1, None));
             }
             return out;
         }
@@ -514,7 +527,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         let mut out = SupervisorOutput::NOTHING;
         a.track(r);
         if !a.isolator.frozen {
-            a.isolator.update(r.lpob, &s.n1);
+            a.isolator.update(r.lpob, &s.isolation_n1);
             if t - a.episode.t_detect >= o.isolation.window || a.isolator.past_peak(r.lpob) {
                 a.isolator.frozen = true;
                 let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Collision);
@@ -557,6 +570,8 @@ struct Residuals<'a, T: Scalar, const N: usize> {
 struct Scan<T: Scalar, const N: usize> {
     /// N1 in force.
     n1: SVector<T, N>,
+    /// The constant N1 in force (without the envelope), for a collision's isolation.
+    isolation_n1: SVector<T, N>,
     /// Some joint's LPOB exceeds N1.
     above: bool,
     /// Every joint's LPOB is below the release level.
