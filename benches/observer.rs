@@ -100,6 +100,29 @@ fn batches(c: &mut Criterion) {
             })
         })
     });
+    // The same with thresholds that grow with the arm's state (observer_core::envelope).
+    let mut sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
+    sup.lpob_envelope.speed = SVector::repeat(0.1);
+    sup.lpob_envelope.dynamic = SVector::repeat(0.1);
+    sup.lpob_envelope.change = SVector::repeat(0.1);
+    sup.lpob_envelope.gravity = SVector::repeat(0.01);
+    let mut m = paper_monitor(
+        ChainDynamics::new(builtin::UR5),
+        PaperFriction::<f64, 6>::table1(),
+        ObserverOptions::new(1e-3),
+        sup,
+    )
+    .unwrap();
+    let mut j = 0usize;
+    c.bench_function("lpob_bpob_supervisor_envelope_step_block_256_f64", |b| {
+        b.iter(|| {
+            let k = (j & 3) * 256;
+            j += 1;
+            m.step_block(&samples[k..k + 256], |_, o| {
+                black_box(o);
+            })
+        })
+    });
 }
 
 fn monitors(c: &mut Criterion) {

@@ -96,7 +96,8 @@ pub fn paper_monitor<
 }
 
 /// LPOB + BPOB with the paper's filters, without a supervisor: the residuals a
-/// [`paper_monitor`] with the same settings computes.
+/// [`paper_monitor`] with the same settings computes, and the model's dynamic torque a
+/// calibration fits the thresholds' envelope with (`ResidualMonitor::with_dynamic_torque`).
 ///
 /// # Errors
 /// As [`lpob`].
@@ -112,7 +113,7 @@ pub fn paper_residuals<
 ) -> Result<PaperResiduals<T, D, Fr, N>, ObserverError> {
     let l = LowPass1::from_cutoff_hz(LPOB_CUTOFF_HZ, options.dt.as_f64())?;
     let b = BandPass2::from_band_hz(BPOB_LOW_HZ, BPOB_HIGH_HZ, options.dt.as_f64())?;
-    Ok(ResidualMonitor::new(dynamics, friction, l, b, options)?)
+    Ok(ResidualMonitor::new(dynamics, friction, l, b, options)?.with_dynamic_torque())
 }
 
 /// The paper's LPOB, the band-pass `b` and the supervisor.

@@ -36,7 +36,6 @@
 use nalgebra::SVector;
 
 use crate::scalar::Scalar;
-use crate::thresholds::JointStates;
 use crate::validate::{non_negative, ConfigError};
 
 /// The largest sum of the torque slopes (c + e)·margin the calibration sets: a collision
@@ -96,12 +95,13 @@ impl<T: Scalar, const N: usize> Default for ThresholdEnvelope<T, N> {
 }
 
 impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
-    /// The envelope for these joint states and features (N1 is the larger of it and the
+    /// The envelope where `moving[i]` says joint i has been moving for a while
+    /// ([`JointStates::settled`](crate::thresholds::JointStates::settled)), for these features (N1 is the larger of it and the
     /// constant thresholds).
     #[inline]
-    pub fn evaluate(&self, states: &JointStates<T, N>, f: &MotionFeatures<T, N>) -> SVector<T, N> {
+    pub fn evaluate(&self, moving: &[bool; N], f: &MotionFeatures<T, N>) -> SVector<T, N> {
         SVector::from_fn(|i, _| {
-            let a = if states.settled_moving(i) {
+            let a = if moving[i] {
                 self.moving[i]
             } else {
                 self.rest[i]
@@ -219,14 +219,17 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
         }
     }
 
-    /// The sample at time `t`. A non-finite value leaves its feature as it was.
+    /// The sample at time `t`. A non-finite dynamic or model torque leaves its feature as it
+    /// was; a non-finite speed or gravity gives a non-finite feature (and threshold, which no
+    /// residual exceeds).
     #[inline]
     pub fn step(&mut self, t: T, m: &Motion<'_, T, N>) -> &MotionFeatures<T, N> {
         let first = self.last_t.is_none();
         let decay = match self.last_t {
             Some(last) if self.hold > T::zero() => {
                 let dt = (t - last).max(T::zero());
-                if dt != self.decay.0 {
+                // The clock's steps differ in their last bits: one `exp` per change of period.
+                if (dt - self.decay.0).abs() > self.decay.0 * T::of_f64(1e-6) {
                     self.decay = (dt, (-dt / self.hold).exp());
                 }
                 self.decay.1
@@ -236,17 +239,13 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
         self.last_t = Some(t);
         let f = &mut self.features;
         for i in 0..N {
-            if m.qd[i].is_finite() {
-                f.speed[i] = m.qd[i].abs();
-            }
-            if m.gravity[i].is_finite() {
-                f.gravity[i] = m.gravity[i].abs();
-            }
+            // |NaN| stays NaN in speed and gravity (a NaN threshold is never exceeded; the
+            // monitor checks its inputs first), and never replaces the held value.
+            f.speed[i] = m.qd[i].abs();
+            f.gravity[i] = m.gravity[i].abs();
             let d = m.dynamic[i].abs();
-            if d.is_finite() {
-                let held = f.dynamic[i] * decay;
-                f.dynamic[i] = if d > held { d } else { held };
-            }
+            let held = f.dynamic[i] * decay;
+            f.dynamic[i] = if d > held { d } else { held };
             let tau = m.model[i];
             if tau.is_finite() {
                 // The low-pass starts at the first torque: a log begins at rest, no change.

@@ -103,10 +103,14 @@ impl<T: Scalar, const N: usize> ObserverOptions<T, N> {
 #[derive(Clone, Debug)]
 pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     filter: F,
-    /// f * (G + F) with the model-term discretization.
+    /// f * (G + F − Cᵀq̇) with the model-term discretization, or f * (G + F) alone when the
+    /// dynamic torque is kept.
     f_bank: FilterBank<T, ORDER, N>,
-    /// f * Cᵀq̇, kept apart so that the model's dynamic torque f * (Mq̈ + Cq̇) is known.
+    /// f * Cᵀq̇, kept apart (only with [`keeping_dynamic_torque`](Self::keeping_dynamic_torque))
+    /// so that the model's dynamic torque f * (Mq̈ + Cq̇) is known.
     coriolis_bank: FilterBank<T, ORDER, N>,
+    /// Whether the dynamic and model torques are computed (one more bank per step).
+    keep_dynamic: bool,
     /// f * τ_m with the torque hold.
     torque_bank: FilterBank<T, ORDER, N>,
     /// ḟ * P.
@@ -167,6 +171,7 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             filter,
             f_bank: FilterBank::new(fd),
             coriolis_bank: FilterBank::new(fd),
+            keep_dynamic: false,
             torque_bank: FilterBank::new(ft),
             fdot_bank: FilterBank::new(gd),
             start_mode: start,
@@ -177,6 +182,20 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             dynamic: SVector::zeros(),
             static_torque: SVector::zeros(),
         })
+    }
+
+    /// The same filter computing the model's dynamic and whole torques at each step
+    /// ([`dynamic_torque`](Self::dynamic_torque), [`model_torque`](Self::model_torque)), which
+    /// thresholds that grow with the state need: Cᵀq̇ is filtered apart, one more bank.
+    pub fn keeping_dynamic_torque(mut self) -> Self {
+        self.keep_dynamic = true;
+        self
+    }
+
+    /// Whether the dynamic and model torques are computed.
+    #[inline(always)]
+    pub fn keeps_dynamic_torque(&self) -> bool {
+        self.keep_dynamic
     }
 
     /// Starts at a sample with generalized momentum P(0), model terms G + F and Cᵀq̇ and
@@ -194,7 +213,8 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
                 // Constant inputs forever: every bank at its steady state (a strictly stable
                 // filter always has one). ḟ has DC gain −f(0⁺), so ḟ*P + f(0⁺)P = 0 and the
                 // residual is F(0)·(G + F − Cᵀq̇ − τ).
-                let ok = self.f_bank.reset_to_steady_state(gf0).is_ok()
+                let u0 = self.model_input(gf0, ctq0);
+                let ok = self.f_bank.reset_to_steady_state(&u0).is_ok()
                     && self.coriolis_bank.reset_to_steady_state(ctq0).is_ok()
                     && self.torque_bank.reset_to_steady_state(tau0).is_ok()
                     && self.fdot_bank.reset_to_steady_state(p0).is_ok();
@@ -219,13 +239,24 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         ctq0: &SVector<T, N>,
         tau0: &SVector<T, N>,
     ) {
+        let u0 = self.model_input(gf0, ctq0);
         self.f_bank
-            .set_continuous_state(&(-(self.b_cont * p0.transpose())), gf0);
+            .set_continuous_state(&(-(self.b_cont * p0.transpose())), &u0);
         self.coriolis_bank
             .set_continuous_state(&SMatrix::zeros(), ctq0);
         self.torque_bank
             .set_continuous_state(&SMatrix::zeros(), tau0);
         self.fdot_bank.set_continuous_state(&SMatrix::zeros(), p0);
+    }
+
+    /// What `f_bank` filters: G + F alone when Cᵀq̇ has a bank of its own, else G + F − Cᵀq̇.
+    #[inline(always)]
+    fn model_input(&self, gf: &SVector<T, N>, ctq: &SVector<T, N>) -> SVector<T, N> {
+        if self.keep_dynamic {
+            *gf
+        } else {
+            gf - ctq
+        }
     }
 
     /// Has [`start`](Self::start) been called since the last reset?
@@ -245,21 +276,29 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         // H = G + F − Cᵀq̇ (Eq. 8 with Eq. 2). The paper prints +Cᵀq̇ in Eq. 13, 14 and 30: a sign
         // error, since −Ṁq̇ + Cq̇ = −(C + Cᵀ)q̇ + Cq̇ = −Cᵀq̇. The De Luca equivalence test fails
         // with the printed sign.
-        // Filtered apart (f is linear): G + F, and Cᵀq̇, so the dynamic torque is known too.
         let gf = terms.gravity + friction;
         if !self.started {
             self.start(&terms.momentum, &gf, &terms.coriolis_transpose, tau_motor);
         }
         let fdot_p = self.fdot_bank.step(&terms.momentum);
-        self.dynamic =
-            fdot_p + terms.momentum * self.f0 - self.coriolis_bank.step(&terms.coriolis_transpose);
-        self.static_torque = self.f_bank.step(&gf);
-        self.residual = self.dynamic + self.static_torque - self.torque_bank.step(tau_motor);
+        if self.keep_dynamic {
+            // Filtered apart (f is linear): G + F, and Cᵀq̇, so the dynamic torque is known.
+            self.dynamic = fdot_p + terms.momentum * self.f0
+                - self.coriolis_bank.step(&terms.coriolis_transpose);
+            self.static_torque = self.f_bank.step(&gf);
+            self.residual = self.dynamic + self.static_torque - self.torque_bank.step(tau_motor);
+        } else {
+            let u = gf - terms.coriolis_transpose;
+            let filtered = self.f_bank.step(&u) - self.torque_bank.step(tau_motor);
+            self.residual = fdot_p + terms.momentum * self.f0 + filtered;
+        }
         self.residual
     }
 
     /// The model's whole joint torque of the last sample through the filter,
     /// f * (Mq̈ + Cq̇ + G + F) = τ̂_f of Eq. 30: what the torque channel should read, filtered.
+    /// Zero unless the filter was built
+    /// [`keeping_dynamic_torque`](Self::keeping_dynamic_torque).
     pub fn model_torque(&self) -> SVector<T, N> {
         self.dynamic + self.static_torque
     }
@@ -267,7 +306,8 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
     /// The model's dynamic torque of the last sample through the filter, f * (Mq̈ + Cq̇)
     /// = ḟ*P + f(0⁺)P − f*Cᵀq̇ (Eq. 10–13 without G and F): what the arm's own motion asks
     /// of the motors, with no acceleration differentiated. It is what an inertial error
-    /// ΔM·q̈ scales with, so thresholds grow with it ([`crate::envelope`]).
+    /// ΔM·q̈ scales with, so thresholds grow with it ([`crate::envelope`]). Zero unless the
+    /// filter was built [`keeping_dynamic_torque`](Self::keeping_dynamic_torque).
     pub fn dynamic_torque(&self) -> &SVector<T, N> {
         &self.dynamic
     }

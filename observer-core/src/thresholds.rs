@@ -43,8 +43,15 @@ impl<T: Scalar, const N: usize> JointThresholds<T, N> {
     /// The thresholds in force for the given joint states.
     #[inline]
     pub fn select(&self, state: &JointStates<T, N>) -> SVector<T, N> {
+        self.select_settled(&state.settled())
+    }
+
+    /// The thresholds in force where `moving[i]` says joint i has been moving for a while
+    /// ([`JointStates::settled`]).
+    #[inline]
+    pub fn select_settled(&self, moving: &[bool; N]) -> SVector<T, N> {
         SVector::from_fn(|i, _| {
-            if state.settled_moving(i) {
+            if moving[i] {
                 self.moving[i]
             } else {
                 self.rest[i]
@@ -139,6 +146,12 @@ impl<T: Scalar, const N: usize> JointStates<T, N> {
     pub fn settled_moving(&self, i: usize) -> bool {
         self.moving[i]
             && self.changed_at[i].is_none_or(|c| self.now - c >= self.options.transition_hold)
+    }
+
+    /// [`settled_moving`](Self::settled_moving) of every joint.
+    #[inline]
+    pub fn settled(&self) -> [bool; N] {
+        core::array::from_fn(|i| self.settled_moving(i))
     }
 
     /// Back to every joint at rest, settled.

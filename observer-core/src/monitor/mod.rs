@@ -101,9 +101,14 @@ where
         options: ObserverOptions<T, N>,
         supervisor: SupervisorOptions<T, N>,
     ) -> Result<Self, ConfigError> {
+        let supervisor = Supervisor::new(supervisor)?;
+        let mut residuals = ResidualMonitor::new(dynamics, friction, lowpass, bandpass, options)?;
+        if supervisor.is_enveloped() {
+            residuals = residuals.with_dynamic_torque();
+        }
         Ok(Self {
-            residuals: ResidualMonitor::new(dynamics, friction, lowpass, bandpass, options)?,
-            supervisor: Supervisor::new(supervisor)?,
+            residuals,
+            supervisor,
         })
     }
 

@@ -32,11 +32,14 @@ pub struct ResidualOutput<T: Scalar, const N: usize> {
     /// The impact band: the BPOB through one more high-pass section.
     pub impact: SVector<T, N>,
     /// The model's dynamic torque through the LPOB filter, f * (Mq̈ + Cq̇), N·m (what the
-    /// thresholds' envelope scales with, [`crate::envelope`]).
+    /// thresholds' envelope scales with, [`crate::envelope`]); zero unless the monitor was
+    /// built [`with_dynamic_torque`](ResidualMonitor::with_dynamic_torque).
     pub dynamic: SVector<T, N>,
-    /// The model's whole torque through the LPOB filter, τ̂_f (Eq. 30), N·m.
+    /// The model's whole torque through the LPOB filter, τ̂_f (Eq. 30), N·m; zero unless the
+    /// monitor was built [`with_dynamic_torque`](ResidualMonitor::with_dynamic_torque).
     pub model: SVector<T, N>,
-    /// The model's gravity torque G(q) of the sample (of the held one when bridged), N·m.
+    /// The model's gravity torque G(q) of the sample (of the held one when bridged), N·m; zero
+    /// unless the monitor was built [`with_dynamic_torque`](ResidualMonitor::with_dynamic_torque).
     pub gravity: SVector<T, N>,
     /// Why this input sample was rejected, if it was.
     pub fault: Option<SampleFault>,
@@ -244,6 +247,15 @@ where
     pub fn with_impact_band_hz(mut self, hz: T) -> Result<Self, ConfigError> {
         self.impact = impact_band(hz, self.options.dt)?;
         Ok(self)
+    }
+
+    /// Computes the model's dynamic and whole torques through the LPOB filter at each step
+    /// ([`ResidualOutput::dynamic`], [`ResidualOutput::model`]): what thresholds that grow with
+    /// the arm's state need (a calibration, a supervisor with an envelope). It costs one more
+    /// filter bank per step (Cᵀq̇ filtered apart), so it is off otherwise.
+    pub fn with_dynamic_torque(mut self) -> Self {
+        self.lpob = self.lpob.keeping_dynamic_torque();
+        self
     }
 
     /// Replaces the input plausibility limits.
@@ -522,11 +534,13 @@ where
         }
         let impact = self.impact.step(&bpob);
         self.last = (lpob, bpob, impact);
-        self.motion = (
-            *self.lpob.dynamic_torque(),
-            self.lpob.model_torque(),
-            terms.gravity,
-        );
+        if self.lpob.keeps_dynamic_torque() {
+            self.motion = (
+                *self.lpob.dynamic_torque(),
+                self.lpob.model_torque(),
+                terms.gravity,
+            );
+        }
     }
 
     #[inline(always)]

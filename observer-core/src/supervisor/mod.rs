@@ -215,6 +215,12 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.close(t)
     }
 
+    /// Whether N1 has a part that grows with the arm's state (then the monitor feeds it the
+    /// model's dynamic torque).
+    pub fn is_enveloped(&self) -> bool {
+        self.enveloped
+    }
+
     /// The state features of the last sample (all zero unless N1 has an envelope).
     pub fn motion_features(&self) -> &crate::envelope::MotionFeatures<T, N> {
         self.motion.features()
@@ -332,11 +338,12 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         impact: &SVector<T, N>,
     ) -> SupervisorOutput<T, N> {
         self.states.step(t, motion.qd);
-        self.n1 = self.options.lpob_thresholds.select(&self.states);
+        let moving = self.states.settled();
+        self.n1 = self.options.lpob_thresholds.select_settled(&moving);
         self.n1_constant = self.n1;
         if self.enveloped {
             let features = self.motion.step(t, motion);
-            let envelope = self.options.lpob_envelope.evaluate(&self.states, features);
+            let envelope = self.options.lpob_envelope.evaluate(&moving, features);
             self.n1 = self.n1.sup(&envelope);
         }
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
