@@ -485,3 +485,40 @@ fn a_declared_payload_needs_no_recalibration() {
     );
     assert!(declared.is_empty(), "no false alarm with the tool declared");
 }
+
+/// The residual budget `check` prints, on the noise session (torque noise σ_τ per joint in its
+/// `session.json`): the noise share is σ_τ through the one-pole LPOB, √((1 − a)/(1 + a))·σ_τ
+/// with a = exp(−2π·19.5 Hz·dt), to 10 %; the model error is what is left of the moving RMS,
+/// and the calibrated model leaves less of it than the noise does (its fit is 0.38 → 0.05 N·m).
+#[test]
+fn residual_budget_splits_noise_from_model_error() {
+    use tauwatch::workflow::{friction_model, residual_budget, CalibrationSetup};
+    let dir = session("noise_mismatch");
+    let r = run_session(&dir, &[]);
+    let (fc, fv) = r.friction.expect("identified");
+    let setup = CalibrationSetup::new(r.model, friction_model(&fc, &fv), DT);
+    let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let budget = residual_budget(
+        &setup,
+        &[(&free, &[])],
+        observer_core::CalibrationOptions::<f64>::default().joint_states,
+    )
+    .unwrap();
+    let truth = common::fixture_at(&dir.join("session.json"));
+    let sigma = common::vec_f64(&truth["robot"]["noise"]["tau_sigma_Nm"]);
+    let a = (-2.0 * std::f64::consts::PI * 19.5 * DT).exp();
+    for (j, b) in budget.iter().enumerate() {
+        let want = sigma[j] * ((1.0 - a) / (1.0 + a)).sqrt();
+        println!("joint {}: {b:?}, noise expected {want:.4}", j + 1);
+        let all = [b.noise, b.moving, b.model_error, b.rest, b.friction];
+        assert!(all.iter().all(|v| v.is_finite() && *v >= 0.0), "{b:?}");
+        assert!((b.noise / want - 1.0).abs() < 0.1, "joint {} noise", j + 1);
+        assert!(b.samples.0 > 1000 && b.samples.1 > 1000, "{b:?}");
+        let total = (b.noise * b.noise + b.model_error * b.model_error).sqrt();
+        assert!(
+            (total - b.moving).abs() < 1e-9 || b.moving < b.noise,
+            "{b:?}"
+        );
+        assert!(b.model_error < 2.0 * b.noise, "joint {} model error", j + 1);
+    }
+}

@@ -12,8 +12,8 @@ use tauwatch::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 use tauwatch::workflow::{
-    calibrate, calibrate_startup, diagnose, with_torque_delay, CalibrationSetup,
-    FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+    calibrate, calibrate_startup, diagnose, residual_budget, with_torque_delay, CalibrationSetup,
+    JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
 };
 
 use super::args::{InputArgs, RobotArgs};
@@ -353,6 +353,20 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     row("N2 moving (N·m)", c.impact.moving.as_slice());
     row("margin N1 rest", finite(margins.lpob.rest).as_slice());
     row("margin N1 moving", finite(margins.lpob.moving).as_slice());
+    // What the collision-free residual is made of, on the calibrated model.
+    let corrected = setup.with_model(cal.model).with_friction(cal.friction);
+    let budget = residual_budget(
+        &corrected,
+        &refs,
+        CalibrationOptions::default().joint_states,
+    )?;
+    say!("  residual budget, collision-free LPOB (N·m RMS):");
+    let column = |f: fn(&JointBudget) -> f64| budget.iter().map(f).collect::<Vec<f64>>();
+    row("moving", &column(|b| b.moving));
+    row("  of it noise", &column(|b| b.noise));
+    row("  of it model error", &column(|b| b.model_error));
+    row("at rest", &column(|b| b.rest));
+    row("friction compensated", &column(|b| b.friction));
     if let Some(s) = &startup {
         say!(
             "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s²",

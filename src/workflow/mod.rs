@@ -7,6 +7,7 @@
 //! BPOB 4.6–19.5 Hz) on a [`ChainDynamics`] model with Coulomb + viscous friction compensation
 //! ([`SmoothStribeck`] with no Stribeck term).
 
+mod budget;
 mod calibration;
 mod diagnosis;
 mod friction;
@@ -14,6 +15,7 @@ mod replay;
 mod startup;
 mod stream;
 
+pub use budget::{residual_budget, JointBudget};
 pub use calibration::{
     calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
     PUSH_GUARD_S,
