@@ -77,12 +77,26 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
         "N1 rest {:.2?}\nN1 moving {:.2?}\nN2 rest {:.2?}\nN2 moving {:.2?}",
         c2.lpob.rest, c2.lpob.moving, c2.impact.rest, c2.impact.moving
     );
-    if let Some(i) = &cal.inertial {
-        println!(
-            "inertial fit: rms {:.3} -> {:.3} N·m",
-            i.rms_before, i.rms_after
-        );
-    }
+    let i = cal.inertial.as_ref().expect("a correction");
+    println!(
+        "inertial fit: rms {:.3} -> {:.3} N·m",
+        i.rms_before, i.rms_after
+    );
+    // What the logs excite (posterior ÷ prior σ): the shoulder link turns about the vertical
+    // axis through its own origin, so its mass acts on no joint at all and stays at the prior
+    // (ratio 1); the upper arm's first moment along its length carries joint 2's gravity and is
+    // determined (ratio ≪ 1).
+    let e = i.excitation.as_ref().expect("an excitation report");
+    println!("{:?}", e);
+    let ratios = e.bodies.iter().flat_map(|b| {
+        std::iter::once(b.mass)
+            .chain(b.first_moment)
+            .chain(b.inertia)
+    });
+    assert!(ratios.clone().all(|r| (0.0..=1.0).contains(&r)));
+    assert!(e.bodies[0].mass > 0.99, "{:?}", e.bodies[0]);
+    assert!(e.bodies[1].first_moment[0] < 0.1, "{:?}", e.bodies[1]);
+    assert!(e.determined.0 > 0 && e.determined.0 < e.determined.1);
     let test_forces = [
         force(
             3,

@@ -367,6 +367,43 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     row("  of it model error", &column(|b| b.model_error));
     row("at rest", &column(|b| b.rest));
     row("friction compensated", &column(|b| b.friction));
+    if let Some(e) = cal.inertial.as_ref().and_then(|i| i.excitation.as_ref()) {
+        // Posterior ÷ prior σ per body coordinate: ≈ 1 the logs said nothing (the URDF's
+        // value kept), ≪ 1 the logs determined it.
+        say!(
+            "  excitation: the logs determine {} of the fit's {} parameter directions; posterior ÷ prior σ per body (1: not excited, URDF kept):",
+            e.determined.0,
+            e.determined.1
+        );
+        let body = |f: &dyn Fn(&robots::inertial_id::BodyExcitation) -> f64| {
+            e.bodies.iter().map(f).collect::<Vec<f64>>()
+        };
+        say!(
+            "  {:<22}{}",
+            "body",
+            (1..=6).map(|j| format!("{j:>8}")).collect::<String>()
+        );
+        row("mass", &body(&|b| b.mass));
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            row(
+                &format!("first moment {axis}"),
+                &body(&|b| b.first_moment[k]),
+            );
+        }
+        let fold = |b: &robots::inertial_id::BodyExcitation, best: bool| {
+            b.inertia.iter().copied().fold(
+                if best { f64::INFINITY } else { 0.0 },
+                if best { f64::min } else { f64::max },
+            )
+        };
+        row("inertia, best seen", &body(&|b| fold(b, true)));
+        row("inertia, least seen", &body(&|b| fold(b, false)));
+        if e.bodies.iter().all(|b| fold(b, true) > 0.5) {
+            say!(
+                "the logs hardly excite any rotational inertia (posterior ≥ 0.5 × prior σ on every body): motions faster than these will show the URDF's inertia errors; record faster calibration motions, or rely on the thresholds' envelope"
+            );
+        }
+    }
     if let Some(s) = &startup {
         say!(
             "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s²",

@@ -30,6 +30,10 @@
 //! parameters are not physical (mass ≤ half the URDF's, an inertia about the centre of mass that
 //! is not positive definite) keeps its URDF parameters.
 
+mod excitation;
+
+pub use excitation::{BodyExcitation, Excitation};
+
 use nalgebra::{DMatrix, DVector, Matrix3, SVector, Vector3};
 use observer_core::{
     ConfigError, ConvolutionFilter, Discretization, ObserverStart, ObserverTerms, ResidualFilter,
@@ -202,6 +206,8 @@ pub struct InertialCorrection<const N: usize> {
     pub torque_gain: Option<[f64; N]>,
     /// Rows used.
     pub rows: usize,
+    /// Which parameters the logs determined and which stayed at the prior.
+    pub excitation: Option<Excitation<N>>,
 }
 
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {
@@ -501,6 +507,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let noise = (after0 / self.rows as f64).max(1e-12);
         let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
         let (xo, after) = ridge(lambda)?;
+        let excitation = excitation::excitation::<N>(&a, lambda);
         let mut x = DVector::zeros(p);
         x.rows_mut(0, po).copy_from(&xo);
         if let Some(xg) = &gains {
@@ -569,6 +576,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             rms_before: (self.sum_sq / self.rows as f64).sqrt(),
             rms_after: (after / self.rows as f64).sqrt(),
             rows: self.rows,
+            excitation,
         })
     }
 }
