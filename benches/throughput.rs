@@ -87,6 +87,8 @@ fn monitor() -> ArmMonitor {
         identify_friction: false,
         identify_torque_gain: false,
         identify_payload: false,
+        ripple: None,
+        identify_ripple: None,
     };
     setup
         .monitor(SupervisorOptions::new(

@@ -12,7 +12,8 @@
 //! use tauwatch::prelude::*;
 //!
 //! let mut monitor: ArmMonitor = paper_monitor(
-//!     ChainDynamics::new(builtin::UR5),
+//!     // The arm model with its drives' torque ripple, here none.
+//!     RippleDynamics::new(ChainDynamics::new(builtin::UR5), None),
 //!     SmoothStribeck::none(5e-3),
 //!     ObserverOptions::new(1e-3),
 //!     SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(1.0)),
@@ -31,8 +32,10 @@ pub use observer_core::{
     NoFriction, ObserverOptions, Sample, SampleFault, StartupOptions, SupervisorOptions,
 };
 pub use robots::friction::{SmoothStribeck, StribeckParams};
+pub use robots::ripple::{RippleDynamics, TorqueRipple};
 pub use robots::{builtin, ChainDynamics, SerialChain};
 
-/// The paper's monitor (LPOB + BPOB + supervisor) of a 6-joint arm in f64 with a smoothed
-/// Stribeck friction model: what `tauwatch calibrate` and `observe` build.
+/// The paper's monitor (LPOB + BPOB + supervisor) of a 6-joint arm in f64 (the chain with its
+/// drives' torque ripple, if any) with a smoothed Stribeck friction model: what
+/// `tauwatch calibrate` and `observe` build.
 pub type ArmMonitor = crate::workflow::Monitor<6>;

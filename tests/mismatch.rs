@@ -65,6 +65,8 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
         identify_friction: false,
         identify_torque_gain: false,
         identify_payload: false,
+        ripple: None,
+        identify_ripple: None,
     };
     let cal = calibrate(
         &setup,

@@ -239,14 +239,7 @@ fn startup_correction_is_calibrated_from_the_logs() {
     let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
     let push = read_log::<6>(&log_path(&dir, "calib_push")).unwrap();
     let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
-    let setup = CalibrationSetup {
-        model: builtin::UR5,
-        friction,
-        dt: DT,
-        identify_friction: false,
-        identify_torque_gain: false,
-        identify_payload: false,
-    };
+    let setup = CalibrationSetup::new(builtin::UR5, friction, DT);
     let cal = calibrate(
         &setup,
         &[(&free, &[]), (&push, &labels)],

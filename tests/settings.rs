@@ -61,6 +61,12 @@ fn full_detector() -> DetectorFile {
             com: nalgebra::Vector3::new(0.0, 0.13, 0.0),
             inertia: [0.004, 0.003, 0.004, 0.0, 0.0, 0.0],
         }),
+        ripple: Some(robots::ripple::TorqueRipple {
+            sin1: SVector::repeat(0.2),
+            ..robots::ripple::TorqueRipple::zero(SVector::from([
+                120.0, 120.0, 100.0, 80.0, 80.0, 80.0,
+            ]))
+        }),
         supervisor,
         startup: Some(StartupOptions {
             a: SVector::repeat(0.3),

@@ -26,6 +26,7 @@ pub mod kinematics;
 pub mod lanes;
 pub mod measurement;
 pub mod observer_terms;
+pub mod ripple;
 pub mod rnea;
 pub mod simulation;
 pub mod torque_fit;

@@ -58,6 +58,10 @@ pub struct Args {
     /// are corrected with a prior of 10 kg instead of 10 % of the URDF's, and reported.
     #[arg(long)]
     pub identify_payload: bool,
+    /// Identify the drives' torque ripple at once and twice per motor revolution on these
+    /// gears (motor revolutions per joint revolution, 6 values), and write it as `[ripple]`.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub ripple_gear_ratio: Option<Vec<f64>>,
     /// Output file.
     #[arg(short, long, default_value = "detector.toml")]
     pub output: PathBuf,
@@ -157,6 +161,14 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     if args.identify_torque_gain {
         setup = setup.identifying_torque_gain();
     }
+    if let Some(g) = &args.ripple_gear_ratio {
+        if g.len() != 6 || g.iter().any(|x| !(x.is_finite() && *x != 0.0)) {
+            return Err(CliError(format!(
+                "--ripple-gear-ratio: expected 6 non-zero numbers separated by commas, got {g:?}"
+            )));
+        }
+        setup = setup.identifying_ripple(nalgebra::SVector::from_column_slice(g));
+    }
     if args.identify_payload {
         setup = setup.identifying_payload();
     }
@@ -224,6 +236,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .as_ref()
             .map(|_| InertialParameters::of_chain(&cal.model)),
         payload: None,
+        ripple: cal.ripple,
         supervisor: c.supervisor_options(),
         startup: startup.as_ref().map(|s| s.options),
         input: {
@@ -294,6 +307,21 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             } else {
                 say!("no payload found on body 6 (mass change {dm:.2} kg)");
             }
+        }
+    }
+    if let (Some(r), Some(_)) = (&cal.ripple, &args.ripple_gear_ratio) {
+        let a = r.amplitude();
+        let shown: Vec<String> = (0..6)
+            .filter(|&j| a[j] > 0.0)
+            .map(|j| format!("joint {} {:.3} N·m", j + 1, a[j]))
+            .collect();
+        if shown.is_empty() {
+            say!("no torque ripple at once or twice per motor revolution shows in the logs");
+        } else {
+            say!(
+                "torque ripple at once and twice per motor revolution (amplitude, written as [ripple]): {}",
+                shown.join(", ")
+            );
         }
     }
     if let Some(k) = &cal.torque_gain {

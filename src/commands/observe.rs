@@ -62,6 +62,7 @@ pub struct Args {
 /// Everything a replay needs, resolved from the config and the flags.
 struct Setup {
     model: robots::SerialChain<f64, 6>,
+    ripple: Option<robots::ripple::TorqueRipple<6>>,
     friction: SmoothStribeck<f64, 6>,
     dt: Option<f64>,
     lowpass_hz: f64,
@@ -145,6 +146,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
         .column_map(cfg.as_ref().and_then(|c| c.input.as_ref()))?;
     Ok(Setup {
         model,
+        ripple: cfg.as_ref().and_then(|c| c.ripple),
         friction,
         dt: cfg.as_ref().map(|c| c.dt),
         lowpass_hz: cfg
@@ -169,7 +171,7 @@ fn monitor(s: &Setup, dt: f64) -> CliResult<ArmMonitor> {
     let b = BandPass2::from_band_hz(s.band.0, s.band.1, dt)
         .map_err(|e| CliError(format!("filters.bpob: {e}")))?;
     let m = CollisionMonitor::new(
-        ChainDynamics::new(s.model),
+        robots::ripple::RippleDynamics::new(ChainDynamics::new(s.model), s.ripple),
         s.friction,
         l,
         b,

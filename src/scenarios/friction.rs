@@ -132,6 +132,8 @@ pub fn friction_experiment(
             identify_friction: false,
             identify_torque_gain: false,
             identify_payload: false,
+            ripple: None,
+            identify_ripple: None,
         };
         let mut m = setup.residuals()?;
         let mut states = observer_core::JointStates::<f64, 6>::new(Default::default());

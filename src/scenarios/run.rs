@@ -140,6 +140,8 @@ impl Detector {
             identify_friction: false,
             identify_torque_gain: false,
             identify_payload: false,
+            ripple: None,
+            identify_ripple: None,
         }
     }
 }
@@ -210,6 +212,8 @@ pub fn run_scenario_into(
         identify_friction: false,
         identify_torque_gain: false,
         identify_payload: false,
+        ripple: None,
+        identify_ripple: None,
     };
     let cal = calibrate(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
     let detector = Detector {

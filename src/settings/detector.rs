@@ -78,6 +78,10 @@ pub struct DetectorFile {
     /// the last body after `[model]` (a tool change needs no recalibration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload: Option<robots::inertial::Payload<f64>>,
+    /// The drives' torque ripple at once and twice per motor revolution, added to the model
+    /// (`robots::ripple`; `calibrate --ripple-gear-ratio` identifies it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ripple: Option<robots::ripple::TorqueRipple<6>>,
     /// Thresholds, distinction, episodes, joint states, isolation and reactions.
     pub supervisor: SupervisorOptions<f64, 6>,
     /// Eq. 34, if enabled.
@@ -160,6 +164,9 @@ impl DetectorFile {
             ));
         }
         self.friction.validate().map_err(config("friction"))?;
+        if let Some(r) = &self.ripple {
+            r.validate().map_err(config("ripple"))?;
+        }
         if let Some(p) = &self.payload {
             p.validate().map_err(config("payload"))?;
         }

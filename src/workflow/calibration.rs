@@ -7,6 +7,7 @@ use observer_core::{
 };
 use robots::friction::SmoothStribeck;
 use robots::inertial_id::{InertialCorrection, InertialFit};
+use robots::ripple::TorqueRipple;
 use robots::SerialChain;
 
 use super::{CalibrationSetup, WorkflowError};
@@ -70,6 +71,8 @@ pub struct Calibrated<const N: usize> {
     pub torque_gain: Option<nalgebra::SVector<f64, N>>,
     /// The inertial correction applied, if there were moving samples to fit it.
     pub inertial: Option<InertialCorrection<N>>,
+    /// The torque ripple the monitor should run: the setup's, plus the identified one.
+    pub ripple: Option<TorqueRipple<N>>,
     /// The thresholds, computed with the corrected model.
     pub calibration: Calibration<f64, N>,
 }
@@ -97,6 +100,11 @@ pub fn fit_inertial<const N: usize>(
     }
     if setup.identify_payload {
         fit = fit.with_payload(super::PAYLOAD_PRIOR);
+    }
+    if let Some(gears) = setup.identify_ripple {
+        fit = fit
+            .with_ripple(lp, dt, method, gears)
+            .map_err(ObserverError::from)?;
     }
     if setup.identify_torque_gain {
         fit = fit
@@ -132,7 +140,20 @@ pub fn calibrate<const N: usize>(
         .as_ref()
         .and_then(|g| g.torque_gain)
         .map(nalgebra::SVector::from);
-    let corrected_setup = setup.with_model(corrected).with_friction(friction);
+    let ripple = match (setup.ripple, inertial.as_ref().and_then(|g| g.ripple)) {
+        (Some(given), Some(found)) => Some(TorqueRipple {
+            sin1: given.sin1 + found.sin1,
+            cos1: given.cos1 + found.cos1,
+            sin2: given.sin2 + found.sin2,
+            cos2: given.cos2 + found.cos2,
+            ..given
+        }),
+        (given, found) => found.or(given),
+    };
+    let corrected_setup = setup
+        .with_model(corrected)
+        .with_friction(friction)
+        .with_ripple(ripple);
     let calibration = match torque_gain {
         Some(k) => {
             let scaled: Vec<(Vec<Sample<N>>, &[Label])> = logs
@@ -150,6 +171,7 @@ pub fn calibrate<const N: usize>(
         friction,
         torque_gain,
         inertial,
+        ripple,
         calibration,
     })
 }

@@ -27,17 +27,20 @@ pub use startup::calibrate_startup;
 pub use stream::{stream_log, STEP_BLOCK};
 
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
+use nalgebra::SVector;
 use observer_core::{CalibrationError, ObserverOptions, SupervisorOptions};
 use robots::friction::SmoothStribeck;
+use robots::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
 
+/// The arm model the workflow runs: the rigid-body chain with the drives' torque ripple, if any.
+pub type ArmDynamics<const N: usize> = RippleDynamics<ChainDynamics<f64, N>, N>;
+
 /// The paper's monitor of an `N`-joint arm model with a smoothed Stribeck friction model.
-pub type Monitor<const N: usize> =
-    PaperMonitor<f64, ChainDynamics<f64, N>, SmoothStribeck<f64, N>, N>;
+pub type Monitor<const N: usize> = PaperMonitor<f64, ArmDynamics<N>, SmoothStribeck<f64, N>, N>;
 
 /// The observers of [`Monitor`] without its supervisor.
-pub type Residuals<const N: usize> =
-    PaperResiduals<f64, ChainDynamics<f64, N>, SmoothStribeck<f64, N>, N>;
+pub type Residuals<const N: usize> = PaperResiduals<f64, ArmDynamics<N>, SmoothStribeck<f64, N>, N>;
 
 /// What every calibration step runs on: the arm model, the friction compensation and the
 /// sample period.
@@ -58,6 +61,11 @@ pub struct CalibrationSetup<const N: usize> {
     /// Look for an unmodelled payload on the last body (a tool): its mass gets a prior of
     /// [`PAYLOAD_PRIOR`] kg instead of 10 % of the URDF's.
     pub identify_payload: bool,
+    /// The drives' torque ripple the model adds ([`robots::ripple`]), if any.
+    pub ripple: Option<TorqueRipple<N>>,
+    /// Identify a torque ripple at once and twice per motor revolution on these gears
+    /// (motor revolutions per joint revolution), jointly with the inertial correction.
+    pub identify_ripple: Option<SVector<f64, N>>,
 }
 
 /// Prior scale of an unmodelled payload's mass, kg.
@@ -73,7 +81,27 @@ impl<const N: usize> CalibrationSetup<N> {
             identify_friction: false,
             identify_torque_gain: false,
             identify_payload: false,
+            ripple: None,
+            identify_ripple: None,
         }
+    }
+
+    /// The same setup, identifying a torque ripple on these gears.
+    pub fn identifying_ripple(self, gear_ratio: SVector<f64, N>) -> Self {
+        Self {
+            identify_ripple: Some(gear_ratio),
+            ..self
+        }
+    }
+
+    /// The same setup with another torque ripple.
+    pub fn with_ripple(&self, ripple: Option<TorqueRipple<N>>) -> Self {
+        Self { ripple, ..*self }
+    }
+
+    /// The setup's arm model as the monitor runs it.
+    pub fn dynamics(&self) -> ArmDynamics<N> {
+        RippleDynamics::new(ChainDynamics::new(self.model), self.ripple)
     }
 
     /// The same setup, looking for an unmodelled payload.
@@ -114,7 +142,7 @@ impl<const N: usize> CalibrationSetup<N> {
         supervisor: SupervisorOptions<f64, N>,
     ) -> Result<Monitor<N>, ObserverError> {
         paper_monitor(
-            ChainDynamics::new(self.model),
+            self.dynamics(),
             self.friction,
             ObserverOptions::new(self.dt),
             supervisor,
@@ -127,7 +155,7 @@ impl<const N: usize> CalibrationSetup<N> {
     /// [`ObserverError`] for an invalid period.
     pub fn residuals(&self) -> Result<Residuals<N>, ObserverError> {
         paper_residuals(
-            ChainDynamics::new(self.model),
+            self.dynamics(),
             self.friction,
             ObserverOptions::new(self.dt),
         )

@@ -43,6 +43,7 @@ use crate::chain::SerialChain;
 use crate::data::ChainData;
 use crate::inertial::BodyInertia;
 use crate::observer_terms::observer_terms;
+use crate::ripple::{TorqueRipple, RIPPLE_HARMONICS};
 use crate::torque_fit::TorqueFit;
 
 /// Parameters per body.
@@ -58,6 +59,14 @@ pub const FRICTION_PRIOR: f64 = 20.0;
 
 /// Scale of a torque-gain column (a unit of the fit is this change of gain).
 pub const GAIN_PRIOR: f64 = 1.0;
+
+/// Prior standard deviation of a ripple coefficient, N·m: wide (real drives ripple by up to a
+/// few N·m), so the logs decide.
+pub const RIPPLE_PRIOR: f64 = 2.0;
+
+/// A joint's ripple harmonic is kept when its amplitude is at least this many of its posterior
+/// standard deviations (else it is noise the fit followed, and the joint gets none).
+pub const RIPPLE_EVIDENCE: f64 = 5.0;
 
 /// A joint's logged torque must correlate this well with the model's for its gain to be
 /// identified (below it the gain stays 1: the joint's torques say too little).
@@ -169,6 +178,9 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     /// With friction identification: per joint, the unit Coulomb and viscous observers, and
     /// the compensation's sign smoothing ε.
     friction: Option<(Vec<ResidualFilter<f64, F, O, N>>, f64)>,
+    /// With ripple identification: the unit observers of the four harmonics of each joint
+    /// (sin θ, cos θ, sin 2θ, cos 2θ, θ the motor angle), and the gears.
+    ripple: Option<(Vec<ResidualFilter<f64, F, O, N>>, TorqueRipple<N>)>,
     /// With torque-gain identification: the logged torque against the model's, at no delay.
     gain: Option<TorqueFit<F, O, N>>,
     /// Prior scale of the last body's mass, kg, when a payload is looked for (else its own).
@@ -208,6 +220,9 @@ pub struct InertialCorrection<const N: usize> {
     pub rows: usize,
     /// Which parameters the logs determined and which stayed at the prior.
     pub excitation: Option<Excitation<N>>,
+    /// With ripple identification, the ripple the logs show (harmonics without evidence
+    /// zero), to add to the model's.
+    pub ripple: Option<TorqueRipple<N>>,
 }
 
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {
@@ -259,6 +274,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             base: *model,
             units,
             friction: None,
+            ripple: None,
             gain: None,
             payload: None,
             scales: Vec::new(),
@@ -322,6 +338,30 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         Ok(self)
     }
 
+    /// Also identifies each joint's torque ripple at once and twice per motor revolution
+    /// ([`crate::ripple`], gears `gear_ratio`), jointly with the rest: four more columns per
+    /// joint, the observer's response to each unit harmonic as a position-dependent torque of
+    /// the model. Prior [`RIPPLE_PRIOR`] N·m.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unstable filter, a bad period or a zero or non-finite gear.
+    pub fn with_ripple(
+        mut self,
+        filter: F,
+        dt: f64,
+        method: Discretization<f64>,
+        gear_ratio: SVector<f64, N>,
+    ) -> Result<Self, ConfigError> {
+        let gears = TorqueRipple::zero(gear_ratio);
+        gears.validate()?;
+        let filters = unit_observers(filter, dt, method, 2 * RIPPLE_HARMONICS * N)?;
+        self.ripple = Some((filters, gears));
+        let p = self.columns();
+        self.ata = DMatrix::zeros(p, p);
+        self.atb = DVector::zeros(p);
+        Ok(self)
+    }
+
     /// Also looks for an unmodelled payload: the last body's mass and first moment get a prior
     /// of `mass` kg (and `mass` × 0.2 m) instead of 10 % of the URDF's, so a tool of a few kg
     /// is corrected where the logs see it ([`InertialCorrection::delta_mass`] of the last body
@@ -350,14 +390,17 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     }
 
     fn columns(&self) -> usize {
-        N * PER_BODY
-            + self.friction.as_ref().map_or(0, |_| 2 * N)
-            + self.gain.as_ref().map_or(0, |_| N)
+        self.gain_column() + self.gain.as_ref().map_or(0, |_| N)
+    }
+
+    /// The first ripple column.
+    fn ripple_column(&self) -> usize {
+        N * PER_BODY + self.friction.as_ref().map_or(0, |_| 2 * N)
     }
 
     /// The first gain column.
     fn gain_column(&self) -> usize {
-        N * PER_BODY + self.friction.as_ref().map_or(0, |_| 2 * N)
+        self.ripple_column() + self.ripple.as_ref().map_or(0, |_| 2 * RIPPLE_HARMONICS * N)
     }
 
     /// Call before each log: the unit observers restart.
@@ -366,6 +409,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             f.reset();
         }
         if let Some((filters, _)) = self.friction.as_mut() {
+            for f in filters.iter_mut() {
+                f.reset();
+            }
+        }
+        if let Some((filters, _)) = self.ripple.as_mut() {
             for f in filters.iter_mut() {
                 f.reset();
             }
@@ -418,6 +466,27 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 let col = N * PER_BODY + k;
                 for row in 0..N {
                     y[(row, col)] = out[row] * FRICTION_PRIOR / PRIOR_SCALE;
+                }
+            }
+        }
+        let first_ripple = self.ripple_column();
+        if let Some((filters, gears)) = self.ripple.as_mut() {
+            let none = ObserverTerms {
+                momentum: zero,
+                coriolis_transpose: zero,
+                gravity: zero,
+            };
+            let per = 2 * RIPPLE_HARMONICS;
+            for j in 0..N {
+                let h = gears.harmonics(j, q[j]);
+                for (k, value) in h.iter().enumerate() {
+                    let mut unit = zero;
+                    unit[j] = *value;
+                    let out = filters[per * j + k].step(&none, &unit, &zero);
+                    let col = first_ripple + per * j + k;
+                    for row in 0..N {
+                        y[(row, col)] = out[row] * RIPPLE_PRIOR / PRIOR_SCALE;
+                    }
                 }
             }
         }
@@ -508,6 +577,32 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
         let (xo, after) = ridge(lambda)?;
         let excitation = excitation::excitation::<N>(&a, lambda);
+        // A ripple harmonic is kept where the logs show it: its amplitude against its
+        // posterior standard deviation √(σ²/independent · [(A + λI)⁻¹]_kk).
+        let ripple = self.ripple.as_ref().and_then(|(_, gears)| {
+            let inv = (&a + DMatrix::identity(po, po) * lambda)
+                .cholesky()?
+                .inverse();
+            let r0 = self.ripple_column();
+            let unit = RIPPLE_PRIOR / PRIOR_SCALE;
+            let mut r = *gears;
+            let per = 2 * RIPPLE_HARMONICS;
+            for j in 0..N {
+                for h in 0..RIPPLE_HARMONICS {
+                    let (ks, kc) = (r0 + per * j + 2 * h, r0 + per * j + 2 * h + 1);
+                    let (s, c) = (xo[ks] * unit, xo[kc] * unit);
+                    let sd = |k: usize| (noise / self.independent * inv[(k, k)]).sqrt() * unit;
+                    let shown = s.hypot(c) >= RIPPLE_EVIDENCE * sd(ks).max(sd(kc));
+                    let (s, c) = if shown { (s, c) } else { (0.0, 0.0) };
+                    if h == 0 {
+                        (r.sin1[j], r.cos1[j]) = (s, c);
+                    } else {
+                        (r.sin2[j], r.cos2[j]) = (s, c);
+                    }
+                }
+            }
+            Some(r)
+        });
         let mut x = DVector::zeros(p);
         x.rows_mut(0, po).copy_from(&xo);
         if let Some(xg) = &gains {
@@ -577,6 +672,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             rms_after: (after / self.rows as f64).sqrt(),
             rows: self.rows,
             excitation,
+            ripple,
         })
     }
 }
