@@ -205,3 +205,158 @@ fn a_closed_or_failing_stdout_is_not_a_panic() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }
+
+/// An output is never one of the run's inputs, nor something that is no regular file
+/// (issue 17): `calibrate -o` onto its `--free` log and `identify-friction -o` onto a sweep
+/// exit 2 naming the input, and leave it byte for byte; `-o /dev/null` (a device) and `-o` a
+/// folder exit 2 and leave them as they were.
+#[test]
+fn an_output_is_never_an_input_nor_a_device() {
+    let tmp = tempfile::tempdir().unwrap();
+    let free = tmp.path().join("free.csv.gz");
+    std::fs::copy(session("clean").join("calib_free.csv.gz"), &free).unwrap();
+    let before = std::fs::read(&free).unwrap();
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "-o",
+        s(&free),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("is also an input") && err.contains("--free"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&free).unwrap(), before);
+    let sweep = tmp.path().join("sweep_j2.csv.gz");
+    std::fs::copy(session("friction").join("sweep_j2.csv.gz"), &sweep).unwrap();
+    let sweep_bytes = std::fs::read(&sweep).unwrap();
+    let (code, _, err) = run(&[
+        "identify-friction",
+        "--robot",
+        "ur5",
+        s(&sweep),
+        "-o",
+        s(&sweep),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is also an input"), "{err}");
+    assert_eq!(std::fs::read(&sweep).unwrap(), sweep_bytes);
+    for target in [
+        std::path::PathBuf::from("/dev/null"),
+        tmp.path().to_path_buf(),
+    ] {
+        let (code, _, err) = run(&[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "-o",
+            s(&target),
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("not a regular file"), "{err}");
+    }
+    let meta = std::fs::metadata("/dev/null").unwrap();
+    assert!(!meta.is_file(), "/dev/null is still a device");
+}
+
+/// Outputs get the permissions the umask gives (0666 less it), like any file a user creates:
+/// under umask 022, detector.toml and observe's outputs are 0644 (a controller service can
+/// read them), and no temporary file is left.
+#[cfg(unix)]
+#[test]
+fn outputs_respect_the_umask() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let free = session("clean").join("calib_free.csv.gz");
+    let toml = tmp.path().join("detector.toml");
+    let out = tmp.path().join("out");
+    let script = format!(
+        "umask 022 && {bin} calibrate --robot ur5 --free {free} -o {toml} && {bin} observe --config {toml} {log} --out {out}",
+        bin = env!("CARGO_BIN_EXE_tauwatch"),
+        free = s(&free),
+        toml = s(&toml),
+        log = s(&session("clean").join("test_00.csv.gz")),
+        out = s(&out),
+    );
+    let st = std::process::Command::new("sh")
+        .args(["-c", &script])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let mode = |p: &std::path::Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&toml), 0o644);
+    for ext in ["residuals.csv", "events.json", "png"] {
+        assert_eq!(mode(&out.join(format!("test_00.{ext}"))), 0o644, "{ext}");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+/// Two logs of the same file name in different folders keep their own outputs: the folder's
+/// name goes before each (`a_test_00`, `b_test_00`), and each report holds its own log's
+/// episodes (expected: the clean session's test_00 has one collision, its test_02 none).
+#[test]
+fn logs_of_the_same_name_do_not_overwrite_each_other() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    std::fs::copy(
+        session("clean").join("test_00.csv.gz"),
+        a.join("test_00.csv.gz"),
+    )
+    .unwrap();
+    std::fs::copy(
+        session("clean").join("test_02.csv.gz"),
+        b.join("test_00.csv.gz"),
+    )
+    .unwrap();
+    let toml = tmp.path().join("detector.toml");
+    let free = session("clean").join("calib_free.csv.gz");
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "-o",
+        s(&toml),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let out = tmp.path().join("out");
+    let (la, lb) = (a.join("test_00.csv.gz"), b.join("test_00.csv.gz"));
+    let (code, _, err) = run(&[
+        "observe",
+        "--config",
+        s(&toml),
+        s(&la),
+        s(&lb),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let events =
+        |name: &str| std::fs::read_to_string(out.join(format!("{name}.events.json"))).unwrap();
+    // a/ holds the clean session's test_00 (a collision), b/ its test_02 (no event).
+    let (ea, eb) = (
+        common::cli::episodes(&events("a_test_00")),
+        common::cli::episodes(&events("b_test_00")),
+    );
+    assert_eq!(ea.len(), 1, "{ea:?}");
+    assert!(ea.iter().all(|(log, _)| log == "a_test_00"));
+    assert!(eb.is_empty(), "{eb:?}");
+}

@@ -18,6 +18,7 @@ use tauwatch::workflow::{
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
+use super::output::check_output;
 use super::output::write_atomic;
 
 /// Calibrate the detector on collision-free logs (and labeled push logs): correct the model's
@@ -97,6 +98,18 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         return Err(CliError(
             "calibrate needs --robot ur5|ur10|puma560 or --urdf FILE".into(),
         ));
+    }
+    if mode == Mode::Write {
+        // Checked before any work: the output is never one of the inputs, nor a device.
+        let inputs = args
+            .free
+            .iter()
+            .map(|p| ("--free", p.as_path()))
+            .chain(args.push.iter().map(|p| ("--push", p.as_path())))
+            .chain(args.labels.iter().map(|p| ("--labels", p.as_path())))
+            .chain(args.friction.iter().map(|p| ("--friction", p.as_path())))
+            .chain(args.robot.urdf.iter().map(|p| ("--urdf", p.as_path())));
+        check_output(&args.output, inputs)?;
     }
     let base = args
         .robot

@@ -14,6 +14,7 @@ use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
+use super::output::check_output;
 use super::output::{log_name, write_atomic};
 
 /// Identify joint friction from sweep logs: Eq. 40 per constant-velocity level, then a
@@ -36,6 +37,11 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<()> {
+    // Checked before any work: the output is never one of the sweeps, nor a device.
+    check_output(
+        &args.output,
+        args.sweeps.iter().map(|p| ("a sweep", p.as_path())),
+    )?;
     let _ = args.robot.model()?; // a bad URDF is an error even though Eq. 40 needs no model
     let map = args.input.column_map(None)?;
     let mut by_joint: BTreeMap<usize, (Vec<FrictionLevel>, Vec<String>)> = BTreeMap::new();

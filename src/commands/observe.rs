@@ -17,7 +17,7 @@ use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
-use super::output::{log_name, write_atomic, write_png_atomic};
+use super::output::{check_output, log_name, write_atomic, write_png_atomic};
 
 /// Replay logs through the detector: one line per episode (kind, start, detection and end
 /// times, link, direction, peak residuals), then a summary.
@@ -202,12 +202,21 @@ fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
 
 fn replay_log(
     s: &Setup,
-    path: &Path,
-    out: Option<&Path>,
+    (path, name): (&Path, String),
+    out: Option<(&Path, &[(&str, &Path)])>,
     progress: &indicatif::ProgressBar,
     read_ahead: bool,
 ) -> CliResult<Outcome> {
-    let name = log_name(path);
+    // Every output of this log is checked before it is written: never an input, nor a device.
+    let out = match out {
+        Some((dir, inputs)) => {
+            for ext in ["residuals.csv", "events.json", "png"] {
+                check_output(&dir.join(format!("{name}.{ext}")), inputs.iter().copied())?;
+            }
+            Some(dir)
+        }
+        None => None,
+    };
     let mut reader = LogReader::<6>::open(path, &s.map)?;
     // The first sample alone does not give the period: read two, then build the monitor.
     let first = reader
@@ -290,10 +299,21 @@ pub fn run(args: &Args) -> CliResult<()> {
     // With a core to spare per log, each log is also parsed ahead on a thread of its own.
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let read_ahead = 2 * args.logs.len() <= cores;
-    let results: Vec<CliResult<Outcome>> = args
-        .logs
+    // One report name per log: two logs of the same file name in different folders get the
+    // folder's name before theirs, so their outputs never overwrite each other.
+    let paths: Vec<&Path> = args.logs.iter().map(PathBuf::as_path).collect();
+    let names = tauwatch::report::output::report_names(&paths, log_name);
+    let inputs: Vec<(&str, &Path)> = paths
+        .iter()
+        .map(|p| ("a log", *p))
+        .chain(args.config.iter().map(|p| ("--config", p.as_path())))
+        .chain(args.friction.iter().map(|p| ("--friction", p.as_path())))
+        .collect();
+    let out = args.out.as_deref().map(|d| (d, inputs.as_slice()));
+    let results: Vec<CliResult<Outcome>> = paths
         .par_iter()
-        .map(|path| replay_log(&s, path, args.out.as_deref(), &progress, read_ahead))
+        .zip(names.into_par_iter())
+        .map(|(path, name)| replay_log(&s, (path, name), out, &progress, read_ahead))
         .collect();
     progress.finish_and_clear();
     let mut all = Vec::new();

@@ -4,6 +4,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::{CliError, CliResult};
+use tauwatch::report::output::temporary_in;
 
 /// Draws `dir/name.png` under a temporary name and renames it, so a failed or interrupted plot
 /// never leaves a half-written PNG (the temporary file is removed on failure).
@@ -12,13 +13,32 @@ pub fn write_png_atomic(
     name: &str,
     draw: impl FnOnce(&Path) -> Result<(), tauwatch::plot::PlotError>,
 ) -> CliResult<()> {
-    let partial = dir.join(format!(".{name}.partial.png"));
     let png = dir.join(format!("{name}.png"));
-    if let Err(e) = draw(&partial) {
-        let _ = std::fs::remove_file(&partial);
-        return Err(CliError(e.to_string()));
-    }
-    std::fs::rename(&partial, &png).map_err(|e| CliError(format!("{}: {e}", png.display())))
+    check_output(&png, [])?;
+    // A unique temporary file of this run (two runs into one folder never share one); the
+    // plotter writes it by path, and it is removed if drawing fails.
+    let tmp = temporary_in(dir, name, ".png").map_err(|e| {
+        CliError(format!(
+            "{}: cannot create a temporary file: {e}",
+            dir.display()
+        ))
+    })?;
+    let partial = tmp.into_temp_path();
+    draw(&partial).map_err(|e| CliError(e.to_string()))?;
+    partial
+        .persist(&png)
+        .map_err(|e| CliError(format!("{}: {}", png.display(), e.error)))
+}
+
+/// Refuses an output path that exists and is no regular file, or that is one of `inputs`.
+///
+/// # Errors
+/// [`CliError`] naming the path and the input.
+pub fn check_output<'a>(
+    path: &Path,
+    inputs: impl IntoIterator<Item = (&'a str, &'a Path)>,
+) -> CliResult<()> {
+    tauwatch::report::output::check_output(path, inputs).map_err(|e| CliError(e.to_string()))
 }
 
 /// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an
@@ -28,7 +48,11 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult<()> {
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
+    check_output(path, [])?;
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let mut tmp = temporary_in(dir, &name, "").map_err(|e| {
         CliError(format!(
             "{}: cannot create a temporary file: {e}",
             dir.display()

@@ -2,6 +2,7 @@
 //! ([`crate::plot`]), fed in one pass by [`Traces`].
 
 pub mod events;
+pub mod output;
 pub mod residuals;
 pub mod traces;
 

@@ -45,7 +45,10 @@ impl ResidualCsv {
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
         let io = |e: std::io::Error| ReportError::io(path, e);
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+        let name = path
+            .file_name()
+            .map_or_else(|| "residuals".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = super::output::temporary_in(dir, &name, "").map_err(io)?;
         let mut writer = csv::Writer::from_writer(BufWriter::new(tmp));
         let mut header = vec!["t".to_string()];
         for p in ["lpob", "bpob", "impact", "n1"] {

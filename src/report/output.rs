@@ -1,0 +1,125 @@
+//! Output files as a careful tool writes them: whole or not at all (a temporary file in the
+//! target folder, renamed over the target), named so that a killed run's leftover is found
+//! (`.NAME.XXXXXX.partial`) and unique per run (two runs into one folder never share one),
+//! with the permissions the umask gives (0666 less the umask, as any file a user creates),
+//! never onto one of the run's inputs and never over something that is not a regular file
+//! (`-o /dev/full` as root would otherwise replace the device node).
+
+use std::io;
+use std::path::Path;
+
+use tempfile::NamedTempFile;
+
+/// A new temporary file in `dir` for the output `name`: `.NAME.XXXXXX.partial` then `ext`
+/// (`""`, or `".png"` for a writer that picks the format by the extension), created with mode
+/// 0666 less the umask.
+///
+/// # Errors
+/// The I/O error of its creation.
+pub fn temporary_in(dir: &Path, name: &str, ext: &str) -> io::Result<NamedTempFile> {
+    let prefix = format!(".{name}.");
+    let suffix = format!(".partial{ext}");
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(&suffix);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(dir)
+}
+
+/// Why an output path is refused.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputRefused {
+    /// It exists and is no regular file.
+    #[error("{path}: exists and is not a regular file (a device, a folder, a pipe); refusing to replace it")]
+    NotRegular {
+        /// The output.
+        path: String,
+    },
+    /// It is one of the run's inputs.
+    #[error("{path}: is also an input of this run ({what}); refusing to overwrite it")]
+    IsInput {
+        /// The output.
+        path: String,
+        /// Which input.
+        what: String,
+    },
+}
+
+/// Whether two paths name the same existing file (same device and inode on unix).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        #[cfg(unix)]
+        (Ok(x), Ok(y)) => {
+            use std::os::unix::fs::MetadataExt;
+            x.dev() == y.dev() && x.ino() == y.ino()
+        }
+        #[cfg(not(unix))]
+        (Ok(_), Ok(_)) => match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        },
+        _ => false,
+    }
+}
+
+/// Checks `path` may be written: if it exists it is a regular file and none of `inputs`
+/// (each with what it is, as `("--free", path)`).
+///
+/// # Errors
+/// [`OutputRefused`] naming the path and, for an input, which one.
+pub fn check_output<'a>(
+    path: &Path,
+    inputs: impl IntoIterator<Item = (&'a str, &'a Path)>,
+) -> Result<(), OutputRefused> {
+    let Ok(meta) = std::fs::metadata(path) else {
+        return Ok(()); // a new file
+    };
+    if !meta.is_file() {
+        return Err(OutputRefused::NotRegular {
+            path: path.display().to_string(),
+        });
+    }
+    for (what, input) in inputs {
+        if same_file(path, input) {
+            return Err(OutputRefused::IsInput {
+                path: path.display().to_string(),
+                what: format!("{what} {}", input.display()),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Report names for logs, one each: the file name without `.csv`/`.gz`/`.txt`, and where two
+/// logs share it (`a/test_00.csv`, `b/test_00.csv`) the parent folder's name before it
+/// (`a_test_00`), then a count (`test_00-2`), so that no log's outputs overwrite another's.
+pub fn report_names(paths: &[&Path], base: impl Fn(&Path) -> String) -> Vec<String> {
+    let bases: Vec<String> = paths.iter().map(|p| base(p)).collect();
+    let mut names: Vec<String> = Vec::with_capacity(paths.len());
+    for (i, p) in paths.iter().enumerate() {
+        let shared = bases.iter().filter(|b| **b == bases[i]).count() > 1;
+        let mut name = if shared {
+            match p
+                .parent()
+                .and_then(|d| d.file_name())
+                .map(|d| d.to_string_lossy().into_owned())
+            {
+                Some(dir) => format!("{dir}_{}", bases[i]),
+                None => bases[i].clone(),
+            }
+        } else {
+            bases[i].clone()
+        };
+        let stem = name.clone();
+        let mut k = 2;
+        while names.contains(&name) {
+            name = format!("{stem}-{k}");
+            k += 1;
+        }
+        names.push(name);
+    }
+    names
+}
