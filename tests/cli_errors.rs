@@ -326,6 +326,48 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
         &["--push", s(&push), "--labels", s(&labels)],
         &["link.csv", "line 2", "link"],
     );
+    // Labels that would turn a push into collision-free data, or name what the arm lacks
+    // (issue 17): none at all, a kind that is neither contact nor collision, a link the arm
+    // does not have, times outside the 20 s log (100–300 s, and negative).
+    for (name, text, needles) in [
+        (
+            "empty.csv",
+            "push,kind,link,t_start,t_end\n",
+            &["empty.csv", "no labels"][..],
+        ),
+        (
+            "kind.csv",
+            "push,kind,link,t_start,t_end\n1,foo,1,6.2,7.6\n",
+            &["kind.csv", "line 2", "kind", "contact or collision"][..],
+        ),
+        (
+            "link99.csv",
+            "push,kind,link,t_start,t_end\n1,contact,99,6.2,7.6\n",
+            &["link99.csv", "line 2", "link", "links 1…6"][..],
+        ),
+        (
+            "late.csv",
+            "push,kind,link,t_start,t_end\n1,contact,1,6.2,7.6\n2,contact,2,100,300\n",
+            &["late.csv", "line 3", "outside its log"][..],
+        ),
+        (
+            "negative.csv",
+            "push,kind,link,t_start,t_end\n1,contact,1,-5,-1\n",
+            &["negative.csv", "line 2", "outside its log"][..],
+        ),
+    ] {
+        let labels = write(name, text);
+        calibrate_fails(&["--push", s(&push), "--labels", s(&labels)], needles);
+    }
+    // A motor model for a log of torques cannot apply: an error, not ignored (issue 17).
+    calibrate_fails(
+        &["--gear-ratio", "100,100,100,100,100,100"],
+        &["--gear-ratio", "motor currents"],
+    );
+    calibrate_fails(
+        &["--torque-constant", "0.1,0.1,0.1,0.1,0.1,0.1"],
+        &["--torque-constant", "motor currents"],
+    );
     let good_labels = dir.join("calib_push.labels.csv");
     calibrate_fails(
         &[

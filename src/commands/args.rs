@@ -137,7 +137,21 @@ impl InputArgs {
                 }
             }
         }
-        self.section(base)
+        let section = self.section(base);
+        // A flag that cannot apply is an error, not ignored: the motor model converts currents.
+        let currents = section.format == LogFormat::Rtde
+            || (section.format == LogFormat::Custom && section.current.is_some());
+        for (name, v) in [
+            ("--gear-ratio", &self.gear_ratio),
+            ("--torque-constant", &self.torque_constant),
+        ] {
+            if v.is_some() && !currents {
+                return Err(CliError(format!(
+                    "{name}: applies to logs of motor currents (--format rtde, or a custom layout with `current`); these logs have torques"
+                )));
+            }
+        }
+        section
             .column_map()
             .map_err(|e| CliError(format!("input: {e}")))
     }

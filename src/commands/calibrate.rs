@@ -7,7 +7,7 @@ use clap::Args as ClapArgs;
 use observer_core::CalibrationOptions;
 use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
-use tauwatch::log::{read_labels, Label, Sample};
+use tauwatch::log::{check_labels, read_labels, Label, Sample};
 use tauwatch::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
@@ -138,6 +138,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     for (p, l) in args.push.iter().zip(&args.labels) {
         let labels = read_labels(l)?;
         let (log, faults) = read_all(p, &map)?;
+        if let (Some(a), Some(b)) = (log.first(), log.last()) {
+            check_labels(l, &labels, (a.t, b.t), 6)?;
+        }
         repairs.push((p.clone(), faults, log.len()));
         logs.push((log, labels, p.clone()));
     }

@@ -89,6 +89,15 @@ pub fn read_labels(path: &Path) -> Result<Vec<Label>, LogError> {
                 value: format!("{t_end} (not after t_start = {t_start})"),
             });
         }
+        let kind = rec.get(ck).unwrap_or("");
+        if kind != "contact" && kind != "collision" {
+            return Err(LogError::BadValue {
+                file: file(),
+                line,
+                column: "kind".into(),
+                value: format!("{kind} (expected contact or collision)"),
+            });
+        }
         out.push(Label {
             kind: rec.get(ck).unwrap_or("").to_string(),
             link: link as usize,
@@ -96,5 +105,50 @@ pub fn read_labels(path: &Path) -> Result<Vec<Label>, LogError> {
             t_end,
         });
     }
+    if out.is_empty() {
+        return Err(LogError::Malformed {
+            file: file(),
+            line: 1,
+            message: "no labels: a log with pushes needs at least one labelled push (a log without any is a --free log)".into(),
+        });
+    }
     Ok(out)
+}
+
+/// Checks a log's labels against the log: each names a link of the arm (1…`joints`) and
+/// overlaps the log's time span. Otherwise a push would be taken as collision-free data (its
+/// force raising N1) or a label would name a link the arm does not have.
+///
+/// # Errors
+/// [`LogError::BadValue`] naming the labels file, the label's number (1-based, as its line
+/// less the header) and what is wrong.
+pub fn check_labels(
+    path: &Path,
+    labels: &[Label],
+    span: (f64, f64),
+    joints: usize,
+) -> Result<(), LogError> {
+    for (k, l) in labels.iter().enumerate() {
+        let line = k as u64 + 2;
+        if l.link > joints {
+            return Err(LogError::BadValue {
+                file: path.to_path_buf(),
+                line,
+                column: "link".into(),
+                value: format!("{} (the arm has links 1…{joints})", l.link),
+            });
+        }
+        if !(l.t_end > span.0 && l.t_start < span.1) {
+            return Err(LogError::BadValue {
+                file: path.to_path_buf(),
+                line,
+                column: "t_start".into(),
+                value: format!(
+                    "{}…{} s (outside its log, which spans {}…{} s)",
+                    l.t_start, l.t_end, span.0, span.1
+                ),
+            });
+        }
+    }
+    Ok(())
 }

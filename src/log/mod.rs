@@ -38,7 +38,7 @@ mod velocity;
 
 pub use error::LogError;
 pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
-pub use labels::{read_labels, Label};
+pub use labels::{check_labels, read_labels, Label};
 pub use layout::{AngleUnit, ColumnMap, Effort, MAX_GAP_PERIODS, REORDER_WINDOW};
 pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
