@@ -471,3 +471,56 @@ fn bad_payload_and_log_convention_flags_are_one_line_errors() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("grad") && err.contains("rad or deg"), "{err}");
 }
+
+/// Small defects of issue 17: a gzip log named `.GZ` (or not named at all) is read as gzip; a
+/// 2 MB column name or cell is quoted clipped to 200 characters, not echoed whole; a header of
+/// blanks says so; `simulate --suite` with an absurd count is a one-line error, not a panic.
+#[test]
+fn names_sizes_and_counts_are_handled() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let upper = d.join("TEST_00.CSV.GZ");
+    std::fs::copy(session("clean").join("test_00.csv.gz"), &upper).unwrap();
+    let plain_name = d.join("test_00_without_extension");
+    std::fs::copy(session("clean").join("test_00.csv.gz"), &plain_name).unwrap();
+    let toml = d.join("detector.toml");
+    let free = session("clean").join("calib_free.csv.gz");
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "-o",
+        s(&toml),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for log in [&upper, &plain_name] {
+        let (code, out, err) = run(&["observe", "--config", s(&toml), s(log), "--json"]);
+        assert_eq!(code, 0, "{err}");
+        // The clean session's test_00 holds one collision.
+        assert_eq!(common::cli::episodes(&out).len(), 1, "{out}");
+    }
+    let huge = "x".repeat(2 << 20);
+    let wide = d.join("wide.csv");
+    std::fs::write(&wide, format!("t,{huge}\n0,1\n")).unwrap();
+    let (code, _, err) = run(&["observe", "--config", s(&toml), s(&wide)]);
+    assert_eq!(code, 2, "{}", &err[..err.len().min(500)]);
+    assert!(err.len() < 2000, "the error echoes {} bytes", err.len());
+    assert!(err.contains("bytes in all"), "{err}");
+    let blank = d.join("blank.csv");
+    std::fs::write(&blank, "   \n0,1\n").unwrap();
+    let (code, _, err) = run(&["observe", "--config", s(&toml), s(&blank)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(!err.contains("header has: )"), "{err}");
+    fails_with(
+        &[
+            "simulate",
+            "--robot",
+            "ur5",
+            "--suite",
+            "18446744073709551615",
+        ],
+        &["--suite", "at most"],
+    );
+}

@@ -141,6 +141,11 @@ fn friction_report(dir: &Path, f: &tauwatch::scenarios::FrictionExperiment) -> C
 
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<()> {
+    if let Some(n) = args.suite.filter(|n| *n > MAX_SUITE) {
+        return Err(CliError(format!(
+            "--suite {n}: at most {MAX_SUITE} runs (about 9 hours on 2 cores)"
+        )));
+    }
     let all = paper_scenarios();
     const FRICTION: &str = "friction";
     if args.list {
@@ -238,6 +243,9 @@ pub fn run(args: &Args) -> CliResult<()> {
     say!("\nreport: {}", args.out.display());
     Ok(())
 }
+
+/// Most runs of `--suite` (each is drawn before any runs, so the count bounds the memory).
+const MAX_SUITE: usize = 100_000;
 
 fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResult<()> {
     let mut rng = Noise::new(args.seed ^ 0x5eed);

@@ -3,6 +3,27 @@
 
 use std::path::PathBuf;
 
+/// Text from a file as an error quotes it: at most [`ECHO_LIMIT`] characters (a 20 MB cell or
+/// column name is not printed whole), with how much was cut.
+pub fn clip(text: &str) -> String {
+    match text.char_indices().nth(ECHO_LIMIT) {
+        None => text.to_string(),
+        Some((cut, _)) => format!("{}… ({} bytes in all)", &text[..cut], text.len()),
+    }
+}
+
+/// Longest text an error quotes from a file, characters.
+pub const ECHO_LIMIT: usize = 200;
+
+/// The header an error shows: clipped, and said to be empty when it is.
+fn header_has(header: &str) -> String {
+    if header.trim().is_empty() {
+        "the header is empty".into()
+    } else {
+        format!("header has: {}", clip(header))
+    }
+}
+
 /// Why a log could not be read.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -16,7 +37,11 @@ pub enum LogError {
         source: std::io::Error,
     },
     /// A column the log needs is not in the header.
-    #[error("{file}: line 1: missing column `{column}` (header has: {header})")]
+    #[error(
+        "{file}: line 1: missing column `{}` ({})",
+        clip(column),
+        header_has(header)
+    )]
     MissingColumn {
         /// The file.
         file: PathBuf,
@@ -26,7 +51,7 @@ pub enum LogError {
         header: String,
     },
     /// A column the layout does not name.
-    #[error("{file}: line 1: unknown column `{column}` (expected {expected}; another layout needs an [input] section in the settings)")]
+    #[error("{file}: line 1: unknown column `{}` (expected {expected}; another layout needs an [input] section in the settings)", clip(column))]
     UnknownColumn {
         /// The file.
         file: PathBuf,
@@ -64,7 +89,11 @@ pub enum LogError {
         dof: usize,
     },
     /// A cell is not a finite number.
-    #[error("{file}: line {line}: column `{column}`: `{value}` is not a finite number")]
+    #[error(
+        "{file}: line {line}: column `{}`: `{}` is not a finite number",
+        clip(column),
+        clip(value)
+    )]
     BadValue {
         /// The file.
         file: PathBuf,

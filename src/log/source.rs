@@ -7,14 +7,18 @@ use std::path::Path;
 
 use super::error::LogError;
 
-/// Opens a log, decompressing `.gz`.
+/// Opens a log, decompressing gzip: a file whose first bytes are gzip's magic number
+/// (1f 8b), whatever its name says (`.gz`, `.GZ`, none).
 pub(super) fn open(path: &Path) -> Result<Box<dyn Read + Send>, LogError> {
-    let f = File::open(path).map_err(|source| LogError::Io {
+    use std::io::BufRead;
+    let io = |source| LogError::Io {
         file: path.to_path_buf(),
         source,
-    })?;
-    let r = BufReader::with_capacity(1 << 16, f);
-    if path.extension().is_some_and(|e| e == "gz") {
+    };
+    let f = File::open(path).map_err(io)?;
+    let mut r = BufReader::with_capacity(1 << 16, f);
+    let head = r.fill_buf().map_err(io)?;
+    if head.starts_with(&[0x1f, 0x8b]) {
         Ok(Box::new(flate2::read::MultiGzDecoder::new(r)))
     } else {
         Ok(Box::new(r))
