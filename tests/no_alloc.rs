@@ -82,7 +82,13 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
     let model = builtin::UR5;
     let mut data = ChainData::new();
     let mut dynamics = ChainDynamics::new(model);
-    let sup = SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(5.0));
+    // The f64 monitor with thresholds that grow with the arm's state (its features' update and
+    // the dynamic torque's bank on the step path); the f32 one with constant thresholds.
+    let mut sup = SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(5.0));
+    sup.lpob_envelope.speed = SVector::repeat(0.1);
+    sup.lpob_envelope.dynamic = SVector::repeat(0.1);
+    sup.lpob_envelope.change = SVector::repeat(0.1);
+    sup.lpob_envelope.gravity = SVector::repeat(0.01);
     let mut monitor = paper_monitor(
         ChainDynamics::new(model),
         NoFriction,
