@@ -42,20 +42,18 @@ fn bad_logs_are_one_line_errors() {
             .join("\n")
     });
     observe_bad(&log, &["seven.csv", "q7", "joint 7", "6 joints"]);
-    let log = edited_log(d, "nan.csv", |t| {
+    // A non-finite number in a time cell is an error (the time is how rows are ordered); in a
+    // data cell it is a fault the monitor bridges (`nonfinite_cells_are_bridged_faults`).
+    let log = edited_log(d, "nan_time.csv", |t| {
         let mut lines: Vec<String> = t.lines().map(String::from).collect();
-        lines[10] = lines[10].replacen(",0,", ",NaN,", 1);
+        let cells: Vec<&str> = lines[10].splitn(2, ',').collect();
+        lines[10] = format!("nan,{}", cells[1]);
         lines.join("\n")
     });
-    observe_bad(&log, &["nan.csv", "line 11", "NaN", "not a finite number"]);
-    let log = edited_log(d, "inf.csv", |t| {
-        let mut lines: Vec<String> = t.lines().map(String::from).collect();
-        let mut cells: Vec<String> = lines[20].split(',').map(String::from).collect();
-        cells[14] = "inf".into();
-        lines[20] = cells.join(",");
-        lines.join("\n")
-    });
-    observe_bad(&log, &["inf.csv", "line 21", "tau2", "inf"]);
+    observe_bad(
+        &log,
+        &["nan_time.csv", "line 11", "`t`", "not a finite number"],
+    );
     let log = edited_log(d, "text.csv", |t| {
         let mut lines: Vec<String> = t.lines().map(String::from).collect();
         let mut cells: Vec<String> = lines[30].split(',').map(String::from).collect();
@@ -523,4 +521,42 @@ fn names_sizes_and_counts_are_handled() {
         ],
         &["--suite", "at most"],
     );
+}
+
+/// A logger's bad samples, written as `nan` or `inf` in a data cell (one row, or 50 rows in a
+/// run), are faults the monitor rejects, bridges and reports (issue 17): the log is replayed to
+/// its end, the summary counts them, and they open no episode (the edited log is the clean
+/// session's test_02, which has no event). Text in a number cell stays an error.
+#[test]
+fn nonfinite_cells_are_bridged_faults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let log = edited_log(d, "bad_samples.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let mut set = |line: usize, column: usize, value: &str| {
+            let mut cells: Vec<String> = lines[line].split(',').map(String::from).collect();
+            cells[column] = value.into();
+            lines[line] = cells.join(",");
+        };
+        set(60, 14, "nan");
+        set(110, 14, "inf");
+        for line in 160..210 {
+            set(line, 2, "nan");
+        }
+        lines.join("\n")
+    });
+    let (code, out, err) = run(&[
+        "observe",
+        "--robot",
+        "ur5",
+        "--lpob-threshold",
+        "1",
+        "--impact-threshold",
+        "1",
+        s(&log),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let said = format!("{out}{err}");
+    assert!(said.contains("52 rejected sample(s)"), "{said}");
+    assert!(said.contains("0 contact(s), 0 collision(s)"), "{said}");
 }

@@ -58,14 +58,12 @@ fn padded_and_quoted_cells_read_as_plain_ones() {
     }
 }
 
+/// A cell that is no number is an error at its line and column. `inf` and `nan` are numbers
+/// a logger writes for a bad sample: the reader passes them on, and the monitor rejects,
+/// bridges and reports that sample (`tests/cli_errors.rs`, `nonfinite_cells_are_bridged_faults`).
 #[test]
 fn blank_or_text_cells_are_errors_at_their_line_and_column() {
-    for (bad, what) in [
-        ("   ", "blank"),
-        ("", "empty"),
-        ("1.5x", "text"),
-        ("inf", "infinite"),
-    ] {
+    for (bad, what) in [("   ", "blank"), ("", "empty"), ("1.5x", "text")] {
         let text = rows(|k, c, v| {
             if k == 3 && c == 14 {
                 bad.to_string()
@@ -75,5 +73,20 @@ fn blank_or_text_cells_are_errors_at_their_line_and_column() {
         });
         let e = read(&text).unwrap_err();
         assert!(e.contains("line 5") && e.contains("tau2"), "{what}: {e}");
+    }
+    for bad in ["inf", "-inf", "nan", "1e400"] {
+        let text = rows(|k, c, v| {
+            if k == 3 && c == 14 {
+                bad.to_string()
+            } else {
+                format!("{v}")
+            }
+        });
+        let got = read(&text).unwrap_or_else(|e| panic!("{bad}: {e}"));
+        assert_eq!(got.len(), 5, "{bad}");
+        assert!(
+            !got[3].tau[1].is_finite(),
+            "{bad} reads as a non-finite torque"
+        );
     }
 }

@@ -185,3 +185,41 @@ fn step_block_equals_step_one_by_one() {
     });
     assert_eq!((r, seen), (Err("full disk"), 10));
 }
+
+/// A calibration log with a logger's bad samples (`nan` torques, a 20-sample run of them)
+/// calibrates as the same log without them, bridged as the monitor bridges them (issue 17):
+/// every threshold finite and within 5 % of the clean log's (the clean session's calib_free:
+/// no noise, so the bridged samples' hold is all that differs).
+#[test]
+fn bad_samples_in_a_calibration_log_are_bridged() {
+    use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+    let dir = common::cli::session("clean");
+    let clean = tauwatch::log::read_log::<6>(&dir.join("calib_free.csv.gz")).unwrap();
+    let mut bad = clean.clone();
+    for k in [3000, 7000].into_iter().chain(12_000..12_020) {
+        bad[k].tau[1] = f64::NAN;
+    }
+    let setup = CalibrationSetup::new(robots::builtin::UR5, no_friction(), 1e-3);
+    let options = observer_core::CalibrationOptions::default();
+    let a = calibrate(&setup, &[(&clean, &[])], options)
+        .unwrap()
+        .calibration;
+    let b = calibrate(&setup, &[(&bad, &[])], options)
+        .unwrap()
+        .calibration;
+    for (x, y) in [
+        (a.lpob.rest, b.lpob.rest),
+        (a.lpob.moving, b.lpob.moving),
+        (a.impact.rest, b.impact.rest),
+    ] {
+        for j in 0..6 {
+            assert!(
+                y[j].is_finite() && (y[j] / x[j] - 1.0).abs() < 0.05,
+                "joint {}: {} vs {}",
+                j + 1,
+                y[j],
+                x[j]
+            );
+        }
+    }
+}

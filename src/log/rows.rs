@@ -7,7 +7,7 @@ use nalgebra::SVector;
 
 use super::error::LogError;
 use super::layout::{column_name, ColumnMap, Effort};
-use super::source::{line_at, number, open, open_blank_separated};
+use super::source::{line_at, open, open_blank_separated, written_number};
 
 /// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
 #[derive(Clone, Copy)]
@@ -247,16 +247,20 @@ impl<const N: usize> RowLayout<N> {
         // correctly rounded parse at a fraction of `str::parse`'s cost (parsing is most of a
         // replay's time).
         let mut bad: Option<usize> = None;
+        // A data cell may hold a non-finite number (`nan`, `inf`): the sample goes on to the
+        // monitor, which rejects, bridges and reports it. A cell that is no number at all is
+        // an error naming the line and column, and so is a time that is not finite.
         let mut cell = |c: usize| -> f64 {
-            let v = number(cell_bytes(c).unwrap_or(b""));
-            if v.is_finite() {
-                v
-            } else {
-                bad.get_or_insert(c);
-                0.0
+            match written_number(cell_bytes(c).unwrap_or(b"")) {
+                Some(v) => v,
+                None => {
+                    bad.get_or_insert(c);
+                    0.0
+                }
             }
         };
         let t = cell(self.time_col) * self.time_scale;
+        let t_bad = !t.is_finite();
         let mut v = [SVector::<f64, N>::zeros(); 3];
         for k in 0..3 {
             if k == 1 && !self.has_qd {
@@ -265,6 +269,9 @@ impl<const N: usize> RowLayout<N> {
             for i in 0..N {
                 v[k][i] = cell(self.cols[k][i]);
             }
+        }
+        if t_bad {
+            bad = Some(bad.map_or(self.time_col, |c| c.min(self.time_col)));
         }
         if let Some(c) = bad {
             let value = String::from_utf8_lossy(cell_bytes(c).unwrap_or(b"")).into_owned();

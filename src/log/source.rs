@@ -89,23 +89,21 @@ impl<R: Read> Read for Blanks<R> {
     }
 }
 
-/// A cell's number, NaN for anything but a number (blanks around it are allowed).
+/// A cell's number as written, `None` for anything that is not a number (text, an empty
+/// cell); `nan`, `inf` and an overflow such as `1e400` are numbers, non-finite ones (a logger's
+/// way of saying a sample is bad, which the monitor rejects and bridges).
 #[inline(always)]
-pub(super) fn number(text: &[u8]) -> f64 {
+pub(super) fn written_number(text: &[u8]) -> Option<f64> {
     match fast_float2::parse::<f64, _>(text) {
-        Ok(v) => v,
-        // Blanks around the number: only such a cell pays for the trim.
-        Err(_) => number_trimmed(text),
+        Ok(v) => Some(v),
+        Err(_) => {
+            let trimmed = text.trim_ascii();
+            if trimmed.len() == text.len() {
+                return None;
+            }
+            fast_float2::parse::<f64, _>(trimmed).ok()
+        }
     }
-}
-
-#[cold]
-fn number_trimmed(text: &[u8]) -> f64 {
-    let trimmed = text.trim_ascii();
-    if trimmed.len() == text.len() {
-        return f64::NAN;
-    }
-    fast_float2::parse::<f64, _>(trimmed).unwrap_or(f64::NAN)
 }
 
 /// The 1-based line of the row the reader found when it started at byte `offset` of the

@@ -48,7 +48,19 @@ pub fn each_free_moving<const N: usize>(
 ) -> Result<(), WorkflowError> {
     let mut m = setup.residuals()?;
     let mut js = JointStates::<f64, N>::new(states);
+    // A rejected sample (a logger's `nan`) reaches the fits as the last valid one, as the
+    // monitor bridges it, and gives no rows: the fits' own filters run on every sample.
+    let mut last_valid: Option<Sample<N>> = None;
     m.step_block(log, |s, out| {
+        let s = match (out.fault, &last_valid) {
+            (None, _) => {
+                last_valid = Some(*s);
+                *s
+            }
+            (Some(_), Some(held)) => Sample { t: s.t, ..*held },
+            (Some(_), None) => return,
+        };
+        let s = &s;
         js.step(s.t, &s.qd);
         let free =
             out.fault.is_none() && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;

@@ -32,7 +32,10 @@ pub fn calibrate_startup<const N: usize>(
         let mut m = setup.residuals()?;
         fitter.start_log();
         m.step_block(log, |s, out| {
-            fitter.observe(&mut dynamics, s.t, &s.q, &s.qd, &out.lpob)
+            // A rejected sample says nothing of a motion onset.
+            if out.fault.is_none() {
+                fitter.observe(&mut dynamics, s.t, &s.q, &s.qd, &out.lpob)
+            }
         });
     }
     Ok(fitter.finish(margin))

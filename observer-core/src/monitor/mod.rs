@@ -9,7 +9,9 @@
 //! filters keep their time base); after more than `max_bridged` rejected samples in a row the
 //! observers stop and restart cleanly at the next valid sample. The monitor keeps detecting
 //! afterwards, and a NaN never becomes a 0 in the output: while samples are rejected the output
-//! holds the last valid residuals and says so.
+//! holds the last valid residuals and says so. No episode opens on a bridged sample nor within
+//! the supervisor's warm-up after one: holding the inputs for a sample disturbs the residuals
+//! itself, and that is no external force.
 
 mod input;
 mod residuals;
@@ -189,6 +191,11 @@ where
                 supervisor.step(p.clock, &m, lpob, bpob, impact)
             }
             Run::Bridged => {
+                // A held sample stands in for a rejected one: the hold itself disturbs the
+                // residuals (the momentum stops changing for a sample), so no episode may open
+                // on it or while that decays. Detection re-arms the warm-up after the last
+                // rejected sample (issue 17: a rejected sample never opens an episode).
+                supervisor.rearm(p.clock);
                 let (dynamic, model, gravity) = residuals.motion();
                 let m = Motion {
                     qd: residuals.held_qd(),
