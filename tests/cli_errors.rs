@@ -559,4 +559,28 @@ fn nonfinite_cells_are_bridged_faults() {
     let said = format!("{out}{err}");
     assert!(said.contains("52 rejected sample(s)"), "{said}");
     assert!(said.contains("0 contact(s), 0 collision(s)"), "{said}");
+    // `--json` says which samples, when and why: the count, the bridged ones (5 in a row at
+    // most, then the observers stop and restart: 1 + 1 + 5 bridged), and the first 20.
+    let (code, out, err) = run(&[
+        "observe",
+        "--robot",
+        "ur5",
+        "--lpob-threshold",
+        "1",
+        "--impact-threshold",
+        "1",
+        s(&log),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
+    assert!(doc.events.is_empty());
+    let r = &doc.rejected[0];
+    assert_eq!((r.count, r.bridged, r.first.len()), (52, 7, 20), "{r:?}");
+    let first = &r.first[0];
+    assert_eq!(first.fault.signal, observer_core::Signal::Torque);
+    assert_eq!(first.fault.joint, 2);
+    assert!(first.fault.value.is_nan() && first.fault.bridged);
+    // The edited log's row 60 is at 0.059 s (rows 1 ms apart from 0).
+    assert!((first.t - 0.059).abs() < 1e-9, "{}", first.t);
 }

@@ -11,7 +11,7 @@ use robots::friction::SmoothStribeck;
 use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::prelude::ArmMonitor;
-use tauwatch::report::{events_json_with_repairs, ResidualCsv, Traces};
+use tauwatch::report::{events_document, Rejected, ResidualCsv, Traces};
 use tauwatch::settings::{DetectorFile, FrictionFile};
 use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
@@ -194,6 +194,8 @@ struct Outcome {
     faults: usize,
     /// What the reader repaired in the log.
     repairs: tauwatch::log::LogFaults,
+    /// The input samples the monitor rejected.
+    rejected: Rejected,
 }
 
 fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
@@ -255,9 +257,10 @@ fn replay_log(
     let repairs = stream_log(&mut m, &head, reader, read_ahead, handle)?;
     traces.finish(m.finish())?;
     if let Some(dir) = out {
-        let json = events_json_with_repairs(
+        let json = events_document(
             [(Some(name.as_str()), traces.episodes.as_slice())],
             [(Some(name.as_str()), &repairs)],
+            [(Some(name.as_str()), &traces.rejected)],
         );
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
         if let Some(env) = &traces.envelope {
@@ -270,6 +273,7 @@ fn replay_log(
         episodes,
         faults,
         samples,
+        rejected,
         ..
     } = traces;
     Ok(Outcome {
@@ -279,6 +283,7 @@ fn replay_log(
         episodes,
         faults,
         repairs,
+        rejected,
     })
 }
 
@@ -331,7 +336,8 @@ pub fn run(args: &Args) -> CliResult<()> {
             .iter()
             .map(|o| (Some(o.name.as_str()), o.episodes.as_slice()));
         let repairs = all.iter().map(|o| (Some(o.name.as_str()), &o.repairs));
-        say_raw!("{}", events_json_with_repairs(logs, repairs));
+        let rejected = all.iter().map(|o| (Some(o.name.as_str()), &o.rejected));
+        say_raw!("{}", events_document(logs, repairs, rejected));
         return Ok(());
     }
     say!("\nsummary");

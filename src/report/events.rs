@@ -29,7 +29,115 @@ pub struct LogRepairs {
     pub faults: LogFaults,
 }
 
-/// `{"events": [...]}`, and `"repairs": [...]` when a log needed repairs.
+/// One input sample the monitor rejected: when, and what was wrong. A non-finite value is
+/// written as the string `"nan"`, `"inf"` or `"-inf"` (JSON has no such numbers, and `null`
+/// would not say which), so the document reads back as it was written.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RejectedSample {
+    /// The sample's time, s.
+    pub t: f64,
+    /// The input, the joint, the value and whether the last valid sample stood in for it.
+    #[serde(with = "fault_json")]
+    #[serde(flatten)]
+    pub fault: observer_core::SampleFault,
+}
+
+/// [`observer_core::SampleFault`] with its value as a number or `"nan"`/`"inf"`/`"-inf"`.
+mod fault_json {
+    use observer_core::{SampleFault, Signal};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Value {
+        Number(f64),
+        Word(String),
+    }
+
+    #[derive(Serialize, Deserialize)]
+    struct Fault {
+        signal: Signal,
+        joint: usize,
+        value: Value,
+        bridged: bool,
+    }
+
+    pub fn serialize<S: Serializer>(f: &SampleFault, s: S) -> Result<S::Ok, S::Error> {
+        let value = if f.value.is_finite() {
+            Value::Number(f.value)
+        } else if f.value.is_nan() {
+            Value::Word("nan".into())
+        } else if f.value > 0.0 {
+            Value::Word("inf".into())
+        } else {
+            Value::Word("-inf".into())
+        };
+        Fault {
+            signal: f.signal,
+            joint: f.joint,
+            value,
+            bridged: f.bridged,
+        }
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<SampleFault, D::Error> {
+        let f = Fault::deserialize(d)?;
+        let value = match f.value {
+            Value::Number(v) => v,
+            Value::Word(w) => match w.as_str() {
+                "nan" => f64::NAN,
+                "inf" => f64::INFINITY,
+                "-inf" => f64::NEG_INFINITY,
+                other => {
+                    return Err(serde::de::Error::custom(format!(
+                        "value `{other}`: expected a number, nan, inf or -inf"
+                    )))
+                }
+            },
+        };
+        Ok(SampleFault {
+            signal: f.signal,
+            joint: f.joint,
+            value,
+            bridged: f.bridged,
+        })
+    }
+}
+
+/// The input samples the monitor rejected in one log: how many, how many were bridged (the
+/// others stopped the observers, which restarted at the next valid sample: a new segment),
+/// and the first [`REJECTED_LISTED`] of them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Rejected {
+    /// The log's name (absent where the document covers one run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log: Option<String>,
+    /// Samples rejected.
+    pub count: usize,
+    /// Of them, bridged by the last valid sample.
+    pub bridged: usize,
+    /// The first ones, in time order.
+    pub first: Vec<RejectedSample>,
+}
+
+/// How many rejected samples a log's entry lists (the count has them all): a log of NaN rows
+/// gives a bounded document.
+pub const REJECTED_LISTED: usize = 20;
+
+impl Rejected {
+    /// Counts one rejected sample at `t`.
+    pub fn push(&mut self, t: f64, fault: observer_core::SampleFault) {
+        self.count += 1;
+        self.bridged += usize::from(fault.bridged);
+        if self.first.len() < REJECTED_LISTED {
+            self.first.push(RejectedSample { t, fault });
+        }
+    }
+}
+
+/// `{"events": [...]}`, and `"repairs": [...]` when a log needed repairs, `"rejected": [...]`
+/// when the monitor rejected input samples.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EventsDocument {
@@ -38,6 +146,9 @@ pub struct EventsDocument {
     /// What the reader repaired, log by log (gaps ending a segment among them).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub repairs: Vec<LogRepairs>,
+    /// The input samples the monitor rejected, log by log (logs without any are left out).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<Rejected>,
 }
 
 /// The document for `logs` (name and episodes; a `None` name writes no `log` key), pretty
@@ -53,7 +164,25 @@ pub fn events_json_with_repairs<'a>(
     logs: impl IntoIterator<Item = (Option<&'a str>, &'a [Episode<f64, 6>])>,
     repairs: impl IntoIterator<Item = (Option<&'a str>, &'a LogFaults)>,
 ) -> String {
+    events_document(logs, repairs, [])
+}
+
+/// As [`events_json_with_repairs`], with the samples the monitor rejected in each log (`None`
+/// names are kept as given; logs without a rejected sample are left out).
+pub fn events_document<'a>(
+    logs: impl IntoIterator<Item = (Option<&'a str>, &'a [Episode<f64, 6>])>,
+    repairs: impl IntoIterator<Item = (Option<&'a str>, &'a LogFaults)>,
+    rejected: impl IntoIterator<Item = (Option<&'a str>, &'a Rejected)>,
+) -> String {
     let doc = EventsDocument {
+        rejected: rejected
+            .into_iter()
+            .filter(|(_, r)| r.count > 0)
+            .map(|(name, r)| Rejected {
+                log: name.map(str::to_string),
+                ..r.clone()
+            })
+            .collect(),
         repairs: repairs
             .into_iter()
             .filter(|(_, f)| !f.is_clean())

@@ -8,7 +8,10 @@ pub mod traces;
 
 use std::path::{Path, PathBuf};
 
-pub use events::{events_json, events_json_with_repairs, LogEpisode, LogRepairs};
+pub use events::{
+    events_document, events_json, events_json_with_repairs, LogEpisode, LogRepairs, Rejected,
+    RejectedSample, REJECTED_LISTED,
+};
 pub use residuals::ResidualCsv;
 pub use traces::Traces;
 

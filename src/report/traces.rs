@@ -18,6 +18,8 @@ pub struct Traces {
     pub episodes: Vec<Episode<f64, 6>>,
     /// Rejected input samples.
     pub faults: usize,
+    /// The rejected samples for the report: count, bridged, the first ones with their times.
+    pub rejected: super::Rejected,
     /// Samples seen.
     pub samples: usize,
 }
@@ -30,6 +32,7 @@ impl Traces {
             envelope: plot.then(Envelope::new),
             episodes: Vec::new(),
             faults: 0,
+            rejected: super::Rejected::default(),
             samples: 0,
         }
     }
@@ -46,6 +49,9 @@ impl Traces {
     ) -> Result<(), ReportError> {
         self.samples += 1;
         self.faults += usize::from(o.fault.is_some());
+        if let Some(f) = o.fault {
+            self.rejected.push(o.t, f);
+        }
         if let Some(e) = o.closed {
             self.episodes.push(e);
         }
