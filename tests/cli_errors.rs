@@ -215,6 +215,18 @@ fn bad_settings_and_robots_are_one_line_errors() {
         &["observe", "--config", s(&p), s(&log)],
         &["pause_after", "-1"],
     );
+    // A huge value is quoted in exponent form, not as 301 digits.
+    let p = variant(
+        "huge.toml",
+        good.replacen("pause_after = 0.5", "pause_after = -1e300", 1),
+    );
+    let (code, _, err) = run(&["observe", "--config", s(&p), s(&log)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("huge.toml") && err.contains("pause_after") && err.contains("-1e300"),
+        "{err}"
+    );
+    assert!(err.len() < 300, "{} characters: {err}", err.len());
     let bad_urdf = variant(
         "bad.urdf",
         r#"<robot name="r"><link name="a"/><link name="a"/></robot>"#.into(),

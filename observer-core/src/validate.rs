@@ -20,7 +20,7 @@ pub enum ConfigError {
     #[error(transparent)]
     Discretize(#[from] DiscretizeError),
     /// A per-joint threshold is not finite and positive.
-    #[error("{field}[{joint}] = {value}: a threshold must be finite and > 0 (N·m)")]
+    #[error("{field}[{joint}] = {}: a threshold must be finite and > 0 (N·m)", Shown(*.value))]
     Threshold {
         /// The option's name.
         field: &'static str,
@@ -30,7 +30,7 @@ pub enum ConfigError {
         value: f64,
     },
     /// A per-joint setting is outside its range.
-    #[error("{field}[{joint}] = {value}: expected {expected}")]
+    #[error("{field}[{joint}] = {}: expected {expected}", Shown(*.value))]
     JointOutOfRange {
         /// The option's name.
         field: &'static str,
@@ -42,7 +42,7 @@ pub enum ConfigError {
         expected: &'static str,
     },
     /// A scalar setting is outside its range.
-    #[error("{field} = {value}: expected {expected}")]
+    #[error("{field} = {}: expected {expected}", Shown(*.value))]
     OutOfRange {
         /// The option's name.
         field: &'static str,
@@ -51,6 +51,23 @@ pub enum ConfigError {
         /// What was expected, in words.
         expected: &'static str,
     },
+}
+
+/// A number as an error shows it: plain where that is short, in exponent form where plain
+/// would print hundreds of digits (`1e300`, not a 301-digit integer) or many zeros (`1e-320`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shown(pub f64);
+
+impl core::fmt::Display for Shown {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v.is_finite() && v != 0.0 && !(1e-4..1e15).contains(&a) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
 }
 
 /// Checks that every entry of `v` is finite and > 0.
@@ -122,4 +139,32 @@ pub(crate) fn in_range<T: Scalar>(
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    extern crate std;
+    use std::string::ToString;
+
+    /// An error quotes a huge or tiny value in a few characters, the value itself being
+    /// recoverable from the text (it parses back to the same f64).
+    #[test]
+    fn huge_and_tiny_values_are_short() {
+        for v in [1e300, -1e300, 1e-320, 3.5e-7, f64::MAX] {
+            let text = Shown(v).to_string();
+            assert!(text.len() <= 24, "{v}: {text}");
+            assert_eq!(text.parse::<f64>().unwrap(), v, "{text}");
+        }
+        for (v, plain) in [(0.5, "0.5"), (120.0, "120"), (0.0, "0"), (-2.25, "-2.25")] {
+            assert_eq!(Shown(v).to_string(), plain);
+        }
+        assert_eq!(Shown(f64::NAN).to_string(), "NaN");
+        let e = ConfigError::OutOfRange {
+            field: "hold",
+            value: 1e300,
+            expected: "a finite value ≥ 0",
+        };
+        assert_eq!(e.to_string(), "hold = 1e300: expected a finite value ≥ 0");
+    }
 }

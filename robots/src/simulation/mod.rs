@@ -57,7 +57,7 @@ pub enum SimError {
         links: usize,
     },
     /// A force or trajectory value out of range.
-    #[error("{field} = {value}: expected {expected}")]
+    #[error("{field} = {}: expected {expected}", observer_core::validate::Shown(*.value))]
     Invalid {
         /// The field.
         field: &'static str,
