@@ -535,6 +535,76 @@ fn names_sizes_and_counts_are_handled() {
     );
 }
 
+/// Inputs whose size would fill the memory are bounded (issue 17): a URDF that is a device
+/// (`/dev/zero` never ends) is an error after 64 MiB, not a read that never stops; calibrate
+/// holds at most `--max-samples` samples (default 4,000,000, about 610 MB) and says which log
+/// went past it. The bound is shown here with a small --max-samples on the 20,000-sample
+/// clean calib_free log.
+#[test]
+fn memory_is_bounded() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let free = session("clean").join("calib_free.csv.gz");
+    fails_with(
+        &[
+            "calibrate",
+            "--urdf",
+            "/dev/zero",
+            "--free",
+            s(&free),
+            "-o",
+            s(&d.join("x.toml")),
+        ],
+        &["/dev/zero", "MiB", "not a URDF"],
+    );
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--max-samples",
+            "15000",
+            "--free",
+            s(&free),
+            "-o",
+            s(&d.join("x.toml")),
+        ],
+        &["calib_free.csv.gz", "15000 samples", "--max-samples"],
+    );
+    assert!(
+        !d.join("x.toml").exists(),
+        "a failed calibrate writes nothing"
+    );
+    // Two logs share the budget: each fits alone, not both.
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--max-samples",
+        "30000",
+        "--free",
+        s(&free),
+        "-o",
+        s(&d.join("x.toml")),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    fails_with(
+        &[
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--max-samples",
+            "30000",
+            "--free",
+            s(&free),
+            s(&free),
+            "-o",
+            s(&d.join("y.toml")),
+        ],
+        &["30000 samples"],
+    );
+}
+
 /// A logger's bad samples, written as `nan` or `inf` in a data cell (one row, or 50 rows in a
 /// run), are faults the monitor rejects, bridges and reports (issue 17): the log is replayed to
 /// its end, the summary counts them, and they open no episode (the edited log is the clean

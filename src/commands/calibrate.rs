@@ -63,18 +63,40 @@ pub struct Args {
     /// gears (motor revolutions per joint revolution, 6 values), and write it as `[ripple]`.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub ripple_gear_ratio: Option<Vec<f64>>,
+    /// The most samples read over all the logs: calibrate keeps them in memory, 152 bytes a
+    /// sample (the default is about 610 MB).
+    #[arg(long, default_value_t = MAX_CALIBRATION_SAMPLES, value_name = "N")]
+    pub max_samples: usize,
     /// Output file.
     #[arg(short, long, default_value = "detector.toml")]
     pub output: PathBuf,
 }
 
-/// A whole log, and what the reader repaired in it.
+/// Samples `calibrate` holds at most, over all its logs. It keeps them in memory (the fits
+/// pass over them several times): 152 bytes a sample of 6 joints, so this bound is about
+/// 610 MB — 66 minutes at 1 kHz, 11 hours at 100 Hz, where a calibration needs a minute.
+pub const MAX_CALIBRATION_SAMPLES: usize = 4_000_000;
+
+/// A whole log, and what the reader repaired in it; `budget` is what is left of
+/// [`MAX_CALIBRATION_SAMPLES`], and a log that would go past it is an error, read no further.
 fn read_all(
     path: &Path,
     map: &tauwatch::log::ColumnMap<6>,
+    budget: &mut usize,
+    limit: usize,
 ) -> CliResult<(Vec<Sample<6>>, tauwatch::log::LogFaults)> {
     let mut reader = tauwatch::log::LogReader::<6>::open(path, map)?;
-    let log = reader.by_ref().collect::<Result<Vec<_>, _>>()?;
+    let mut log = Vec::new();
+    for s in reader.by_ref() {
+        if log.len() == *budget {
+            return Err(CliError(format!(
+                "{}: the calibration logs hold more than {limit} samples, the most calibrate reads (--max-samples; it keeps them in memory, 152 bytes a sample); a few minutes of motion are enough: give shorter logs",
+                path.display()
+            )));
+        }
+        log.push(s?);
+    }
+    *budget -= log.len();
     Ok((log, reader.faults().clone()))
 }
 
@@ -130,14 +152,15 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     };
     let mut logs: Vec<(Vec<Sample<6>>, Vec<Label>, PathBuf)> = Vec::new();
     let mut repairs = Vec::new();
+    let mut budget = args.max_samples;
     for p in &args.free {
-        let (log, faults) = read_all(p, &map)?;
+        let (log, faults) = read_all(p, &map, &mut budget, args.max_samples)?;
         repairs.push((p.clone(), faults, log.len()));
         logs.push((log, Vec::new(), p.clone()));
     }
     for (p, l) in args.push.iter().zip(&args.labels) {
         let labels = read_labels(l)?;
-        let (log, faults) = read_all(p, &map)?;
+        let (log, faults) = read_all(p, &map, &mut budget, args.max_samples)?;
         if let (Some(a), Some(b)) = (log.first(), log.last()) {
             check_labels(l, &labels, (a.t, b.t), 6)?;
         }
