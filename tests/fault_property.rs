@@ -8,7 +8,7 @@
 //!   arm) is one of the clean log's, detected within 50 ms of it.
 //!
 //! The faults: a row of `nan`; one cell `inf` or `-inf`; a spike, one cell far beyond what
-//! the arm can log; a stuck channel (one cell repeating its value for up to 50 rows while
+//! the arm can log; an encoder glitch, one position 0.05–1 rad off for one row; a stuck channel (one cell repeating its value for up to 50 rows while
 //! the arm is at rest or moving); a gap of 2–400 rows; a row written twice; a row written up
 //! to 60 rows early. The clean log is the same text without the fault, so any difference is
 //! the fault's.
@@ -98,6 +98,7 @@ enum Fault {
     NanRow,
     Infinite { column: usize, negative: bool },
     Spike { column: usize },
+    Glitch { joint: usize, offset: f64 },
     Stuck { column: usize, rows: usize },
     Gap { rows: usize },
     Duplicate,
@@ -111,6 +112,12 @@ fn fault() -> impl Strategy<Value = Fault> {
         (1usize..19, any::<bool>())
             .prop_map(|(column, negative)| Fault::Infinite { column, negative }),
         (1usize..19).prop_map(|column| Fault::Spike { column }),
+        (1usize..7, 0.05f64..1.0, any::<bool>()).prop_map(|(joint, offset, negative)| {
+            Fault::Glitch {
+                joint,
+                offset: if negative { -offset } else { offset },
+            }
+        }),
         (2usize..400).prop_map(|rows| Fault::Gap { rows }),
         Just(Fault::Duplicate),
         (1usize..60).prop_map(|rows| Fault::Early { rows }),
@@ -147,6 +154,11 @@ fn inject(rows: &[String], fault: &Fault, at: usize) -> (Vec<String>, (f64, f64)
         Fault::Spike { column } => {
             // Beyond any arm: 1e6 rad, rad/s or N·m.
             out[at] = set(&rows[at], column, "1e6");
+            (t(at), t(at))
+        }
+        Fault::Glitch { joint, offset } => {
+            let q: f64 = rows[at].split(',').nth(joint).unwrap().parse().unwrap();
+            out[at] = set(&rows[at], joint, &format!("{}", q + offset));
             (t(at), t(at))
         }
         Fault::Stuck { column, rows: n } => {

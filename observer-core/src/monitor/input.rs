@@ -48,6 +48,13 @@ pub struct SampleLimits<T> {
     pub max_torque: T,
     /// How many rejected samples in a row are bridged by holding the last valid one (5).
     pub max_bridged: u32,
+    /// Largest credible |Δq_i − Δt·(q̇_i + q̇_i,prev)/2|, rad: how far a position may move from
+    /// the last valid one beyond what the two velocities account for (trapezoid rule). An
+    /// encoder glitch or a position spike inside `max_position` fails it; an impact does not
+    /// (at 100 Hz a velocity change of 1 rad/s within one row leaves 5 mrad). 0.02 by default:
+    /// a 0.02 rad glitch moves the UR5's gravity torque by ≈ 2 N·m for one sample, 0.2 N·m
+    /// in the low-pass residual.
+    pub max_position_step: T,
 }
 
 impl<T: Scalar> Default for SampleLimits<T> {
@@ -57,6 +64,7 @@ impl<T: Scalar> Default for SampleLimits<T> {
             max_velocity: T::of_f64(50.0),
             max_torque: T::of_f64(1e4),
             max_bridged: 5,
+            max_position_step: T::of_f64(0.02),
         }
     }
 }
@@ -69,7 +77,34 @@ impl<T: Scalar> SampleLimits<T> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("max_position", self.max_position)?;
         positive("max_velocity", self.max_velocity)?;
-        positive("max_torque", self.max_torque)
+        positive("max_torque", self.max_torque)?;
+        positive("max_position_step", self.max_position_step)
+    }
+
+    /// The first joint whose position moved from the last valid sample (`q0`, `qd0`, `elapsed`
+    /// s before) by more than [`max_position_step`](Self::max_position_step) beyond what the
+    /// velocities account for, if any.
+    pub fn check_step<const N: usize>(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        q0: &SVector<T, N>,
+        qd0: &SVector<T, N>,
+        elapsed: T,
+    ) -> Option<SampleFault> {
+        let half = elapsed * T::of_f64(0.5);
+        for i in 0..N {
+            let off = q[i] - q0[i] - half * (qd[i] + qd0[i]);
+            if !(off.abs() <= self.max_position_step) {
+                return Some(SampleFault {
+                    signal: Signal::Position,
+                    joint: i + 1,
+                    value: q[i].as_f64(),
+                    bridged: true,
+                });
+            }
+        }
+        None
     }
 
     /// The first value of the sample outside the limits (NaN and ±inf included), if any.

@@ -4,7 +4,8 @@
 //! # No sample can blind the monitor
 //! A NaN that entered a filter would stay in its state for ever, and an absurd value (a torque
 //! spike of 1e9 N·m from a bus error) would ring through it for seconds. So each sample is
-//! checked first: every value finite, |q̇| and |τ| within [`SampleLimits`]. A rejected sample is
+//! checked first: every value finite, |q̇| and |τ| within [`SampleLimits`], and q where the
+//! velocities say it can be from the last valid sample (an encoder glitch). A rejected sample is
 //! reported as a [`SampleFault`] and replaced by the last valid sample (the inputs are held, the
 //! filters keep their time base); after more than `max_bridged` rejected samples in a row the
 //! observers stop and restart cleanly at the next valid sample. The monitor keeps detecting

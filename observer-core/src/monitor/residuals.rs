@@ -303,6 +303,13 @@ where
         let t = self.clock();
         self.k += 1;
         let mut fault = self.limits.check(q, qd, tau_motor);
+        if fault.is_none() && self.has_valid && !self.stopped {
+            // Against the last valid sample, as many periods back as samples were bridged.
+            let elapsed = self.options.dt * T::of_f64(f64::from(self.faults_in_row + 1));
+            fault = self
+                .limits
+                .check_step(q, qd, &self.held.q, &self.held.qd, elapsed);
+        }
         let mut restarted = false;
         let bridged = match fault.as_mut() {
             None => {
