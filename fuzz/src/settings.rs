@@ -2,11 +2,12 @@
 //! a labels file. Checked: no panic; a detector file that reads is one the program can build
 //! its monitor from (the settings were validated where they were parsed), and that monitor
 //! gives finite residuals on a finite log; a friction file that reads gives a friction model
-//! with finite torques; labels that read have finite, ordered intervals on links 1..=6.
+//! with finite torques; labels that read have finite, ordered intervals, on links 1..=6 once checked against the
+//! arm (`check_labels`).
 
 use nalgebra::SVector;
 use tauwatch::filters::{BandPass2, LowPass1};
-use tauwatch::log::{read_labels, Sample};
+use tauwatch::log::{check_labels, read_labels, Sample};
 use tauwatch::observer_core::{CollisionMonitor, JointFriction, ObserverOptions};
 use tauwatch::robots::ripple::RippleDynamics;
 use tauwatch::robots::ChainDynamics;
@@ -111,6 +112,13 @@ fn labels(body: &[u8]) {
             l.t_start.is_finite() && l.t_end.is_finite() && l.t_start <= l.t_end,
             "{l:?}"
         );
-        assert!((1..=6).contains(&l.link), "{l:?}");
+        assert!(l.link >= 1, "{l:?}");
+    }
+    // The arm's size and the log's span are known only with the log: `check_labels` (what
+    // calibrate runs next) refuses a link the arm lacks.
+    if check_labels(&path, &labels, (0.0, 1e9), 6).is_ok() {
+        for l in &labels {
+            assert!((1..=6).contains(&l.link), "{l:?} passed check_labels");
+        }
     }
 }
