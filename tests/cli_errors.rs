@@ -535,6 +535,89 @@ fn names_sizes_and_counts_are_handled() {
     );
 }
 
+/// Settings calibrated on one arm are never run on another (issue 17): calibrate records the
+/// arm's name and the fingerprint of its parameters in `[robot.identity]`; observe with
+/// another arm's flags is a one-line error naming both, with the same arm it runs the file's
+/// model correction (the same episodes as without the flags), a file without the record is
+/// checked against its own `[robot]`, and a malformed fingerprint is refused where it is read.
+#[test]
+fn a_detector_runs_only_on_its_arm() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let detector = d.join("detector.toml");
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&session("noise_mismatch").join("calib_free.csv.gz")),
+        "-o",
+        s(&detector),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&detector).unwrap();
+    let ur5 = robots::builtin::UR5.fingerprint();
+    let ur10 = robots::builtin::UR10.fingerprint();
+    assert!(
+        text.contains("[robot.identity]") && text.contains(&ur5),
+        "{text}"
+    );
+    assert!(
+        text.contains("[model]"),
+        "the calibration corrects the model: {text}"
+    );
+    let log = session("noise_mismatch").join("test_00.csv.gz");
+    let c = s(&detector);
+    fails_with(
+        &["observe", "--config", c, "--robot", "ur10", s(&log)],
+        &["detector.toml", "`ur5`", &ur5, "`ur10`", &ur10],
+    );
+    let urdf10 =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/urdf/ur10_robot.urdf");
+    fails_with(
+        &["observe", "--config", c, "--urdf", s(&urdf10), s(&log)],
+        &["`ur5`", &ur10],
+    );
+    // The same arm, from the flag or from its URDF: the file's correction applies.
+    let (code, plain, err) = run(&["observe", "--config", c, "--json", s(&log)]);
+    assert_eq!(code, 0, "{err}");
+    let urdf5 = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/urdf/ur5_robot.urdf");
+    for flags in [vec!["--robot", "ur5"], vec!["--urdf", s(&urdf5)]] {
+        let mut a = vec!["observe", "--config", c, "--json"];
+        a.extend(flags);
+        a.push(s(&log));
+        let (code, out, err) = run(&a);
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(
+            common::cli::episodes(&out),
+            common::cli::episodes(&plain),
+            "{a:?}"
+        );
+    }
+    // An older file without the record: checked against its own [robot].
+    let old = d.join("old.toml");
+    let without: String = text
+        .lines()
+        .filter(|l| {
+            !l.starts_with("name =") && !l.starts_with("fingerprint =") && *l != "[robot.identity]"
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&old, &without).unwrap();
+    let (code, _, err) = run(&["observe", "--config", s(&old), s(&log)]);
+    assert_eq!(code, 0, "{err}");
+    fails_with(
+        &["observe", "--config", s(&old), "--robot", "ur10", s(&log)],
+        &["old.toml", "`ur5`", "`ur10`"],
+    );
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, text.replacen(&ur5, "not-hex", 1)).unwrap();
+    fails_with(
+        &["observe", "--config", s(&bad), s(&log)],
+        &["bad.toml", "robot.identity.fingerprint", "16 hex digits"],
+    );
+}
+
 /// Inputs whose size would fill the memory are bounded (issue 17): a URDF that is a device
 /// (`/dev/zero` never ends) is an error after 64 MiB, not a read that never stops; calibrate
 /// holds at most `--max-samples` samples (default 4,000,000, about 610 MB) and says which log

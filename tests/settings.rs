@@ -52,6 +52,7 @@ fn full_detector() -> DetectorFile {
         robot: RobotSection {
             builtin: Some(BuiltinArm::Ur5),
             urdf: None,
+            identity: Some(tauwatch::settings::ArmIdentity::of("ur5", &ur5)),
         },
         filters: FilterSection::default(),
         friction,

@@ -28,13 +28,20 @@ impl RobotArgs {
 
     /// The model; `None` when neither flag is given.
     pub fn model(&self) -> CliResult<Option<SerialChain<f64, 6>>> {
+        Ok(self.arm()?.map(|(_, m)| m))
+    }
+
+    /// The arm's name (the built-in's, or the URDF's `<robot name>`) and model; `None` when
+    /// neither flag is given.
+    pub fn arm(&self) -> CliResult<Option<(String, SerialChain<f64, 6>)>> {
         if let Some(r) = self.robot {
-            return Ok(Some(r.model()));
+            return Ok(Some((r.name().into(), r.model())));
         }
         if let Some(u) = &self.urdf {
-            return SerialChain::<f64, 6>::from_urdf_file(u)
-                .map(Some)
-                .map_err(|e| CliError(format!("{}: {e}", u.display())));
+            let error = |e: robots::UrdfError| CliError(format!("{}: {e}", u.display()));
+            let spec = robots::urdf::read_urdf_file(u).map_err(error)?;
+            let model = SerialChain::<f64, 6>::from_spec(&spec).map_err(error)?;
+            return Ok(Some((spec.name, model)));
         }
         Ok(None)
     }

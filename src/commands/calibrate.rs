@@ -9,7 +9,8 @@ use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
 use tauwatch::log::{check_labels, read_labels, Label, Sample};
 use tauwatch::settings::{
-    CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
+    ArmIdentity, CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat,
+    RobotSection,
 };
 use tauwatch::workflow::{
     calibrate, calibrate_startup, diagnose, residual_budget, with_torque_delay, CalibrationSetup,
@@ -133,9 +134,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .chain(args.robot.urdf.iter().map(|p| ("--urdf", p.as_path())));
         check_output(&args.output, inputs)?;
     }
-    let base = args
+    let (arm_name, base) = args
         .robot
-        .model()?
+        .arm()?
         .ok_or_else(|| CliError("calibrate needs --robot or --urdf".into()))?;
     if args.push.len() != args.labels.len() {
         return Err(CliError(format!(
@@ -266,6 +267,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 .urdf
                 .as_ref()
                 .map(|u| std::fs::canonicalize(u).unwrap_or_else(|_| u.clone())),
+            identity: Some(ArmIdentity::of(&arm_name, &base)),
         },
         dt,
         filters: FilterSection::default(),

@@ -12,7 +12,7 @@ use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::prelude::ArmMonitor;
 use tauwatch::report::{events_document, Rejected, ResidualCsv, Traces};
-use tauwatch::settings::{DetectorFile, FrictionFile};
+use tauwatch::settings::{ArmIdentity, DetectorFile, FrictionFile};
 use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
 use super::args::{InputArgs, RobotArgs};
@@ -78,21 +78,53 @@ fn setup(args: &Args) -> CliResult<Setup> {
         Some(p) => Some(DetectorFile::read(p)?),
         None => None,
     };
-    let base = match (args.robot.model()?, &cfg) {
-        (Some(m), _) => m,
-        (None, Some(c)) => match (&c.robot.builtin, &c.robot.urdf) {
-            (Some(b), _) => b.model(),
-            (None, Some(u)) => robots::SerialChain::<f64, 6>::from_urdf_file(u)
-                .map_err(|e| CliError(format!("{}: {e}", u.display())))?,
-            (None, None) => return Err(CliError("config has no robot".into())),
-        },
+    // The file's own arm, and the arm of this run: the flags' when given.
+    let file_arm = |c: &DetectorFile| -> CliResult<(String, robots::SerialChain<f64, 6>)> {
+        match (&c.robot.builtin, &c.robot.urdf) {
+            (Some(b), _) => Ok((b.name().into(), b.model())),
+            (None, Some(u)) => {
+                let error = |e: robots::UrdfError| CliError(format!("{}: {e}", u.display()));
+                let spec = robots::urdf::read_urdf_file(u).map_err(error)?;
+                Ok((
+                    spec.name.clone(),
+                    robots::SerialChain::<f64, 6>::from_spec(&spec).map_err(error)?,
+                ))
+            }
+            (None, None) => Err(CliError("config has no robot".into())),
+        }
+    };
+    let (name, base) = match (args.robot.arm()?, &cfg) {
+        (Some(arm), _) => arm,
+        (None, Some(c)) => file_arm(c)?,
         (None, None) => return Err(CliError("observe needs --config detector.toml, or --robot/--urdf with --lpob-threshold and --impact-threshold".into())),
     };
-    // A model correction belongs to the arm it was calibrated on: not applied when the flags
-    // name another arm.
+    // Settings calibrated on one arm are never run on another: the arm's parameters must be
+    // the ones the calibration recorded (or, in a file without the record, its own arm's).
+    if let (Some(c), Some(path)) = (&cfg, &args.config) {
+        let recorded = match &c.robot.identity {
+            Some(id) => id.clone(),
+            None if args.robot.given() => {
+                let (n, m) = file_arm(c)?;
+                ArmIdentity::of(&n, &m)
+            }
+            None => ArmIdentity::of(&name, &base),
+        };
+        let this = ArmIdentity::of(&name, &base);
+        if recorded.fingerprint != this.fingerprint {
+            return Err(CliError(format!(
+                "{}: calibrated on the arm `{}` (parameters {}), but this run's arm is `{}` (parameters {}): calibrate this arm, or run without --robot/--urdf",
+                path.display(),
+                recorded.name,
+                recorded.fingerprint,
+                this.name,
+                this.fingerprint
+            )));
+        }
+    }
+    // The arm is the calibrated one: its model correction applies.
     let model = match &cfg {
-        Some(c) if !args.robot.given() => c.apply_model(&base),
-        _ => base,
+        Some(c) => c.apply_model(&base),
+        None => base,
     };
     let model = match &args.payload {
         Some(v) => {
@@ -106,10 +138,8 @@ fn setup(args: &Args) -> CliResult<Setup> {
                 .map_err(|e| CliError(format!("--payload: {e}")))?;
             // The flag replaces the file's payload: the model without it, then this one.
             let without = match &cfg {
-                Some(c) if !args.robot.given() => {
-                    c.model.as_ref().map_or(base, |m| m.apply_to(&base))
-                }
-                _ => base,
+                Some(c) => c.model.as_ref().map_or(base, |m| m.apply_to(&base)),
+                None => base,
             };
             p.attach_to(&without)
         }

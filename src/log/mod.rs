@@ -36,7 +36,7 @@ mod source;
 mod timeline;
 mod velocity;
 
-pub use error::LogError;
+pub use error::{clip, LogError};
 pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
 pub use labels::{check_labels, read_labels, Label};
 pub use layout::{AngleUnit, ColumnMap, Effort, MAX_GAP_PERIODS, REORDER_WINDOW};

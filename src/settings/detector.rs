@@ -137,6 +137,17 @@ impl DetectorFile {
                 "give exactly one of builtin = \"ur5|ur10|puma560\" and urdf = \"FILE\"".into(),
             ));
         }
+        if let Some(id) = &self.robot.identity {
+            if !id.is_well_formed() {
+                return Err(invalid(
+                    "robot.identity.fingerprint",
+                    format!(
+                        "{:?}: expected 16 hex digits (what calibrate writes)",
+                        crate::log::clip(&id.fingerprint)
+                    ),
+                ));
+            }
+        }
         if !(self.dt > 0.0 && self.dt.is_finite()) {
             return Err(invalid(
                 "dt",

@@ -47,4 +47,34 @@ pub struct RobotSection {
     /// A URDF file (relative to the settings file's folder).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub urdf: Option<PathBuf>,
+    /// The arm the settings were calibrated on (written by `calibrate`): `observe` refuses
+    /// to run them on another arm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identity: Option<ArmIdentity>,
+}
+
+/// `[robot.identity]`: which arm a calibration belongs to.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmIdentity {
+    /// The built-in arm's name, or the URDF's `<robot name>`.
+    pub name: String,
+    /// [`SerialChain::fingerprint`] of the arm's model as given (before `[model]` corrects
+    /// it): 16 hex digits.
+    pub fingerprint: String,
+}
+
+impl ArmIdentity {
+    /// The identity of the arm `name` with the model `model`.
+    pub fn of(name: &str, model: &SerialChain<f64, 6>) -> Self {
+        Self {
+            name: name.into(),
+            fingerprint: model.fingerprint(),
+        }
+    }
+
+    /// Whether `fingerprint` is 16 hex digits.
+    pub fn is_well_formed(&self) -> bool {
+        self.fingerprint.len() == 16 && self.fingerprint.bytes().all(|b| b.is_ascii_hexdigit())
+    }
 }

@@ -4,6 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 use observer_core::Scalar;
 
+mod fingerprint;
 mod joint_kind;
 
 pub use joint_kind::JointKind;
@@ -41,9 +42,6 @@ pub struct SerialChain<T: Scalar, const N: usize> {
     /// Gravity acceleration in the base frame, m/s² (default (0, 0, −9.81)).
     pub gravity: Vector3<T>,
 }
-
-/// The largest URDF file read, bytes.
-pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
 impl<T: Scalar, const N: usize> SerialChain<T, N> {
     /// Builds the model from an extracted chain.
@@ -98,32 +96,7 @@ impl<T: Scalar, const N: usize> SerialChain<T, N> {
     /// # Errors
     /// [`UrdfError::Io`] if the file cannot be read, otherwise as [`Self::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Self, UrdfError> {
-        use std::io::Read;
-        let path = path.as_ref();
-        let io = |message: String| UrdfError::Io {
-            path: path.display().to_string(),
-            message,
-        };
-        // Bounded: a device or a runaway file (`/dev/zero`, a log passed by mistake) is an
-        // error, not a read that fills the memory.
-        let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
-        let mut bytes = Vec::new();
-        file.take(MAX_URDF_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| io(e.to_string()))?;
-        if bytes.len() as u64 > MAX_URDF_BYTES {
-            return Err(io(format!(
-                "more than {} MiB: not a URDF (a robot description is kilobytes)",
-                MAX_URDF_BYTES >> 20
-            )));
-        }
-        let text = String::from_utf8(bytes).map_err(|e| {
-            io(format!(
-                "not UTF-8 text (byte {})",
-                e.utf8_error().valid_up_to()
-            ))
-        })?;
-        Self::from_urdf_str(&text)
+        Self::from_spec(&crate::urdf::read_urdf_file(path.as_ref())?)
     }
 
     /// The same model in another scalar type (e.g. an `f64` constant run in `f32`).

@@ -230,6 +230,42 @@ fn finish_body(joint: &mut JointSpec, acc: MassProps) -> Result<(), UrdfError> {
     Ok(())
 }
 
+/// The largest URDF file read, bytes.
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// Reads a URDF file (at most [`MAX_URDF_BYTES`]) and extracts its chain.
+///
+/// # Errors
+/// [`UrdfError::Io`] if the file cannot be read, is larger or is not UTF-8, otherwise as
+/// [`chain_from_urdf_str`].
+pub fn read_urdf_file(path: &std::path::Path) -> Result<ChainSpec, UrdfError> {
+    use std::io::Read;
+    let io = |message: String| UrdfError::Io {
+        path: path.display().to_string(),
+        message,
+    };
+    // Bounded: a device or a runaway file (`/dev/zero`, a log passed by mistake) is an
+    // error, not a read that fills the memory.
+    let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_URDF_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| io(e.to_string()))?;
+    if bytes.len() as u64 > MAX_URDF_BYTES {
+        return Err(io(format!(
+            "more than {} MiB: not a URDF (a robot description is kilobytes)",
+            MAX_URDF_BYTES >> 20
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        io(format!(
+            "not UTF-8 text (byte {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    chain_from_urdf_str(&text)
+}
+
 /// Parses URDF text and extracts its chain.
 ///
 /// # Errors

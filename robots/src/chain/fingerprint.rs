@@ -1,0 +1,68 @@
+//! A short, stable name for an arm's parameters: what a calibration records, so that its
+//! settings are never run on another arm.
+
+use observer_core::Scalar;
+
+use super::{JointKind, SerialChain};
+
+impl<T: Scalar, const N: usize> SerialChain<T, N> {
+    /// FNV-1a (64 bit) over every kinematic and inertial parameter and gravity, each written
+    /// with 9 significant digits: the same arm gives the same value whether it was embedded
+    /// at compile time or read from its URDF (an ulp apart), while a UR10 and a UR5, or a URDF
+    /// with one mass changed in its 9th digit, differ. Written as 16 hex digits.
+    pub fn fingerprint(&self) -> String {
+        let mut text = String::new();
+        let value = |text: &mut String, v: T| {
+            // Zero has one spelling (no "-0").
+            let v = v.as_f64();
+            let v = if v == 0.0 { 0.0 } else { v };
+            text.push_str(&format!("{v:.8e};"));
+        };
+        for j in &self.joints {
+            text.push(match j.kind {
+                JointKind::Revolute => 'R',
+                JointKind::Prismatic => 'P',
+            });
+            for v in j
+                .rotation
+                .iter()
+                .chain(j.translation.iter())
+                .chain(j.axis.iter())
+            {
+                value(&mut text, *v);
+            }
+            value(&mut text, j.mass);
+            for v in j.com.iter().chain(j.inertia.iter()) {
+                value(&mut text, *v);
+            }
+        }
+        for v in self.gravity.iter() {
+            value(&mut text, *v);
+        }
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::builtin;
+
+    /// The built-in UR5 and the same URDF read at run time are one arm; the UR10 and a UR5
+    /// with one body 1 g heavier are others.
+    #[test]
+    fn one_arm_one_fingerprint() {
+        let text = include_str!("../../urdf/ur5_robot.urdf");
+        let read = crate::SerialChain::<f64, 6>::from_urdf_str(text).unwrap();
+        assert_eq!(read.fingerprint(), builtin::UR5.fingerprint());
+        assert_ne!(builtin::UR10.fingerprint(), builtin::UR5.fingerprint());
+        let mut heavier = builtin::UR5;
+        heavier.joints[3].mass += 1e-3;
+        assert_ne!(heavier.fingerprint(), builtin::UR5.fingerprint());
+        assert_eq!(builtin::UR5.fingerprint().len(), 16);
+    }
+}
