@@ -4,7 +4,9 @@
 
 mod common;
 
-use common::cli::{edited_log, fails_with, observe_args, observe_bad, run, s, session};
+use common::cli::{
+    calibrate_ur5, edited_log, fails_with, observe_args, observe_bad, run, s, session,
+};
 
 #[test]
 fn bad_logs_are_one_line_errors() {
@@ -166,17 +168,7 @@ fn bad_settings_and_robots_are_one_line_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let detector = d.join("detector.toml");
-    let (code, _, err) = run(&[
-        "calibrate",
-        "--robot",
-        "ur5",
-        "--free",
-        s(&session("clean").join("calib_free.csv.gz")),
-        "-o",
-        s(&detector),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let good = std::fs::read_to_string(&detector).unwrap();
+    let good = calibrate_ur5("clean", &detector);
     let log = session("clean").join("test_02.csv.gz");
     let variant = |name: &str, text: String| {
         let p = d.join(name);
@@ -494,17 +486,7 @@ fn names_sizes_and_counts_are_handled() {
     let plain_name = d.join("test_00_without_extension");
     std::fs::copy(session("clean").join("test_00.csv.gz"), &plain_name).unwrap();
     let toml = d.join("detector.toml");
-    let free = session("clean").join("calib_free.csv.gz");
-    let (code, _, err) = run(&[
-        "calibrate",
-        "--robot",
-        "ur5",
-        "--free",
-        s(&free),
-        "-o",
-        s(&toml),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    calibrate_ur5("clean", &toml);
     for log in [&upper, &plain_name] {
         let (code, out, err) = run(&["observe", "--config", s(&toml), s(log), "--json"]);
         assert_eq!(code, 0, "{err}");
@@ -545,17 +527,7 @@ fn a_detector_runs_only_on_its_arm() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let detector = d.join("detector.toml");
-    let (code, _, err) = run(&[
-        "calibrate",
-        "--robot",
-        "ur5",
-        "--free",
-        s(&session("noise_mismatch").join("calib_free.csv.gz")),
-        "-o",
-        s(&detector),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let text = std::fs::read_to_string(&detector).unwrap();
+    let text = calibrate_ur5("noise_mismatch", &detector);
     let ur5 = robots::builtin::UR5.fingerprint();
     let ur10 = robots::builtin::UR10.fingerprint();
     assert!(

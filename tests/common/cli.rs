@@ -96,6 +96,23 @@ pub fn observe_flags(log: &Path, extra: &[&str]) -> Vec<(String, Episode<f64, 6>
 }
 
 /// A bad input: exit code 2, one line on stderr that contains every `needle`, no panic.
+/// `calibrate --robot ur5 --free <session>/calib_free.csv.gz -o <output>`, which must succeed;
+/// returns the file written.
+pub fn calibrate_ur5(session_name: &str, output: &Path) -> String {
+    let free = session(session_name).join("calib_free.csv.gz");
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "-o",
+        s(output),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::read_to_string(output).unwrap()
+}
+
 pub fn fails_with(args: &[&str], needles: &[&str]) {
     let (code, out, err) = run(args);
     assert_eq!(code, 2, "exit code for {args:?}: stdout {out} stderr {err}");
