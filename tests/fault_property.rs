@@ -259,8 +259,8 @@ proptest! {
     /// Not met yet (issue 17): a channel frozen while the arm accelerates looks, to the
     /// observer, like the external torque that would stop the joint (a frozen q̇ takes
     /// M·q̈ out of Ṗ at once), and the monitor has no frozen-channel check. Measured over 100
-    /// placements per fault: q̇1 frozen 10 rows adds a reaction in 22, q̇2 frozen 40 rows in 56,
-    /// q1 frozen 40 rows in 14, τ2 frozen 40 rows in 7.
+    /// placements (25 per log), the share that fails: q̇1 frozen 10 rows 21, q̇2 frozen 40 rows
+    /// 49, q1 frozen 40 rows 0, q2 frozen 40 rows 14, τ2 frozen 40 rows 20, τ3 frozen 40 rows 7.
     /// `cargo test --test fault_property -- --ignored` shows the first counterexample.
     #[test]
     #[ignore = "issue 17: a stuck channel is not told from a force yet"]
