@@ -37,14 +37,16 @@ impl RobotArgs {
         if let Some(r) = self.robot {
             return Ok(Some((r.name().into(), r.model())));
         }
-        if let Some(u) = &self.urdf {
-            let error = |e: robots::UrdfError| CliError(format!("{}: {e}", u.display()));
-            let spec = robots::urdf::read_urdf_file(u).map_err(error)?;
-            let model = SerialChain::<f64, 6>::from_spec(&spec).map_err(error)?;
-            return Ok(Some((spec.name, model)));
-        }
-        Ok(None)
+        self.urdf.as_deref().map(urdf_arm).transpose()
     }
+}
+
+/// The name (`<robot name>`) and model of the arm a URDF file describes; errors name the file.
+pub fn urdf_arm(path: &std::path::Path) -> CliResult<(String, SerialChain<f64, 6>)> {
+    let error = |e: robots::UrdfError| CliError(format!("{}: {e}", path.display()));
+    let spec = robots::urdf::read_urdf_file(path).map_err(error)?;
+    let model = SerialChain::<f64, 6>::from_spec(&spec).map_err(error)?;
+    Ok((spec.name, model))
 }
 
 /// How to read the logs.

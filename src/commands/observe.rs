@@ -15,7 +15,7 @@ use tauwatch::report::{events_document, Rejected, ResidualCsv, Traces};
 use tauwatch::settings::{ArmIdentity, DetectorFile, FrictionFile};
 use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
-use super::args::{InputArgs, RobotArgs};
+use super::args::{urdf_arm, InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
 use super::output::{check_output, log_name, write_atomic, write_png_atomic};
 
@@ -82,14 +82,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
     let file_arm = |c: &DetectorFile| -> CliResult<(String, robots::SerialChain<f64, 6>)> {
         match (&c.robot.builtin, &c.robot.urdf) {
             (Some(b), _) => Ok((b.name().into(), b.model())),
-            (None, Some(u)) => {
-                let error = |e: robots::UrdfError| CliError(format!("{}: {e}", u.display()));
-                let spec = robots::urdf::read_urdf_file(u).map_err(error)?;
-                Ok((
-                    spec.name.clone(),
-                    robots::SerialChain::<f64, 6>::from_spec(&spec).map_err(error)?,
-                ))
-            }
+            (None, Some(u)) => urdf_arm(u),
             (None, None) => Err(CliError("config has no robot".into())),
         }
     };
@@ -101,20 +94,21 @@ fn setup(args: &Args) -> CliResult<Setup> {
     // Settings calibrated on one arm are never run on another: the arm's parameters must be
     // the ones the calibration recorded (or, in a file without the record, its own arm's).
     if let (Some(c), Some(path)) = (&cfg, &args.config) {
-        let recorded = match &c.robot.identity {
-            Some(id) => id.clone(),
-            None if args.robot.given() => {
+        let recorded = match (&c.robot.identity, args.robot.given()) {
+            (Some(id), _) => Some(id.clone()),
+            (None, true) => {
                 let (n, m) = file_arm(c)?;
-                ArmIdentity::of(&n, &m)
+                Some(ArmIdentity::of(&n, &m))
             }
-            None => ArmIdentity::of(&name, &base),
+            // No record and no flags: the run's arm is the file's own.
+            (None, false) => None,
         };
         let this = ArmIdentity::of(&name, &base);
-        if recorded.fingerprint != this.fingerprint {
+        if let Some(recorded) = recorded.filter(|r| r.fingerprint != this.fingerprint) {
             return Err(CliError(format!(
                 "{}: calibrated on the arm `{}` (parameters {}), but this run's arm is `{}` (parameters {}): calibrate this arm, or run without --robot/--urdf",
                 path.display(),
-                recorded.name,
+                tauwatch::log::clip(&recorded.name),
                 recorded.fingerprint,
                 this.name,
                 this.fingerprint
