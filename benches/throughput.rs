@@ -80,16 +80,7 @@ fn generate(path: &std::path::Path, seconds: f64) -> usize {
 }
 
 fn monitor() -> ArmMonitor {
-    let setup = CalibrationSetup {
-        model: builtin::UR5,
-        friction: no_friction(),
-        dt: 1e-3,
-        identify_friction: false,
-        identify_torque_gain: false,
-        identify_payload: false,
-        ripple: None,
-        identify_ripple: None,
-    };
+    let setup = CalibrationSetup::new(builtin::UR5, no_friction(), 1e-3);
     setup
         .monitor(SupervisorOptions::new(
             SVector::repeat(5.0),

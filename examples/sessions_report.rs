@@ -44,7 +44,11 @@ fn main() {
                 println!("friction Fc {c:.4?}\n         Fv {v:.4?}");
             }
             if let Some(d) = r.torque_delay {
-                println!("torque delay {:.0} ms", 1e3 * d);
+                println!(
+                    "torque delay {:.0} ms, low-pass {:.0} ms",
+                    1e3 * d,
+                    1e3 * r.torque_lowpass
+                );
             }
             if let Some(k) = &r.torque_gain {
                 println!("torque gain {:.3?}", k.as_slice());

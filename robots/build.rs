@@ -79,6 +79,26 @@ fn main() {
             .unwrap();
         }
         writeln!(out, "], gravity: v3([0.0, 0.0, -9.81]) }};").unwrap();
+        let limits = |f: fn(&urdf::JointSpec) -> Option<f64>| -> String {
+            let v: Vec<String> = spec
+                .joints
+                .iter()
+                .map(|j| f(j).map_or("None".into(), |x| format!("Some({})", lit(x))))
+                .collect();
+            v.join(", ")
+        };
+        writeln!(
+            out,
+            "/// `<limit velocity>` of [`{name}`]'s joints, rad/s, base to tip.\npub const {name}_VELOCITY_LIMITS: [Option<f64>; {n}] = [{}];",
+            limits(|j| j.velocity_limit)
+        )
+        .unwrap();
+        writeln!(
+            out,
+            "/// `<limit effort>` of [`{name}`]'s joints, N·m, base to tip.\npub const {name}_EFFORT_LIMITS: [Option<f64>; {n}] = [{}];",
+            limits(|j| j.effort_limit)
+        )
+        .unwrap();
         writeln!(out, "/// Joint names of [`{name}`], base to tip.").unwrap();
         writeln!(
             out,

@@ -5,7 +5,7 @@
 mod common;
 
 use common::cli::{
-    calibrate_ur5, edited_log, fails_with, observe_args, observe_bad, run, s, session,
+    calibrate_ur5, edited_log, fails_with, observe_args, observe_bad, run, s, session, with_cells,
 };
 
 #[test]
@@ -330,7 +330,8 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
     );
     // Labels that would turn a push into collision-free data, or name what the arm lacks
     // (issue 17): none at all, a kind that is neither contact nor collision, a link the arm
-    // does not have, times outside the 20 s log (100–300 s, and negative).
+    // does not have, times outside the 20 s log (100–300 s, and negative), a window where
+    // nothing pushed (its LPOB stays below the collision-free peak).
     for (name, text, needles) in [
         (
             "empty.csv",
@@ -356,6 +357,12 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
             "negative.csv",
             "push,kind,link,t_start,t_end\n1,contact,1,-5,-1\n",
             &["negative.csv", "line 2", "outside its log"][..],
+        ),
+        // The session's three pushes, and a fourth label where nothing pushed.
+        (
+            "quiet.csv",
+            "push,kind,link,t_start,t_end\n1,contact,1,6.196,7.611\n2,contact,4,9.378,11.159\n3,contact,3,17.498,18.723\n4,contact,2,1.0,2.0\n",
+            &["quiet.csv", "line 5", "1…2 s", "shows no push"][..],
         ),
     ] {
         let labels = write(name, text);
@@ -668,20 +675,9 @@ fn memory_is_bounded() {
 fn nonfinite_cells_are_bridged_faults() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let log = edited_log(d, "bad_samples.csv", |t| {
-        let mut lines: Vec<String> = t.lines().map(String::from).collect();
-        let mut set = |line: usize, column: usize, value: &str| {
-            let mut cells: Vec<String> = lines[line].split(',').map(String::from).collect();
-            cells[column] = value.into();
-            lines[line] = cells.join(",");
-        };
-        set(60, 14, "nan");
-        set(110, 14, "inf");
-        for line in 160..210 {
-            set(line, 2, "nan");
-        }
-        lines.join("\n")
-    });
+    let mut cells = vec![(60, 14, "nan"), (110, 14, "inf")];
+    cells.extend((160..210).map(|line| (line, 2, "nan")));
+    let log = edited_log(d, "bad_samples.csv", |t| with_cells(&t, &cells));
     let (code, out, err) = run(&[
         "observe",
         "--robot",
@@ -720,4 +716,46 @@ fn nonfinite_cells_are_bridged_faults() {
     assert!(first.fault.value.is_nan() && first.fault.bridged);
     // The edited log's row 60 is at 0.059 s (rows 1 ms apart from 0).
     assert!((first.t - 0.059).abs() < 1e-9, "{}", first.t);
+}
+
+/// A spike inside the absolute limits but beyond what the arm can do (issue 17: `tau2 = 1e4`
+/// was a collision with a stop): the UR5's URDF rates joint 2 at 150 N·m and 3.15 rad/s, so
+/// |τ2| > 450 N·m or |q̇2| > 9.45 rad/s is a fault, bridged and reported, and opens no episode
+/// (the edited log is test_02, which has no event). Measured with the thresholds of 1 N·m
+/// that see every sample: the clean log opens none either.
+#[test]
+fn values_beyond_the_arms_limits_are_faults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let mut cells = vec![(60, 14, "1e4"), (200, 8, "40")];
+    cells.extend((120..126).map(|line| (line, 15, "-5000")));
+    let log = edited_log(d, "spikes.csv", |t| with_cells(&t, &cells));
+    let urdf5 = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/urdf/ur5_robot.urdf");
+    for arm in [["--robot", "ur5"], ["--urdf", s(&urdf5)]] {
+        let (code, out, err) = run(&[
+            "observe",
+            arm[0],
+            arm[1],
+            "--lpob-threshold",
+            "1",
+            "--impact-threshold",
+            "1",
+            s(&log),
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
+        assert!(doc.events.is_empty(), "{arm:?}: {:?}", doc.events);
+        let r = &doc.rejected[0];
+        assert_eq!((r.count, r.bridged), (8, 7), "{arm:?}: {r:?}");
+        let seen: Vec<(observer_core::Signal, usize, f64)> = r
+            .first
+            .iter()
+            .map(|f| (f.fault.signal, f.fault.joint, f.fault.value))
+            .collect();
+        use observer_core::Signal::{Torque, Velocity};
+        assert_eq!(seen[0], (Torque, 2, 1e4), "{arm:?}");
+        assert_eq!(seen[1], (Torque, 3, -5000.0), "{arm:?}");
+        assert_eq!(seen[7], (Velocity, 2, 40.0), "{arm:?}");
+    }
 }

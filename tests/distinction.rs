@@ -539,3 +539,59 @@ fn startup_correction_removes_onset_false_alarm_only() {
     let t = hit_event.expect("the impact inside the onset window is detected");
     assert!((0.35..0.37).contains(&t), "detected at {t}");
 }
+
+/// Issue 17: peaks belong to their own episode. A contact of 9 N·m on joint 3 is open (past
+/// the upgrade window) when an impact of 60 N·m hits joint 5: the contact closes with its own
+/// peaks (9 on joint 3, nothing on joint 5) and the collision carries the impact's; the same
+/// for a new touch of 30 N·m on joint 5 while a paused contact waits to resume.
+#[test]
+fn a_new_episode_s_first_sample_is_not_the_last_one_s() {
+    let mut sup = Supervisor::new(thresholds()).unwrap();
+    let lp = |t: f64| {
+        let mut v = on_joint3(if (0.5..1.0).contains(&t) { 9.0 } else { 0.0 });
+        if (0.8..0.85).contains(&t) {
+            v[4] = 60.0;
+        }
+        v
+    };
+    let y = |t: f64| {
+        let mut v = V6::zeros();
+        if (0.8..0.82).contains(&t) {
+            v[4] = 40.0;
+        }
+        v
+    };
+    let tr = drive(&mut sup, 1.5, lp, y);
+    assert_eq!(tr.closed.len(), 2, "{:?}", tr.closed);
+    let (contact, collision) = (&tr.closed[0], &tr.closed[1]);
+    assert_eq!(contact.kind, EpisodeKind::Contact);
+    assert_eq!(collision.kind, EpisodeKind::Collision);
+    assert!(near(collision.t_detect, 0.8), "{collision}");
+    assert_eq!(contact.peak_lpob[2], 9.0, "{contact}");
+    assert_eq!(contact.peak_lpob[4], 0.0, "{contact}");
+    assert_eq!(contact.peak_bpob[4], 0.0, "{contact}");
+    assert_eq!(collision.peak_lpob[4], 60.0, "{collision}");
+
+    // A contact long enough to pause (0.5 s), gone at 1.0 s; a new touch at 1.5 s, before
+    // the resume (2 s after it went).
+    let mut sup = Supervisor::new(thresholds()).unwrap();
+    let lp = |t: f64| {
+        let mut v = on_joint3(if (0.2..1.0).contains(&t) { 9.0 } else { 0.0 });
+        if (1.5..1.8).contains(&t) {
+            v[4] = 30.0;
+        }
+        v
+    };
+    let tr = drive(&mut sup, 2.5, lp, |_| V6::zeros());
+    assert!(!tr.closed.is_empty(), "{:?}", kinds(&tr));
+    let first = &tr.closed[0];
+    assert_eq!(first.kind, EpisodeKind::Contact);
+    assert!(near(first.t_end.unwrap(), 1.0), "{first}");
+    assert_eq!(first.peak_lpob[2], 9.0, "{first}");
+    assert_eq!(first.peak_lpob[4], 0.0, "{first}");
+    assert_eq!(first.link, Some(3), "{first}");
+    // The new touch, still open at the end: its own peak.
+    let second = sup.close_episode(2.5).expect("the new touch is open");
+    assert_eq!(second.peak_lpob[4], 30.0, "{second}");
+    assert_eq!(second.peak_lpob[2], 0.0, "{second}");
+}

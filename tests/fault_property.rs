@@ -8,7 +8,8 @@
 //!   arm) is one of the clean log's, detected within 50 ms of it.
 //!
 //! The faults: a row of `nan`; one cell `inf` or `-inf`; a spike, one cell far beyond what
-//! the arm can log; an encoder glitch, one position 0.05–1 rad off for one row; a stuck channel (one cell repeating its value for up to 50 rows while
+//! any arm can log (1e6), or a torque or velocity inside the absolute limits but beyond the
+//! UR5's own (`tau2 = 1e4` on a joint rated 150 N·m, 40 rad/s on one rated 3.15); an encoder glitch, one position 0.05–1 rad off for one row; a stuck channel (one cell repeating its value for up to 50 rows while
 //! the arm is at rest or moving); a gap of 2–400 rows; a row written twice; a row written up
 //! to 60 rows early. The clean log is the same text without the fault, so any difference is
 //! the fault's.
@@ -23,6 +24,7 @@ use observer_core::{CalibrationOptions, Episode};
 use proptest::prelude::*;
 use robots::builtin;
 use tauwatch::log::{read_labels, read_log, Sample};
+use tauwatch::settings::BuiltinArm;
 use tauwatch::workflow::{calibrate, no_friction, replay, Calibrated, CalibrationSetup};
 
 const HEADER: &str = "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6";
@@ -52,7 +54,9 @@ fn fixture() -> &'static Fixture {
         let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
         let push = read_log::<6>(&log_path(&dir, "calib_push")).unwrap();
         let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
-        let setup = CalibrationSetup::new(builtin::UR5, no_friction(), 1e-3);
+        // The arm's limits, as `calibrate --robot ur5` and `observe` take them.
+        let setup = CalibrationSetup::new(builtin::UR5, no_friction(), 1e-3)
+            .with_limits(BuiltinArm::Ur5.limits());
         let calibrated = calibrate(
             &setup,
             &[(&free, &[]), (&push, &labels)],
@@ -97,7 +101,7 @@ fn episodes_of(fx: &Fixture, rows: &[String]) -> Result<Vec<Episode<f64, 6>>, St
 enum Fault {
     NanRow,
     Infinite { column: usize, negative: bool },
-    Spike { column: usize },
+    Spike { column: usize, within_default: bool },
     Glitch { joint: usize, offset: f64 },
     Stuck { column: usize, rows: usize },
     Gap { rows: usize },
@@ -111,7 +115,10 @@ fn fault() -> impl Strategy<Value = Fault> {
         Just(Fault::NanRow),
         (1usize..19, any::<bool>())
             .prop_map(|(column, negative)| Fault::Infinite { column, negative }),
-        (1usize..19).prop_map(|column| Fault::Spike { column }),
+        (1usize..19, any::<bool>()).prop_map(|(column, within_default)| Fault::Spike {
+            column,
+            within_default
+        }),
         (1usize..7, 0.05f64..1.0, any::<bool>()).prop_map(|(joint, offset, negative)| {
             Fault::Glitch {
                 joint,
@@ -151,9 +158,18 @@ fn inject(rows: &[String], fault: &Fault, at: usize) -> (Vec<String>, (f64, f64)
             out[at] = set(&rows[at], column, if negative { "-inf" } else { "inf" });
             (t(at), t(at))
         }
-        Fault::Spike { column } => {
-            // Beyond any arm: 1e6 rad, rad/s or N·m.
-            out[at] = set(&rows[at], column, "1e6");
+        Fault::Spike {
+            column,
+            within_default,
+        } => {
+            // Beyond any arm: 1e6 rad, rad/s or N·m; or a velocity or torque only the arm's
+            // own limits refuse (positions have no such limit: a glitch is the step check's).
+            let value = match (within_default, column) {
+                (true, 7..=12) => "40",
+                (true, 13..) => "1e4",
+                _ => "1e6",
+            };
+            out[at] = set(&rows[at], column, value);
             (t(at), t(at))
         }
         Fault::Glitch { joint, offset } => {

@@ -58,16 +58,7 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
     let model_fv: [f64; 6] =
         std::array::from_fn(|i| VISCOUS[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
     let friction = friction_model(&model_fc, &model_fv);
-    let setup = CalibrationSetup {
-        model: builtin::UR5,
-        friction,
-        dt: DT,
-        identify_friction: false,
-        identify_torque_gain: false,
-        identify_payload: false,
-        ripple: None,
-        identify_ripple: None,
-    };
+    let setup = CalibrationSetup::new(builtin::UR5, friction, DT);
     let cal = calibrate(
         &setup,
         &[(&free, &[]), (&push_log, &labels)],

@@ -491,3 +491,61 @@ fn every_discretization_works_and_foh_is_most_accurate() {
     assert!(free[0] < 1e-3 && free[2] < 1e-3);
     assert!(free[1] > 10.0 * free[0].max(free[2]));
 }
+
+/// Issue 16: a torque channel logged through a first-order low-pass (a joint-torque sensor,
+/// T = 15 ms, the exact discretization of the 1 kHz held torque). With
+/// `with_torque_lowpass(T)` the model's side passes through the same low-pass and the LPOB
+/// residual tracks L·(f * τ_ext) (the reference: the FOH filter bank on the simulator's τ_ext,
+/// then the same low-pass) within 1 % of its peak, the tolerance of the unsmoothed case above;
+/// without it the residual carries the model torque's change over the lag, ≥ 10× that error.
+#[test]
+fn a_smoothed_torque_channel_is_matched_by_smoothing_the_model() {
+    let samples = run(
+        &[
+            force(3, push(0.8, 1.0, 40.0), true),
+            force(3, impact(2.3, 0.02, 150.0), true),
+        ],
+        3.0,
+    );
+    let t_sensor = 0.015;
+    let a = (-DT / t_sensor).exp();
+    let smooth = |xs: &[V6]| -> Vec<V6> {
+        let mut y = xs[0];
+        xs.iter()
+            .map(|x| {
+                y = y * a + x * (1.0 - a);
+                y
+            })
+            .collect()
+    };
+    let f = LowPass1::<f64>::from_cutoff_hz(19.5, DT).unwrap();
+    let truth = smooth(&filtered_truth(&f, &samples));
+    let logged = smooth(&samples.iter().map(|s| s.tau).collect::<Vec<_>>());
+    let run_with_lowpass = |time_constant: f64| -> (f64, f64) {
+        let mut m = filters::paper::paper_residuals(dynamics(), NoFriction, options())
+            .unwrap()
+            .with_torque_lowpass(time_constant)
+            .unwrap();
+        let (mut err, mut peak) = (0.0f64, 0.0f64);
+        for ((s, tau), want) in samples.iter().zip(&logged).zip(&truth) {
+            let out = m.step(&s.q, &s.qd, tau);
+            err = nan_max(err, amax(&(out.lpob - want)));
+            peak = nan_max(peak, amax(want));
+        }
+        (err, peak)
+    };
+    let (with, peak) = run_with_lowpass(t_sensor);
+    let (without, _) = run_with_lowpass(0.0);
+    println!("smoothed channel: error {with:.3e} N·m with the low-pass, {without:.3} without; peak {peak:.2}");
+    assert!(with < 0.01 * peak, "{with} vs peak {peak}");
+    assert!(without > 10.0 * with, "{without} vs {with}");
+    // A time constant outside [0, 1] s, or not finite, is refused.
+    for bad in [-0.01, 2.0, f64::NAN] {
+        assert!(
+            filters::paper::paper_residuals(dynamics(), NoFriction, options())
+                .unwrap()
+                .with_torque_lowpass(bad)
+                .is_err()
+        );
+    }
+}

@@ -43,6 +43,7 @@ fn full_detector() -> DetectorFile {
     input.resample = Some(1e-3);
     input.reorder_window = Some(2048);
     input.torque_delay = Some(0.062);
+    input.torque_lowpass = Some(0.008);
     input.angle_unit = Some(tauwatch::log::AngleUnit::Deg);
     input.q_sign = Some(SVector::from([1.0, -1.0, 1.0, 1.0, 1.0, 1.0]));
     input.q_offset = Some(SVector::from([0.0, 0.1, 0.0, 0.0, 0.0, 0.0]));
@@ -325,6 +326,12 @@ fn bad_detector_values_are_refused_naming_file_key_and_value() {
             "torque_delay = -0.062",
             "negative_delay",
             &["torque_delay", "-0.062"],
+        ),
+        (
+            "torque_lowpass = 0.008",
+            "torque_lowpass = 1.5",
+            "slow_sensor",
+            &["torque_lowpass", "1.5", "[0, 1] s"],
         ),
         (
             "angle_unit = \"deg\"",

@@ -304,3 +304,47 @@ fn xml_that_is_not_a_robot_says_so() {
     assert!(matches!(e, UrdfError::NotARobot { .. }), "{m}");
     assert!(m.contains("<svg>"), "{m}");
 }
+
+/// Issue 17: a joint's `<limit>` is read (the input check bounds |q̇| and |τ| by it), a
+/// missing or zero one is "not given", and a negative or non-finite one is an error naming
+/// the joint and the attribute.
+#[test]
+fn joint_limits_are_read_and_checked() {
+    let text = two_link(&good_inertial(), "revolute", "0 1 0", "");
+    let spec = robots::urdf::chain_from_urdf_str(&text).unwrap();
+    let limits: Vec<(Option<f64>, Option<f64>)> = spec
+        .joints
+        .iter()
+        .map(|j| (j.velocity_limit, j.effort_limit))
+        .collect();
+    assert_eq!(limits, [(Some(1.0), Some(10.0)); 2]);
+    let zero = text.replacen(
+        r#"effort="10" velocity="1""#,
+        r#"effort="0" velocity="0""#,
+        1,
+    );
+    let spec = robots::urdf::chain_from_urdf_str(&zero).unwrap();
+    assert_eq!(
+        (spec.joints[0].velocity_limit, spec.joints[0].effort_limit),
+        (None, None)
+    );
+    for (bad, attribute) in [
+        (r#"effort="-10" velocity="1""#, "effort"),
+        (r#"effort="10" velocity="nan""#, "velocity"),
+        (r#"effort="inf" velocity="1""#, "effort"),
+    ] {
+        let text = text.replacen(r#"effort="10" velocity="1""#, bad, 1);
+        let (e, m) = err_msg(load2(&text));
+        assert!(
+            matches!(&e, UrdfError::InvalidLimit { joint, attribute: a, .. } if joint == "j1" && *a == attribute),
+            "{bad}: {e:?}"
+        );
+        assert!(m.contains("j1") && m.contains(attribute), "{m}");
+    }
+    // The UR5's: 150 N·m and 3.15 rad/s on joints 1–3, 28 N·m and 3.2 rad/s on the wrist.
+    let spec = robots::urdf::chain_from_urdf_str(UR5).unwrap();
+    let effort: Vec<Option<f64>> = spec.joints.iter().map(|j| j.effort_limit).collect();
+    assert_eq!(effort, robots::builtin::UR5_EFFORT_LIMITS);
+    assert_eq!(effort[1], Some(150.0));
+    assert_eq!(effort[5], Some(28.0));
+}

@@ -128,6 +128,9 @@ pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     dynamic: SVector<T, N>,
     /// f * (G + F) of the last sample.
     static_torque: SVector<T, N>,
+    /// A torque channel that reaches the log through a first-order low-pass (a joint-torque
+    /// sensor): the pole e^(−dt/T) the model's side passes through too, and its state.
+    sensor: Option<(T, SVector<T, N>)>,
 }
 
 impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usize>
@@ -181,7 +184,39 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             residual: SVector::zeros(),
             dynamic: SVector::zeros(),
             static_torque: SVector::zeros(),
+            sensor: None,
         })
+    }
+
+    /// The same filter for a torque channel logged through a first-order low-pass of time
+    /// constant `time_constant` s (a torque sensor's smoothing; 0: none): the model's side of
+    /// Eq. 31 passes through the same low-pass, so the residual is the low-passed f * τ_ext
+    /// instead of f * τ_ext plus the model torque's change over the sensor's lag. Filters
+    /// commute: L·(f*τ) − L·τ̂_f = L·(f*τ − τ̂_f). No torque is differentiated (deconvolving
+    /// the sensor would amplify its noise by T·ω_f).
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] unless `time_constant` is finite and in [0, 1] s.
+    pub fn with_sensor_lowpass(mut self, time_constant: T, dt: T) -> Result<Self, ConfigError> {
+        self.set_sensor_lowpass(time_constant, dt)?;
+        Ok(self)
+    }
+
+    /// As [`with_sensor_lowpass`](Self::with_sensor_lowpass), in place.
+    ///
+    /// # Errors
+    /// As [`with_sensor_lowpass`](Self::with_sensor_lowpass).
+    pub fn set_sensor_lowpass(&mut self, time_constant: T, dt: T) -> Result<(), ConfigError> {
+        crate::validate::in_range(
+            "torque_lowpass",
+            time_constant,
+            0.0,
+            1.0,
+            "a time constant in [0, 1] s",
+        )?;
+        self.sensor =
+            (time_constant > T::zero()).then(|| ((-dt / time_constant).exp(), SVector::zeros()));
+        Ok(())
     }
 
     /// The same filter computing the model's dynamic and whole torques at each step
@@ -277,20 +312,31 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         // error, since −Ṁq̇ + Cq̇ = −(C + Cᵀ)q̇ + Cq̇ = −Cᵀq̇. The De Luca equivalence test fails
         // with the printed sign.
         let gf = terms.gravity + friction;
-        if !self.started {
+        let first = !self.started;
+        if first {
             self.start(&terms.momentum, &gf, &terms.coriolis_transpose, tau_motor);
         }
         let fdot_p = self.fdot_bank.step(&terms.momentum);
+        let f_tau = self.torque_bank.step(tau_motor);
         if self.keep_dynamic {
             // Filtered apart (f is linear): G + F, and Cᵀq̇, so the dynamic torque is known.
             self.dynamic = fdot_p + terms.momentum * self.f0
                 - self.coriolis_bank.step(&terms.coriolis_transpose);
             self.static_torque = self.f_bank.step(&gf);
-            self.residual = self.dynamic + self.static_torque - self.torque_bank.step(tau_motor);
+            self.residual = self.dynamic + self.static_torque - f_tau;
         } else {
             let u = gf - terms.coriolis_transpose;
-            let filtered = self.f_bank.step(&u) - self.torque_bank.step(tau_motor);
+            let filtered = self.f_bank.step(&u) - f_tau;
             self.residual = fdot_p + terms.momentum * self.f0 + filtered;
+        }
+        if let Some((a, y)) = self.sensor.as_mut() {
+            // The model's side through the sensor's low-pass, started at its steady state.
+            let model = self.residual + f_tau;
+            if first {
+                *y = model;
+            }
+            *y = *y * *a + model * (T::one() - *a);
+            self.residual = *y - f_tau;
         }
         self.residual
     }

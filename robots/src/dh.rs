@@ -165,6 +165,8 @@ pub fn from_dh_with<const N: usize>(
                 com,
                 inertia,
             },
+            velocity_limit: None,
+            effort_limit: None,
         });
         prev_fixed = (f_rot, f_trans);
     }

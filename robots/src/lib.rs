@@ -28,6 +28,7 @@ pub mod measurement;
 pub mod observer_terms;
 pub mod ripple;
 pub mod rnea;
+pub mod sensor_response;
 pub mod simulation;
 pub mod torque_fit;
 pub mod urdf;

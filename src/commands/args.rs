@@ -6,7 +6,7 @@ use clap::Args;
 use observer_core::MotorModel;
 use robots::SerialChain;
 use tauwatch::log::ColumnMap;
-use tauwatch::settings::{BuiltinArm, InputSection, LogFormat};
+use tauwatch::settings::{Arm, BuiltinArm, InputSection, LogFormat};
 
 use super::error::{CliError, CliResult};
 
@@ -28,25 +28,23 @@ impl RobotArgs {
 
     /// The model; `None` when neither flag is given.
     pub fn model(&self) -> CliResult<Option<SerialChain<f64, 6>>> {
-        Ok(self.arm()?.map(|(_, m)| m))
+        Ok(self.arm()?.map(|a| a.model))
     }
 
-    /// The arm's name (the built-in's, or the URDF's `<robot name>`) and model; `None` when
-    /// neither flag is given.
-    pub fn arm(&self) -> CliResult<Option<(String, SerialChain<f64, 6>)>> {
+    /// The arm of the flags; `None` when neither is given.
+    pub fn arm(&self) -> CliResult<Option<Arm>> {
         if let Some(r) = self.robot {
-            return Ok(Some((r.name().into(), r.model())));
+            return Ok(Some(Arm::builtin(r)));
         }
         self.urdf.as_deref().map(urdf_arm).transpose()
     }
 }
 
 /// The name (`<robot name>`) and model of the arm a URDF file describes; errors name the file.
-pub fn urdf_arm(path: &std::path::Path) -> CliResult<(String, SerialChain<f64, 6>)> {
+pub fn urdf_arm(path: &std::path::Path) -> CliResult<Arm> {
     let error = |e: robots::UrdfError| CliError(format!("{}: {e}", path.display()));
     let spec = robots::urdf::read_urdf_file(path).map_err(error)?;
-    let model = SerialChain::<f64, 6>::from_spec(&spec).map_err(error)?;
-    Ok((spec.name, model))
+    Arm::from_spec(&spec).map_err(error)
 }
 
 /// How to read the logs.

@@ -134,10 +134,11 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .chain(args.robot.urdf.iter().map(|p| ("--urdf", p.as_path())));
         check_output(&args.output, inputs)?;
     }
-    let (arm_name, base) = args
+    let arm = args
         .robot
         .arm()?
         .ok_or_else(|| CliError("calibrate needs --robot or --urdf".into()))?;
+    let base = arm.model;
     if args.push.len() != args.labels.len() {
         return Err(CliError(format!(
             "{} --push logs but {} --labels files: give one labels file per push log",
@@ -189,12 +190,16 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         .collect();
     // The torque channel against the URDF's model: a constant or sign shows here, before a
     // model correction could absorb part of it.
-    let before = diagnose(&CalibrationSetup::new(base, friction, dt), &refs, states)?;
+    let before = diagnose(
+        &CalibrationSetup::new(base, friction, dt).with_limits(arm.limits),
+        &refs,
+        states,
+    )?;
     let sentences = before.torque_sentences();
     for line in &sentences {
         say!("  {line}");
     }
-    let mut setup = CalibrationSetup::new(base, friction, dt);
+    let mut setup = CalibrationSetup::new(base, friction, dt).with_limits(arm.limits);
     if args.friction.is_none() {
         setup = setup.identifying_friction();
     }
@@ -227,14 +232,25 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     } else {
         None
     };
+    let lowpass = delay.and(before.torque_lowpass());
     if let Some(d) = delay {
         for (log, _, _) in logs.iter_mut() {
             *log = with_torque_delay(log, d, dt);
         }
-        say!(
-            "calibrating on the logs realigned by the torque delay of {:.0} ms",
-            1e3 * d
-        );
+        match lowpass {
+            Some(t) => {
+                setup = setup.with_torque_lowpass(t);
+                say!(
+                    "calibrating on the logs realigned by the torque delay of {:.0} ms, the model's torque smoothed by the sensor's low-pass of {:.0} ms",
+                    1e3 * d,
+                    1e3 * t
+                );
+            }
+            None => say!(
+                "calibrating on the logs realigned by the torque delay of {:.0} ms",
+                1e3 * d
+            ),
+        }
     }
     let refs: Vec<(&[Sample<6>], &[Label])> = logs
         .iter()
@@ -255,6 +271,46 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     } else {
         None
     };
+    // Each label must show a push: one over a window where nothing pushed would be taken
+    // as a force the detector must see.
+    let labelled = logs.iter().zip(&cal.pushes).skip(args.free.len());
+    for (((_, labels, log), strengths), file) in labelled.zip(&args.labels) {
+        for (k, (label, p)) in labels.iter().zip(strengths).enumerate() {
+            if !p.seen() {
+                let peak = if p.joint == 0 {
+                    "no valid sample falls inside it".to_string()
+                } else {
+                    format!(
+                        "its largest LPOB is {:.2} × the collision-free peak (joint {}), not the {} × a push reaches",
+                        p.ratio,
+                        p.joint,
+                        tauwatch::workflow::PUSH_EVIDENCE
+                    )
+                };
+                return Err(CliError(format!(
+                    "{}: line {}: the label {}…{} s shows no push in {}: {peak}; correct its times, or remove it",
+                    file.display(),
+                    k + 2,
+                    label.t_start,
+                    label.t_end,
+                    log.display()
+                )));
+            }
+        }
+    }
+    let weakest = cal
+        .pushes
+        .iter()
+        .flatten()
+        .min_by(|a, b| a.ratio.total_cmp(&b.ratio));
+    if let Some(p) = weakest {
+        say!(
+            "labelled pushes: {}, each above the collision-free noise (the weakest at {:.1} × its peak, joint {})",
+            cal.pushes.iter().map(Vec::len).sum::<usize>(),
+            p.ratio,
+            p.joint
+        );
+    }
     let c = &cal.calibration;
     let margins = c.margins();
     let finite =
@@ -267,7 +323,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 .urdf
                 .as_ref()
                 .map(|u| std::fs::canonicalize(u).unwrap_or_else(|_| u.clone())),
-            identity: Some(ArmIdentity::of(&arm_name, &base)),
+            identity: Some(ArmIdentity::of(&arm.name, &base)),
         },
         dt,
         filters: FilterSection::default(),
@@ -285,6 +341,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             if let Some(d) = delay {
                 section.torque_delay = Some(section.torque_delay.unwrap_or(0.0) + d);
             }
+            if let Some(t) = lowpass {
+                section.torque_lowpass = Some(t);
+            }
             if let Some(k) = cal.torque_gain {
                 // On top of a gain the logs were already read with.
                 let before = section
@@ -296,6 +355,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 || section.resample.is_some()
                 || section.torque_gain.is_some()
                 || section.torque_delay.is_some()
+                || section.torque_lowpass.is_some()
                 || section.angle_unit.is_some()
                 || section.q_sign.is_some()
                 || section.q_offset.is_some())

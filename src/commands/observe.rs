@@ -12,7 +12,7 @@ use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::prelude::ArmMonitor;
 use tauwatch::report::{events_document, Rejected, ResidualCsv, Traces};
-use tauwatch::settings::{ArmIdentity, DetectorFile, FrictionFile};
+use tauwatch::settings::{Arm, ArmIdentity, DetectorFile, FrictionFile};
 use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
 use super::args::{urdf_arm, InputArgs, RobotArgs};
@@ -62,6 +62,7 @@ pub struct Args {
 /// Everything a replay needs, resolved from the config and the flags.
 struct Setup {
     model: robots::SerialChain<f64, 6>,
+    limits: observer_core::SampleLimits<f64, 6>,
     ripple: Option<robots::ripple::TorqueRipple<6>>,
     friction: SmoothStribeck<f64, 6>,
     dt: Option<f64>,
@@ -79,14 +80,14 @@ fn setup(args: &Args) -> CliResult<Setup> {
         None => None,
     };
     // The file's own arm, and the arm of this run: the flags' when given.
-    let file_arm = |c: &DetectorFile| -> CliResult<(String, robots::SerialChain<f64, 6>)> {
+    let file_arm = |c: &DetectorFile| -> CliResult<Arm> {
         match (&c.robot.builtin, &c.robot.urdf) {
-            (Some(b), _) => Ok((b.name().into(), b.model())),
+            (Some(b), _) => Ok(Arm::builtin(*b)),
             (None, Some(u)) => urdf_arm(u),
             (None, None) => Err(CliError("config has no robot".into())),
         }
     };
-    let (name, base) = match (args.robot.arm()?, &cfg) {
+    let arm = match (args.robot.arm()?, &cfg) {
         (Some(arm), _) => arm,
         (None, Some(c)) => file_arm(c)?,
         (None, None) => return Err(CliError("observe needs --config detector.toml, or --robot/--urdf with --lpob-threshold and --impact-threshold".into())),
@@ -97,13 +98,13 @@ fn setup(args: &Args) -> CliResult<Setup> {
         let recorded = match (&c.robot.identity, args.robot.given()) {
             (Some(id), _) => Some(id.clone()),
             (None, true) => {
-                let (n, m) = file_arm(c)?;
-                Some(ArmIdentity::of(&n, &m))
+                let a = file_arm(c)?;
+                Some(ArmIdentity::of(&a.name, &a.model))
             }
             // No record and no flags: the run's arm is the file's own.
             (None, false) => None,
         };
-        let this = ArmIdentity::of(&name, &base);
+        let this = ArmIdentity::of(&arm.name, &arm.model);
         if let Some(recorded) = recorded.filter(|r| r.fingerprint != this.fingerprint) {
             return Err(CliError(format!(
                 "{}: calibrated on the arm `{}` (parameters {}), but this run's arm is `{}` (parameters {}): calibrate this arm, or run without --robot/--urdf",
@@ -116,6 +117,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
         }
     }
     // The arm is the calibrated one: its model correction applies.
+    let base = arm.model;
     let model = match &cfg {
         Some(c) => c.apply_model(&base),
         None => base,
@@ -170,6 +172,7 @@ fn setup(args: &Args) -> CliResult<Setup> {
         .column_map(cfg.as_ref().and_then(|c| c.input.as_ref()))?;
     Ok(Setup {
         model,
+        limits: arm.limits,
         ripple: cfg.as_ref().and_then(|c| c.ripple),
         friction,
         dt: cfg.as_ref().map(|c| c.dt),
@@ -202,7 +205,9 @@ fn monitor(s: &Setup, dt: f64) -> CliResult<ArmMonitor> {
         ObserverOptions::new(dt),
         s.supervisor,
     )?
-    .with_impact_band_hz(s.impact_hz)?;
+    .with_impact_band_hz(s.impact_hz)?
+    .with_sample_limits(s.limits)?
+    .with_torque_lowpass(s.map.torque_lowpass)?;
     Ok(match s.startup {
         Some(o) => m.with_startup_correction(o)?,
         None => m,

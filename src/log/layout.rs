@@ -78,6 +78,9 @@ pub struct ColumnMap<const N: usize> {
     /// The torque channel's delay after the state, s: the torque logged at t + delay goes with
     /// the state at t (a late torque sensor; `check` finds it).
     pub torque_delay: f64,
+    /// The torque channel's first-order low-pass time constant, s (a torque sensor's
+    /// smoothing, 0: none): the monitor passes the model's side through the same low-pass.
+    pub torque_lowpass: f64,
     /// The unit of q and q̇.
     pub angle_unit: AngleUnit,
     /// Per joint, ±1: the log's joint direction against the model's (applied to q and q̇).
@@ -111,6 +114,7 @@ impl<const N: usize> ColumnMap<N> {
             reorder_window: REORDER_WINDOW,
             torque_gain: SVector::repeat(1.0),
             torque_delay: 0.0,
+            torque_lowpass: 0.0,
             angle_unit: AngleUnit::Rad,
             q_sign: SVector::repeat(1.0),
             q_offset: SVector::zeros(),
@@ -137,6 +141,7 @@ impl<const N: usize> ColumnMap<N> {
             reorder_window: REORDER_WINDOW,
             torque_gain: SVector::repeat(1.0),
             torque_delay: 0.0,
+            torque_lowpass: 0.0,
             angle_unit: AngleUnit::Rad,
             q_sign: SVector::repeat(1.0),
             q_offset: SVector::zeros(),

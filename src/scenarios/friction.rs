@@ -125,16 +125,7 @@ pub fn friction_experiment(
     // Peaks over joints 2–3 while they have been moving for 50 ms: at rest a joint is held by
     // static friction with any torque up to its breakaway value, which no F(q̇) can model.
     let peak = |friction: SmoothStribeck<f64, 6>| -> Result<(f64, Vec<[f64; 2]>), ScenarioError> {
-        let setup = CalibrationSetup {
-            model: *model,
-            friction,
-            dt: 1e-3,
-            identify_friction: false,
-            identify_torque_gain: false,
-            identify_payload: false,
-            ripple: None,
-            identify_ripple: None,
-        };
+        let setup = CalibrationSetup::new(*model, friction, 1e-3);
         let mut m = setup.residuals()?;
         let mut states = observer_core::JointStates::<f64, 6>::new(Default::default());
         let mut p = 0.0f64;

@@ -133,16 +133,7 @@ impl Detector {
 
     /// The model, friction and period the detector runs on.
     pub fn setup(&self) -> CalibrationSetup<6> {
-        CalibrationSetup {
-            model: self.model,
-            friction: self.friction,
-            dt: 1e-3,
-            identify_friction: false,
-            identify_torque_gain: false,
-            identify_payload: false,
-            ripple: None,
-            identify_ripple: None,
-        }
+        CalibrationSetup::new(self.model, self.friction, 1e-3)
     }
 }
 
@@ -205,16 +196,7 @@ pub fn run_scenario_into(
     };
     let free = sim(&[], &mut rng)?;
     let friction = observer_friction(settings);
-    let setup = CalibrationSetup {
-        model: *model,
-        friction,
-        dt: 1e-3,
-        identify_friction: false,
-        identify_torque_gain: false,
-        identify_payload: false,
-        ripple: None,
-        identify_ripple: None,
-    };
+    let setup = CalibrationSetup::new(*model, friction, 1e-3);
     let cal = calibrate(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
     let detector = Detector {
         model: cal.model,

@@ -107,6 +107,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("input.q_sign", "per joint, ±1: the log's joint direction against the model's"),
     ("input.q_offset", "per joint, rad: q = sign·unit·q_log + offset"),
     ("input.torque_delay", "s: the torque channel's delay after the state (a late torque sensor)"),
+    ("input.torque_lowpass", "s: the torque channel's first-order time constant (a torque sensor's smoothing); the model's side passes through the same low-pass"),
     ("input.torque_gain", "per joint, multiplies the logged torque: a wrong or flipped constant's correction"),
     ("calibration", "information: what the thresholds leave on the calibration logs (threshold ÷ largest value seen)"),
     ("calibration.logs", "the logs calibrated on"),

@@ -75,6 +75,10 @@ pub struct InputSection {
     /// The torque channel's delay after the state, s (a late torque sensor).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_delay: Option<f64>,
+    /// The torque channel's first-order low-pass time constant, s (a torque sensor's
+    /// smoothing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_lowpass: Option<f64>,
     /// The unit of q and q̇: `rad` (default) or `deg`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angle_unit: Option<crate::log::AngleUnit>,
@@ -113,6 +117,7 @@ impl InputSection {
             reorder_window: None,
             torque_gain: None,
             torque_delay: None,
+            torque_lowpass: None,
             angle_unit: None,
             q_sign: None,
             q_offset: None,
@@ -179,6 +184,7 @@ impl InputSection {
                     reorder_window: crate::log::REORDER_WINDOW,
                     torque_gain: nalgebra::SVector::repeat(1.0),
                     torque_delay: 0.0,
+                    torque_lowpass: 0.0,
                     angle_unit: crate::log::AngleUnit::Rad,
                     q_sign: nalgebra::SVector::repeat(1.0),
                     q_offset: nalgebra::SVector::zeros(),
@@ -231,6 +237,14 @@ impl InputSection {
                 return Err(format!("torque_delay = {d}: expected a delay in [0, 1] s"));
             }
             map.torque_delay = d;
+        }
+        if let Some(t) = self.torque_lowpass {
+            if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
+                return Err(format!(
+                    "torque_lowpass = {t}: expected a time constant in [0, 1] s"
+                ));
+            }
+            map.torque_lowpass = t;
         }
         if let Some(w) = self.reorder_window {
             if !(1..=1 << 20).contains(&w) {

@@ -26,7 +26,7 @@ pub use detector::{CalibrationSection, DetectorFile, FilterSection};
 pub use error::SettingsError;
 pub use friction_file::{FrictionFile, FrictionModelKind, JointFrictionFit};
 pub use input::{InputSection, LogFormat};
-pub use robot::{ArmIdentity, BuiltinArm, RobotSection};
+pub use robot::{Arm, ArmIdentity, BuiltinArm, RobotSection};
 
 use std::path::Path;
 

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use observer_core::SampleLimits;
+use robots::urdf::{ChainSpec, UrdfError};
 use robots::{builtin, SerialChain};
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +36,65 @@ impl BuiltinArm {
             BuiltinArm::Ur10 => builtin::UR10,
             BuiltinArm::Puma560 => builtin::puma560(),
         }
+    }
+
+    /// The input limits of the arm's joints (its URDF's velocity and effort limits; the
+    /// PUMA 560's table has none, so its limits are the defaults).
+    pub fn limits(self) -> SampleLimits<f64, 6> {
+        match self {
+            BuiltinArm::Ur5 => SampleLimits::from_joint_limits(
+                builtin::UR5_VELOCITY_LIMITS,
+                builtin::UR5_EFFORT_LIMITS,
+            ),
+            BuiltinArm::Ur10 => SampleLimits::from_joint_limits(
+                builtin::UR10_VELOCITY_LIMITS,
+                builtin::UR10_EFFORT_LIMITS,
+            ),
+            BuiltinArm::Puma560 => SampleLimits::default(),
+        }
+    }
+}
+
+/// The arm a command runs on: its name, its model as given (before any `[model]`
+/// correction) and what its input samples must satisfy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arm {
+    /// The built-in arm's name, or the URDF's `<robot name>`.
+    pub name: String,
+    /// The model.
+    pub model: SerialChain<f64, 6>,
+    /// Three times the joints' velocity and effort limits, where the arm gives them: a
+    /// logged torque beyond is a fault, bridged and reported, never a collision.
+    pub limits: SampleLimits<f64, 6>,
+}
+
+impl Arm {
+    /// A built-in arm.
+    pub fn builtin(arm: BuiltinArm) -> Self {
+        Self {
+            name: arm.name().into(),
+            model: arm.model(),
+            limits: arm.limits(),
+        }
+    }
+
+    /// The arm a URDF's chain describes.
+    ///
+    /// # Errors
+    /// [`UrdfError::DofMismatch`] unless the chain has 6 moving joints.
+    pub fn from_spec(spec: &ChainSpec) -> Result<Self, UrdfError> {
+        let model = SerialChain::from_spec(spec)?;
+        let limit = |f: fn(&robots::urdf::JointSpec) -> Option<f64>| {
+            core::array::from_fn(|i| f(&spec.joints[i]))
+        };
+        Ok(Self {
+            name: spec.name.clone(),
+            model,
+            limits: SampleLimits::from_joint_limits(
+                limit(|j| j.velocity_limit),
+                limit(|j| j.effort_limit),
+            ),
+        })
     }
 }
 

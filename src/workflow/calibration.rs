@@ -10,6 +10,7 @@ use robots::inertial_id::{InertialCorrection, InertialFit};
 use robots::ripple::TorqueRipple;
 use robots::SerialChain;
 
+use super::push_check::{push_strengths, PushStrength};
 use super::{CalibrationSetup, WorkflowError};
 use crate::log::{Label, Sample};
 use filters::paper::ObserverError;
@@ -87,6 +88,8 @@ pub struct Calibrated<const N: usize> {
     pub ripple: Option<TorqueRipple<N>>,
     /// The thresholds, computed with the corrected model.
     pub calibration: Calibration<f64, N>,
+    /// Per log and label, how far the push rose above the collision-free noise.
+    pub pushes: Vec<Vec<PushStrength>>,
 }
 
 /// Fits the inertial correction ([`robots::inertial_id`]) on the collision-free samples of the
@@ -166,18 +169,20 @@ pub fn calibrate<const N: usize>(
         .with_model(corrected)
         .with_friction(friction)
         .with_ripple(ripple);
-    let calibration = match torque_gain {
-        Some(k) => {
-            let scaled: Vec<(Vec<Sample<N>>, &[Label])> = logs
-                .iter()
-                .map(|(log, labels)| (with_torque_gain(log, &k), *labels))
-                .collect();
-            let refs: Vec<(&[Sample<N>], &[Label])> =
-                scaled.iter().map(|(l, b)| (l.as_slice(), *b)).collect();
-            calibrate_thresholds(&corrected_setup, &refs, options)?
-        }
-        None => calibrate_thresholds(&corrected_setup, logs, options)?,
+    // The thresholds, and what each push shows against them, on the torques they correct.
+    let scaled: Vec<(Vec<Sample<N>>, &[Label])> = match torque_gain {
+        Some(k) => logs
+            .iter()
+            .map(|(log, labels)| (with_torque_gain(log, &k), *labels))
+            .collect(),
+        None => Vec::new(),
     };
+    let refs: Vec<(&[Sample<N>], &[Label])> = match torque_gain {
+        Some(_) => scaled.iter().map(|(l, b)| (l.as_slice(), *b)).collect(),
+        None => logs.to_vec(),
+    };
+    let calibration = calibrate_thresholds(&corrected_setup, &refs, options)?;
+    let pushes = push_strengths(&corrected_setup, &refs, &calibration, options.joint_states)?;
     Ok(Calibrated {
         model: corrected,
         friction,
@@ -185,6 +190,7 @@ pub fn calibrate<const N: usize>(
         inertial,
         ripple,
         calibration,
+        pushes,
     })
 }
 

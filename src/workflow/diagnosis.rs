@@ -3,6 +3,7 @@
 //! sentences with the number, for `tauwatch check` and `calibrate`.
 
 use observer_core::{JointStateOptions, ObserverOptions};
+use robots::sensor_response::{SensorFit, SensorResponse};
 use robots::torque_fit::{JointTorqueFit, TorqueFit};
 
 use super::calibration::each_free_moving;
@@ -12,6 +13,9 @@ use filters::paper::ObserverError;
 
 /// Longest torque delay looked for, s.
 pub const MAX_TORQUE_DELAY: f64 = 0.2;
+
+/// Longest torque-sensor time constant looked for, s (the reallike sensors: 10–30 ms).
+pub const MAX_TORQUE_LOWPASS: f64 = 0.05;
 
 /// A delay is reported when, lined up by it, the model leaves less than this share of the
 /// torque it left unexplained. Measured: 0.76 for the reallike `sensor_delay` session (61 ms
@@ -30,15 +34,26 @@ pub struct Diagnosis<const N: usize> {
     pub joints: [JointTorqueFit; N],
     /// The channel's delay (s) and how much of the unexplained torque it leaves (ratio).
     pub common_delay: Option<(f64, f64)>,
+    /// The channel's pure delay and low-pass, fitted together where a delay shows.
+    pub sensor: Option<SensorResponse>,
 }
 
 impl<const N: usize> Diagnosis<N> {
     /// The delay of the torque channel after the state, s, when it explains the torque
     /// clearly better than no delay: what is left unexplained falls below [`DELAY_EVIDENCE`].
     pub fn torque_delay(&self) -> Option<f64> {
-        self.common_delay
+        let lag = self
+            .common_delay
             .filter(|(d, ratio)| *d > 0.0 && *ratio < DELAY_EVIDENCE)
-            .map(|(d, _)| d)
+            .map(|(d, _)| d)?;
+        Some(self.sensor.map_or(lag, |s| s.delay))
+    }
+
+    /// The torque channel's low-pass time constant, s, where a delay shows and the fit of
+    /// both finds one.
+    pub fn torque_lowpass(&self) -> Option<f64> {
+        self.torque_delay()?;
+        self.sensor.map(|s| s.time_constant).filter(|t| *t > 0.0)
     }
 
     /// One plain sentence per problem found, with its number.
@@ -101,13 +116,20 @@ impl<const N: usize> Diagnosis<N> {
         let (Some(d), Some((_, ratio))) = (self.torque_delay(), self.common_delay) else {
             return None;
         };
-        {
-            Some(format!(
+        let ratio = self.sensor.map_or(ratio, |s| s.ratio);
+        Some(match self.torque_lowpass() {
+            Some(t) => format!(
+                "the torque lags the state by {:.0} ms and is smoothed by a low-pass of {:.0} ms: lined up and smoothed alike, the model leaves {:.0} % of the torque it left unexplained; set [input] torque_delay = {d:.3} and torque_lowpass = {t:.3} (calibrate --identify-torque-delay)",
+                1e3 * d,
+                1e3 * t,
+                100.0 * ratio
+            ),
+            None => format!(
                 "the torque lags the state by {:.0} ms: lined up, the model leaves {:.0} % of the torque it left unexplained; set [input] torque_delay = {d:.3} (calibrate --identify-torque-delay)",
                 1e3 * d,
                 100.0 * ratio
-            ))
-        }
+            ),
+        })
     }
 }
 
@@ -133,9 +155,34 @@ pub fn diagnose<const N: usize>(
             fit.add(&s.tau, lpob, rows);
         })?;
     }
+    let joints = fit.finish();
+    let common_delay = fit.common_delay(FOLLOWS);
+    // Where a lag shows, its pure delay and low-pass together (a second replay: only a late
+    // channel pays for it).
+    let sensor = match common_delay {
+        Some((lag, ratio)) if lag > 0.0 && ratio < DELAY_EVIDENCE => {
+            let follow: Vec<usize> = (0..N)
+                .filter(|&j| joints[j].correlation.abs() >= FOLLOWS && joints[j].unexplained > 0.0)
+                .collect();
+            let mut again =
+                TorqueFit::<_, 1, N>::new(lp, dt, method, 0.0).map_err(ObserverError::from)?;
+            let mut sensor = SensorFit::<N>::new();
+            for (log, labels) in logs {
+                again.start_log();
+                sensor.start_log();
+                each_free_moving(setup, log, labels, states, |s, lpob, rows| {
+                    let t = again.add(&s.tau, lpob, rows);
+                    sensor.add(&(lpob + t), &t, rows);
+                })?;
+            }
+            sensor.fit(dt, &follow, lag, MAX_TORQUE_DELAY, MAX_TORQUE_LOWPASS)
+        }
+        _ => None,
+    };
     Ok(Diagnosis {
-        joints: fit.finish(),
-        common_delay: fit.common_delay(FOLLOWS),
+        joints,
+        common_delay,
+        sensor,
     })
 }
 

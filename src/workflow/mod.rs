@@ -11,6 +11,7 @@ mod budget;
 mod calibration;
 mod diagnosis;
 mod friction;
+mod push_check;
 mod replay;
 mod startup;
 mod stream;
@@ -22,13 +23,14 @@ pub use calibration::{
 };
 pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
+pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
 pub use stream::{stream_log, STEP_BLOCK};
 
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
 use nalgebra::SVector;
-use observer_core::{CalibrationError, ObserverOptions, SupervisorOptions};
+use observer_core::{CalibrationError, ObserverOptions, SampleLimits, SupervisorOptions};
 use robots::friction::SmoothStribeck;
 use robots::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
@@ -66,6 +68,10 @@ pub struct CalibrationSetup<const N: usize> {
     /// Identify a torque ripple at once and twice per motor revolution on these gears
     /// (motor revolutions per joint revolution), jointly with the inertial correction.
     pub identify_ripple: Option<SVector<f64, N>>,
+    /// What an input sample must satisfy (the arm's velocity and effort limits).
+    pub limits: SampleLimits<f64, N>,
+    /// The torque channel's first-order low-pass time constant, s (0: none).
+    pub torque_lowpass: f64,
 }
 
 /// Prior scale of an unmodelled payload's mass, kg.
@@ -83,7 +89,22 @@ impl<const N: usize> CalibrationSetup<N> {
             identify_payload: false,
             ripple: None,
             identify_ripple: None,
+            limits: SampleLimits::default(),
+            torque_lowpass: 0.0,
         }
+    }
+
+    /// The same setup for a torque channel logged through a first-order low-pass.
+    pub fn with_torque_lowpass(self, time_constant: f64) -> Self {
+        Self {
+            torque_lowpass: time_constant,
+            ..self
+        }
+    }
+
+    /// The same setup with the arm's input limits.
+    pub fn with_limits(self, limits: SampleLimits<f64, N>) -> Self {
+        Self { limits, ..self }
     }
 
     /// The same setup, identifying a torque ripple on these gears.
@@ -141,12 +162,14 @@ impl<const N: usize> CalibrationSetup<N> {
         &self,
         supervisor: SupervisorOptions<f64, N>,
     ) -> Result<Monitor<N>, ObserverError> {
-        paper_monitor(
+        Ok(paper_monitor(
             self.dynamics(),
             self.friction,
             ObserverOptions::new(self.dt),
             supervisor,
-        )
+        )?
+        .with_sample_limits(self.limits)?
+        .with_torque_lowpass(self.torque_lowpass)?)
     }
 
     /// The monitor's observers alone, for a calibration replay.
@@ -154,11 +177,13 @@ impl<const N: usize> CalibrationSetup<N> {
     /// # Errors
     /// [`ObserverError`] for an invalid period.
     pub fn residuals(&self) -> Result<Residuals<N>, ObserverError> {
-        paper_residuals(
+        Ok(paper_residuals(
             self.dynamics(),
             self.friction,
             ObserverOptions::new(self.dt),
-        )
+        )?
+        .with_sample_limits(self.limits)?
+        .with_torque_lowpass(self.torque_lowpass)?)
     }
 
     /// The same setup on another model (the corrected one).

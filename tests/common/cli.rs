@@ -123,6 +123,17 @@ pub fn fails_with(args: &[&str], needles: &[&str]) {
     }
 }
 
+/// CSV text with cells replaced: `(line, column, value)`, line 0 the header.
+pub fn with_cells(text: &str, cells: &[(usize, usize, &str)]) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    for &(line, column, value) in cells {
+        let mut row: Vec<&str> = lines[line].split(',').collect();
+        row[column] = value;
+        lines[line] = row.join(",");
+    }
+    lines.join("\n")
+}
+
 /// A session log with its text changed by `edit`.
 pub fn edited_log(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let src = session("clean").join("test_02.csv.gz");

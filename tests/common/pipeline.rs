@@ -35,6 +35,8 @@ pub struct SessionResult {
     pub friction: Option<([f64; 6], [f64; 6])>,
     pub torque_gain: Option<nalgebra::SVector<f64, 6>>,
     pub torque_delay: Option<f64>,
+    /// The torque channel's low-pass time constant found with it, s (0: none).
+    pub torque_lowpass: f64,
     pub episodes: Vec<(String, Vec<Episode<f64, 6>>)>,
 }
 
@@ -93,6 +95,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     let mut push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
     let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
     let mut delay = None;
+    let mut lowpass = 0.0;
     if o.identify_torque_delay {
         let dt = free[1].t - free[0].t;
         let d = tauwatch::workflow::diagnose(
@@ -102,6 +105,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         )
         .unwrap();
         delay = d.torque_delay().map(|d| (d, dt));
+        lowpass = d.torque_lowpass().unwrap_or(0.0);
         if let Some((d, dt)) = delay {
             free = tauwatch::workflow::with_torque_delay(&free, d, dt);
             push = tauwatch::workflow::with_torque_delay(&push, d, dt);
@@ -109,7 +113,9 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     }
     // The log's own period (the reallike `heavy_friction_100hz` session is logged at 100 Hz).
     let dt = free[1].t - free[0].t;
-    let mut setup = CalibrationSetup::new(builtin::UR5, friction, dt);
+    let mut setup = CalibrationSetup::new(builtin::UR5, friction, dt)
+        .with_limits(tauwatch::settings::BuiltinArm::Ur5.limits())
+        .with_torque_lowpass(lowpass);
     if !have && o.identify_friction {
         // No sweeps: friction from the ordinary motion, with the inertial correction.
         setup = setup.identifying_friction();
@@ -155,6 +161,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         calibration,
         torque_gain: calibrated.torque_gain,
         torque_delay: delay.map(|d| d.0),
+        torque_lowpass: lowpass,
         friction: Some((
             calibrated.friction.joints.map(|j| j.coulomb),
             calibrated.friction.joints.map(|j| j.viscous),

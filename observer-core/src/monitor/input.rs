@@ -4,7 +4,7 @@
 use nalgebra::SVector;
 
 use crate::scalar::Scalar;
-use crate::validate::{positive, ConfigError};
+use crate::validate::{positive, positive_vector, ConfigError};
 
 /// Which input a fault was found in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,17 +35,21 @@ pub struct SampleFault {
     pub bridged: bool,
 }
 
-/// Plausibility limits of an input sample.
+/// Plausibility limits of an input sample, per joint where the arm's limits differ per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-pub struct SampleLimits<T> {
+pub struct SampleLimits<T: Scalar, const N: usize> {
     /// Largest credible |q_i|, rad (joints may turn several times: 100 by default).
     pub max_position: T,
-    /// Largest credible |q̇_i|, rad/s (50 by default, above any industrial arm's joint speed).
-    pub max_velocity: T,
-    /// Largest credible |τ_i|, N·m (1e4 by default).
-    pub max_torque: T,
+    /// Largest credible |q̇_i|, rad/s (50 by default, above any industrial arm's joint speed;
+    /// [`from_joint_limits`](Self::from_joint_limits) sets three times the arm's own limits).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub max_velocity: SVector<T, N>,
+    /// Largest credible |τ_i|, N·m (1e4 by default; three times the effort limit with
+    /// [`from_joint_limits`](Self::from_joint_limits)).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub max_torque: SVector<T, N>,
     /// How many rejected samples in a row are bridged by holding the last valid one (5).
     pub max_bridged: u32,
     /// Largest credible |Δq_i − Δt·(q̇_i + q̇_i,prev)/2|, rad: how far a position may move from
@@ -57,34 +61,59 @@ pub struct SampleLimits<T> {
     pub max_position_step: T,
 }
 
-impl<T: Scalar> Default for SampleLimits<T> {
+impl<T: Scalar, const N: usize> Default for SampleLimits<T, N> {
     fn default() -> Self {
         Self {
             max_position: T::of_f64(100.0),
-            max_velocity: T::of_f64(50.0),
-            max_torque: T::of_f64(1e4),
+            max_velocity: SVector::repeat(T::of_f64(50.0)),
+            max_torque: SVector::repeat(T::of_f64(1e4)),
             max_bridged: 5,
             max_position_step: T::of_f64(0.02),
         }
     }
 }
 
-impl<T: Scalar> SampleLimits<T> {
+/// How far beyond an arm's rated limit a logged value is still taken as physical: a drive's
+/// peak torque is commonly 1.5–2× its rated one, a torque sensor sees the impact torque on top,
+/// and a published current constant may be off by 60 % before its gain is identified
+/// (2 × 1.6 ≈ 3).
+pub const JOINT_LIMIT_FACTOR: f64 = 3.0;
+
+impl<T: Scalar, const N: usize> SampleLimits<T, N> {
+    /// The default limits, with |q̇_i| and |τ_i| bounded by [`JOINT_LIMIT_FACTOR`] × the arm's
+    /// velocity and effort limits (a URDF's `<limit velocity effort>`) where it gives them:
+    /// a torque spike of 1e4 N·m on a UR5 shoulder rated 150 N·m is a fault, not a collision.
+    /// A joint without a limit (`None`, or not finite and > 0) keeps the default.
+    pub fn from_joint_limits(velocity: [Option<f64>; N], effort: [Option<f64>; N]) -> Self {
+        let mut l = Self::default();
+        for i in 0..N {
+            for (limit, max) in [
+                (velocity[i], &mut l.max_velocity[i]),
+                (effort[i], &mut l.max_torque[i]),
+            ] {
+                if let Some(x) = limit.filter(|x| x.is_finite() && *x > 0.0) {
+                    *max = T::of_f64(JOINT_LIMIT_FACTOR * x).min(*max);
+                }
+            }
+        }
+        l
+    }
+
     /// Checks every limit is finite and > 0.
     ///
     /// # Errors
     /// [`ConfigError`] naming the limit.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("max_position", self.max_position)?;
-        positive("max_velocity", self.max_velocity)?;
-        positive("max_torque", self.max_torque)?;
+        positive_vector("max_velocity", &self.max_velocity)?;
+        positive_vector("max_torque", &self.max_torque)?;
         positive("max_position_step", self.max_position_step)
     }
 
     /// The first joint whose position moved from the last valid sample (`q0`, `qd0`, `elapsed`
     /// s before) by more than [`max_position_step`](Self::max_position_step) beyond what the
     /// velocities account for, if any.
-    pub fn check_step<const N: usize>(
+    pub fn check_step(
         &self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
@@ -108,7 +137,7 @@ impl<T: Scalar> SampleLimits<T> {
     }
 
     /// The first value of the sample outside the limits (NaN and ±inf included), if any.
-    pub fn check<const N: usize>(
+    pub fn check(
         &self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
@@ -120,19 +149,20 @@ impl<T: Scalar> SampleLimits<T> {
         let mut ok = true;
         for i in 0..N {
             ok &= (q[i].abs() <= l.max_position)
-                & (qd[i].abs() <= l.max_velocity)
-                & (tau[i].abs() <= l.max_torque);
+                & (qd[i].abs() <= l.max_velocity[i])
+                & (tau[i].abs() <= l.max_torque[i]);
         }
         if ok {
             return None;
         }
+        let position = SVector::repeat(l.max_position);
         for (signal, v, max) in [
-            (Signal::Position, q, l.max_position),
-            (Signal::Velocity, qd, l.max_velocity),
-            (Signal::Torque, tau, l.max_torque),
+            (Signal::Position, q, &position),
+            (Signal::Velocity, qd, &l.max_velocity),
+            (Signal::Torque, tau, &l.max_torque),
         ] {
             for i in 0..N {
-                if !v[i].is_finite() || v[i].abs() > max {
+                if !v[i].is_finite() || v[i].abs() > max[i] {
                     return Some(SampleFault {
                         signal,
                         joint: i + 1,

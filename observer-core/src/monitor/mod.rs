@@ -142,11 +142,21 @@ where
         Ok(self)
     }
 
+    /// Both observers for a torque channel logged through a first-order low-pass
+    /// ([`ResidualMonitor::with_torque_lowpass`]).
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless `time_constant` is finite and in [0, 1] s.
+    pub fn with_torque_lowpass(mut self, time_constant: T) -> Result<Self, ConfigError> {
+        self.residuals = self.residuals.with_torque_lowpass(time_constant)?;
+        Ok(self)
+    }
+
     /// Replaces the input plausibility limits.
     ///
     /// # Errors
     /// [`ConfigError`] unless every limit is finite and > 0.
-    pub fn with_sample_limits(mut self, limits: SampleLimits<T>) -> Result<Self, ConfigError> {
+    pub fn with_sample_limits(mut self, limits: SampleLimits<T, N>) -> Result<Self, ConfigError> {
         self.residuals = self.residuals.with_sample_limits(limits)?;
         Ok(self)
     }

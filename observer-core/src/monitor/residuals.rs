@@ -137,7 +137,7 @@ pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: us
     bpob: ResidualFilter<T, B, OB, N>,
     impact: FilterBank<T, 1, N>,
     startup: Option<StartupCorrection<T, N>>,
-    limits: SampleLimits<T>,
+    limits: SampleLimits<T, N>,
     /// Whether `held` holds a valid sample yet.
     has_valid: bool,
     held: Held<T, N>,
@@ -258,11 +258,23 @@ where
         self
     }
 
+    /// Both observers for a torque channel logged through a first-order low-pass of time
+    /// constant `time_constant` s ([`ResidualFilter::with_sensor_lowpass`]; 0: none).
+    ///
+    /// # Errors
+    /// [`ConfigError`] unless `time_constant` is finite and in [0, 1] s.
+    pub fn with_torque_lowpass(mut self, time_constant: T) -> Result<Self, ConfigError> {
+        let dt = self.options.dt;
+        self.lpob.set_sensor_lowpass(time_constant, dt)?;
+        self.bpob.set_sensor_lowpass(time_constant, dt)?;
+        Ok(self)
+    }
+
     /// Replaces the input plausibility limits.
     ///
     /// # Errors
     /// [`ConfigError`] unless every limit is finite and > 0.
-    pub fn with_sample_limits(mut self, limits: SampleLimits<T>) -> Result<Self, ConfigError> {
+    pub fn with_sample_limits(mut self, limits: SampleLimits<T, N>) -> Result<Self, ConfigError> {
         limits.validate()?;
         self.limits = limits;
         Ok(self)

@@ -457,7 +457,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     ) -> SupervisorOutput<T, N> {
         let o = self.options;
         let mut out = SupervisorOutput::NOTHING;
-        a.track(r);
+        // A sample that opens a new episode is that episode's, not this one's: its peaks and
+        // its isolation are tracked only once it is known to belong here.
         if s.impact_hit {
             if t - a.episode.t_detect <= o.upgrade_window {
                 out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.isolation_n1, Some(a)));
@@ -468,10 +469,6 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             }
             return out;
         }
-        a.isolator.update(r.lpob, &s.n1);
-        let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Contact);
-        a.episode.link = link;
-        a.episode.direction = direction;
         if s.above && a.gone_since.is_some() {
             // A new touch while the task waits to resume: the last contact ended when it went;
             // this one is a new episode, and the task stays paused.
@@ -481,6 +478,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             out.event = Some(self.open_contact(t, onset, r.lpob, r.bpob, &s.n1, true));
             return out;
         }
+        a.track(r);
+        a.isolator.update(r.lpob, &s.n1);
+        let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Contact);
+        a.episode.link = link;
+        a.episode.direction = direction;
         if s.above {
             a.release_since = None;
         } else if s.below_release {

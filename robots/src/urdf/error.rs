@@ -80,6 +80,16 @@ pub enum UrdfError {
         /// The axis given.
         axis: [f64; 3],
     },
+    /// A `<limit>` value that no joint can have (negative, or not finite).
+    #[error("joint `{joint}` has <limit {attribute}=\"{value}\">: expected a finite value ≥ 0 (0 or absent: not given)")]
+    InvalidLimit {
+        /// The joint.
+        joint: String,
+        /// `velocity` or `effort`.
+        attribute: &'static str,
+        /// The value read.
+        value: f64,
+    },
     /// A moved link without an inertial, or with mass ≤ 0.
     #[error("link `{link}` (moved by joint `{joint}`) has no inertial or a mass ≤ 0 ({mass} kg): every moving body needs a positive mass")]
     MissingInertial {

@@ -190,6 +190,18 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot) -> Result<ChainSpec, UrdfError> {
         } else {
             JointKind::Revolute
         };
+        let limit = |attribute: &'static str, value: f64| {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(UrdfError::InvalidLimit {
+                    joint: j.name.clone(),
+                    attribute,
+                    value,
+                });
+            }
+            Ok((value > 0.0).then_some(value))
+        };
+        let velocity_limit = limit("velocity", j.limit.velocity)?;
+        let effort_limit = limit("effort", j.limit.effort)?;
         joints.push(JointSpec {
             name: j.name.clone(),
             kind,
@@ -202,6 +214,8 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot) -> Result<ChainSpec, UrdfError> {
                 com: [0.0; 3],
                 inertia: [[0.0; 3]; 3],
             },
+            velocity_limit,
+            effort_limit,
         });
         body = Some((joints.len() - 1, MassProps::NONE));
         offset = IDENTITY;

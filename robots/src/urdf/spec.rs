@@ -33,6 +33,10 @@ pub struct JointSpec {
     pub axis: [f64; 3],
     /// The body this joint moves.
     pub body: BodySpec,
+    /// `<limit velocity>`, rad/s or m/s, when the URDF gives one (> 0).
+    pub velocity_limit: Option<f64>,
+    /// `<limit effort>`, N·m or N, when the URDF gives one (> 0).
+    pub effort_limit: Option<f64>,
 }
 
 /// The base-to-tip chain of a URDF.

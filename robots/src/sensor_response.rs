@@ -1,0 +1,200 @@
+//! The response of a late and smoothed torque channel (a joint-torque sensor):
+//! τ_logged(t) ≈ L_T[τ](t − d), a pure delay d and a first-order low-pass of time constant T.
+//!
+//! A cross-correlation alone finds one lag, which for such a channel is near d + T plus what
+//! the model's own errors add: 82 ms on the reallike `sensor_delay` session, whose sensor is
+//! 61 ms late with T = 11.7 ms. Realigned by 82 ms, an impact's sharp edge (which a low-pass
+//! passes at once, only smaller) reaches the detector 20 ms before it happened. So the delay
+//! and the time constant are fitted together: the model's torque, low-passed by T and delayed
+//! by d, must explain the logged torque best.
+
+use nalgebra::SVector;
+
+/// The share of what the best pure delay leaves unexplained (squared) that a low-pass must
+/// explain to be kept: 3 %. Measured: 4.2 % on the reallike `sensor_delay` session (61 ms,
+/// T = 11.7 ms; fitted 62 ms and 8 ms), 2.3 % for a pure 50 ms delay on the noise session.
+pub const LOWPASS_EVIDENCE: f64 = 0.03;
+
+/// A torque channel's delay and smoothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorResponse {
+    /// The pure delay d, s (a whole number of samples).
+    pub delay: f64,
+    /// The first-order low-pass time constant T, s (0: none).
+    pub time_constant: f64,
+    /// The fit's cost against no delay and no smoothing (1: no better; the mean over the
+    /// joints of the unexplained share squared, relative to the same at d = T = 0).
+    pub ratio: f64,
+}
+
+/// The most samples a fit keeps (≈ 100 MB for 6 joints; 17 minutes at 1 kHz): the rest are
+/// not needed to fit two numbers.
+pub const MAX_SENSOR_FIT_SAMPLES: usize = 1_000_000;
+
+/// The samples the fit needs: per sample of every log, the model's torque and the logged
+/// torque (both filtered as the observer filters them) and which joints' rows count; at most
+/// [`MAX_SENSOR_FIT_SAMPLES`].
+#[derive(Clone, Debug, Default)]
+pub struct SensorFit<const N: usize> {
+    samples: Vec<(SVector<f64, N>, SVector<f64, N>, [bool; N])>,
+    /// Index of each log's first sample.
+    starts: Vec<usize>,
+}
+
+impl<const N: usize> SensorFit<N> {
+    /// An empty fit.
+    pub fn new() -> Self {
+        Self {
+            samples: Vec::new(),
+            starts: Vec::new(),
+        }
+    }
+
+    /// Call before each log: the low-pass restarts there.
+    pub fn start_log(&mut self) {
+        if self.samples.len() < MAX_SENSOR_FIT_SAMPLES {
+            self.starts.push(self.samples.len());
+        }
+    }
+
+    /// One sample: the model's torque `m`, the logged torque `t`, the rows that count.
+    pub fn add(&mut self, m: &SVector<f64, N>, t: &SVector<f64, N>, used: &[bool; N]) {
+        if self.samples.len() >= MAX_SENSOR_FIT_SAMPLES {
+            return;
+        }
+        if self.starts.is_empty() {
+            self.starts.push(0);
+        }
+        self.samples.push((*m, *t, *used));
+    }
+
+    /// The model's torque low-passed by `time_constant` (exact discretization of
+    /// `y' = (m − y)/T` for a torque held over each period), log by log.
+    fn smoothed(&self, time_constant: f64, dt: f64) -> Vec<SVector<f64, N>> {
+        let a = if time_constant > 0.0 {
+            (-dt / time_constant).exp()
+        } else {
+            0.0
+        };
+        let mut out = Vec::with_capacity(self.samples.len());
+        let mut y = SVector::<f64, N>::zeros();
+        for (i, (m, _, _)) in self.samples.iter().enumerate() {
+            if self.starts.contains(&i) {
+                y = *m;
+            }
+            y = y * a + m * (1.0 - a);
+            out.push(y);
+        }
+        out
+    }
+
+    /// Per joint of `joints`, the unexplained share squared of the logged torque regressed
+    /// on `model` `k` samples earlier (within a log), summed over the joints.
+    fn cost(&self, model: &[SVector<f64, N>], k: usize, joints: &[usize]) -> f64 {
+        let mut sums = vec![[0.0f64; 3]; N];
+        let ends = self
+            .starts
+            .iter()
+            .skip(1)
+            .copied()
+            .chain([self.samples.len()]);
+        for (from, to) in self.starts.iter().copied().zip(ends) {
+            for i in (from + k)..to {
+                let (_, t, used) = &self.samples[i];
+                let used_then = &self.samples[i - k].2;
+                let m = &model[i - k];
+                for &j in joints {
+                    if used[j] && used_then[j] {
+                        let s = &mut sums[j];
+                        s[0] += m[j] * t[j];
+                        s[1] += m[j] * m[j];
+                        s[2] += t[j] * t[j];
+                    }
+                }
+            }
+        }
+        joints
+            .iter()
+            .map(|&j| {
+                let [mt, mm, tt] = sums[j];
+                if mm > 0.0 && tt > 0.0 {
+                    (1.0 - mt * mt / (mm * tt)).max(0.0)
+                } else {
+                    1.0
+                }
+            })
+            .sum()
+    }
+
+    /// The delay (up to `max_delay` s) and time constant (up to `max_time_constant` s, in
+    /// steps of one period) that explain the logged torque of `joints` best; `None` without
+    /// joints or samples. `start` is the single lag a cross-correlation found: a smooth
+    /// torque's phase fixes mostly d + T, so for each T the delays within 10 samples of
+    /// `start` − T are tried, then the best is refined by coordinate descent.
+    pub fn fit(
+        &self,
+        dt: f64,
+        joints: &[usize],
+        start: f64,
+        max_delay: f64,
+        max_time_constant: f64,
+    ) -> Option<SensorResponse> {
+        if joints.is_empty() || self.samples.is_empty() || !(dt > 0.0) {
+            return None;
+        }
+        let lags = (max_delay / dt).round() as usize + 1;
+        let steps = (max_time_constant / dt).round() as usize;
+        let raw = self.smoothed(0.0, dt);
+        let none = self.cost(&raw, 0, joints);
+        if !(none > 0.0) {
+            return None;
+        }
+        let lag = ((start / dt).round() as usize).min(lags - 1);
+        let (mut best, mut k, mut s) = (self.cost(&raw, lag, joints), lag, 0usize);
+        // Along the valley d + T ≈ the lag.
+        for cand_s in 0..=steps {
+            let model = self.smoothed(cand_s as f64 * dt, dt);
+            let centre = lag as i64 - cand_s as i64;
+            for cand_k in (centre - 10).max(0)..=(centre + 10).min(lags as i64 - 1) {
+                let c = self.cost(&model, cand_k as usize, joints);
+                if c < best {
+                    (best, k, s) = (c, cand_k as usize, cand_s);
+                }
+            }
+        }
+        // Refined: the time constant for this delay, then the delay for it.
+        for _ in 0..2 {
+            let mut moved = false;
+            for cand in 0..=steps {
+                let c = self.cost(&self.smoothed(cand as f64 * dt, dt), k, joints);
+                if c < best {
+                    (best, s, moved) = (c, cand, true);
+                }
+            }
+            let model = self.smoothed(s as f64 * dt, dt);
+            for cand in 0..lags {
+                let c = self.cost(&model, cand, joints);
+                if c < best {
+                    (best, k, moved) = (c, cand, true);
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+        // A low-pass must earn its place: a noisy model torque fits better smoothed even
+        // where the channel is not (errors in the regressor), which a pure delay of 50 ms on
+        // the noise session shows as 44 ms and 6 ms for 2.3 % less unexplained.
+        let (pure_k, pure) = (0..lags)
+            .map(|c| (c, self.cost(&raw, c, joints)))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        if s > 0 && best > (1.0 - LOWPASS_EVIDENCE) * pure {
+            (best, k, s) = (pure, pure_k, 0);
+        }
+        Some(SensorResponse {
+            delay: k as f64 * dt,
+            time_constant: s as f64 * dt,
+            ratio: (best / none).sqrt(),
+        })
+    }
+}

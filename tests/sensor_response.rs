@@ -1,0 +1,78 @@
+//! Issue 16: the delay and low-pass of a late, smoothed torque channel are fitted together.
+//! The logged torque is the model's torque (a sum of sines, 0.3–4 Hz, as arm motions are)
+//! through a first-order low-pass of T and a pure delay of d, plus noise; the fit starts
+//! from the single lag a cross-correlation finds (≈ d + T) and must recover d to one sample
+//! and T to 2 ms. Expected values: the d and T the data were made with.
+
+use nalgebra::SVector;
+use robots::sensor_response::SensorFit;
+
+type V2 = SVector<f64, 2>;
+
+fn made(d_samples: usize, t_sensor: f64, dt: f64) -> SensorFit<2> {
+    let n = 20_000;
+    let model: Vec<V2> = (0..n)
+        .map(|k| {
+            let t = k as f64 * dt;
+            V2::new(
+                3.0 * (2.0 * std::f64::consts::PI * 0.3 * t).sin()
+                    + 1.0 * (2.0 * std::f64::consts::PI * 2.1 * t).sin(),
+                2.0 * (2.0 * std::f64::consts::PI * 0.7 * t + 1.0).sin()
+                    + 0.5 * (2.0 * std::f64::consts::PI * 4.0 * t).cos(),
+            )
+        })
+        .collect();
+    let a = (-dt / t_sensor).exp();
+    let mut y = model[0];
+    let smoothed: Vec<V2> = model
+        .iter()
+        .map(|m| {
+            y = y * a + m * (1.0 - a);
+            y
+        })
+        .collect();
+    // Deterministic noise: 1 % of the signal.
+    let noise = |k: usize| 0.03 * ((k as f64 * 12.9898).sin() * 43_758.545).fract();
+    let mut fit = SensorFit::<2>::new();
+    fit.start_log();
+    for k in 0..n {
+        let logged = if k >= d_samples {
+            smoothed[k - d_samples]
+        } else {
+            smoothed[0]
+        };
+        fit.add(
+            &model[k],
+            &(logged + V2::repeat(noise(k))),
+            &[k >= d_samples; 2],
+        );
+    }
+    fit
+}
+
+#[test]
+fn delay_and_lowpass_are_recovered() {
+    for (d, t_sensor, dt) in [(61usize, 0.0117, 1e-3), (40, 0.03, 1e-3), (6, 0.02, 1e-2)] {
+        let fit = made(d, t_sensor, dt);
+        let start = d as f64 * dt + t_sensor;
+        let r = fit.fit(dt, &[0, 1], start, 0.2, 0.05).expect("a fit");
+        assert!(
+            (r.delay - d as f64 * dt).abs() <= 1.01 * dt,
+            "d {d}, T {t_sensor}: delay {}",
+            r.delay
+        );
+        assert!(
+            (r.time_constant - t_sensor).abs() <= 0.002f64.max(dt),
+            "d {d}, T {t_sensor}: time constant {}",
+            r.time_constant
+        );
+        assert!(r.ratio.is_finite() && r.ratio < 0.2, "{r:?}");
+    }
+    // No joints, or no samples: no fit.
+    assert!(made(10, 0.01, 1e-3)
+        .fit(1e-3, &[], 0.0, 0.2, 0.05)
+        .is_none());
+    assert!(SensorFit::<2>::new()
+        .fit(1e-3, &[0], 0.0, 0.2, 0.05)
+        .is_none());
+}
