@@ -694,19 +694,7 @@ fn nonfinite_cells_are_bridged_faults() {
     assert!(said.contains("0 contact(s), 0 collision(s)"), "{said}");
     // `--json` says which samples, when and why: the count, the bridged ones (5 in a row at
     // most, then the observers stop and restart: 1 + 1 + 5 bridged), and the first 20.
-    let (code, out, err) = run(&[
-        "observe",
-        "--robot",
-        "ur5",
-        "--lpob-threshold",
-        "1",
-        "--impact-threshold",
-        "1",
-        s(&log),
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
+    let doc = observe_json(&["--robot", "ur5"], &log);
     assert!(doc.events.is_empty());
     let r = &doc.rejected[0];
     assert_eq!((r.count, r.bridged, r.first.len()), (52, 7, 20), "{r:?}");
@@ -716,6 +704,24 @@ fn nonfinite_cells_are_bridged_faults() {
     assert!(first.fault.value.is_nan() && first.fault.bridged);
     // The edited log's row 60 is at 0.059 s (rows 1 ms apart from 0).
     assert!((first.t - 0.059).abs() < 1e-9, "{}", first.t);
+}
+
+/// `observe ARM --lpob-threshold 1 --impact-threshold 1 LOG --json` (thresholds that see every
+/// sample), which must succeed: its events document.
+fn observe_json(arm: &[&str], log: &std::path::Path) -> tauwatch::report::events::EventsDocument {
+    let mut args = vec!["observe"];
+    args.extend_from_slice(arm);
+    args.extend([
+        "--lpob-threshold",
+        "1",
+        "--impact-threshold",
+        "1",
+        s(log),
+        "--json",
+    ]);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
 }
 
 /// A spike inside the absolute limits but beyond what the arm can do (issue 17: `tau2 = 1e4`
@@ -732,19 +738,7 @@ fn values_beyond_the_arms_limits_are_faults() {
     let log = edited_log(d, "spikes.csv", |t| with_cells(&t, &cells));
     let urdf5 = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/urdf/ur5_robot.urdf");
     for arm in [["--robot", "ur5"], ["--urdf", s(&urdf5)]] {
-        let (code, out, err) = run(&[
-            "observe",
-            arm[0],
-            arm[1],
-            "--lpob-threshold",
-            "1",
-            "--impact-threshold",
-            "1",
-            s(&log),
-            "--json",
-        ]);
-        assert_eq!(code, 0, "{err}");
-        let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
+        let doc = observe_json(&arm, &log);
         assert!(doc.events.is_empty(), "{arm:?}: {:?}", doc.events);
         let r = &doc.rejected[0];
         assert_eq!((r.count, r.bridged), (8, 7), "{arm:?}: {r:?}");

@@ -2,7 +2,8 @@
 //! The logged torque is the model's torque (a sum of sines, 0.3–4 Hz, as arm motions are)
 //! through a first-order low-pass of T and a pure delay of d, plus noise; the fit starts
 //! from the single lag a cross-correlation finds (≈ d + T) and must recover d to one sample
-//! and T to 2 ms. Expected values: the d and T the data were made with.
+//! and T to 2 ms, also after a non-finite sample. Expected values: the d and T the data
+//! were made with.
 
 use nalgebra::SVector;
 use robots::sensor_response::SensorFit;
@@ -68,6 +69,18 @@ fn delay_and_lowpass_are_recovered() {
         );
         assert!(r.ratio.is_finite() && r.ratio < 0.2, "{r:?}");
     }
+    // A non-finite sample is held and left out: the same fit.
+    let mut fit = made(61, 0.0117, 1e-3);
+    fit.add(
+        &V2::repeat(f64::NAN),
+        &V2::repeat(f64::INFINITY),
+        &[true; 2],
+    );
+    let r = fit.fit(1e-3, &[0, 1], 0.0727, 0.2, 0.05).expect("a fit");
+    assert!(
+        (r.delay - 0.061).abs() <= 1.01e-3 && (r.time_constant - 0.0117).abs() <= 0.002,
+        "{r:?}"
+    );
     // No joints, or no samples: no fit.
     assert!(made(10, 0.01, 1e-3)
         .fit(1e-3, &[], 0.0, 0.2, 0.05)

@@ -395,7 +395,60 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
     let (d, s) = say(&late);
     let found = d.torque_delay().expect("a delay");
     assert!((found - 0.05).abs() <= 0.005, "{found}");
+    assert!(d.torque_lowpass().is_none(), "{:?}", d.sensor);
     assert!(s.iter().any(|l| l.contains("lags the state by")), "{s:?}");
+}
+
+/// Not met yet (issue 16): a sensor 40 ms late through a 20 ms low-pass (exact for the held
+/// torque) on the noise session's calibration log should be named with the delay within 5 ms
+/// and the time constant within 8 ms. Measured: 53 ms and 6 ms (d + T right, the split
+/// wrong), so a slower sensor than the reallike session's 11.7 ms is realigned late.
+#[test]
+#[ignore = "issue 16: the delay/low-pass split is off for a 20 ms sensor (53 + 6 ms for 40 + 20)"]
+fn check_splits_a_slow_sensor_into_delay_and_lowpass() {
+    use tauwatch::workflow::{diagnose, CalibrationSetup};
+    let dir = session("noise_mismatch");
+    let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT);
+    let states = observer_core::CalibrationOptions::default().joint_states;
+    let say = |log: &[tauwatch::log::Sample<6>]| {
+        let d = diagnose(&setup, &[(log, &[])], states).unwrap();
+        let s = d.sentences();
+        (d, s)
+    };
+    let a = (-DT / 0.02f64).exp();
+    let mut y = free[0].tau;
+    let smoothed: Vec<_> = free
+        .iter()
+        .map(|smp| {
+            y = y * a + smp.tau * (1.0 - a);
+            y
+        })
+        .collect();
+    let sensor: Vec<_> = free
+        .iter()
+        .enumerate()
+        .map(|(k, smp)| tauwatch::log::Sample {
+            tau: smoothed[k.saturating_sub(40)],
+            ..*smp
+        })
+        .collect();
+    let (d, s) = say(&sensor);
+    let (delay, lowpass) = (d.torque_delay(), d.torque_lowpass());
+    assert!(
+        delay.is_some_and(|x| (x - 0.04).abs() <= 0.005),
+        "{delay:?} {:?}",
+        d.sensor
+    );
+    assert!(
+        lowpass.is_some_and(|x| (x - 0.02).abs() <= 0.008),
+        "{lowpass:?} {:?}",
+        d.sensor
+    );
+    assert!(
+        s.iter().any(|l| l.contains("smoothed by a low-pass")),
+        "{s:?}"
+    );
 }
 
 /// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'

@@ -22,8 +22,8 @@ pub struct SensorResponse {
     pub delay: f64,
     /// The first-order low-pass time constant T, s (0: none).
     pub time_constant: f64,
-    /// The fit's cost against no delay and no smoothing (1: no better; the mean over the
-    /// joints of the unexplained share squared, relative to the same at d = T = 0).
+    /// √(cost ÷ the cost at d = T = 0), the cost being the unexplained share squared summed
+    /// over the joints (1: no better than no delay and no smoothing).
     pub ratio: f64,
 }
 
@@ -57,7 +57,9 @@ impl<const N: usize> SensorFit<N> {
         }
     }
 
-    /// One sample: the model's torque `m`, the logged torque `t`, the rows that count.
+    /// One sample: the model's torque `m`, the logged torque `t`, the rows that count. A
+    /// non-finite value is held at the log's last finite one and its row does not count, so
+    /// one bad sample cannot turn every cost into NaN.
     pub fn add(&mut self, m: &SVector<f64, N>, t: &SVector<f64, N>, used: &[bool; N]) {
         if self.samples.len() >= MAX_SENSOR_FIT_SAMPLES {
             return;
@@ -65,7 +67,17 @@ impl<const N: usize> SensorFit<N> {
         if self.starts.is_empty() {
             self.starts.push(0);
         }
-        self.samples.push((*m, *t, *used));
+        let fresh = self.starts.last() == Some(&self.samples.len());
+        let last = self.samples.last().filter(|_| !fresh);
+        let mut entry = (*m, *t, *used);
+        for j in 0..N {
+            if !(m[j].is_finite() && t[j].is_finite()) {
+                entry.0[j] = last.map_or(0.0, |l| l.0[j]);
+                entry.1[j] = last.map_or(0.0, |l| l.1[j]);
+                entry.2[j] = false;
+            }
+        }
+        self.samples.push(entry);
     }
 
     /// The model's torque low-passed by `time_constant` (exact discretization of

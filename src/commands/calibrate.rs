@@ -9,8 +9,7 @@ use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
 use tauwatch::log::{check_labels, read_labels, Label, Sample};
 use tauwatch::settings::{
-    ArmIdentity, CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat,
-    RobotSection,
+    CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 use tauwatch::workflow::{
     calibrate, calibrate_startup, diagnose, residual_budget, with_torque_delay, CalibrationSetup,
@@ -323,7 +322,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 .urdf
                 .as_ref()
                 .map(|u| std::fs::canonicalize(u).unwrap_or_else(|_| u.clone())),
-            identity: Some(ArmIdentity::of(&arm.name, &base)),
+            identity: Some(arm.identity()),
         },
         dt,
         filters: FilterSection::default(),

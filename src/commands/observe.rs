@@ -12,7 +12,7 @@ use robots::ChainDynamics;
 use tauwatch::log::{ColumnMap, LogReader};
 use tauwatch::prelude::ArmMonitor;
 use tauwatch::report::{events_document, Rejected, ResidualCsv, Traces};
-use tauwatch::settings::{Arm, ArmIdentity, DetectorFile, FrictionFile};
+use tauwatch::settings::{Arm, DetectorFile, FrictionFile};
 use tauwatch::workflow::{stream_log, FRICTION_SIGN_SCALE};
 
 use super::args::{urdf_arm, InputArgs, RobotArgs};
@@ -97,14 +97,11 @@ fn setup(args: &Args) -> CliResult<Setup> {
     if let (Some(c), Some(path)) = (&cfg, &args.config) {
         let recorded = match (&c.robot.identity, args.robot.given()) {
             (Some(id), _) => Some(id.clone()),
-            (None, true) => {
-                let a = file_arm(c)?;
-                Some(ArmIdentity::of(&a.name, &a.model))
-            }
+            (None, true) => Some(file_arm(c)?.identity()),
             // No record and no flags: the run's arm is the file's own.
             (None, false) => None,
         };
-        let this = ArmIdentity::of(&arm.name, &arm.model);
+        let this = arm.identity();
         if let Some(recorded) = recorded.filter(|r| r.fingerprint != this.fingerprint) {
             return Err(CliError(format!(
                 "{}: calibrated on the arm `{}` (parameters {}), but this run's arm is `{}` (parameters {}): calibrate this arm, or run without --robot/--urdf",

@@ -69,6 +69,11 @@ pub struct Arm {
 }
 
 impl Arm {
+    /// What a calibration on this arm records.
+    pub fn identity(&self) -> ArmIdentity {
+        ArmIdentity::of(&self.name, &self.model)
+    }
+
     /// A built-in arm.
     pub fn builtin(arm: BuiltinArm) -> Self {
         Self {
