@@ -78,6 +78,7 @@ fn main() {
                 println!("  ! {p}");
             }
         }
+        hidden_report(dir, &r);
         rows.push(r.score.row(&name));
         total.merge(&r.score);
     }
@@ -86,4 +87,102 @@ fn main() {
         println!("{r}");
     }
     println!("{}", total.row("all"));
+}
+
+/// For a session whose simulated joints carry friction (`session.json` `plant.friction`), shows
+/// from the truth why each missed event was missed. A joint held by static friction (|q̇| below
+/// 0.01 rad/s) takes up any torque up to its Coulomb value, so the motor current sees only the
+/// part of the true τ_ext beyond it; a moving joint's current sees all of it. That visible
+/// torque, through the LPOB's own low-pass (19.5 Hz, exact for a torque held over each row),
+/// is the largest residual a perfect model would give; it is compared with the joint's N1 for
+/// its state (the constant part: the envelope only adds to it). Below N1 on every joint, the
+/// force was hidden.
+fn hidden_report(dir: &Path, r: &pipeline::SessionResult) {
+    let Ok(text) = std::fs::read_to_string(dir.join("session.json")) else {
+        return;
+    };
+    let Ok(meta) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return;
+    };
+    let Some(coulomb) = meta["plant"]["friction"]["coulomb_Nm"].as_array() else {
+        return;
+    };
+    let coulomb: Vec<f64> = coulomb.iter().filter_map(|v| v.as_f64()).collect();
+    if coulomb.len() != 6 {
+        return;
+    }
+    const HELD: f64 = 0.01;
+    let (rest, moving) = (r.calibration.lpob.rest, r.calibration.lpob.moving);
+    for (log, t) in &r.score.missed {
+        let samples = tauwatch::log::read_log::<6>(&pipeline::log_path(dir, log))
+            .unwrap_or_else(|e| panic!("{log}: {e}"));
+        let truth = read_truth_torques(&dir.join(format!("{log}.truth.csv.gz")));
+        let dt = samples[1].t - samples[0].t;
+        let a = (-2.0 * std::f64::consts::PI * filters::paper::LPOB_CUTOFF_HZ * dt).exp();
+        let mut ideal = [0.0f64; 6];
+        // Per joint: the largest |ideal LPOB| / N1; whether the joint was held at the largest
+        // |τ_ext|, and that torque.
+        let mut worst = [(0.0f64, false, 0.0f64); 6];
+        for (s, (tt, ext)) in samples.iter().zip(&truth) {
+            if (s.t - tt).abs() > 1e-6 || *tt > t.t_end + 0.05 {
+                continue;
+            }
+            for j in 0..6 {
+                let held = s.qd[j].abs() < HELD;
+                let visible = if held {
+                    ext[j].signum() * (ext[j].abs() - coulomb[j]).max(0.0)
+                } else {
+                    ext[j]
+                };
+                ideal[j] = a * ideal[j] + (1.0 - a) * visible;
+                let n1 = if held { rest[j] } else { moving[j] };
+                let ratio = ideal[j].abs() / n1;
+                if *tt >= t.t_start {
+                    worst[j].0 = worst[j].0.max(ratio);
+                    if ext[j].abs() > worst[j].2 {
+                        (worst[j].1, worst[j].2) = (held, ext[j].abs());
+                    }
+                }
+            }
+        }
+        let hidden = worst.iter().all(|w| w.0 < 1.0);
+        let by_friction = hidden && worst.iter().any(|w| w.1 && w.2 >= 1.0);
+        println!(
+            "missed: {log} {} on link {} at {:.2} s: {}",
+            t.kind.name(),
+            t.link,
+            t.t_start,
+            match (hidden, by_friction) {
+                (true, true) => "hidden (static friction takes up the force on the joints it loads; the rest stays below N1)",
+                (true, false) => "below N1 on every joint even with a perfect model (not friction: the force's own size)",
+                _ => "NOT hidden: a perfect model's residual crosses N1",
+            }
+        );
+        for (j, w) in worst.iter().enumerate() {
+            if w.2 >= 0.5 {
+                println!(
+                    "    joint {}: |τ_ext| up to {:.2} N·m, {} there (Coulomb {:.2}); a perfect model's LPOB reaches {:.2} × N1",
+                    j + 1,
+                    w.2,
+                    if w.1 { "held" } else { "moving" },
+                    coulomb[j],
+                    w.0
+                );
+            }
+        }
+    }
+}
+
+/// The truth CSV's `t, tau_ext1..6` rows.
+fn read_truth_torques(path: &Path) -> Vec<(f64, [f64; 6])> {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = csv::Reader::from_reader(flate2::read::GzDecoder::new(file));
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let v = |i: usize| r[i].trim().parse::<f64>().unwrap_or(f64::NAN);
+            (v(0), core::array::from_fn(|j| v(j + 1)))
+        })
+        .collect()
 }

@@ -99,6 +99,8 @@ pub struct Score {
     pub delays_ms: Vec<f64>,
     /// One line per problem, for the report.
     pub problems: Vec<String>,
+    /// The events no episode found: the log's name and the event.
+    pub missed: Vec<(String, TruthEvent)>,
 }
 
 impl Score {
@@ -133,6 +135,7 @@ impl Score {
                     t.t_start,
                     t.peak_tau
                 ));
+                self.missed.push((log.to_string(), t.clone()));
                 continue;
             };
             self.found += 1;
@@ -207,6 +210,7 @@ impl Score {
         self.false_alarms += o.false_alarms;
         self.delays_ms.extend(&o.delays_ms);
         self.problems.extend(o.problems.iter().cloned());
+        self.missed.extend(o.missed.iter().cloned());
     }
 
     /// A Markdown table row.

@@ -98,9 +98,12 @@ fn episodes(
     r.episodes
 }
 
-/// Three collision-free motions twice as fast as the calibrated ones (1.25–1.5 s moves):
-/// the peak rule raises false alarms on them, the envelope none. Expected values: the count
-/// of episodes on logs without any force is the count of false alarms.
+/// Three collision-free motions twice as fast as the calibrated ones (1.25–1.5 s moves): the
+/// envelope raises no false alarm on them. Expected values: the count of episodes on logs
+/// without any force is the count of false alarms. The peak rule's count is printed, not
+/// asserted: it was above 0 while the fit's first-moment columns carried inertia with them, and is
+/// 0 since each parameter is a column of its own (the corrected model leaves too little error
+/// here for either rule to cross); on the URDF's model, uncorrected, both rules raise one.
 #[test]
 fn no_false_alarm_on_motions_twice_as_fast_as_calibrated() {
     let fast = [
@@ -116,10 +119,6 @@ fn no_false_alarm_on_motions_twice_as_fast_as_calibrated() {
     let (without, with) = (count(&s, &peak_rule), count(&s_env, &env));
     println!("false alarms on the fast motions: peak rule {without}, envelope {with}");
     println!("envelope: {:?}", env.lpob_envelope);
-    assert!(
-        without > 0,
-        "the peak rule should be exceeded at twice the speed"
-    );
     assert_eq!(with, 0, "the envelope raised false alarms");
     // The envelope is no looser than the peak rule where the arm rests: its constants are at
     // most the peak rule's (the envelope covers the same samples with fewer N·m at rest).

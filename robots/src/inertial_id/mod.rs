@@ -26,13 +26,19 @@
 //! parameters appear only in combinations; the first joint's vertical axis carries no gravity)
 //! stay at the URDF's values, and so do those one calibration motion barely excites — fitting
 //! those to noise makes the model worse on other motions, and moves the residual an impact
-//! leaves on the distal joints, on which isolation depends. A body whose corrected
-//! parameters are not physical (mass ≤ half the URDF's, an inertia about the centre of mass that
-//! is not positive definite) keeps its URDF parameters.
+//! leaves on the distal joints, on which isolation depends. Each column is one parameter on its
+//! own (a mass, a first moment, an inertia entry about the origin), so a prior on one does not
+//! hold back another. A body whose corrected mass is not physical (≤ half the URDF's) keeps its
+//! URDF parameters; one whose inertia about the centre of mass is not (not positive definite,
+//! or against the triangle inequality) keeps its fitted mass and centre of mass with the URDF's
+//! inertia scaled with the mass, or, for a body that gained a payload, the nearest physical
+//! inertia to the fit.
 
 mod excitation;
+mod physical;
 
 pub use excitation::{BodyExcitation, Excitation};
+use physical::nearest_physical;
 
 use nalgebra::{DMatrix, DVector, Matrix3, SVector, Vector3};
 use observer_core::{
@@ -56,6 +62,11 @@ pub const PRIOR_SCALE: f64 = 0.1;
 /// Prior standard deviation of a friction coefficient (Coulomb, N·m; viscous, N·m·s/rad):
 /// wide, so the logs decide (real arms have 5–13 N·m of Coulomb friction).
 pub const FRICTION_PRIOR: f64 = 20.0;
+
+/// How far from the last body's origin an unmodelled payload's centre of mass may lie, m: the
+/// prior scale of its first moment (× its mass) and of its inertia about the origin (× its
+/// mass × this squared), which a tool 0.1–0.2 m out on the flange mostly is.
+pub const PAYLOAD_REACH: f64 = 0.2;
 
 /// Scale of a torque-gain column (a unit of the fit is this change of gain).
 pub const GAIN_PRIOR: f64 = 1.0;
@@ -96,44 +107,55 @@ fn parallel_axis(m: f64, c: &Vector3<f64>) -> Matrix3<f64> {
     (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m
 }
 
-/// The unit model k of a body (k < 10) as struct parameters (mass, com, inertia about com) and
-/// as basis coordinates.
-fn unit(k: usize) -> ((f64, Vector3<f64>, Matrix3<f64>), Basis) {
+/// The unit model k of a body (k < 10) as struct parameters (mass, com, inertia about com):
+/// the models the observers of the regressor run. Unit k = 1..3 is a point mass at e_k, so it
+/// moves the mass and the inertia about the origin as well as the first moment; [`pure_columns`]
+/// combines the units into the basis directions of [`direction`].
+fn unit(k: usize) -> (f64, Vector3<f64>, Matrix3<f64>) {
     match k {
-        0 => (
-            (1.0, Vector3::zeros(), Matrix3::zeros()),
-            Basis {
-                m: 1.0,
-                h: Vector3::zeros(),
-                io: Matrix3::zeros(),
-            },
-        ),
+        0 => (1.0, Vector3::zeros(), Matrix3::zeros()),
         1..=3 => {
             let mut c = Vector3::zeros();
             c[k - 1] = 1.0;
-            (
-                (1.0, c, Matrix3::zeros()),
-                Basis {
-                    m: 1.0,
-                    h: c,
-                    io: parallel_axis(1.0, &c),
-                },
-            )
+            (1.0, c, Matrix3::zeros())
         }
         _ => {
             let (a, b) = INERTIA_UNITS[k - 4];
             let mut e = Matrix3::zeros();
             e[(a, b)] = 1.0;
             e[(b, a)] = 1.0;
-            (
-                (0.0, Vector3::zeros(), e),
-                Basis {
-                    m: 0.0,
-                    h: Vector3::zeros(),
-                    io: e,
-                },
-            )
+            (0.0, Vector3::zeros(), e)
         }
+    }
+}
+
+/// Column k of a body's fit as a direction of the basis θ_b = (m, h, I_o): each parameter on
+/// its own. A point mass as the first-moment column would tie a shift of the centre of mass to
+/// a change of mass and to an inertia of 1 kg·m² per kg·m, which the inertia's prior then
+/// fights: a 2.5 kg tool 0.13 m out was fitted as 3.3 kg with 0.32 kg·m² about its centre
+/// (true 0.03), and raised false contacts at fast motions.
+fn direction(k: usize) -> Basis {
+    let mut d = Basis {
+        m: 0.0,
+        h: Vector3::zeros(),
+        io: Matrix3::zeros(),
+    };
+    match k {
+        0 => d.m = 1.0,
+        1..=3 => d.h[k - 1] = 1.0,
+        _ => d.io = unit(k).2,
+    }
+    d
+}
+
+/// The observer outputs of a body's ten unit models, one row, turned into the basis
+/// directions of [`direction`] in place: the point mass at e_k is the pure first moment plus
+/// a unit mass plus the inertia E_bb + E_cc (b, c the other two axes), so those are taken off.
+fn pure_columns(raw: &mut [f64]) {
+    let (m, inertia) = (raw[0], [raw[4], raw[5], raw[6]]);
+    for k in 1..=3 {
+        let others: f64 = (0..3).filter(|a| *a != k - 1).map(|a| inertia[a]).sum();
+        raw[k] -= m + others;
     }
 }
 
@@ -145,6 +167,11 @@ fn scale(k: usize, mass: f64) -> f64 {
         _ => m * 0.01,
     }
 }
+
+/// A corrected body up to this multiple of its URDF mass is taken as the URDF's body when its
+/// fitted inertia is not physical (see [`InertialFit::solve`]); beyond it, as the body plus a
+/// payload.
+const SAME_BODY_MASS_RATIO: f64 = 1.5;
 
 /// `count` observers of the filter discretized as the monitor's (model terms by `method`, the
 /// torque held), started in the steady state: the units of a fit.
@@ -246,7 +273,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                     j.com = Vector3::zeros();
                     j.inertia = Matrix3::zeros();
                 }
-                let ((mass, com, inertia), _) = unit(k);
+                let (mass, com, inertia) = unit(k);
                 m.joints[i].mass = mass;
                 m.joints[i].com = com;
                 m.joints[i].inertia = inertia;
@@ -362,9 +389,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         Ok(self)
     }
 
-    /// Also looks for an unmodelled payload: the last body's mass and first moment get a prior
-    /// of `mass` kg (and `mass` × 0.2 m) instead of 10 % of the URDF's, so a tool of a few kg
-    /// is corrected where the logs see it ([`InertialCorrection::delta_mass`] of the last body
+    /// Also looks for an unmodelled payload: the last body's mass, first moment and inertia get
+    /// a prior of `mass` kg, `mass` × [`PAYLOAD_REACH`] and `mass` × `PAYLOAD_REACH`² instead
+    /// of 10 % of the URDF's, so a tool of a few kg is corrected where the logs see it ([`InertialCorrection::delta_mass`] of the last body
     /// is its estimate).
     pub fn with_payload(mut self, mass: f64) -> Self {
         self.payload = Some(mass).filter(|m| m.is_finite() && *m > 0.0);
@@ -381,8 +408,12 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// The scale of column k of body i (a unit of the fit; its prior is `PRIOR_SCALE` units).
     fn column_scale(&self, i: usize, k: usize) -> f64 {
         match self.payload {
-            Some(m) if i + 1 == N && k <= 3 => {
-                let base = if k == 0 { m } else { m * 0.2 };
+            Some(m) if i + 1 == N => {
+                let base = match k {
+                    0 => m,
+                    1..=3 => m * PAYLOAD_REACH,
+                    _ => m * PAYLOAD_REACH * PAYLOAD_REACH,
+                };
                 base / PRIOR_SCALE
             }
             _ => scale(k, self.base.joints[i].mass),
@@ -443,9 +474,21 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         for (col, (m, f)) in self.units.iter_mut().enumerate() {
             let terms: ObserverTerms<f64, N> = observer_terms(m, &mut self.data, q, qd);
             let out = f.step(&terms, &zero, &zero);
-            let s = self.scales[col];
             for row in 0..N {
-                y[(row, col)] = out[row] * s;
+                y[(row, col)] = out[row];
+            }
+        }
+        let mut body = [0.0; PER_BODY];
+        for row in 0..N {
+            for i in 0..N {
+                let first = i * PER_BODY;
+                for (k, v) in body.iter_mut().enumerate() {
+                    *v = y[(row, first + k)];
+                }
+                pure_columns(&mut body);
+                for (k, v) in body.iter().enumerate() {
+                    y[(row, first + k)] = v * self.scales[first + k];
+                }
             }
         }
         if let Some((filters, epsilon)) = self.friction.as_mut() {
@@ -619,7 +662,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 io: Matrix3::zeros(),
             };
             for k in 0..PER_BODY {
-                let (_, b) = unit(k);
+                let b = direction(k);
                 let w = x[i * PER_BODY + k] * self.column_scale(i, k);
                 d.m += w * b.m;
                 d.h += b.h * w;
@@ -638,9 +681,20 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             // (positive definite, triangle inequality): a correction that fails it is not kept.
             let physical = |m: &Matrix3<f64>| BodyInertia::new(m1, c1, m).validate(i + 1).is_ok();
             if !physical(&icom) {
-                // The rotational part is the least observable: keep the URDF's, scaled with the
-                // mass, and the fitted mass and centre of mass.
-                icom = j.inertia * (m1 / j.mass);
+                // The rotational part is the least observable; the fitted mass and centre of
+                // mass are kept either way. A body near its URDF mass is the URDF's body: its
+                // inertia, scaled with the mass, is the prior's best guess. A body that gained
+                // a tool is another body, of which the URDF's inertia says nothing: the nearest
+                // physical inertia to the fit is.
+                let scaled = j.inertia * (m1 / j.mass);
+                let nearest = nearest_physical(&icom);
+                let same_body = m1 <= SAME_BODY_MASS_RATIO * j.mass;
+                let (first, second) = if same_body {
+                    (scaled, nearest)
+                } else {
+                    (nearest, scaled)
+                };
+                icom = if physical(&first) { first } else { second };
                 if !physical(&icom) || !c1.iter().all(|v| v.is_finite()) {
                     kept_urdf[i] = true;
                     continue;

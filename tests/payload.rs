@@ -1,0 +1,189 @@
+//! Issue 16, item 3: a payload (a tool) the URDF lacks, declared for a tool change or
+//! identified from collision-free logs, on a simulated UR5 with the scenarios' measurement
+//! noise. The truth is the simulated plant's: the URDF with the tool attached
+//! (`Payload::attach_to`, parallel-axis theorem).
+
+mod common;
+
+use common::pipeline::DT;
+use nalgebra::{SVector, Vector3};
+use robots::builtin;
+use robots::inertial::Payload;
+use robots::simulation::PointToPoint;
+use tauwatch::log::Sample;
+use tauwatch::scenarios::{simulate, Noise, SimSettings};
+use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup};
+
+/// A collision-free log of `plant` moving from `from` to `to` in `duration` s (from 0.5 s on),
+/// `seconds` long, under the controller designed for the UR5's URDF.
+fn collision_free(
+    plant: &robots::SerialChain<f64, 6>,
+    (from, to): ([f64; 6], [f64; 6]),
+    duration: f64,
+    seconds: f64,
+    rng: &mut Noise,
+) -> Vec<Sample<6>> {
+    let motion = PointToPoint {
+        from: SVector::from(from),
+        to: SVector::from(to),
+        start: 0.5,
+        duration,
+    };
+    simulate(
+        &builtin::UR5,
+        plant,
+        motion,
+        &[],
+        seconds,
+        &SimSettings::default(),
+        rng,
+    )
+    .unwrap()
+    .log
+}
+
+/// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'
+/// measurement noise) is calibrated collision-free without a tool; a 3 kg tool is then
+/// mounted 0.15 m out on the flange and the arm runs another collision-free motion. The
+/// detector without the payload raises episodes on it (the tool's gravity torque is far above
+/// the wrist's N1); with the payload declared (`[payload]`, `observe --payload`: the model's last
+/// body gains it) there is no false alarm; and the diagnosis of the tool's log says "an
+/// unmodelled payload".
+#[test]
+fn a_declared_payload_needs_no_recalibration() {
+    let ur5 = builtin::UR5;
+    let mut rng = Noise::new(7);
+    let calib = collision_free(
+        &ur5,
+        (
+            [0.0, -1.2, 1.4, -0.5, 1.2, 0.0],
+            [0.8, -0.6, 0.8, -0.9, 1.6, 0.5],
+        ),
+        2.0,
+        3.5,
+        &mut rng,
+    );
+    let setup = CalibrationSetup::new(ur5, no_friction(), DT);
+    let cal = calibrate(
+        &setup,
+        &[(&calib, &[])],
+        observer_core::CalibrationOptions::default(),
+    )
+    .unwrap();
+    let tool = Payload::point(3.0, Vector3::new(0.0, 0.15, 0.0));
+    let with_tool = tool.attach_to(&ur5);
+    let test = collision_free(
+        &with_tool,
+        (
+            [0.3, -1.0, 1.2, -0.7, 1.4, 0.2],
+            [-0.4, -1.4, 1.6, -0.4, 1.0, -0.3],
+        ),
+        2.0,
+        3.5,
+        &mut rng,
+    );
+    let episodes = |model: robots::SerialChain<f64, 6>| {
+        let mut m = setup
+            .with_model(model)
+            .monitor(cal.calibration.supervisor_options())
+            .unwrap();
+        replay(&mut m, &test).unwrap().episodes
+    };
+    let without = episodes(cal.model);
+    let declared = episodes(tool.attach_to(&cal.model));
+    println!(
+        "without the payload: {} episode(s); declared: {}",
+        without.len(),
+        declared.len()
+    );
+    for e in &declared {
+        println!("  {e}");
+    }
+    assert!(
+        !without.is_empty(),
+        "the undeclared tool is seen as a force"
+    );
+    assert!(declared.is_empty(), "no false alarm with the tool declared");
+}
+
+/// Identification (`calibrate --identify-payload`): the arm carries a 2.5 kg tool, 0.13 m out
+/// along the flange with a cylinder's inertia, that the URDF lacks; seven slow collision-free
+/// motions (2.5 s each) calibrate it. The fit recovers the tool: its mass within 10 % (the
+/// other bodies, held to the URDF within 10 %, trade gravity torque with it: measured 2.38 kg,
+/// the upper arm 0.39 kg heavier), the last body's centre of mass within 1 cm (measured 7 mm)
+/// and its inertia about the centre of mass within 0.01 kg·m² per entry of 0.02–0.04
+/// (measured 0.006). Test motions twice as fast as the calibration's, with the tool, raise no
+/// episode. Before the first moment was fitted on its own (issue 16), the same
+/// kind of log (`reallike/payload_fast`) gave 3.08 kg for 2.54, 0.32 kg·m² about the centre of
+/// mass for 0.03, and seven false contacts at fast motions.
+#[test]
+fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
+    let ur5 = builtin::UR5;
+    let tool = Payload {
+        mass: 2.5,
+        com: Vector3::new(0.0, 0.13, 0.0),
+        inertia: [0.0038, 0.0031, 0.0038, 0.0, 0.0, 0.0],
+    };
+    let plant = tool.attach_to(&ur5);
+    let mut rng = Noise::new(11);
+    let poses = [
+        [0.0, -1.2, 1.4, -0.5, 1.2, 0.0],
+        [0.8, -0.6, 0.8, -0.9, 1.6, 0.8],
+        [-0.3, -1.5, 1.9, -1.6, 0.6, -0.6],
+        [0.5, -0.9, 1.1, -0.2, 1.9, 0.4],
+        [-0.7, -1.3, 1.5, -1.1, 0.9, 1.2],
+        [0.2, -0.7, 0.7, -1.8, 1.4, -1.0],
+        [0.9, -1.1, 1.8, -0.4, 0.5, 0.3],
+        [-0.1, -1.6, 1.2, -1.3, 1.7, -0.4],
+    ];
+    let calib: Vec<_> = poses
+        .windows(2)
+        .map(|w| collision_free(&plant, (w[0], w[1]), 2.5, 3.5, &mut rng))
+        .collect();
+    let setup = CalibrationSetup::new(ur5, no_friction(), DT).identifying_payload();
+    let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
+    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let (fit, truth) = (cal.model.joints[5], plant.joints[5]);
+    let mass = fit.mass - ur5.joints[5].mass;
+    let wrist: f64 = (3..6)
+        .map(|i| cal.model.joints[i].mass - ur5.joints[i].mass)
+        .sum();
+    println!("bodies 4-6 gained {wrist:.3} kg");
+    let com = (fit.com - truth.com).norm();
+    let inertia = (fit.inertia - truth.inertia).amax();
+    println!(
+        "tool {mass:.3} kg (true 2.5), centre of mass off by {:.1} mm, inertia about it off by {inertia:.4} kg·m²\n  fitted {:.4?}\n  true   {:.4?}",
+        1e3 * com,
+        fit.inertia.as_slice(),
+        truth.inertia.as_slice()
+    );
+    assert!((mass - 2.5).abs() <= 0.1 * 2.5, "mass {mass} kg");
+    assert!(com <= 0.01, "centre of mass off by {com} m");
+    assert!(
+        inertia.is_finite() && inertia <= 0.01,
+        "inertia off by {inertia}"
+    );
+    // Twice as fast: 1.25 s for the same kind of moves, other poses.
+    let fast = [
+        (
+            [0.4, -1.0, 1.2, -0.7, 1.4, 0.2],
+            [-0.4, -1.4, 1.6, -0.4, 1.0, -0.5],
+        ),
+        (
+            [-0.6, -0.8, 0.9, -1.2, 1.7, 0.6],
+            [0.3, -1.3, 1.7, -0.6, 0.9, -0.2],
+        ),
+    ];
+    for poses in fast {
+        let test = collision_free(&plant, poses, 1.25, 2.5, &mut rng);
+        let mut m = setup
+            .with_model(cal.model)
+            .monitor(cal.calibration.supervisor_options())
+            .unwrap();
+        let episodes = replay(&mut m, &test).unwrap().episodes;
+        for e in &episodes {
+            println!("  false alarm: {e}");
+        }
+        assert!(episodes.is_empty(), "no false alarm at twice the speed");
+    }
+}
