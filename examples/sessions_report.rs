@@ -35,6 +35,7 @@ fn main() {
             identify_torque_gain: std::env::var("TORQUE_GAIN_ID").is_ok(),
             identify_torque_delay: std::env::var("TORQUE_DELAY_ID").is_ok(),
             identify_payload: std::env::var("PAYLOAD_ID").is_ok(),
+            identify_armature: std::env::var("ARMATURE_ID").is_ok(),
         };
         let r = pipeline::run_session_with(dir, &names, options);
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
@@ -52,6 +53,9 @@ fn main() {
             }
             if let Some(k) = &r.torque_gain {
                 println!("torque gain {:.3?}", k.as_slice());
+            }
+            if let Some(a) = r.gravity.as_ref().and_then(|g| g.armature) {
+                println!("armature {a:.3?} kg·m²");
             }
             if let Some(g) = &r.gravity {
                 println!(

@@ -68,7 +68,7 @@ fn main() {
             };
             writeln!(
                 out,
-                "    Joint {{ kind: {kind}, rotation: {}, translation: {}, axis: {}, mass: {}, com: {}, inertia: {} }},",
+                "    Joint {{ kind: {kind}, rotation: {}, translation: {}, axis: {}, mass: {}, com: {}, inertia: {}, armature: 0.0 }},",
                 m3(&j.rotation),
                 v3(&j.translation),
                 v3(&j.axis),

@@ -18,8 +18,17 @@ fn arm(which: usize, seed: &[f64; 40]) -> SerialChain<f64, 6> {
         0 => builtin::UR5,
         1 => builtin::puma560(),
         2 => random_chain(seed),
-        _ => skewed_axes(random_chain(seed), seed),
+        _ => with_armature(skewed_axes(random_chain(seed), seed), seed),
     }
+}
+
+/// Rotor inertias of 0.01–0.5 kg·m² (kg on the prismatic joints) on every joint: M(q) gains
+/// them on its diagonal, and every property below must hold with them.
+fn with_armature(mut m: SerialChain<f64, 6>, u: &[f64; 40]) -> SerialChain<f64, 6> {
+    for (i, j) in m.joints.iter_mut().enumerate() {
+        j.armature = 0.01 + 0.49 * u[(7 * i + 3) % 40];
+    }
+    m
 }
 
 /// The random chain with general unit axes (not coordinate axes) on joints 1, 3, 6 and a

@@ -5,42 +5,13 @@
 
 mod common;
 
+use common::free_motion::{collision_free, tour, TEST_MOVES};
 use common::pipeline::DT;
-use nalgebra::{SVector, Vector3};
+use nalgebra::Vector3;
 use robots::builtin;
 use robots::inertial::Payload;
-use robots::simulation::PointToPoint;
-use tauwatch::log::Sample;
-use tauwatch::scenarios::{simulate, Noise, SimSettings};
+use tauwatch::scenarios::Noise;
 use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup};
-
-/// A collision-free log of `plant` moving from `from` to `to` in `duration` s (from 0.5 s on),
-/// `seconds` long, under the controller designed for the UR5's URDF.
-fn collision_free(
-    plant: &robots::SerialChain<f64, 6>,
-    (from, to): ([f64; 6], [f64; 6]),
-    duration: f64,
-    seconds: f64,
-    rng: &mut Noise,
-) -> Vec<Sample<6>> {
-    let motion = PointToPoint {
-        from: SVector::from(from),
-        to: SVector::from(to),
-        start: 0.5,
-        duration,
-    };
-    simulate(
-        &builtin::UR5,
-        plant,
-        motion,
-        &[],
-        seconds,
-        &SimSettings::default(),
-        rng,
-    )
-    .unwrap()
-    .log
-}
 
 /// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'
 /// measurement noise) is calibrated collision-free without a tool; a 3 kg tool is then
@@ -126,21 +97,8 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
     };
     let plant = tool.attach_to(&ur5);
     let mut rng = Noise::new(11);
-    let poses = [
-        [0.0, -1.2, 1.4, -0.5, 1.2, 0.0],
-        [0.8, -0.6, 0.8, -0.9, 1.6, 0.8],
-        [-0.3, -1.5, 1.9, -1.6, 0.6, -0.6],
-        [0.5, -0.9, 1.1, -0.2, 1.9, 0.4],
-        [-0.7, -1.3, 1.5, -1.1, 0.9, 1.2],
-        [0.2, -0.7, 0.7, -1.8, 1.4, -1.0],
-        [0.9, -1.1, 1.8, -0.4, 0.5, 0.3],
-        [-0.1, -1.6, 1.2, -1.3, 1.7, -0.4],
-    ];
-    let calib: Vec<_> = poses
-        .windows(2)
-        .map(|w| collision_free(&plant, (w[0], w[1]), 2.5, 3.5, &mut rng))
-        .collect();
     let setup = CalibrationSetup::new(ur5, no_friction(), DT).identifying_payload();
+    let calib = tour(&plant, 2.5, &mut rng);
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     let (fit, truth) = (cal.model.joints[5], plant.joints[5]);
@@ -164,17 +122,7 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
         "inertia off by {inertia}"
     );
     // Twice as fast: 1.25 s for the same kind of moves, other poses.
-    let fast = [
-        (
-            [0.4, -1.0, 1.2, -0.7, 1.4, 0.2],
-            [-0.4, -1.4, 1.6, -0.4, 1.0, -0.5],
-        ),
-        (
-            [-0.6, -0.8, 0.9, -1.2, 1.7, 0.6],
-            [0.3, -1.3, 1.7, -0.6, 0.9, -0.2],
-        ),
-    ];
-    for poses in fast {
+    for poses in TEST_MOVES {
         let test = collision_free(&plant, poses, 1.25, 2.5, &mut rng);
         let mut m = setup
             .with_model(cal.model)

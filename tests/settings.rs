@@ -57,7 +57,10 @@ fn full_detector() -> DetectorFile {
         },
         filters: FilterSection::default(),
         friction,
-        model: Some(InertialParameters::of_chain(&ur5)),
+        model: Some(InertialParameters {
+            armature: [0.4, 0.4, 0.2, 0.1, 0.1, 0.1],
+            ..InertialParameters::of_chain(&ur5)
+        }),
         payload: Some(robots::inertial::Payload {
             mass: 2.5,
             com: nalgebra::Vector3::new(0.0, 0.13, 0.0),
@@ -389,6 +392,15 @@ fn unphysical_models_are_refused() {
                 }
             },
             "inertia[1]",
+        ),
+        (
+            "neg_armature",
+            |d| {
+                if let Some(m) = d.model.as_mut() {
+                    m.armature[2] = -0.1;
+                }
+            },
+            "armature",
         ),
     ] {
         let mut d = full_detector();

@@ -151,6 +151,7 @@ pub fn planar_two_link(p: PlanarTwoLink) -> SerialChain<f64, 2> {
         mass: m,
         com: v3([l / 2.0, 0.0, 0.0]),
         inertia: rod(m, l),
+        armature: 0.0,
     };
     SerialChain {
         joints: [

@@ -38,6 +38,9 @@ pub fn crba<T: Scalar, const N: usize>(
             out[(j, i)] = v;
         }
     }
+    for (i, j) in model.joints.iter().enumerate() {
+        out[(i, i)] += j.armature;
+    }
     data.mass_matrix = out;
     out
 }

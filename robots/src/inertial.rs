@@ -134,6 +134,30 @@ pub struct InertialParameters<T: Scalar, const N: usize> {
         )
     )]
     pub bodies: [BodyInertia<T>; N],
+    /// Each joint's rotor inertia, kg·m² ([`crate::chain::Joint::armature`]); none if absent.
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            default = "zeros",
+            skip_serializing_if = "all_zero",
+            with = "observer_core::serde_array",
+            bound(
+                serialize = "T: serde::Serialize",
+                deserialize = "T: serde::Deserialize<'de> + Default"
+            )
+        )
+    )]
+    pub armature: [T; N],
+}
+
+#[cfg(feature = "serde")]
+fn zeros<T: Scalar, const N: usize>() -> [T; N] {
+    [T::zero(); N]
+}
+
+#[cfg(feature = "serde")]
+fn all_zero<T: Scalar, const N: usize>(a: &[T; N]) -> bool {
+    a.iter().all(|v| *v == T::zero())
 }
 
 impl<T: Scalar, const N: usize> InertialParameters<T, N> {
@@ -144,27 +168,41 @@ impl<T: Scalar, const N: usize> InertialParameters<T, N> {
                 let j = &chain.joints[i];
                 BodyInertia::new(j.mass, j.com, &j.inertia)
             }),
+            armature: chain.joints.map(|j| j.armature),
         }
     }
 
     /// `chain` with these inertial parameters (its kinematics kept).
     pub fn apply_to(&self, chain: &SerialChain<T, N>) -> SerialChain<T, N> {
         let mut m = *chain;
-        for (j, b) in m.joints.iter_mut().zip(&self.bodies) {
+        for ((j, b), a) in m.joints.iter_mut().zip(&self.bodies).zip(&self.armature) {
             j.mass = b.mass;
             j.com = b.com;
             j.inertia = b.inertia_matrix();
+            j.armature = *a;
         }
         m
     }
 
-    /// Checks every body ([`BodyInertia::validate`]).
+    /// Checks every body ([`BodyInertia::validate`]) and that each armature is finite and
+    /// ≥ 0.
     ///
     /// # Errors
-    /// The first body's error.
+    /// The first body's error; [`ConfigError::OutOfRange`] naming `model.armature`.
     pub fn validate(&self) -> Result<(), ConfigError> {
         for (i, b) in self.bodies.iter().enumerate() {
             b.validate(i + 1)?;
+        }
+        if let Some(a) = self
+            .armature
+            .iter()
+            .find(|a| !(a.is_finite() && **a >= T::zero()))
+        {
+            return Err(ConfigError::OutOfRange {
+                field: "model.armature",
+                value: a.as_f64(),
+                expected: "a finite rotor inertia ≥ 0 per joint (kg·m²)",
+            });
         }
         Ok(())
     }

@@ -433,7 +433,7 @@ fn terms<const N: usize, const W: usize>(
     }; W];
     for l in 0..W {
         for i in 0..N {
-            out[l].momentum[i] = momentum[i][l];
+            out[l].momentum[i] = momentum[i][l] + model.joints[i].armature * qd[l][i];
             out[l].coriolis_transpose[i] = coriolis_transpose[i][l];
             out[l].gravity[i] = gravity[i][l];
         }
@@ -479,6 +479,10 @@ mod tests {
         odd.joints[2].axis = Vector3::new(0.3, -0.8, 0.52).normalize();
         odd.joints[4].kind = JointKind::Prismatic;
         odd.joints[5].axis = -Vector3::z();
+        // And rotor inertias, which add to the momentum of their own joint.
+        for (i, j) in odd.joints.iter_mut().enumerate() {
+            j.armature = 0.1 * (i + 1) as f64;
+        }
         for model in [builtin::UR5, builtin::UR10, builtin::puma560(), odd] {
             let structure = JointStructure::of(&model);
             let mut lanes_data = LaneData::new();

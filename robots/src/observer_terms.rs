@@ -44,7 +44,7 @@ pub fn observer_terms<T: Scalar, const N: usize>(
         gn += data.com[i].cross(&fg);
         gf += fg;
         let (sa, sl) = (data.s_angular[i], data.s_linear[i]);
-        momentum[i] = sa.dot(&hn) + sl.dot(&hf);
+        momentum[i] = sa.dot(&hn) + sl.dot(&hf) + model.joints[i].armature * qd[i];
         let (w, v) = (data.omega[i], data.velocity[i]);
         // V ×* H = (ω × n + v × f, ω × f)
         let xn = w.cross(&hn) + v.cross(&hf);

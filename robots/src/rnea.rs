@@ -45,7 +45,9 @@ pub fn rnea<T: Scalar, const N: usize>(
     for i in (0..N).rev() {
         n += data.acc_n[i];
         f += data.acc_f[i];
-        tau[i] = data.s_angular[i].dot(&n) + data.s_linear[i].dot(&f);
+        tau[i] = data.s_angular[i].dot(&n)
+            + data.s_linear[i].dot(&f)
+            + model.joints[i].armature * qdd[i];
     }
     tau
 }

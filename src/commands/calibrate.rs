@@ -59,6 +59,10 @@ pub struct Args {
     /// are corrected with a prior of 10 kg instead of 10 % of the URDF's, and reported.
     #[arg(long)]
     pub identify_payload: bool,
+    /// Identify each joint's rotor inertia (armature: gear ratio² × the motor's rotor inertia,
+    /// which a URDF lacks), report it, and write it in `[model] armature`.
+    #[arg(long)]
+    pub identify_armature: bool,
     /// Identify the drives' torque ripple at once and twice per motor revolution on these
     /// gears (motor revolutions per joint revolution, 6 values), and write it as `[ripple]`.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
@@ -215,6 +219,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     }
     if args.identify_payload {
         setup = setup.identifying_payload();
+    }
+    if args.identify_armature {
+        setup = setup.identifying_armature();
     }
     let first = calibrate(&setup, &refs, CalibrationOptions::default())?;
     // The delay against the URDF's model: a model corrected on the late torque would absorb
@@ -408,6 +415,13 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 say!("no payload found on body 6 (mass change {dm:.2} kg)");
             }
         }
+    }
+    if let Some(a) = cal.inertial.as_ref().and_then(|i| i.armature) {
+        let a: Vec<String> = a.iter().map(|v| format!("{v:.3}")).collect();
+        say!(
+            "rotor inertia (armature) per joint: {} kg·m², written in [model] armature",
+            a.join(", ")
+        );
     }
     if let (Some(r), Some(_)) = (&cal.ripple, &args.ripple_gear_ratio) {
         let a = r.amplitude();

@@ -41,6 +41,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("model.bodies.mass", "kg"),
     ("model.bodies.com", "centre of mass in the body's frame, m"),
     ("model.bodies.inertia", "about the centre of mass: xx, yy, zz, xy, xz, yz, kg·m²"),
+    ("model.armature", "optional: each joint's rotor inertia as seen at the joint (gear ratio² × rotor inertia), kg·m² (≥ 0; default none)"),
     ("ripple", "optional: the drives' torque ripple R_j = s1·sin θ + c1·cos θ + s2·sin 2θ + c2·cos 2θ, θ = gear_ratio·q_j, added to the model (robots::ripple)"),
     ("ripple.gear_ratio", "motor revolutions per joint revolution"),
     ("ripple.sin1", "s1 per joint, N·m"),

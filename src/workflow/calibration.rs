@@ -121,6 +121,11 @@ pub fn fit_inertial<const N: usize>(
             .with_ripple(lp, dt, method, gears)
             .map_err(ObserverError::from)?;
     }
+    if setup.identify_armature {
+        fit = fit
+            .with_armature(lp, dt, method)
+            .map_err(ObserverError::from)?;
+    }
     if setup.identify_torque_gain {
         fit = fit
             .with_torque_gain(lp, dt, method)

@@ -63,6 +63,9 @@ pub struct CalibrationSetup<const N: usize> {
     /// Look for an unmodelled payload on the last body (a tool): its mass gets a prior of
     /// [`PAYLOAD_PRIOR`] kg instead of 10 % of the URDF's.
     pub identify_payload: bool,
+    /// Identify each joint's rotor inertia (armature), jointly with the inertial correction
+    /// (a real drive's, which a URDF lacks).
+    pub identify_armature: bool,
     /// The drives' torque ripple the model adds ([`robots::ripple`]), if any.
     pub ripple: Option<TorqueRipple<N>>,
     /// Identify a torque ripple at once and twice per motor revolution on these gears
@@ -87,6 +90,7 @@ impl<const N: usize> CalibrationSetup<N> {
             identify_friction: false,
             identify_torque_gain: false,
             identify_payload: false,
+            identify_armature: false,
             ripple: None,
             identify_ripple: None,
             limits: SampleLimits::default(),
@@ -129,6 +133,14 @@ impl<const N: usize> CalibrationSetup<N> {
     pub fn identifying_payload(self) -> Self {
         Self {
             identify_payload: true,
+            ..self
+        }
+    }
+
+    /// The same setup, identifying each joint's rotor inertia.
+    pub fn identifying_armature(self) -> Self {
+        Self {
+            identify_armature: true,
             ..self
         }
     }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 pub mod arm;
 pub mod cli;
 pub mod finite;
+pub mod free_motion;
 pub mod mismatched;
 pub mod pipeline;
 pub mod scoring;

@@ -53,6 +53,8 @@ pub struct SessionOptions {
     pub identify_torque_delay: bool,
     /// An unmodelled payload looked for on the last body.
     pub identify_payload: bool,
+    /// Each joint's rotor inertia identified.
+    pub identify_armature: bool,
 }
 
 impl Default for SessionOptions {
@@ -63,6 +65,7 @@ impl Default for SessionOptions {
             identify_torque_gain: false,
             identify_torque_delay: false,
             identify_payload: false,
+            identify_armature: false,
         }
     }
 }
@@ -125,6 +128,9 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     }
     if o.identify_payload {
         setup = setup.identifying_payload();
+    }
+    if o.identify_armature {
+        setup = setup.identifying_armature();
     }
     let calibrated = calibrate(
         &setup,

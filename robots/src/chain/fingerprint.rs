@@ -6,7 +6,8 @@ use observer_core::Scalar;
 use super::{JointKind, SerialChain};
 
 impl<T: Scalar, const N: usize> SerialChain<T, N> {
-    /// FNV-1a (64 bit) over every kinematic and inertial parameter and gravity, each written
+    /// FNV-1a (64 bit) over every kinematic and inertial parameter (the armature where it is
+    /// not zero) and gravity, each written
     /// with 9 significant digits: the same arm gives the same value whether it was embedded
     /// at compile time or read from its URDF (an ulp apart), while a UR10 and a UR5, or a URDF
     /// with one mass changed in its 9th digit, differ. Written as 16 hex digits.
@@ -34,6 +35,12 @@ impl<T: Scalar, const N: usize> SerialChain<T, N> {
             value(&mut text, j.mass);
             for v in j.com.iter().chain(j.inertia.iter()) {
                 value(&mut text, *v);
+            }
+            // Only where there is one: a URDF has none, and the arms recorded before the field
+            // keep their fingerprints.
+            if j.armature != T::zero() {
+                text.push('A');
+                value(&mut text, j.armature);
             }
         }
         for v in self.gravity.iter() {

@@ -28,6 +28,10 @@ pub struct Joint<T: Scalar> {
     pub com: Vector3<T>,
     /// Its rotational inertia about the centre of mass, own-frame axes, kg·m².
     pub inertia: Matrix3<T>,
+    /// The rotor inertia the joint's drive adds, as seen at the joint (gear ratio² × the
+    /// motor's rotor inertia, Pinocchio's `armature`), kg·m² (a prismatic joint: kg); it adds
+    /// to M(q)'s diagonal only. A URDF has none (0); a calibration identifies it.
+    pub armature: T,
 }
 
 /// A serial chain of `N` moving joints: the immutable model (Pinocchio's `Model`).
@@ -74,6 +78,7 @@ impl<T: Scalar, const N: usize> SerialChain<T, N> {
                 mass: c(j.body.mass),
                 com: v3(&j.body.com),
                 inertia: m3(&j.body.inertia),
+                armature: T::zero(),
             }
         });
         Ok(Self {
@@ -111,6 +116,7 @@ impl<T: Scalar, const N: usize> SerialChain<T, N> {
                 mass: f(j.mass),
                 com: j.com.map(f),
                 inertia: j.inertia.map(f),
+                armature: f(j.armature),
             }),
             gravity: self.gravity.map(f),
         }

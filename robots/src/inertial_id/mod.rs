@@ -68,6 +68,10 @@ pub const FRICTION_PRIOR: f64 = 20.0;
 /// mass × this squared), which a tool 0.1–0.2 m out on the flange mostly is.
 pub const PAYLOAD_REACH: f64 = 0.2;
 
+/// Prior standard deviation of a joint's rotor inertia, kg·m²: wide (a drive's reflected
+/// rotor inertia is 0.1–2 kg·m² on a 5–10 kg payload arm), so the logs decide.
+pub const ARMATURE_PRIOR: f64 = 1.0;
+
 /// Scale of a torque-gain column (a unit of the fit is this change of gain).
 pub const GAIN_PRIOR: f64 = 1.0;
 
@@ -208,6 +212,9 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     /// With ripple identification: the unit observers of the four harmonics of each joint
     /// (sin θ, cos θ, sin 2θ, cos 2θ, θ the motor angle), and the gears.
     ripple: Option<(Vec<ResidualFilter<f64, F, O, N>>, TorqueRipple<N>)>,
+    /// With armature identification: per joint, the unit observer of a rotor inertia (a
+    /// momentum q̇_j on its own joint).
+    armature: Option<Vec<ResidualFilter<f64, F, O, N>>>,
     /// With torque-gain identification: the logged torque against the model's, at no delay.
     gain: Option<TorqueFit<F, O, N>>,
     /// Prior scale of the last body's mass, kg, when a payload is looked for (else its own).
@@ -240,6 +247,9 @@ pub struct InertialCorrection<const N: usize> {
     /// (N·m·s/rad) coefficients that the logs ask for, to add to the compensation the logs
     /// were replayed with.
     pub friction_delta: Option<[(f64, f64); N]>,
+    /// With armature identification, each joint's rotor inertia the logs show, kg·m² (≥ 0;
+    /// the corrected model carries it).
+    pub armature: Option<[f64; N]>,
     /// With torque-gain identification, the factor κ_j by which each joint's logged torque
     /// must be multiplied to be the torque the model explains (−1: the sign is flipped).
     pub torque_gain: Option<[f64; N]>,
@@ -302,6 +312,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             units,
             friction: None,
             ripple: None,
+            armature: None,
             gain: None,
             payload: None,
             scales: Vec::new(),
@@ -389,6 +400,26 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         Ok(self)
     }
 
+    /// Also identifies each joint's rotor inertia (armature: gear ratio² × the motor's rotor
+    /// inertia, which a URDF lacks and a real drive adds to M(q)'s diagonal), jointly with the
+    /// rest: one more column per joint, the observer's response to a momentum q̇_j on joint j.
+    /// Prior [`ARMATURE_PRIOR`] kg·m² (wide: the logs decide wherever the joint accelerates).
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unstable filter or a bad period.
+    pub fn with_armature(
+        mut self,
+        filter: F,
+        dt: f64,
+        method: Discretization<f64>,
+    ) -> Result<Self, ConfigError> {
+        self.armature = Some(unit_observers(filter, dt, method, N)?);
+        let p = self.columns();
+        self.ata = DMatrix::zeros(p, p);
+        self.atb = DVector::zeros(p);
+        Ok(self)
+    }
+
     /// Also looks for an unmodelled payload: the last body's mass, first moment and inertia get
     /// a prior of `mass` kg, `mass` × [`PAYLOAD_REACH`] and `mass` × `PAYLOAD_REACH`² instead
     /// of 10 % of the URDF's, so a tool of a few kg is corrected where the logs see it ([`InertialCorrection::delta_mass`] of the last body
@@ -429,9 +460,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         N * PER_BODY + self.friction.as_ref().map_or(0, |_| 2 * N)
     }
 
+    /// The first armature column.
+    fn armature_column(&self) -> usize {
+        self.ripple_column() + self.ripple.as_ref().map_or(0, |_| 2 * RIPPLE_HARMONICS * N)
+    }
+
     /// The first gain column.
     fn gain_column(&self) -> usize {
-        self.ripple_column() + self.ripple.as_ref().map_or(0, |_| 2 * RIPPLE_HARMONICS * N)
+        self.armature_column() + self.armature.as_ref().map_or(0, |_| N)
     }
 
     /// Call before each log: the unit observers restart.
@@ -445,6 +481,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             }
         }
         if let Some((filters, _)) = self.ripple.as_mut() {
+            for f in filters.iter_mut() {
+                f.reset();
+            }
+        }
+        if let Some(filters) = self.armature.as_mut() {
             for f in filters.iter_mut() {
                 f.reset();
             }
@@ -530,6 +571,22 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                     for row in 0..N {
                         y[(row, col)] = out[row] * RIPPLE_PRIOR / PRIOR_SCALE;
                     }
+                }
+            }
+        }
+        let first_armature = self.armature_column();
+        if let Some(filters) = self.armature.as_mut() {
+            for (j, f) in filters.iter_mut().enumerate() {
+                let mut momentum = zero;
+                momentum[j] = qd[j];
+                let unit = ObserverTerms {
+                    momentum,
+                    coriolis_transpose: zero,
+                    gravity: zero,
+                };
+                let out = f.step(&unit, &zero, &zero);
+                for row in 0..N {
+                    y[(row, first_armature + j)] = out[row] * ARMATURE_PRIOR / PRIOR_SCALE;
                 }
             }
         }
@@ -706,6 +763,20 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             b.inertia = icom;
             delta_mass[i] = d.m;
         }
+        let a0 = self.armature_column();
+        let armature = self.armature.as_ref().map(|_| {
+            core::array::from_fn(|j| {
+                // A rotor inertia is ≥ 0: a negative fit is noise on a joint that barely
+                // accelerated.
+                let a = self.base.joints[j].armature + x[a0 + j] * ARMATURE_PRIOR / PRIOR_SCALE;
+                a.max(0.0)
+            })
+        });
+        if let Some(a) = &armature {
+            for (j, a) in model.joints.iter_mut().zip(a) {
+                j.armature = *a;
+            }
+        }
         let friction_delta = self.friction.as_ref().map(|_| {
             core::array::from_fn(|j| {
                 let at = |k: usize| x[N * PER_BODY + 2 * j + k] * FRICTION_PRIOR / PRIOR_SCALE;
@@ -721,6 +792,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             delta_mass,
             kept_urdf,
             friction_delta,
+            armature,
             torque_gain,
             rms_before: (self.sum_sq / self.rows as f64).sqrt(),
             rms_after: (after / self.rows as f64).sqrt(),
