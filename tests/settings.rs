@@ -21,6 +21,7 @@ fn full_detector() -> DetectorFile {
     friction.joints[1].viscous = 1.2;
     friction.joints[1].stribeck = 0.3;
     friction.joints[1].stribeck_velocity = 0.05;
+    friction.joints[1].offset = 0.4;
     let mut supervisor = SupervisorOptions::new(
         SVector::repeat(2.0),
         SVector::from([0.7, 0.8, 0.9, 1.0, 1.1, 1.2]),

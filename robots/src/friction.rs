@@ -4,11 +4,20 @@
 use nalgebra::SVector;
 use observer_core::{ConfigError, JointFriction, Scalar};
 
-/// One joint's Stribeck parameters (Eq. 35):
-/// F(q̇) = F_c sgn(q̇) + F_v q̇ + F_s e^{−|q̇/q̇_s|^σ} sgn(q̇).
+/// One joint's Stribeck parameters (Eq. 35), with a constant offset:
+/// F(q̇) = F_o + F_c sgn(q̇) + F_v q̇ + F_s e^{−|q̇/q̇_s|^σ} sgn(q̇).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        deny_unknown_fields,
+        bound(
+            serialize = "T: serde::Serialize + Scalar",
+            deserialize = "T: serde::Deserialize<'de> + Scalar"
+        )
+    )
+)]
 pub struct StribeckParams<T> {
     /// Coulomb friction F_c, N·m.
     pub coulomb: T,
@@ -20,6 +29,24 @@ pub struct StribeckParams<T> {
     pub stribeck_velocity: T,
     /// Shape exponent σ (typically 1 or 2).
     pub shape: T,
+    /// A constant torque F_o the joint's torque channel carries whatever the motion, N·m (any
+    /// sign): a current sensor's bias, or the mean of a friction unequal in the two
+    /// directions. 0 by default.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "zero", skip_serializing_if = "is_zero")
+    )]
+    pub offset: T,
+}
+
+#[cfg(feature = "serde")]
+fn zero<T: Scalar>() -> T {
+    T::zero()
+}
+
+#[cfg(feature = "serde")]
+fn is_zero<T: Scalar>(v: &T) -> bool {
+    *v == T::zero()
 }
 
 impl<T: Scalar> Default for StribeckParams<T> {
@@ -38,6 +65,7 @@ impl<T: Scalar> StribeckParams<T> {
             stribeck: T::zero(),
             stribeck_velocity: T::one(),
             shape: T::one(),
+            offset: T::zero(),
         }
     }
 
@@ -74,13 +102,23 @@ impl<T: Scalar> StribeckParams<T> {
         check("viscous", self.viscous, false)?;
         check("stribeck", self.stribeck, false)?;
         check("stribeck_velocity", self.stribeck_velocity, true)?;
-        check("shape", self.shape, true)
+        check("shape", self.shape, true)?;
+        if self.offset.is_finite() {
+            Ok(())
+        } else {
+            Err(ConfigError::JointOutOfRange {
+                field: "offset",
+                joint,
+                value: self.offset.as_f64(),
+                expected: "a finite torque (N·m)",
+            })
+        }
     }
 
     /// Eq. 35 with `sign` standing for sgn(q̇) (exact or smoothed).
     #[inline]
     fn eval(&self, qd: T, sign: T) -> T {
-        let base = self.coulomb * sign + self.viscous * qd;
+        let base = self.offset + self.coulomb * sign + self.viscous * qd;
         if self.stribeck == T::zero() {
             // Coulomb + viscous (what a linear identification gives): no exp/powf in the loop.
             return base;
@@ -96,7 +134,7 @@ impl<T: Scalar> StribeckParams<T> {
 }
 
 /// The Stribeck model of Eq. 35 per joint; sgn(0) = 0, so a joint at rest feels no friction
-/// torque from the model (static friction is an inequality, not a function of q̇).
+/// torque from the model but its offset (static friction is an inequality, not a function of q̇).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stribeck<T, const N: usize> {
     /// Parameters of each joint.
@@ -131,7 +169,7 @@ pub struct SmoothStribeck<T, const N: usize> {
         serde(
             with = "observer_core::serde_array",
             bound(
-                serialize = "T: serde::Serialize",
+                serialize = "T: serde::Serialize + Scalar",
                 deserialize = "T: serde::Deserialize<'de> + Scalar"
             )
         )
@@ -176,7 +214,7 @@ impl<T: Scalar, const N: usize> JointFriction<T, N> for SmoothStribeck<T, N> {
         SVector::from_fn(|i, _| {
             let p = &self.joints[i];
             if p.coulomb == T::zero() && p.stribeck == T::zero() {
-                return p.viscous * qd[i];
+                return p.offset + p.viscous * qd[i];
             }
             p.eval(qd[i], smooth_sign(qd[i] / self.epsilon))
         })
@@ -223,6 +261,7 @@ impl<T: Scalar> PaperFrictionParams<T> {
                 T::one() / self.lambda4
             },
             shape: T::one(),
+            offset: T::zero(),
         }
     }
 }

@@ -451,22 +451,20 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         }
     }
     if setup.identify_friction {
-        let c: Vec<String> = cal
-            .friction
-            .joints
-            .iter()
-            .map(|j| format!("{:.3}", j.coulomb))
-            .collect();
-        let v: Vec<String> = cal
-            .friction
-            .joints
-            .iter()
-            .map(|j| format!("{:.3}", j.viscous))
-            .collect();
-        say!(
-            "friction identified from the collision-free motion: Coulomb [{}] N·m, viscous [{}] N·m·s/rad",
-            c.join(", "),
+        let list = |f: fn(&robots::friction::StribeckParams<f64>) -> f64| -> String {
+            let v: Vec<String> = cal
+                .friction
+                .joints
+                .iter()
+                .map(|j| format!("{:.3}", f(j)))
+                .collect();
             v.join(", ")
+        };
+        say!(
+            "friction identified from the collision-free motion: Coulomb [{}] N·m, viscous [{}] N·m·s/rad, offset [{}] N·m",
+            list(|j| j.coulomb),
+            list(|j| j.viscous),
+            list(|j| j.offset)
         );
     }
     let row = |name: &str, v: &[f64]| {

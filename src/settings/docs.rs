@@ -28,6 +28,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("friction.epsilon", "ε: velocity over which sgn(q̇) is smoothed, rad/s"),
     ("friction.joints", "joint"),
     ("friction.joints.coulomb", "F_c, N·m"),
+    ("friction.joints.offset", "optional: a constant torque F_o the joint's channel carries whatever the motion (a sensor's bias), N·m; default 0"),
     ("friction.joints.viscous", "F_v, N·m·s/rad"),
     ("friction.joints.stribeck", "F_s (Eq. 36 λ3), N·m"),
     ("friction.joints.stribeck_velocity", "q̇_s (1/λ4), rad/s"),

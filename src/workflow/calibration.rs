@@ -6,7 +6,7 @@ use observer_core::{
     Motion, ObserverOptions, SampleRole,
 };
 use robots::friction::SmoothStribeck;
-use robots::inertial_id::{InertialCorrection, InertialFit};
+use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
 use robots::ripple::TorqueRipple;
 use robots::SerialChain;
 
@@ -212,16 +212,18 @@ pub fn with_torque_gain<const N: usize>(
         .collect()
 }
 
-/// The compensation after the identified change: each coefficient moved by its delta, kept
-/// non-negative (friction dissipates; a negative fit is noise on a joint that barely moved).
+/// The compensation after the identified change: each coefficient moved by its delta, the
+/// Coulomb and viscous ones kept non-negative (friction dissipates; a negative fit is noise on
+/// a joint that barely moved); the offset has either sign.
 fn identified_friction<const N: usize>(
     given: &SmoothStribeck<f64, N>,
-    delta: &[(f64, f64); N],
+    delta: &[FrictionDelta; N],
 ) -> SmoothStribeck<f64, N> {
     let mut f = *given;
-    for (j, (dc, dv)) in f.joints.iter_mut().zip(delta) {
-        j.coulomb = (j.coulomb + dc).max(0.0);
-        j.viscous = (j.viscous + dv).max(0.0);
+    for (j, d) in f.joints.iter_mut().zip(delta) {
+        j.coulomb = (j.coulomb + d.coulomb).max(0.0);
+        j.viscous = (j.viscous + d.viscous).max(0.0);
+        j.offset += d.offset;
     }
     f
 }

@@ -93,6 +93,7 @@ pub fn heavy_joint_friction(stribeck: f64) -> SmoothStribeck<f64, 6> {
         stribeck,
         stribeck_velocity: 0.05,
         shape: 2.0,
+        offset: 0.0,
     };
     let z = StribeckParams::zero();
     SmoothStribeck {

@@ -72,6 +72,19 @@ pub const PAYLOAD_REACH: f64 = 0.2;
 /// rotor inertia is 0.1–2 kg·m² on a 5–10 kg payload arm), so the logs decide.
 pub const ARMATURE_PRIOR: f64 = 1.0;
 
+/// Prior standard deviation of a joint's constant torque offset, N·m (a current sensor's
+/// bias, an asymmetric friction's mean: a few N·m on a real arm).
+pub const OFFSET_PRIOR: f64 = 2.0;
+
+/// The prior scale of friction column `kind` (0 Coulomb, 1 viscous, 2 offset).
+fn friction_scale(kind: usize) -> f64 {
+    if kind == 2 {
+        OFFSET_PRIOR
+    } else {
+        FRICTION_PRIOR
+    }
+}
+
 /// Scale of a torque-gain column (a unit of the fit is this change of gain).
 pub const GAIN_PRIOR: f64 = 1.0;
 
@@ -201,6 +214,20 @@ pub fn unit_observers<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const
         .collect()
 }
 
+/// The change of one joint's friction compensation that a fit asks for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionDelta {
+    /// Of the Coulomb level F_c, N·m.
+    pub coulomb: f64,
+    /// Of the viscous coefficient F_v, N·m·s/rad.
+    pub viscous: f64,
+    /// Of the constant offset F_o, N·m.
+    pub offset: f64,
+}
+
+/// Friction columns per joint: Coulomb, viscous, offset.
+const FRICTION_COLUMNS: usize = 3;
+
 /// Accumulates the normal equations of the fit, sample by sample.
 #[derive(Clone, Debug)]
 pub struct InertialFit<F, const O: usize, const N: usize> {
@@ -243,10 +270,10 @@ pub struct InertialCorrection<const N: usize> {
     pub rms_before: f64,
     /// RMS predicted by the fit after it, N·m.
     pub rms_after: f64,
-    /// With friction identification, the change of each joint's Coulomb (N·m) and viscous
-    /// (N·m·s/rad) coefficients that the logs ask for, to add to the compensation the logs
-    /// were replayed with.
-    pub friction_delta: Option<[(f64, f64); N]>,
+    /// With friction identification, the change of each joint's Coulomb, viscous and offset
+    /// coefficients that the logs ask for, to add to the compensation the logs were replayed
+    /// with.
+    pub friction_delta: Option<[FrictionDelta; N]>,
     /// With armature identification, each joint's rotor inertia the logs show, kg·m² (≥ 0;
     /// the corrected model carries it).
     pub armature: Option<[f64; N]>,
@@ -326,11 +353,13 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         Ok(fit)
     }
 
-    /// Also identifies each joint's Coulomb and viscous friction, jointly with the inertial
-    /// parameters, from ordinary motion (no sweeps): two more columns per joint, the observer's
-    /// response to the compensation's own smoothed sign (scale `epsilon`, rad/s) and to q̇.
-    /// Their prior is weak ([`FRICTION_PRIOR`] N·m per unit), since a URDF says nothing of
-    /// friction.
+    /// Also identifies each joint's Coulomb and viscous friction and a constant offset, jointly
+    /// with the inertial parameters, from ordinary motion (no sweeps): three more columns per
+    /// joint, the observer's response to the compensation's own smoothed sign (scale `epsilon`,
+    /// rad/s), to q̇ and to a unit torque. The first two have a weak prior ([`FRICTION_PRIOR`]
+    /// N·m per unit), since a URDF says nothing of friction; the offset a narrower one
+    /// ([`OFFSET_PRIOR`]), since a joint that moves one way only in the logs cannot tell it
+    /// from its Coulomb level, and the Coulomb level is what the other direction needs.
     ///
     /// # Errors
     /// [`ConfigError`] for an unstable filter, a bad period or `epsilon` ≤ 0.
@@ -348,8 +377,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 expected: "a finite velocity > 0 (rad/s)",
             });
         }
-        let filters = unit_observers(filter, dt, method, 2 * N)?;
-        let p = self.columns() + 2 * N;
+        let filters = unit_observers(filter, dt, method, FRICTION_COLUMNS * N)?;
+        let p = self.columns() + FRICTION_COLUMNS * N;
         self.ata = DMatrix::zeros(p, p);
         self.atb = DVector::zeros(p);
         self.friction = Some((filters, epsilon));
@@ -457,7 +486,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
 
     /// The first ripple column.
     fn ripple_column(&self) -> usize {
-        N * PER_BODY + self.friction.as_ref().map_or(0, |_| 2 * N)
+        N * PER_BODY + self.friction.as_ref().map_or(0, |_| FRICTION_COLUMNS * N)
     }
 
     /// The first armature column.
@@ -539,17 +568,17 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 gravity: zero,
             };
             for (k, f) in filters.iter_mut().enumerate() {
-                let (joint, viscous) = (k / 2, k % 2 == 1);
+                let (joint, kind) = (k / FRICTION_COLUMNS, k % FRICTION_COLUMNS);
                 let mut unit = zero;
-                unit[joint] = if viscous {
-                    qd[joint]
-                } else {
-                    unit_coulomb(qd[joint], *epsilon)
+                unit[joint] = match kind {
+                    0 => unit_coulomb(qd[joint], *epsilon),
+                    1 => qd[joint],
+                    _ => 1.0,
                 };
                 let out = f.step(&none, &unit, &zero);
                 let col = N * PER_BODY + k;
                 for row in 0..N {
-                    y[(row, col)] = out[row] * FRICTION_PRIOR / PRIOR_SCALE;
+                    y[(row, col)] = out[row] * friction_scale(kind) / PRIOR_SCALE;
                 }
             }
         }
@@ -779,8 +808,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         }
         let friction_delta = self.friction.as_ref().map(|_| {
             core::array::from_fn(|j| {
-                let at = |k: usize| x[N * PER_BODY + 2 * j + k] * FRICTION_PRIOR / PRIOR_SCALE;
-                (at(0), at(1))
+                let at = |k: usize| {
+                    x[N * PER_BODY + FRICTION_COLUMNS * j + k] * friction_scale(k) / PRIOR_SCALE
+                };
+                FrictionDelta {
+                    coulomb: at(0),
+                    viscous: at(1),
+                    offset: at(2),
+                }
             })
         });
         let torque_gain = self
