@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::free_motion::{collision_free, tour, TEST_MOVES};
+use common::free_motion::{collision_free, tour, write_csv, TEST_MOVES};
 use common::pipeline::DT;
 use nalgebra::Vector3;
 use robots::builtin;
@@ -134,4 +134,59 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
         }
         assert!(episodes.is_empty(), "no false alarm at twice the speed");
     }
+}
+
+/// `tauwatch check` names a payload with its number (issue 16, item 4): on the tour's logs of
+/// the arm with a 2.5 kg tool 0.13 m out, without `--identify-payload`, the diagnosis says the
+/// proximal joints carry more torque than the model, and a fit with a payload gives its mass
+/// (within 10 %: measured 2.34 kg) and centre of mass (0.141 m out for 0.13: its first moment
+/// within 5 %).
+#[test]
+fn check_names_the_payload_and_its_mass() {
+    let tool = Payload {
+        mass: 2.5,
+        com: Vector3::new(0.0, 0.13, 0.0),
+        inertia: [0.0038, 0.0031, 0.0038, 0.0, 0.0, 0.0],
+    };
+    let plant = tool.attach_to(&builtin::UR5);
+    let mut rng = Noise::new(11);
+    let dir = tempfile::tempdir().unwrap();
+    let mut args: Vec<String> = ["check", "--robot", "ur5", "--free"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for (k, log) in tour(&plant, 2.5, &mut rng).iter().enumerate() {
+        let p = dir.path().join(format!("free_{k}.csv"));
+        write_csv(&p, log);
+        args.push(p.display().to_string());
+    }
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = common::cli::run(&refs);
+    assert_eq!(code, 0, "{err}");
+    let line = out
+        .lines()
+        .find(|l| l.contains("a fit with a payload on body 6 finds"))
+        .unwrap_or_else(|| panic!("no payload sentence in:\n{out}"));
+    println!("{line}");
+    let number = |after: &str| -> f64 {
+        let rest = &line[line.find(after).unwrap() + after.len()..];
+        let end = rest
+            .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+            .unwrap();
+        rest[..end].parse().unwrap()
+    };
+    let mass = number("finds ");
+    assert!((mass - 2.5).abs() <= 0.25, "{mass} kg");
+    let y = line
+        .split(", ")
+        .nth(2)
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap();
+    // Gravity sees the first moment m·c, which comes back within 5 % (measured 0.330 kg·m for
+    // 0.325) while mass and centre trade against each other.
+    let moment = mass * y;
+    assert!(
+        (moment - 0.325).abs() <= 0.05 * 0.325,
+        "first moment {moment} kg·m"
+    );
 }

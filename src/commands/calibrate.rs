@@ -12,8 +12,8 @@ use tauwatch::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 use tauwatch::workflow::{
-    calibrate, calibrate_startup, diagnose, residual_budget, with_torque_delay, CalibrationSetup,
-    JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+    calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_torque_delay,
+    CalibrationSetup, JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
 };
 
 use super::args::{InputArgs, RobotArgs};
@@ -223,6 +223,18 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     if args.identify_armature {
         setup = setup.identifying_armature();
     }
+    if before.payload_suspected() && !args.identify_payload {
+        // Say how heavy the suspected payload is, so that the sentence has its number.
+        if let Some(i) = fit_inertial(&setup.identifying_payload(), &refs, states)? {
+            match added_payload(&base, &i.model) {
+                Some((dm, c)) => say!(
+                    "  a fit with a payload on body 6 finds {dm:.2} kg, centre of mass ({:.3}, {:.3}, {:.3}) m in its frame (model residual RMS {:.3} -> {:.3} N·m); calibrate --identify-payload uses it",
+                    c[0], c[1], c[2], i.rms_before, i.rms_after
+                ),
+                None => say!("  a fit with a payload on body 6 finds none: the URDF's masses are more likely off"),
+            }
+        }
+    }
     let first = calibrate(&setup, &refs, CalibrationOptions::default())?;
     // The delay against the URDF's model: a model corrected on the late torque would absorb
     // the lag (as would friction fitted on it).
@@ -403,16 +415,15 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     }
     if args.identify_payload {
         if let Some(i) = &cal.inertial {
-            let (before, after) = (&base.joints[5], &cal.model.joints[5]);
-            let dm = after.mass - before.mass;
-            if dm > 0.5 {
-                let c = (after.com * after.mass - before.com * before.mass) / dm;
-                say!(
+            match added_payload(&base, &cal.model) {
+                Some((dm, c)) => say!(
                     "an unmodelled payload of {dm:.2} kg on body 6, centre of mass ({:.3}, {:.3}, {:.3}) m in its frame (model residual RMS {:.3} -> {:.3} N·m)",
                     c[0], c[1], c[2], i.rms_before, i.rms_after
-                );
-            } else {
-                say!("no payload found on body 6 (mass change {dm:.2} kg)");
+                ),
+                None => say!(
+                    "no payload found on body 6 (mass change {:.2} kg)",
+                    cal.model.joints[5].mass - base.joints[5].mass
+                ),
             }
         }
     }
@@ -606,4 +617,15 @@ fn detectable(
             1.0 / worst
         );
     }
+}
+
+/// The payload the corrected model's last body gained over the URDF's: its mass and its centre
+/// of mass in the last body's frame, if it gained more than 0.5 kg.
+fn added_payload(
+    base: &robots::SerialChain<f64, 6>,
+    corrected: &robots::SerialChain<f64, 6>,
+) -> Option<(f64, nalgebra::Vector3<f64>)> {
+    let (before, after) = (&base.joints[5], &corrected.joints[5]);
+    let dm = after.mass - before.mass;
+    (dm > 0.5).then(|| (dm, (after.com * after.mass - before.com * before.mass) / dm))
 }

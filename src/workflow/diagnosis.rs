@@ -89,14 +89,7 @@ impl<const N: usize> Diagnosis<N> {
                 ));
             }
         }
-        // Several proximal joints carrying more torque than the model, all the same way: a
-        // load the model lacks (a tool, a payload) more likely than several wrong constants.
-        let heavy: Vec<usize> = (0..N.min(3))
-            .filter(|&i| {
-                let j = &self.joints[i];
-                j.slope > 1.15 && j.correlation >= FOLLOWS
-            })
-            .collect();
+        let heavy = self.heavy_joints();
         if heavy.len() >= 2 {
             let slopes: Vec<String> = heavy
                 .iter()
@@ -109,6 +102,23 @@ impl<const N: usize> Diagnosis<N> {
             ));
         }
         out
+    }
+
+    /// The proximal joints (of the first three) whose torque follows more than 1.15 × the
+    /// model's: when two or more do, all the same way, a load the model lacks (a tool, a
+    /// payload) is more likely than several wrong constants.
+    fn heavy_joints(&self) -> Vec<usize> {
+        (0..N.min(3))
+            .filter(|&i| {
+                let j = &self.joints[i];
+                j.slope > 1.15 && j.correlation >= FOLLOWS
+            })
+            .collect()
+    }
+
+    /// Do the logs point to an unmodelled payload (see [`Self::torque_sentences`])?
+    pub fn payload_suspected(&self) -> bool {
+        self.heavy_joints().len() >= 2
     }
 
     /// The sentence of the torque channel's delay, if it has one.

@@ -66,3 +66,21 @@ pub fn tour(plant: &SerialChain<f64, 6>, duration: f64, rng: &mut Noise) -> Vec<
         .map(|w| collision_free(plant, (w[0], w[1]), duration, duration + 1.0, rng))
         .collect()
 }
+
+/// Writes `log` as the scenarios' CSV (`t,q1..q6,qd1..qd6,tau1..tau6`), every value in full
+/// precision.
+pub fn write_csv(path: &std::path::Path, log: &[Sample<6>]) {
+    let mut text =
+        String::from("t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6\n");
+    for s in log {
+        let cells: Vec<String> = std::iter::once(s.t)
+            .chain(s.q.iter().copied())
+            .chain(s.qd.iter().copied())
+            .chain(s.tau.iter().copied())
+            .map(|v| format!("{v:e}"))
+            .collect();
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text).unwrap();
+}
