@@ -5,9 +5,11 @@
 //! they outweigh it.
 //!
 //! A prior weight chosen from the data by its evidence (MacKay's marginal likelihood over
-//! widenings of 1, 2, 5 and 10) was tried: it widened the prior 10 × here, but also 10 × on the
-//! paper scenarios' single-motion calibrations, whose model errors are correlated in time, and
-//! there isolation fell from 4/4 to 1/4 with a collision missed. It is not used.
+//! widenings of 1, 2, 5 and 10) was tried: it widened the prior 10 × here, but it also widened
+//! it (by how much was not recorded) on the paper scenarios' single-motion calibrations, whose
+//! model errors are correlated in time. There the paper's four scenarios found 4 of their 5
+//! events (a collision missed) and named the right link in 1 of 4 (5 of 5 before). It is not
+//! used.
 
 mod common;
 
