@@ -6,11 +6,11 @@
 
 mod common;
 
-use common::free_motion::{collision_free, tour, TEST_MOVES};
+use common::free_motion::{episodes, tour, twice_as_fast};
 use common::pipeline::DT;
 use robots::builtin;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup};
+use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
 
 /// The simulated drives' rotor inertia at the joint, kg·m² (UR5-sized harmonic drives:
 /// 101² × 4e-5 and 1e-5 kg·m² rotors).
@@ -56,18 +56,9 @@ fn the_drives_rotor_inertia_is_identified_from_ordinary_motion() {
         assert_eq!(with.model.joints[j].armature, found[j]);
     }
     let mut counts = [0, 0];
-    for poses in TEST_MOVES {
-        let test = collision_free(&plant, poses, 1.25, 2.5, &mut rng);
+    for test in twice_as_fast(&plant, &mut rng) {
         for (k, cal) in [&with, &without].iter().enumerate() {
-            let mut m = plain
-                .with_model(cal.model)
-                .monitor(cal.calibration.supervisor_options())
-                .unwrap();
-            let episodes = replay(&mut m, &test).unwrap().episodes;
-            for e in &episodes {
-                println!("  {}: {e}", ["identified", "not identified"][k]);
-            }
-            counts[k] += episodes.len();
+            counts[k] += episodes(&plain, cal, &test).len();
         }
     }
     println!(

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::free_motion::{collision_free, tour, write_csv, TEST_MOVES};
+use common::free_motion::{collision_free, episodes, tour, twice_as_fast, write_csv};
 use common::pipeline::DT;
 use nalgebra::Vector3;
 use robots::builtin;
@@ -122,17 +122,9 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
         "inertia off by {inertia}"
     );
     // Twice as fast: 1.25 s for the same kind of moves, other poses.
-    for poses in TEST_MOVES {
-        let test = collision_free(&plant, poses, 1.25, 2.5, &mut rng);
-        let mut m = setup
-            .with_model(cal.model)
-            .monitor(cal.calibration.supervisor_options())
-            .unwrap();
-        let episodes = replay(&mut m, &test).unwrap().episodes;
-        for e in &episodes {
-            println!("  false alarm: {e}");
-        }
-        assert!(episodes.is_empty(), "no false alarm at twice the speed");
+    for test in twice_as_fast(&plant, &mut rng) {
+        let found = episodes(&setup, &cal, &test);
+        assert!(found.is_empty(), "no false alarm at twice the speed");
     }
 }
 

@@ -210,6 +210,12 @@ fn bad_detector_values_are_refused_naming_file_key_and_value() {
             &["coulomb[2]", "NaN"],
         ),
         (
+            "offset = 0.4",
+            "offset = nan",
+            "nan_offset",
+            &["[friction]", "offset[2]", "NaN"],
+        ),
+        (
             "viscous = 1.2",
             "viscous = -1.2",
             "neg_viscous",
@@ -399,6 +405,15 @@ fn unphysical_models_are_refused() {
             |d| {
                 if let Some(m) = d.model.as_mut() {
                     m.armature[2] = -0.1;
+                }
+            },
+            "armature",
+        ),
+        (
+            "nan_armature",
+            |d| {
+                if let Some(m) = d.model.as_mut() {
+                    m.armature[0] = f64::NAN;
                 }
             },
             "armature",

@@ -13,11 +13,11 @@
 
 mod common;
 
-use common::free_motion::{collision_free, tour, TEST_MOVES};
+use common::free_motion::{episodes, tour, twice_as_fast};
 use common::pipeline::DT;
 use robots::builtin;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup};
+use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
 
 /// The moving residual RMS falls from 7.3 N·m to at most 0.1 (measured 0.064; the torque noise
 /// through the LPOB is about 0.06), the moving N1 stays at most 1.1 N·m on every joint
@@ -57,18 +57,9 @@ fn a_urdf_far_from_the_arm_is_corrected_where_the_logs_see_it() {
         fit.rms_after
     );
     assert!(n1.iter().all(|v| v.is_finite() && *v <= 1.1), "{n1}");
-    let mut episodes = 0;
-    for poses in TEST_MOVES {
-        let test = collision_free(&plant, poses, 1.25, 2.5, &mut rng);
-        let mut m = setup
-            .with_model(cal.model)
-            .monitor(cal.calibration.supervisor_options())
-            .unwrap();
-        let e = replay(&mut m, &test).unwrap().episodes;
-        for x in &e {
-            println!("  false alarm: {x}");
-        }
-        episodes += e.len();
-    }
-    assert_eq!(episodes, 0, "no false alarm at twice the speed");
+    let count: usize = twice_as_fast(&plant, &mut rng)
+        .iter()
+        .map(|test| episodes(&setup, &cal, test).len())
+        .sum();
+    assert_eq!(count, 0, "no false alarm at twice the speed");
 }

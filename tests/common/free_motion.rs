@@ -2,11 +2,13 @@
 //! measurement noise (`SimSettings::default`): the calibration motions a user records.
 
 use nalgebra::SVector;
+use observer_core::Episode;
 use robots::builtin;
 use robots::simulation::PointToPoint;
 use robots::SerialChain;
 use tauwatch::log::Sample;
 use tauwatch::scenarios::{simulate, Noise, SimSettings};
+use tauwatch::workflow::{replay, Calibrated, CalibrationSetup};
 
 /// Eight poses whose seven moves between them sweep every joint (a calibration tour).
 pub const TOUR: [[f64; 6]; 8] = [
@@ -65,6 +67,33 @@ pub fn tour(plant: &SerialChain<f64, 6>, duration: f64, rng: &mut Noise) -> Vec<
     TOUR.windows(2)
         .map(|w| collision_free(plant, (w[0], w[1]), duration, duration + 1.0, rng))
         .collect()
+}
+
+/// The two test moves at twice the tour's speed (1.25 s each, 2.5 s logs), with no force: any
+/// episode on them is a false alarm.
+pub fn twice_as_fast(plant: &SerialChain<f64, 6>, rng: &mut Noise) -> Vec<Vec<Sample<6>>> {
+    TEST_MOVES
+        .iter()
+        .map(|poses| collision_free(plant, *poses, 1.25, 2.5, rng))
+        .collect()
+}
+
+/// The episodes of `log` replayed through the monitor of `setup` with a calibration's model
+/// and thresholds, each printed.
+pub fn episodes(
+    setup: &CalibrationSetup<6>,
+    cal: &Calibrated<6>,
+    log: &[Sample<6>],
+) -> Vec<Episode<f64, 6>> {
+    let mut m = setup
+        .with_model(cal.model)
+        .monitor(cal.calibration.supervisor_options())
+        .unwrap();
+    let e = replay(&mut m, log).unwrap().episodes;
+    for x in &e {
+        println!("  episode: {x}");
+    }
+    e
 }
 
 /// Writes `log` as the scenarios' CSV (`t,q1..q6,qd1..qd6,tau1..tau6`), every value in full

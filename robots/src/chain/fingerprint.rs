@@ -7,10 +7,10 @@ use super::{JointKind, SerialChain};
 
 impl<T: Scalar, const N: usize> SerialChain<T, N> {
     /// FNV-1a (64 bit) over every kinematic and inertial parameter (the armature where it is
-    /// not zero) and gravity, each written
-    /// with 9 significant digits: the same arm gives the same value whether it was embedded
-    /// at compile time or read from its URDF (an ulp apart), while a UR10 and a UR5, or a URDF
-    /// with one mass changed in its 9th digit, differ. Written as 16 hex digits.
+    /// not zero) and gravity, each written with 9 significant digits: the same arm gives the
+    /// same value whether it was embedded at compile time or read from its URDF (an ulp apart),
+    /// while a UR10 and a UR5, or a URDF with one mass changed in its 9th digit, differ.
+    /// Written as 16 hex digits.
     pub fn fingerprint(&self) -> String {
         let mut text = String::new();
         let value = |text: &mut String, v: T| {
@@ -71,5 +71,16 @@ mod tests {
         heavier.joints[3].mass += 1e-3;
         assert_ne!(heavier.fingerprint(), builtin::UR5.fingerprint());
         assert_eq!(builtin::UR5.fingerprint().len(), 16);
+    }
+
+    /// A zero armature leaves the fingerprint as it was before the field existed (the value
+    /// the code of bb8978e gives the built-in UR5), so recorded identities still match; a
+    /// non-zero one makes another arm.
+    #[test]
+    fn armature_changes_the_fingerprint_only_where_it_is_not_zero() {
+        assert_eq!(builtin::UR5.fingerprint(), "71943b3784806ca3");
+        let mut geared = builtin::UR5;
+        geared.joints[1].armature = 0.4;
+        assert_ne!(geared.fingerprint(), builtin::UR5.fingerprint());
     }
 }

@@ -149,8 +149,8 @@ fn unit(k: usize) -> (f64, Vector3<f64>, Matrix3<f64>) {
 /// Column k of a body's fit as a direction of the basis θ_b = (m, h, I_o): each parameter on
 /// its own. A point mass as the first-moment column would tie a shift of the centre of mass to
 /// a change of mass and to an inertia of 1 kg·m² per kg·m, which the inertia's prior then
-/// fights: a 2.5 kg tool 0.13 m out was fitted as 3.3 kg with 0.32 kg·m² about its centre
-/// (true 0.03), and raised false contacts at fast motions.
+/// fights: the 2.54 kg tool of the reallike `payload_fast` session was fitted as 3.08 kg with
+/// 0.32 kg·m² about its centre (true 0.03), and raised false contacts at fast motions.
 fn direction(k: usize) -> Basis {
     let mut d = Basis {
         m: 0.0,
@@ -451,8 +451,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
 
     /// Also looks for an unmodelled payload: the last body's mass, first moment and inertia get
     /// a prior of `mass` kg, `mass` × [`PAYLOAD_REACH`] and `mass` × `PAYLOAD_REACH`² instead
-    /// of 10 % of the URDF's, so a tool of a few kg is corrected where the logs see it ([`InertialCorrection::delta_mass`] of the last body
-    /// is its estimate).
+    /// of 10 % of the URDF's, so a tool of a few kg is corrected where the logs see it
+    /// ([`InertialCorrection::delta_mass`] of the last body is its estimate).
     pub fn with_payload(mut self, mass: f64) -> Self {
         self.payload = Some(mass).filter(|m| m.is_finite() && *m > 0.0);
         self.scales = self.inertial_scales();
