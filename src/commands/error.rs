@@ -21,6 +21,7 @@ macro_rules! from_error {
 }
 from_error!(
     tauwatch::log::LogError,
+    tauwatch::detector::DetectorError,
     tauwatch::settings::SettingsError,
     tauwatch::workflow::WorkflowError,
     tauwatch::report::ReportError,

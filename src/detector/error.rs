@@ -1,0 +1,79 @@
+//! Why a detector could not be resolved or run: one line, naming the file and the setting.
+
+use std::path::PathBuf;
+
+/// Why a detector could not be resolved from its settings, or a log or arrays replayed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DetectorError {
+    /// The settings file is unreadable or invalid.
+    #[error(transparent)]
+    Settings(#[from] crate::settings::SettingsError),
+    /// The settings name no arm.
+    #[error("{file}: config has no robot")]
+    NoRobot {
+        /// The settings file.
+        file: PathBuf,
+    },
+    /// The URDF cannot be read or is not a 6-joint serial arm.
+    #[error("{file}: {source}")]
+    Urdf {
+        /// The URDF file.
+        file: PathBuf,
+        /// Why.
+        source: robots::UrdfError,
+    },
+    /// The settings were calibrated on another arm than this run's.
+    #[error("{file}: calibrated on the arm `{recorded}` (parameters {recorded_fingerprint}), but this run's arm is `{this}` (parameters {this_fingerprint}): calibrate this arm, or run without --robot/--urdf")]
+    ArmMismatch {
+        /// The settings file.
+        file: PathBuf,
+        /// The calibrated arm's name.
+        recorded: String,
+        /// Its parameters' fingerprint.
+        recorded_fingerprint: String,
+        /// This run's arm.
+        this: String,
+        /// Its fingerprint.
+        this_fingerprint: String,
+    },
+    /// A payload is not physical.
+    #[error("--payload: {0}")]
+    Payload(observer_core::ConfigError),
+    /// The log layout is inconsistent.
+    #[error("input: {0}")]
+    Input(String),
+    /// A filter frequency does not fit the sample period.
+    #[error("{key}: {message}")]
+    Filter {
+        /// `filters.lpob_hz` or `filters.bpob`.
+        key: &'static str,
+        /// Why.
+        message: String,
+    },
+    /// A monitor setting was refused.
+    #[error(transparent)]
+    Config(#[from] observer_core::ConfigError),
+    /// A log could not be read.
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
+    /// A log has no samples.
+    #[error("{file}: no samples")]
+    NoSamples {
+        /// The log.
+        file: PathBuf,
+    },
+    /// A log's period is not the calibration's.
+    #[error("{file}: sample period {dt} s, but the detector was calibrated at {calibrated} s")]
+    Period {
+        /// The log (or `arrays` for arrays).
+        file: PathBuf,
+        /// Its period, s.
+        dt: f64,
+        /// The calibration's, s.
+        calibrated: f64,
+    },
+    /// Arrays handed to a replay are not samples of one log.
+    #[error("{0}")]
+    Arrays(String),
+}

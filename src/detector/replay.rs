@@ -1,0 +1,172 @@
+//! A detector over one log file or one log's arrays: episodes, the reader's repairs and the
+//! rejected samples, in one pass.
+
+use std::path::{Path, PathBuf};
+
+use observer_core::{Episode, MonitorOutput};
+
+use super::{Detector, DetectorError};
+use crate::log::{LogFaults, LogReader, Sample};
+use crate::report::Rejected;
+use crate::workflow::stream_log;
+
+/// What one log gave.
+#[derive(Clone, Debug, Default)]
+pub struct LogReplay {
+    /// Samples replayed.
+    pub samples: usize,
+    /// The sample period, s.
+    pub dt: f64,
+    /// Every episode in time order (one still open at the end is closed there).
+    pub episodes: Vec<Episode<f64, 6>>,
+    /// What the reader repaired in the log (none for arrays).
+    pub repairs: LogFaults,
+    /// The input samples the monitor rejected.
+    pub rejected: Rejected,
+}
+
+impl LogReplay {
+    fn push(&mut self, o: &MonitorOutput<f64, 6>) {
+        self.samples += 1;
+        if let Some(f) = o.fault {
+            self.rejected.push(o.t, f);
+        }
+        if let Some(e) = o.closed {
+            self.episodes.push(e);
+        }
+    }
+}
+
+impl Detector {
+    /// The sample period of a log whose first two sample times are `t0` and `t1` (`None`:
+    /// one sample), checked against the calibration's.
+    fn period(&self, file: &Path, t0: f64, t1: Option<f64>) -> Result<f64, DetectorError> {
+        let dt = match (t1, self.dt) {
+            (Some(t1), _) => t1 - t0,
+            (None, Some(d)) => d,
+            (None, None) => 1e-3,
+        };
+        if let Some(calibrated) = self.dt {
+            if !((dt - calibrated).abs() <= 0.01 * calibrated) {
+                return Err(DetectorError::Period {
+                    file: file.into(),
+                    dt,
+                    calibrated,
+                });
+            }
+        }
+        Ok(dt)
+    }
+
+    /// Replays the log at `path` (read with this detector's layout, repaired as
+    /// [`crate::log`] says) and hands every sample with its output to `sink`; with
+    /// `read_ahead` the log is parsed on a thread of its own. Stops at the first error of
+    /// the log or the sink.
+    ///
+    /// # Errors
+    /// [`DetectorError`] for an unreadable log or one at another period than calibrated, or
+    /// the sink's error.
+    pub fn replay_file<E: From<DetectorError>>(
+        &self,
+        path: &Path,
+        read_ahead: bool,
+        mut sink: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>) -> Result<(), E>,
+    ) -> Result<LogReplay, E> {
+        let log = |e: crate::log::LogError| E::from(DetectorError::Log(e));
+        let mut reader = LogReader::<6>::open(path, &self.map).map_err(log)?;
+        // The first sample alone does not give the period: read two, then build the monitor.
+        let first = reader
+            .next()
+            .ok_or_else(|| DetectorError::NoSamples { file: path.into() })?
+            .map_err(log)?;
+        let second = reader.next().transpose().map_err(log)?;
+        let dt = self.period(path, first.t, second.as_ref().map(|s| s.t))?;
+        let mut monitor = self
+            .monitor(dt)?
+            .with_start_time(first.t)
+            .map_err(DetectorError::from)?;
+        let mut out = LogReplay {
+            dt,
+            ..LogReplay::default()
+        };
+        let head: Vec<_> = std::iter::once(first).chain(second).collect();
+        let repairs = stream_log(&mut monitor, &head, reader, read_ahead, |s, o| {
+            out.push(o);
+            sink(s, o).map_err(Wrapped::Sink)
+        })
+        .map_err(|e| match e {
+            Wrapped::Sink(e) => e,
+            Wrapped::Log(e) => log(e),
+        })?;
+        out.repairs = repairs;
+        out.episodes.extend(monitor.finish());
+        Ok(out)
+    }
+
+    /// Replays samples already in memory (one log's, in SI units, in time order on one
+    /// grid: a step that is not a whole number of periods is an error; a step of several
+    /// periods is a gap, after which the observers restart) and hands every sample with its
+    /// output to `sink`.
+    ///
+    /// # Errors
+    /// [`DetectorError::Arrays`] for times that are not finite, not increasing or off the
+    /// grid; [`DetectorError::Period`] at another period than calibrated.
+    pub fn replay_samples(
+        &self,
+        samples: &[Sample<6>],
+        mut sink: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>),
+    ) -> Result<LogReplay, DetectorError> {
+        let arrays = PathBuf::from("arrays");
+        let Some(first) = samples.first() else {
+            return Err(DetectorError::NoSamples { file: arrays });
+        };
+        let dt = self.period(&arrays, first.t, samples.get(1).map(|s| s.t))?;
+        check_grid(samples, dt, self.map.dt_tolerance)?;
+        let mut monitor = self.monitor(dt)?.with_start_time(first.t)?;
+        let mut out = LogReplay {
+            dt,
+            ..LogReplay::default()
+        };
+        monitor.step_block(samples, |s, o| {
+            out.push(o);
+            sink(s, o);
+        });
+        out.episodes.extend(monitor.finish());
+        Ok(out)
+    }
+}
+
+/// The sink's error or the log's, through [`stream_log`].
+enum Wrapped<E> {
+    Sink(E),
+    Log(crate::log::LogError),
+}
+
+impl<E> From<crate::log::LogError> for Wrapped<E> {
+    fn from(e: crate::log::LogError) -> Self {
+        Wrapped::Log(e)
+    }
+}
+
+/// Every time finite and increasing, each step a whole number of periods `dt` within
+/// `tolerance` (relative): what a log reader guarantees of a file's samples.
+fn check_grid(samples: &[Sample<6>], dt: f64, tolerance: f64) -> Result<(), DetectorError> {
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(DetectorError::Arrays(format!(
+            "t[1] - t[0] = {dt} s: the sample period must be positive and finite"
+        )));
+    }
+    for (k, w) in samples.windows(2).enumerate() {
+        let step = w[1].t - w[0].t;
+        let periods = (step / dt).round();
+        if !(step > 0.0 && periods >= 1.0 && (step - periods * dt).abs() <= tolerance * dt) {
+            return Err(DetectorError::Arrays(format!(
+                "t[{}] = {} s after t[{k}] = {} s: expected a time after it by a whole number of periods of {dt} s",
+                k + 1,
+                w[1].t,
+                w[0].t
+            )));
+        }
+    }
+    Ok(())
+}
