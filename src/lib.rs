@@ -7,6 +7,7 @@ pub use filters;
 pub use observer_core;
 pub use robots;
 
+pub mod cli;
 pub mod detector;
 pub mod log;
 pub mod plot;

@@ -4,14 +4,14 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::{CliError, CliResult};
-use tauwatch::report::output::temporary_in;
+use crate::report::output::temporary_in;
 
 /// Draws `dir/name.png` under a temporary name and renames it, so a failed or interrupted plot
 /// never leaves a half-written PNG (the temporary file is removed on failure).
 pub fn write_png_atomic(
     dir: &Path,
     name: &str,
-    draw: impl FnOnce(&Path) -> Result<(), tauwatch::plot::PlotError>,
+    draw: impl FnOnce(&Path) -> Result<(), crate::plot::PlotError>,
 ) -> CliResult<()> {
     let png = dir.join(format!("{name}.png"));
     check_output(&png, [])?;
@@ -38,7 +38,7 @@ pub fn check_output<'a>(
     path: &Path,
     inputs: impl IntoIterator<Item = (&'a str, &'a Path)>,
 ) -> CliResult<()> {
-    tauwatch::report::output::check_output(path, inputs).map_err(|e| CliError(e.to_string()))
+    crate::report::output::check_output(path, inputs).map_err(|e| CliError(e.to_string()))
 }
 
 /// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an

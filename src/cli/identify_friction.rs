@@ -4,13 +4,13 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use crate::log::LogReader;
+use crate::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 use clap::Args as ClapArgs;
 use robots::friction_id::{
     fit_coulomb_viscous, fit_stribeck, friction_levels, prefer_stribeck, FrictionLevel,
     SweepOptions,
 };
-use tauwatch::log::LogReader;
-use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};

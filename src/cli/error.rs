@@ -20,11 +20,11 @@ macro_rules! from_error {
     )*};
 }
 from_error!(
-    tauwatch::log::LogError,
-    tauwatch::detector::DetectorError,
-    tauwatch::settings::SettingsError,
-    tauwatch::workflow::WorkflowError,
-    tauwatch::report::ReportError,
+    crate::log::LogError,
+    crate::detector::DetectorError,
+    crate::settings::SettingsError,
+    crate::workflow::WorkflowError,
+    crate::report::ReportError,
     filters::paper::ObserverError,
     observer_core::ConfigError,
     robots::friction_id::SweepError

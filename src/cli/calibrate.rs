@@ -3,18 +3,18 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::log::{check_labels, read_labels, Label, Sample};
+use crate::settings::{
+    CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
+};
+use crate::workflow::{
+    calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_torque_delay,
+    CalibrationSetup, JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+};
 use clap::Args as ClapArgs;
 use observer_core::CalibrationOptions;
 use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
-use tauwatch::log::{check_labels, read_labels, Label, Sample};
-use tauwatch::settings::{
-    CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
-};
-use tauwatch::workflow::{
-    calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_torque_delay,
-    CalibrationSetup, JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
-};
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
@@ -85,11 +85,11 @@ pub const MAX_CALIBRATION_SAMPLES: usize = 4_000_000;
 /// [`MAX_CALIBRATION_SAMPLES`], and a log that would go past it is an error, read no further.
 fn read_all(
     path: &Path,
-    map: &tauwatch::log::ColumnMap<6>,
+    map: &crate::log::ColumnMap<6>,
     budget: &mut usize,
     limit: usize,
-) -> CliResult<(Vec<Sample<6>>, tauwatch::log::LogFaults)> {
-    let mut reader = tauwatch::log::LogReader::<6>::open(path, map)?;
+) -> CliResult<(Vec<Sample<6>>, crate::log::LogFaults)> {
+    let mut reader = crate::log::LogReader::<6>::open(path, map)?;
     let mut log = Vec::new();
     for s in reader.by_ref() {
         if log.len() == *budget {
@@ -302,7 +302,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                         "its largest LPOB is {:.2} × the collision-free peak (joint {}), not the {} × a push reaches",
                         p.ratio,
                         p.joint,
-                        tauwatch::workflow::PUSH_EVIDENCE
+                        crate::workflow::PUSH_EVIDENCE
                     )
                 };
                 return Err(CliError(format!(
