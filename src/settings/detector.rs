@@ -103,7 +103,23 @@ impl DetectorFile {
     /// # Errors
     /// [`SettingsError`] naming the file, the key and the value.
     pub fn read(path: &Path) -> Result<Self, SettingsError> {
-        let mut d: Self = read_toml(path)?;
+        Self::resolved(read_toml(path)?, path)
+    }
+
+    /// As [`DetectorFile::read`], from the file's text; `path` names it in errors, and a
+    /// relative URDF path is taken relative to its folder.
+    ///
+    /// # Errors
+    /// [`SettingsError`] naming `path`, the key and the value.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SettingsError> {
+        let d = toml::from_str(text).map_err(|e| SettingsError::Parse {
+            file: path.to_path_buf(),
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        Self::resolved(d, path)
+    }
+
+    fn resolved(mut d: Self, path: &Path) -> Result<Self, SettingsError> {
         if let Some(u) = &d.robot.urdf {
             if u.is_relative() {
                 let base = path.parent().unwrap_or(Path::new("."));

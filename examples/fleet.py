@@ -1,0 +1,157 @@
+"""A fleet of logs through one detector on Dask distributed: one table of episodes.
+
+    python examples/fleet.py --config detector.toml LOGS_OR_FOLDERS... -o episodes.parquet
+    python examples/fleet.py --config detector.toml logs/ --scheduler tcp://host:8786 -o ep.csv
+
+Without --scheduler a local cluster of --workers processes (one thread each) is started on
+this machine. With --scheduler the same script runs on a real cluster: the detector is
+pickled once (its TOML and URDF text, a few kB) and broadcast to every worker, each task
+replays one log file on the worker with `tauwatch.observe_file` (the log is read there, so
+every worker must see the paths: a shared file system or object store mount), and only the
+episodes come back. Nothing here schedules work; Dask does.
+
+Why Dask and not Ray: the work is a flat map of independent file replays with a small
+result each, which Dask's futures API does with `pip install "dask[distributed]"` alone,
+and a Dask cluster is what Python data teams already run next to their dataframes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+from typing import Dict, Iterable, List, Sequence
+
+import tauwatch
+
+LOG_SUFFIXES = (".csv", ".csv.gz", ".txt", ".txt.gz")
+
+#: The table's columns, in order. Per-joint vectors are one column per joint (1..6), so the
+#: same table is a Parquet file or a CSV.
+COLUMNS = (
+    ["path", "log", "kind", "t_start", "t_detect", "t_end", "link"]
+    + [f"direction_{j}" for j in range(1, 7)]
+    + [f"peak_lpob_{j}" for j in range(1, 7)]
+    + [f"peak_bpob_{j}" for j in range(1, 7)]
+    + ["actions", "log_samples", "log_rejected"]
+)
+
+
+def log_paths(items: Iterable[str]) -> List[str]:
+    """The logs named, a folder standing for the logs in it (sorted, not recursive)."""
+    out: List[str] = []
+    for item in items:
+        p = pathlib.Path(item)
+        if p.is_dir():
+            out += sorted(str(c) for c in p.iterdir() if c.name.endswith(LOG_SUFFIXES))
+        else:
+            out.append(str(p))
+    return out
+
+
+def episode_rows(path: str, detector: tauwatch.Detector) -> List[Dict]:
+    """One log's episodes as table rows (what a worker runs)."""
+    res = tauwatch.observe_file(path, detector, traces=False)
+    rejected = res.faults["rejected"]
+    n_rejected = rejected["count"] if rejected else 0
+    rows = []
+    for e in res.to_dicts():
+        row = {
+            "path": path,
+            "log": e["log"],
+            "kind": e["kind"],
+            "t_start": e["t_start"],
+            "t_detect": e["t_detect"],
+            "t_end": e.get("t_end"),
+            "link": e.get("link"),
+            "actions": json.dumps(e.get("actions", [])),
+            "log_samples": res.samples,
+            "log_rejected": n_rejected,
+        }
+        for j in range(6):
+            row[f"direction_{j + 1}"] = e["direction"][j]
+            row[f"peak_lpob_{j + 1}"] = e["peak_lpob"][j]
+            row[f"peak_bpob_{j + 1}"] = e["peak_bpob"][j]
+        rows.append(row)
+    return rows
+
+
+def run_fleet(paths: Sequence[str], detector: tauwatch.Detector, client) -> List[Dict]:
+    """Every log's episode rows, replayed on the cluster behind `client`, in the order of
+    `paths` (episodes in time order within a log)."""
+    shipped = client.scatter(detector, broadcast=True)
+    futures = client.map(episode_rows, list(paths), detector=shipped, pure=False)
+    rows: List[Dict] = []
+    for part in client.gather(futures):
+        rows += part
+    return rows
+
+
+def write_table(rows: List[Dict], out: str) -> None:
+    """Parquet (pyarrow) for `.parquet`, else CSV; written to a temporary file in the
+    target folder and renamed into place, so a failed run leaves no half-written table."""
+    import pyarrow as pa
+
+    table = pa.Table.from_pylist(rows, schema=None) if rows else pa.table({c: [] for c in COLUMNS})
+    table = table.select(COLUMNS) if rows else table
+    target = pathlib.Path(out)
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.partial")
+    try:
+        if target.suffix == ".parquet":
+            import pyarrow.parquet as pq
+
+            pq.write_table(table, tmp)
+        else:
+            import pyarrow.csv as pcsv
+
+            pcsv.write_csv(table, tmp)
+        os.replace(tmp, target)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", required=True, help="detector.toml from tauwatch calibrate")
+    ap.add_argument("--scheduler", help="a running Dask scheduler's address (tcp://host:8786)")
+    ap.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    ap.add_argument("-o", "--output", required=True, help="episodes table: .parquet or .csv")
+    ap.add_argument("logs", nargs="+", help="log files or folders of logs")
+    args = ap.parse_args(argv)
+
+    from dask.distributed import Client, LocalCluster
+
+    try:
+        detector = tauwatch.Detector.from_toml(args.config)
+    except tauwatch.TauwatchError as e:
+        print(f"fleet: {e}", file=sys.stderr)
+        return 2
+    paths = log_paths(args.logs)
+    if not paths:
+        print("fleet: no logs found", file=sys.stderr)
+        return 2
+    if args.scheduler:
+        client = Client(args.scheduler)
+        cluster = None
+    else:
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True)
+        client = Client(cluster)
+    try:
+        rows = run_fleet(paths, detector, client)
+    except tauwatch.TauwatchError as e:
+        print(f"fleet: {e}", file=sys.stderr)
+        return 2
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    write_table(rows, args.output)
+    print(f"fleet: {len(paths)} log(s), {len(rows)} episode(s) -> {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""Type stubs of the compiled half of `tauwatch` (the Rust extension)."""
+
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import Episode
+
+_Path = Union[str, "os.PathLike[str]"]
+_Vec = Union[Sequence[float], npt.ArrayLike]
+
+class TauwatchError(ValueError):
+    """A bad input, setting or log: the command line's one-line message."""
+
+class StepOutput:
+    """What `Detector.step` gives for one sample."""
+
+    t: float
+    """The sample's time on the monitor's clock (0 at the first step), s."""
+    lpob: List[float]
+    """LPOB residual (Eq. 31), N·m, one per joint."""
+    bpob: List[float]
+    """BPOB residual, N·m."""
+    band: List[float]
+    """The impact band (BPOB through one more high-pass), N·m."""
+    n1: List[float]
+    """N1, the LPOB thresholds in force, N·m."""
+    event: Optional[Dict[str, Any]]
+    """The event decided at this sample, or None."""
+    closed: Optional[Dict[str, Any]]
+    """The episode that closed at this sample (an events entry), or None."""
+    fault: Optional[Dict[str, Any]]
+    """Why this input sample was rejected (t, signal, joint, value, bridged), or None."""
+
+class Replay:
+    """The result of `Detector.observe` and `observe_file`."""
+
+    name: Optional[str]
+    """The log's name (file name without extensions); None for unnamed arrays."""
+    samples: int
+    """Samples replayed."""
+    dt: float
+    """The sample period, s."""
+    @property
+    def episodes(self) -> List[Episode]:
+        """The episodes in time order."""
+    @property
+    def faults(self) -> Dict[str, Optional[Dict[str, Any]]]:
+        """{"rejected": ..., "repairs": ...} as in `observe --json` (None where nothing was)."""
+    @property
+    def t(self) -> Optional[npt.NDArray[np.float64]]:
+        """Sample times, s, (n,); None with traces=False."""
+    @property
+    def lpob(self) -> Optional[npt.NDArray[np.float64]]:
+        """LPOB residual, N·m, (n, 6)."""
+    @property
+    def bpob(self) -> Optional[npt.NDArray[np.float64]]:
+        """BPOB residual, N·m, (n, 6)."""
+    @property
+    def band(self) -> Optional[npt.NDArray[np.float64]]:
+        """The impact band, N·m, (n, 6)."""
+    @property
+    def n1(self) -> Optional[npt.NDArray[np.float64]]:
+        """N1 in force at each sample, N·m, (n, 6)."""
+    def to_dicts(self) -> List[Dict[str, Any]]:
+        """The episodes as the `events` of `tauwatch observe --json`, field for field."""
+    def to_json(self) -> str:
+        """`tauwatch observe --json`'s document for this log."""
+    def __len__(self) -> int: ...
+
+class Detector:
+    """A calibrated detector (`detector.toml`). Pickles through its TOML and URDF text."""
+
+    @staticmethod
+    def from_toml(path: _Path) -> "Detector":
+        """Reads and validates `detector.toml`."""
+    @staticmethod
+    def from_toml_str(text: str, urdf: Optional[str] = None) -> "Detector":
+        """A detector from a `detector.toml` text (and its URDF's text, if it names one)."""
+    def to_toml(self) -> str:
+        """The settings as `detector.toml` text."""
+    @property
+    def dt(self) -> Optional[float]:
+        """The calibration's sample period, s."""
+    def observe(
+        self,
+        t: _Vec,
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike,
+        tau: npt.ArrayLike,
+        *,
+        traces: bool = True,
+        name: Optional[str] = None,
+    ) -> Replay:
+        """Replays one log's arrays (t (n,) s; q, qd, tau (n, 6) rad, rad/s, N·m), GIL released."""
+    def step(self, q: _Vec, qd: _Vec, tau: _Vec) -> StepOutput:
+        """One live sample through the detector's monitor."""
+    def reset(self) -> None:
+        """Restarts the live monitor at the next `step`."""
+    def __reduce__(self) -> Tuple[Any, Tuple[str, Optional[str]]]: ...
+
+def observe_file(path: _Path, detector: Detector, traces: bool = True) -> Replay:
+    """Replays a log file of any format the command line reads, GIL released."""
+
+def run_cli(args: List[str]) -> None:
+    """Runs the command line with `args` (without the program's name)."""

@@ -1,0 +1,68 @@
+//! `tauwatch._tauwatch`, the compiled half of the Python package `tauwatch`: a [`Detector`]
+//! that reads and writes `detector.toml`, replays numpy arrays or any log the command line
+//! reads (without the GIL), steps one sample at a time for live use, and pickles through its
+//! TOML; `calibrate` runs the command line's own calibration. The pure-Python half
+//! (`pysrc/tauwatch/__init__.py`) adds the episode dataclasses and the keyword API.
+
+mod arrays;
+mod detector;
+mod replay;
+mod step;
+
+use std::path::PathBuf;
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+pub use detector::Detector;
+pub use replay::Replay;
+pub use step::StepOutput;
+
+create_exception!(
+    tauwatch,
+    TauwatchError,
+    PyValueError,
+    "A bad input, setting or log: the command line's one-line message."
+);
+
+/// The error as Python sees it: [`TauwatchError`] with the command line's message.
+pub(crate) fn error(e: impl std::fmt::Display) -> PyErr {
+    TauwatchError::new_err(e.to_string())
+}
+
+/// Replays a log file of any format the command line reads, with the detector's `[input]`
+/// layout, releasing the GIL while it runs.
+#[pyfunction]
+#[pyo3(signature = (path, detector, traces = true))]
+fn observe_file(
+    py: Python<'_>,
+    path: PathBuf,
+    detector: &Detector,
+    traces: bool,
+) -> PyResult<Replay> {
+    detector.observe_path(py, &path, traces)
+}
+
+/// Runs the command line with `args` (without the program's name) and returns its standard
+/// output's fate to the caller: `None`, or a [`TauwatchError`] with the one-line message.
+/// The GIL is released while it runs.
+#[pyfunction]
+fn run_cli(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
+    let argv: Vec<String> = std::iter::once("tauwatch".to_string())
+        .chain(args)
+        .collect();
+    py.detach(|| tauwatch::cli::run(argv)).map_err(error)
+}
+
+/// The module.
+#[pymodule]
+fn _tauwatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Detector>()?;
+    m.add_class::<Replay>()?;
+    m.add_class::<StepOutput>()?;
+    m.add("TauwatchError", m.py().get_type::<TauwatchError>())?;
+    m.add_function(wrap_pyfunction!(observe_file, m)?)?;
+    m.add_function(wrap_pyfunction!(run_cli, m)?)?;
+    Ok(())
+}

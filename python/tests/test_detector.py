@@ -1,0 +1,184 @@
+"""The Python API against the command line on the public sessions: the events must equal
+`tauwatch observe --json`'s field for field (exact equality: the same code on the same f64
+samples), through a file, through numpy arrays and through live steps."""
+
+import gzip
+import json
+import pickle
+import subprocess
+
+import numpy as np
+import pytest
+
+import tauwatch
+from conftest import SESSIONS, SESSION_NAMES, session_logs
+
+
+def program_events(program, config, log):
+    out = subprocess.run(
+        [str(program), "observe", "--config", str(config), str(log), "--json"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return json.loads(out.stdout)["events"]
+
+
+def load_csv(path):
+    """t (n,), q, qd, tau (n, 6) of a session log, parsed by numpy."""
+    with gzip.open(path, "rt") as f:
+        header = f.readline().strip().split(",")
+        data = np.loadtxt(f, delimiter=",")
+    assert header[0] == "t" and len(header) == 19
+    return data[:, 0], data[:, 1:7], data[:, 7:13], data[:, 13:19]
+
+
+@pytest.mark.parametrize("session", SESSION_NAMES)
+def test_observe_file_equals_the_program(session, detectors, program):
+    det = tauwatch.Detector.from_toml(detectors[session])
+    found = 0
+    for log in session_logs(session):
+        expected = program_events(program, detectors[session], log)
+        got = tauwatch.observe_file(log, det)
+        assert got.to_dicts() == expected, log.name
+        found += len(expected)
+        # The dataclasses carry the same values.
+        eps = got.episodes
+        assert [e.kind for e in eps] == [d["kind"] for d in expected]
+        assert [e.link for e in eps] == [d.get("link") for d in expected]
+        assert all(e.log == log.name.split(".")[0] for e in eps)
+    # Each public session's test logs hold 4 labelled events (tests/sessions.rs scores them).
+    assert found >= 4, f"{session}: {found} events"
+
+
+@pytest.mark.parametrize("session", SESSION_NAMES)
+def test_observe_arrays_equals_the_program(session, detectors, program):
+    det = tauwatch.Detector.from_toml(detectors[session])
+    for log in session_logs(session):
+        name = log.name.split(".")[0]
+        expected = program_events(program, detectors[session], log)
+        t, q, qd, tau = load_csv(log)
+        res = det.observe(t, q, qd, tau, name=name)
+        assert res.to_dicts() == expected, log.name
+        n = len(t)
+        for a in (res.lpob, res.bpob, res.band, res.n1):
+            assert a.shape == (n, 6) and a.dtype == np.float64
+            assert np.isfinite(a).all()
+        assert res.t.shape == (n,) and len(res) == n
+        assert res.faults == {"rejected": None, "repairs": None}
+
+
+def test_steps_give_the_replays_episodes(detectors):
+    """Live stepping is the replay one sample at a time: the closed episodes are the same
+    (the replay also closes one still open at the end of the log; this log ends quiet)."""
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    log = session_logs("clean")[1]
+    t, q, qd, tau = load_csv(log)
+    replay = det.observe(t, q, qd, tau)
+    expected = replay.to_dicts()
+    assert expected, "test_01 of the clean session has a contact"
+    closed = []
+    lpob = np.empty((len(t), 6))
+    for k in range(len(t)):
+        o = det.step(q[k], qd[k], tau[k])
+        lpob[k] = o.lpob
+        if o.closed is not None:
+            closed.append(o.closed)
+    # The replay's clock starts at t[0]; the live monitor's at 0.
+    t0 = t[0]
+    for d in closed:
+        for key in ("t_start", "t_detect", "t_end"):
+            d[key] += t0
+        for a in d.get("actions", []):
+            a["t"] += t0
+    assert len(closed) == len(expected)
+    for c, e in zip(closed, expected):
+        assert c["kind"] == e["kind"] and c["link"] == e["link"]
+        assert c["direction"] == e["direction"]
+        assert c["peak_lpob"] == e["peak_lpob"]
+        assert abs(c["t_detect"] - e["t_detect"]) < 1e-9
+    # Bit for bit the same residuals (step_block is step, batched).
+    assert np.array_equal(lpob, replay.lpob)
+
+
+def test_a_detector_pickles_through_its_toml(detectors):
+    det = tauwatch.Detector.from_toml(detectors["noise_mismatch"])
+    back = pickle.loads(pickle.dumps(det))
+    assert back.to_toml() == det.to_toml()
+    log = session_logs("noise_mismatch")[2]
+    assert tauwatch.observe_file(log, back).to_dicts() == tauwatch.observe_file(log, det).to_dicts()
+
+
+def test_a_detector_round_trips_through_to_toml(detectors, tmp_path):
+    det = tauwatch.Detector.from_toml(detectors["friction"])
+    p = tmp_path / "again.toml"
+    p.write_text(det.to_toml())
+    assert tauwatch.Detector.from_toml(p).to_toml() == det.to_toml()
+
+
+def one_line_error(program, args):
+    out = subprocess.run([str(program), *args], capture_output=True, text=True)
+    assert out.returncode == 2
+    line = out.stderr.strip()
+    assert line.startswith("tauwatch: ") and "\n" not in line
+    return line[len("tauwatch: "):]
+
+
+def test_errors_are_the_programs_one_line_messages(detectors, program, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(detectors["clean"].read_text().replace("dt = ", "dt = -", 1))
+    expected = one_line_error(program, ["observe", "--config", str(bad), str(session_logs("clean")[0])])
+    with pytest.raises(tauwatch.TauwatchError) as e:
+        tauwatch.Detector.from_toml(bad)
+    assert str(e.value) == expected
+    assert isinstance(e.value, ValueError)
+
+    missing = tmp_path / "missing.csv"
+    expected = one_line_error(program, ["observe", "--config", str(detectors["clean"]), str(missing)])
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    with pytest.raises(tauwatch.TauwatchError) as e:
+        tauwatch.observe_file(missing, det)
+    assert str(e.value) == expected
+
+    s = SESSIONS / "clean"
+    args = ["calibrate", "--robot", "ur5", "--free", str(s / "calib_free.csv.gz"),
+            "--push", str(s / "calib_push.csv.gz"), "--labels", str(missing),
+            "-o", str(tmp_path / "never.toml")]
+    expected = one_line_error(program, args)
+    with pytest.raises(tauwatch.TauwatchError) as e:
+        tauwatch.calibrate(free=[s / "calib_free.csv.gz"], push=[s / "calib_push.csv.gz"],
+                           labels=[missing], robot="ur5")
+    assert str(e.value) == expected
+
+
+def test_bad_arrays_are_errors_naming_the_problem(detectors):
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    t = np.arange(100) * 1e-3
+    z = np.zeros((100, 6))
+    with pytest.raises(tauwatch.TauwatchError, match=r"qd: expected shape \(100, 6\)"):
+        det.observe(t, z, np.zeros((100, 5)), z)
+    back = t.copy()
+    back[50] = back[48]
+    with pytest.raises(tauwatch.TauwatchError, match=r"t\[50\]"):
+        det.observe(back, z, z, z)
+    with pytest.raises(tauwatch.TauwatchError, match="sample period 0.002 s"):
+        det.observe(2 * t, z, z, z)
+    with pytest.raises(tauwatch.TauwatchError, match="q: expected 6 values"):
+        det.step([0.0] * 5, [0.0] * 6, [0.0] * 6)
+
+
+def test_a_nan_sample_is_a_reported_bridged_fault(detectors):
+    """As in a file: a NaN is bridged and reported, never an episode."""
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    t, q, qd, tau = load_csv(session_logs("clean")[0])
+    tau = tau.copy()
+    tau[5000, 2] = np.nan
+    res = det.observe(t, q, qd, tau)
+    rejected = res.faults["rejected"]
+    assert rejected["count"] == 1 and rejected["bridged"] == 1
+    first = rejected["first"][0]
+    # Joints are 1-based in the events JSON: column 2 is joint 3.
+    assert first["joint"] == 3 and first["signal"] == "torque" and first["value"] == "nan"
+    assert abs(first["t"] - t[5000]) < 1e-9
+    clean = det.observe(*load_csv(session_logs("clean")[0]))
+    assert [d["kind"] for d in res.to_dicts()] == [d["kind"] for d in clean.to_dicts()]
