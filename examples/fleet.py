@@ -53,7 +53,8 @@ def log_paths(items: Iterable[str]) -> List[str]:
 
 def episode_rows(path: str, detector: tauwatch.Detector) -> List[Dict]:
     """One log's episodes as table rows (what a worker runs)."""
-    res = tauwatch.observe_file(path, detector, traces=False)
+    # One core per worker: no second thread parsing ahead.
+    res = tauwatch.observe_file(path, detector, traces=False, read_ahead=False)
     rejected = res.faults["rejected"]
     n_rejected = rejected["count"] if rejected else 0
     rows = []
@@ -81,7 +82,9 @@ def episode_rows(path: str, detector: tauwatch.Detector) -> List[Dict]:
 def run_fleet(paths: Sequence[str], detector: tauwatch.Detector, client) -> List[Dict]:
     """Every log's episode rows, replayed on the cluster behind `client`, in the order of
     `paths` (episodes in time order within a log)."""
-    shipped = client.scatter(detector, broadcast=True)
+    # hash=False: a key of its own for each run. Scattering the same detector twice under its
+    # content's hash would let the first run's release delete the second run's copy.
+    shipped = client.scatter(detector, broadcast=True, hash=False)
     futures = client.map(episode_rows, list(paths), detector=shipped, pure=False)
     rows: List[Dict] = []
     for part in client.gather(futures):

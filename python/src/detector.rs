@@ -70,14 +70,20 @@ impl Detector {
     }
 
     /// Replays the log at `path` without the GIL.
-    pub fn observe_path(&self, py: Python<'_>, path: &Path, traces: bool) -> PyResult<Replay> {
+    pub fn observe_path(
+        &self,
+        py: Python<'_>,
+        path: &Path,
+        traces: bool,
+        read_ahead: bool,
+    ) -> PyResult<Replay> {
         // The name `observe` gives the log's events.
         let name = tauwatch::cli::output::log_name(path);
         let d = &self.detector;
         let (replay, tr) = py
             .detach(|| {
                 let mut tr = traces.then(|| Traces::with_capacity(1 << 16));
-                let r = d.replay_file(path, false, |s, o| {
+                let r = d.replay_file(path, read_ahead, |s, o| {
                     if let Some(tr) = tr.as_mut() {
                         tr.push(s, o);
                     }
@@ -191,6 +197,9 @@ impl Detector {
     }
 
     fn __repr__(&self) -> String {
-        format!("Detector(dt={:?})", self.detector.dt)
+        match self.detector.dt {
+            Some(dt) => format!("Detector(dt={dt})"),
+            None => "Detector(dt=None)".to_string(),
+        }
     }
 }

@@ -32,16 +32,19 @@ pub(crate) fn error(e: impl std::fmt::Display) -> PyErr {
 }
 
 /// Replays a log file of any format the command line reads, with the detector's `[input]`
-/// layout, releasing the GIL while it runs.
+/// layout, releasing the GIL while it runs. `read_ahead` parses the log on a second thread,
+/// as `observe` does with a core to spare (turn it off where each core already replays a
+/// log: a fleet's workers).
 #[pyfunction]
-#[pyo3(signature = (path, detector, traces = true))]
+#[pyo3(signature = (path, detector, traces = true, read_ahead = true))]
 fn observe_file(
     py: Python<'_>,
     path: PathBuf,
     detector: &Detector,
     traces: bool,
+    read_ahead: bool,
 ) -> PyResult<Replay> {
-    detector.observe_path(py, &path, traces)
+    detector.observe_path(py, &path, traces, read_ahead)
 }
 
 /// Runs the command line with `args` (without the program's name) and returns its standard

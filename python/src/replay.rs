@@ -122,7 +122,7 @@ impl Replay {
 impl Replay {
     /// The episodes as dictionaries, exactly the `events` of `tauwatch observe --json`.
     fn to_dicts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(self.parsed(py)?.as_any().get_item("events")?)
+        self.parsed(py)?.as_any().get_item("events")
     }
 
     /// `tauwatch observe --json`'s document for this log, as text.

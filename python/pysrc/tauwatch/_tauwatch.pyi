@@ -101,8 +101,11 @@ class Detector:
         """Restarts the live monitor at the next `step`."""
     def __reduce__(self) -> Tuple[Any, Tuple[str, Optional[str]]]: ...
 
-def observe_file(path: _Path, detector: Detector, traces: bool = True) -> Replay:
-    """Replays a log file of any format the command line reads, GIL released."""
+def observe_file(
+    path: _Path, detector: Detector, traces: bool = True, read_ahead: bool = True
+) -> Replay:
+    """Replays a log file of any format the command line reads, GIL released; `read_ahead`
+    parses it on a second thread (off for a fleet's workers, one per core)."""
 
 def run_cli(args: List[str]) -> None:
     """Runs the command line with `args` (without the program's name)."""
