@@ -49,6 +49,9 @@ fn full_detector() -> DetectorFile {
     input.q_sign = Some(SVector::from([1.0, -1.0, 1.0, 1.0, 1.0, 1.0]));
     input.q_offset = Some(SVector::from([0.0, 0.1, 0.0, 0.0, 0.0, 0.0]));
     input.torque_gain = Some(SVector::from([1.0, 1.0, -0.9, 1.0, 1.1, 1.0]));
+    input.effort = Some(tauwatch::settings::EffortKind::Current);
+    input.topic = Some("/arm/joint_states".into());
+    input.bag_time = Some(tauwatch::log::BagTime::Log);
     DetectorFile {
         dt: 1e-3,
         robot: RobotSection {

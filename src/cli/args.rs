@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
+use crate::log::BagTime;
 use crate::log::ColumnMap;
-use crate::settings::{Arm, BuiltinArm, InputSection, LogFormat};
+use crate::settings::{Arm, BuiltinArm, EffortKind, InputSection, LogFormat};
 use clap::Args;
 use observer_core::MotorModel;
 use robots::SerialChain;
@@ -72,6 +73,17 @@ pub struct InputArgs {
     /// Per joint, rad: the model's q at the log's zero (q = sign·unit·q_log + offset).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub q_offset: Option<Vec<f64>>,
+    /// What the logged effort is: torque (N·m) or current (motor currents, A: give
+    /// --gear-ratio and --torque-constant). Universal Robots' ROS 2 driver publishes currents
+    /// in JointState's effort unless it is set to convert them.
+    #[arg(long, value_enum)]
+    pub effort: Option<EffortKind>,
+    /// A ROS 2 bag's topic of sensor_msgs/msg/JointState (default /joint_states).
+    #[arg(long, value_name = "TOPIC")]
+    pub topic: Option<String>,
+    /// A ROS 2 bag's clock: the message's header stamp (default) or the recorder's log time.
+    #[arg(long, value_enum, value_name = "header|log")]
+    pub time: Option<BagTime>,
 }
 
 fn parse_angle_unit(s: &str) -> Result<crate::log::AngleUnit, String> {
@@ -119,6 +131,15 @@ impl InputArgs {
         if let Some(v) = six(&self.q_offset) {
             s.q_offset = Some(v);
         }
+        if self.effort.is_some() {
+            s.effort = self.effort;
+        }
+        if self.topic.is_some() {
+            s.topic.clone_from(&self.topic);
+        }
+        if self.time.is_some() {
+            s.bag_time = self.time;
+        }
         s
     }
 
@@ -147,14 +168,15 @@ impl InputArgs {
         let section = self.section(base);
         // A flag that cannot apply is an error, not ignored: the motor model converts currents.
         let currents = section.format == LogFormat::Rtde
-            || (section.format == LogFormat::Custom && section.current.is_some());
+            || (section.format == LogFormat::Custom && section.current.is_some())
+            || section.effort == Some(EffortKind::Current);
         for (name, v) in [
             ("--gear-ratio", &self.gear_ratio),
             ("--torque-constant", &self.torque_constant),
         ] {
             if v.is_some() && !currents {
                 return Err(CliError(format!(
-                    "{name}: applies to logs of motor currents (--format rtde, or a custom layout with `current`); these logs have torques"
+                    "{name}: applies to logs of motor currents (--effort current, --format rtde, or a custom layout with `current`); these logs have torques"
                 )));
             }
         }

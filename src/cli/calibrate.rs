@@ -150,7 +150,8 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         )));
     }
     let section = args.input.section(None);
-    let map = args.input.column_map(None)?;
+    let mut map = args.input.column_map(None)?;
+    map.bag.joints.clone_from(&arm.joint_names);
     let friction = match &args.friction {
         Some(p) => FrictionFile::read(p)?.model(FRICTION_SIGN_SCALE),
         None => SmoothStribeck::none(FRICTION_SIGN_SCALE),

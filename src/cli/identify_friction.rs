@@ -42,8 +42,12 @@ pub fn run(args: &Args) -> CliResult<()> {
         &args.output,
         args.sweeps.iter().map(|p| ("a sweep", p.as_path())),
     )?;
-    let _ = args.robot.model()?; // a bad URDF is an error even though Eq. 40 needs no model
-    let map = args.input.column_map(None)?;
+    // A bad URDF is an error even though Eq. 40 needs no model; its joint names read bags.
+    let arm = args.robot.arm()?;
+    let mut map = args.input.column_map(None)?;
+    if let Some(arm) = &arm {
+        map.bag.joints.clone_from(&arm.joint_names);
+    }
     let mut by_joint: BTreeMap<usize, (Vec<FrictionLevel>, Vec<String>)> = BTreeMap::new();
     for path in &args.sweeps {
         let mut cols: [Vec<f64>; 18] = Default::default();

@@ -72,7 +72,7 @@ pub fn log_name(path: &Path) -> String {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    for ext in [".gz", ".csv", ".txt"] {
+    for ext in [".gz", ".csv", ".txt", ".mcap"] {
         if let Some(s) = name.strip_suffix(ext) {
             name = s.to_string();
         }

@@ -135,7 +135,7 @@ impl Detector {
         if let Some(b) = overrides.impact_threshold {
             supervisor.impact_thresholds = JointThresholds::uniform(SVector::repeat(b));
         }
-        let map = match overrides.map {
+        let mut map = match overrides.map {
             Some(m) => m,
             None => cfg
                 .input
@@ -144,6 +144,7 @@ impl Detector {
                 .column_map()
                 .map_err(DetectorError::Input)?,
         };
+        map.bag.joints.clone_from(&arm.joint_names);
         Ok(Self {
             model,
             limits: arm.limits,
@@ -165,8 +166,9 @@ impl Detector {
         lpob_threshold: f64,
         impact_threshold: f64,
         friction: Option<SmoothStribeck<f64, 6>>,
-        map: ColumnMap<6>,
+        mut map: ColumnMap<6>,
     ) -> Self {
+        map.bag.joints.clone_from(&arm.joint_names);
         Self {
             model: arm.model,
             limits: arm.limits,

@@ -36,6 +36,15 @@ pub enum LogError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A ROS 2 bag cannot be read as the arm's joint states: no such topic, another message
+    /// type, a joint missing from a message, a malformed record.
+    #[error("{file}: {message}")]
+    Bag {
+        /// The bag.
+        file: PathBuf,
+        /// What is wrong, naming the topic, the message and the joint.
+        message: String,
+    },
     /// A column the log needs is not in the header.
     #[error(
         "{file}: line 1: missing column `{}` ({})",

@@ -87,6 +87,46 @@ pub struct ColumnMap<const N: usize> {
     pub q_sign: SVector<f64, N>,
     /// Per joint, the model's q at the log's zero, rad: q = sign·unit·q_log + offset.
     pub q_offset: SVector<f64, N>,
+    /// How a ROS 2 bag (an MCAP file, recognised by its first bytes) is read: the topic, the
+    /// time source and the arm's joint names. The effort, units and gains above apply too.
+    pub bag: BagLayout,
+}
+
+/// Where a ROS 2 bag's samples are: `sensor_msgs/msg/JointState` on one topic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BagLayout {
+    /// The topic (`/joint_states`).
+    pub topic: String,
+    /// Each sample's time.
+    pub time: BagTime,
+    /// The arm's joint names, in the model's order (its URDF's): a message's joints are
+    /// matched to them by name, whatever their order in the message. Set from the arm.
+    pub joints: Vec<String>,
+}
+
+impl Default for BagLayout {
+    fn default() -> Self {
+        Self {
+            topic: DEFAULT_TOPIC.into(),
+            time: BagTime::Header,
+            joints: Vec::new(),
+        }
+    }
+}
+
+/// The topic a bag is read from unless another is given.
+pub const DEFAULT_TOPIC: &str = "/joint_states";
+
+/// Which clock a bag's samples are on.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum BagTime {
+    /// The message's `header.stamp` (when the driver sampled the state).
+    Header,
+    /// The bag's log time (when the recorder received the message).
+    Log,
 }
 
 /// The longest gap between logged samples that is filled by interpolation (on the grid, or
@@ -112,6 +152,7 @@ impl<const N: usize> ColumnMap<N> {
             strict: true,
             resample: None,
             reorder_window: REORDER_WINDOW,
+            bag: BagLayout::default(),
             torque_gain: SVector::repeat(1.0),
             torque_delay: 0.0,
             torque_lowpass: 0.0,
@@ -139,6 +180,7 @@ impl<const N: usize> ColumnMap<N> {
             strict: false,
             resample: None,
             reorder_window: REORDER_WINDOW,
+            bag: BagLayout::default(),
             torque_gain: SVector::repeat(1.0),
             torque_delay: 0.0,
             torque_lowpass: 0.0,

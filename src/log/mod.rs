@@ -23,6 +23,7 @@
 //! than 10 % of its rows off the grid is an error (resample it). Every error names the file,
 //! the line, the column and what was expected.
 
+mod bag;
 mod error;
 mod faults;
 mod labels;
@@ -36,10 +37,15 @@ mod source;
 mod timeline;
 mod velocity;
 
+pub use bag::joint_state::{self, JointState};
+pub use bag::{JOINT_STATE, MCAP_MAGIC};
 pub use error::{clip, LogError};
 pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
 pub use labels::{check_labels, read_labels, Label};
-pub use layout::{AngleUnit, ColumnMap, Effort, MAX_GAP_PERIODS, REORDER_WINDOW};
+pub use layout::{
+    AngleUnit, BagLayout, BagTime, ColumnMap, Effort, DEFAULT_TOPIC, MAX_GAP_PERIODS,
+    REORDER_WINDOW,
+};
 pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
 

@@ -7,7 +7,6 @@ use std::collections::VecDeque;
 use super::error::LogError;
 use super::faults::LogFaults;
 use super::rows::{Raw, Rows};
-use super::source::line_at;
 
 /// The adapter: up to `window` rows held, sorted by time.
 pub(super) struct Ordered<const N: usize> {
@@ -83,7 +82,7 @@ impl<const N: usize> Ordered<N> {
             if r.t < last {
                 return Err(LogError::NonMonotonic {
                     file: rows.file.clone(),
-                    line: line_at(&rows.file, r.offset),
+                    line: rows.line(r.offset),
                     t: r.t,
                     previous: last,
                     window: self.window,

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::SVector;
 
+use super::bag::{BagRows, MCAP_MAGIC};
 use super::error::LogError;
 use super::layout::{column_name, ColumnMap, Effort};
 use super::source::{line_at, open, open_blank_separated, written_number};
@@ -26,13 +27,22 @@ pub(super) struct Raw<const N: usize> {
 }
 
 /// The rows of a log as they are written: header resolved once, every cell parsed and checked,
-/// currents turned into torques.
+/// currents turned into torques; or a ROS 2 bag's joint-state messages as rows.
 pub(super) struct Rows<const N: usize> {
     pub(super) file: PathBuf,
-    rdr: simd_csv::ZeroCopyReader<Box<dyn Read + Send>>,
-    layout: RowLayout<N>,
-    /// A log without a header: its first line, parsed, returned first.
-    first: Option<Raw<N>>,
+    source: Source<N>,
+}
+
+// One per open log, never copied: the text reader's size is no cost.
+#[allow(clippy::large_enum_variant)]
+enum Source<const N: usize> {
+    Text {
+        rdr: simd_csv::ZeroCopyReader<Box<dyn Read + Send>>,
+        layout: RowLayout<N>,
+        /// A log without a header: its first line, parsed, returned first.
+        first: Option<Raw<N>>,
+    },
+    Bag(BagRows<N>),
 }
 
 /// Where each quantity is in a row and how it is scaled.
@@ -62,6 +72,27 @@ impl<const N: usize> Rows<N> {
                 return Err(LogError::ResamplePeriod { file, period });
             }
         }
+        let mut source = open(path)?;
+        let mut magic = [0u8; 8];
+        let mut got = 0;
+        while got < magic.len() {
+            match source.read(&mut magic[got..]) {
+                Ok(0) => break,
+                Ok(k) => got += k,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(source) => return Err(LogError::Io { file, source }),
+            }
+        }
+        if magic[..got] == *MCAP_MAGIC {
+            // The reader wants the whole file, magic included.
+            let source: Box<dyn Read + Send> = Box::new(std::io::Cursor::new(magic).chain(source));
+            let bag = BagRows::open(path, source, map)?;
+            return Ok(Self {
+                file,
+                source: Source::Bag(bag),
+            });
+        }
+        drop(source);
         let (source, delimiter) = if map.blank_separated {
             (open_blank_separated(path)?, b',')
         } else {
@@ -201,19 +232,30 @@ impl<const N: usize> Rows<N> {
         };
         Ok(Self {
             file,
-            rdr,
-            layout,
-            first,
+            source: Source::Text { rdr, layout, first },
         })
+    }
+
+    /// The line an error at `offset` names: of a text log, its line; of a bag, the number of
+    /// the message on the topic (a bag has no lines).
+    pub(super) fn line(&self, offset: u64) -> u64 {
+        match self.source {
+            Source::Bag(_) => offset,
+            Source::Text { .. } => line_at(&self.file, offset),
+        }
     }
 
     /// The next row, `None` at the end of the file.
     pub(super) fn next_row(&mut self) -> Result<Option<Raw<N>>, LogError> {
-        if let Some(r) = self.first.take() {
+        let (rdr, layout, first) = match &mut self.source {
+            Source::Bag(b) => return b.next_row(),
+            Source::Text { rdr, layout, first } => (rdr, layout, first),
+        };
+        if let Some(r) = first.take() {
             return Ok(Some(r));
         }
-        let offset = self.rdr.position();
-        let record = match self.rdr.read_byte_record() {
+        let offset = rdr.position();
+        let record = match rdr.read_byte_record() {
             Ok(Some(r)) => r,
             Ok(None) => return Ok(None),
             Err(e) => {
@@ -232,7 +274,7 @@ impl<const N: usize> Rows<N> {
                 });
             }
         };
-        self.layout.parse(|c| record.unquote(c), offset).map(Some)
+        layout.parse(|c| record.unquote(c), offset).map(Some)
     }
 }
 

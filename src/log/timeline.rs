@@ -11,7 +11,6 @@ use super::faults::{Gap, LogFaults};
 use super::layout::MAX_GAP_PERIODS;
 use super::ordered::Ordered;
 use super::rows::{Raw, Rows};
-use super::source::line_at;
 
 /// Off-grid rows tolerated before the share test applies (a few in a short log).
 const OFF_GRID_ALLOWANCE: u64 = 8;
@@ -75,7 +74,7 @@ impl<const N: usize> Timeline<N> {
                 {
                     return Err(LogError::IrregularTime {
                         file: rows.file.clone(),
-                        line: line_at(&rows.file, r.offset),
+                        line: rows.line(r.offset),
                         step,
                         dt,
                         tolerance: self.tolerance,

@@ -96,6 +96,26 @@ pub struct InputSection {
         with = "observer_core::serde_array::vector::option"
     )]
     pub q_offset: Option<nalgebra::SVector<f64, 6>>,
+    /// What the effort values are: `torque` (N·m, default) or `current` (motor currents, A,
+    /// turned into torques by `[input.motor]`), for the sessions' CSV and for ROS 2 bags.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effort: Option<EffortKind>,
+    /// A ROS 2 bag's topic of `sensor_msgs/msg/JointState` (`/joint_states`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub topic: Option<String>,
+    /// A ROS 2 bag's clock: `header` (the message's stamp, default) or `log` (the recorder's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bag_time: Option<crate::log::BagTime>,
+}
+
+/// What a log's effort values are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum EffortKind {
+    /// Joint torques, N·m.
+    Torque,
+    /// Motor currents, A.
+    Current,
 }
 
 impl InputSection {
@@ -121,6 +141,9 @@ impl InputSection {
             angle_unit: None,
             q_sign: None,
             q_offset: None,
+            effort: None,
+            topic: None,
+            bag_time: None,
         }
     }
 
@@ -188,6 +211,7 @@ impl InputSection {
                     angle_unit: crate::log::AngleUnit::Rad,
                     q_sign: nalgebra::SVector::repeat(1.0),
                     q_offset: nalgebra::SVector::zeros(),
+                    bag: crate::log::BagLayout::default(),
                 }
             }
         };
@@ -257,6 +281,30 @@ impl InputSection {
                 return Err(format!("resample = {p}: expected a period in s > 0"));
             }
             map.resample = Some(p);
+        }
+        if self.effort == Some(EffortKind::Current) {
+            if let Effort::Torque(pattern) = &map.effort {
+                map.effort = Effort::Current {
+                    pattern: pattern.clone(),
+                    motor: motor()?,
+                };
+            }
+        } else if self.effort == Some(EffortKind::Torque) {
+            if let Effort::Current { .. } = map.effort {
+                return Err(
+                    "effort = \"torque\", but this layout logs motor currents (format rtde, or `current`)"
+                        .into(),
+                );
+            }
+        }
+        if let Some(t) = &self.topic {
+            if t.is_empty() {
+                return Err("topic = \"\": expected a ROS 2 topic such as /joint_states".into());
+            }
+            map.bag.topic = t.clone();
+        }
+        if let Some(b) = self.bag_time {
+            map.bag.time = b;
         }
         Ok(map)
     }

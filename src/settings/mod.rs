@@ -25,7 +25,7 @@ pub mod robot;
 pub use detector::{CalibrationSection, DetectorFile, FilterSection};
 pub use error::SettingsError;
 pub use friction_file::{FrictionFile, FrictionModelKind, JointFrictionFit};
-pub use input::{InputSection, LogFormat};
+pub use input::{EffortKind, InputSection, LogFormat};
 pub use robot::{Arm, ArmIdentity, BuiltinArm, RobotSection};
 
 use std::path::Path;

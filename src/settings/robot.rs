@@ -55,6 +55,17 @@ impl BuiltinArm {
     }
 }
 
+/// The joints of the built-in UR5 and UR10, as their URDFs (and Universal Robots' ROS 2
+/// driver) name them.
+pub const UR_JOINT_NAMES: [&str; 6] = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+];
+
 /// The arm a command runs on: its name, its model as given (before any `[model]`
 /// correction) and what its input samples must satisfy.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,6 +77,9 @@ pub struct Arm {
     /// Three times the joints' velocity and effort limits, where the arm gives them: a
     /// logged torque beyond is a fault, bridged and reported, never a collision.
     pub limits: SampleLimits<f64, 6>,
+    /// The moving joints' names, in the model's order (a ROS 2 bag's joints are matched to
+    /// them by name).
+    pub joint_names: Vec<String>,
 }
 
 impl Arm {
@@ -80,6 +94,7 @@ impl Arm {
             name: arm.name().into(),
             model: arm.model(),
             limits: arm.limits(),
+            joint_names: UR_JOINT_NAMES.iter().map(|n| n.to_string()).collect(),
         }
     }
 
@@ -99,6 +114,7 @@ impl Arm {
                 limit(|j| j.velocity_limit),
                 limit(|j| j.effort_limit),
             ),
+            joint_names: spec.joints.iter().map(|j| j.name.clone()).collect(),
         })
     }
 }

@@ -1,0 +1,246 @@
+//! ROS 2 bags (MCAP, `sensor_msgs/msg/JointState` in CDR) through the program, against the
+//! same logs as CSV. The bags in `tests/fixtures/bags/` were written from the clean session's
+//! CSV logs by the independent Python `mcap-ros2-support` writer (`make_bags.py` there says
+//! how): header stamps are the CSV times exactly, the joints come in scrambled orders, and a
+//! second topic of another type is interleaved.
+//!
+//! Properties: the same events as the CSV, field for field (exact: the same f64 samples);
+//! `--time log` moves every time by the recorder's 0.4 ms and nothing else; currents with the
+//! motor model give the same episodes (peaks within 1e-9 relative: τ/(n·K)·(n·K) is not τ to
+//! the last bit); calibrating on bags writes the same thresholds as on the CSVs; a bag without
+//! an arm joint, a topic of another type and an unknown topic are one-line errors.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::cli::{episodes, fails_with, run, s, session};
+
+fn bag(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/bags")
+        .join(name)
+}
+
+fn calibrate(out: &Path, logs: [PathBuf; 3]) {
+    let [free, push, labels] = logs;
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "--push",
+        s(&push),
+        "--labels",
+        s(&labels),
+        "-o",
+        s(out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+}
+
+fn csv_calibrated(dir: &Path) -> PathBuf {
+    let clean = session("clean");
+    let out = dir.join("csv.toml");
+    calibrate(
+        &out,
+        [
+            clean.join("calib_free.csv.gz"),
+            clean.join("calib_push.csv.gz"),
+            clean.join("calib_push.labels.csv"),
+        ],
+    );
+    out
+}
+
+/// `observe --json` of one log, its log names removed (a bag and a CSV are named apart).
+fn observed(config: &Path, log: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["observe", "--config", s(config), "--json", s(log)];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, 0, "{err}");
+    let mut doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for e in doc["events"].as_array_mut().unwrap() {
+        e.as_object_mut().unwrap().remove("log");
+    }
+    doc
+}
+
+#[test]
+fn a_bag_gives_the_csvs_events_field_for_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = csv_calibrated(tmp.path());
+    let mut events = 0;
+    for k in 0..4 {
+        let csv = observed(
+            &config,
+            &session("clean").join(format!("test_0{k}.csv.gz")),
+            &[],
+        );
+        let from_bag = observed(&config, &bag(&format!("clean_test_0{k}.mcap")), &[]);
+        assert_eq!(from_bag, csv, "test_0{k}");
+        events += csv["events"].as_array().unwrap().len();
+    }
+    // The clean session's test logs hold 4 labelled events and nothing else.
+    assert_eq!(events, 4);
+}
+
+#[test]
+fn the_log_clock_moves_every_time_by_the_recorders_delay_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = csv_calibrated(tmp.path());
+    let log = bag("clean_test_03.mcap");
+    let (code, header, _) = run(&["observe", "--config", s(&config), "--json", s(&log)]);
+    assert_eq!(code, 0);
+    let (code, logged, err) = run(&[
+        "observe",
+        "--config",
+        s(&config),
+        "--json",
+        s(&log),
+        "--time",
+        "log",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (a, b) = (episodes(&header), episodes(&logged));
+    assert_eq!(a.len(), 2);
+    assert_eq!(a.len(), b.len());
+    for ((_, x), (_, y)) in a.iter().zip(&b) {
+        assert_eq!((x.kind, x.link, x.direction), (y.kind, y.link, y.direction));
+        assert_eq!(x.peak_lpob, y.peak_lpob);
+        for (tx, ty) in [
+            (x.t_start, y.t_start),
+            (x.t_detect, y.t_detect),
+            (x.t_end.unwrap(), y.t_end.unwrap()),
+        ] {
+            let shift = ty - tx;
+            assert!(shift.is_finite() && (shift - 4e-4).abs() < 1e-9, "{shift}");
+        }
+    }
+}
+
+#[test]
+fn motor_currents_in_effort_give_the_same_episodes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = csv_calibrated(tmp.path());
+    let (code, torques, _) = run(&[
+        "observe",
+        "--config",
+        s(&config),
+        "--json",
+        s(&bag("clean_test_03.mcap")),
+    ]);
+    assert_eq!(code, 0);
+    let six = |v: &str| [v; 6].join(",");
+    let (gear, kt) = (six("101"), six("0.125"));
+    let (code, currents, err) = run(&[
+        "observe",
+        "--config",
+        s(&config),
+        "--json",
+        s(&bag("clean_test_03_current.mcap")),
+        "--effort",
+        "current",
+        "--gear-ratio",
+        &gear,
+        "--torque-constant",
+        &kt,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (a, b) = (episodes(&torques), episodes(&currents));
+    assert_eq!(a.len(), 2);
+    assert_eq!(a.len(), b.len());
+    for ((_, x), (_, y)) in a.iter().zip(&b) {
+        assert_eq!((x.kind, x.link, x.direction), (y.kind, y.link, y.direction));
+        assert_eq!(
+            (x.t_start, x.t_detect, x.t_end),
+            (y.t_start, y.t_detect, y.t_end)
+        );
+        for j in 0..6 {
+            let (p, q) = (x.peak_lpob[j], y.peak_lpob[j]);
+            assert!(
+                (p - q).abs() <= 1e-9 * p.abs().max(1.0),
+                "joint {}: {p} vs {q}",
+                j + 1
+            );
+        }
+    }
+    // Without the flag the currents are taken as torques: the program cannot know, so the
+    // flag is documented; here it is only checked that the replay still runs.
+    let (code, _, _) = run(&[
+        "observe",
+        "--config",
+        s(&config),
+        "--json",
+        s(&bag("clean_test_03_current.mcap")),
+    ]);
+    assert_eq!(code, 0);
+}
+
+/// The settings without `[calibration] logs` (the file names differ).
+fn settings_without_log_names(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut doc: toml::Value = toml::from_str(&text).unwrap();
+    doc["calibration"].as_table_mut().unwrap().remove("logs");
+    toml::to_string(&doc).unwrap()
+}
+
+#[test]
+fn calibrating_on_bags_writes_the_csvs_settings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let from_csv = csv_calibrated(tmp.path());
+    let from_bags = tmp.path().join("bags.toml");
+    calibrate(
+        &from_bags,
+        [
+            bag("clean_calib_free.mcap"),
+            bag("clean_calib_push.mcap"),
+            session("clean").join("calib_push.labels.csv"),
+        ],
+    );
+    assert_eq!(
+        settings_without_log_names(&from_bags),
+        settings_without_log_names(&from_csv)
+    );
+}
+
+#[test]
+fn a_bag_that_is_not_the_arms_joint_states_is_a_one_line_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = csv_calibrated(tmp.path());
+    let observe = |log: &Path, extra: &[&str], needles: &[&str]| {
+        let mut args = vec!["observe", "--config", s(&config), s(log)];
+        args.extend_from_slice(extra);
+        fails_with(&args, needles);
+    };
+    observe(
+        &bag("missing_joint.mcap"),
+        &[],
+        &[
+            "missing_joint.mcap",
+            "message 1 on `/joint_states` has no joint `wrist_3_joint`",
+        ],
+    );
+    observe(
+        &bag("wrong_type.mcap"),
+        &[],
+        &[
+            "topic `/joint_states` carries `std_msgs/msg/String`",
+            "expected sensor_msgs/msg/JointState",
+        ],
+    );
+    observe(
+        &bag("clean_test_00.mcap"),
+        &["--topic", "/arm/joint_states"],
+        &[
+            "no message on topic `/arm/joint_states`",
+            "/joint_states (sensor_msgs/msg/JointState), /rosout_text (std_msgs/msg/String)",
+        ],
+    );
+    // A truncated bag: an error naming the file, never a panic or a silent short replay.
+    let cut = tmp.path().join("cut.mcap");
+    let bytes = std::fs::read(bag("clean_test_01.mcap")).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    observe(&cut, &[], &["cut.mcap"]);
+}
