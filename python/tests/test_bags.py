@@ -1,0 +1,47 @@
+"""ROS 2 bags through Python: `observe_file` on the bags of tests/fixtures/bags (written by
+the independent mcap-ros2-support writer from the clean session's CSV logs) gives the
+program's events field for field, and the CSV's apart from the log's name."""
+
+import json
+import subprocess
+
+import pytest
+
+import tauwatch
+from conftest import REPO, SESSIONS
+
+BAGS = REPO / "tests" / "fixtures" / "bags"
+
+
+def program_events(program, config, log, *extra):
+    out = subprocess.run(
+        [str(program), "observe", "--config", str(config), str(log), "--json", *extra],
+        check=True, capture_output=True, text=True,
+    )
+    return json.loads(out.stdout)["events"]
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_a_bag_through_python_equals_the_program_and_the_csv(k, detectors, program):
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    bag = BAGS / f"clean_test_0{k}.mcap"
+    got = tauwatch.observe_file(bag, det).to_dicts()
+    assert got == program_events(program, detectors["clean"], bag)
+    csv = tauwatch.observe_file(SESSIONS / "clean" / f"test_0{k}.csv.gz", det).to_dicts()
+    strip = lambda events: [{k: v for k, v in e.items() if k != "log"} for e in events]
+    assert strip(got) == strip(csv)
+    assert all(e["log"] == f"clean_test_0{k}" for e in got)
+
+
+def test_a_bag_without_an_arm_joint_raises_the_programs_message(detectors, program):
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    bag = BAGS / "missing_joint.mcap"
+    out = subprocess.run(
+        [str(program), "observe", "--config", str(detectors["clean"]), str(bag)],
+        capture_output=True, text=True,
+    )
+    assert out.returncode == 2
+    with pytest.raises(tauwatch.TauwatchError) as e:
+        tauwatch.observe_file(bag, det)
+    assert "tauwatch: " + str(e.value) == out.stderr.strip()
+    assert "has no joint `wrist_3_joint`" in str(e.value)
