@@ -182,3 +182,19 @@ def test_a_nan_sample_is_a_reported_bridged_fault(detectors):
     assert abs(first["t"] - t[5000]) < 1e-9
     clean = det.observe(*load_csv(session_logs("clean")[0]))
     assert [d["kind"] for d in res.to_dicts()] == [d["kind"] for d in clean.to_dicts()]
+
+
+def test_calibrate_writes_what_the_program_writes(program, tmp_path):
+    """`tauwatch.calibrate` is the program's calibration: the same settings, key for key."""
+    s = SESSIONS / "noise_mismatch"
+    out = tmp_path / "program.toml"
+    subprocess.run(
+        [str(program), "calibrate", "--robot", "ur5", "--free", str(s / "calib_free.csv.gz"),
+         "--push", str(s / "calib_push.csv.gz"), "--labels", str(s / "calib_push.labels.csv"),
+         "-o", str(out)],
+        check=True, capture_output=True,
+    )
+    det = tauwatch.calibrate(free=[s / "calib_free.csv.gz"], push=[s / "calib_push.csv.gz"],
+                             labels=[s / "calib_push.labels.csv"], robot="ur5")
+    assert det.to_toml() == tauwatch.Detector.from_toml(out).to_toml()
+    assert "[supervisor" in det.to_toml()
