@@ -178,6 +178,39 @@ fn motor_currents_in_effort_give_the_same_episodes() {
     assert_eq!(code, 0);
 }
 
+/// A recording cut short (the recorder killed mid-write) ends inside a record: the messages
+/// before the cut are replayed, and the repairs say the bag was cut. Every episode detected
+/// before the cut is the full bag's (same kind, link and detection time).
+#[test]
+fn a_bag_cut_short_replays_what_was_recorded_and_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = csv_calibrated(tmp.path());
+    let full = bag("clean_test_03.mcap");
+    let bytes = std::fs::read(&full).unwrap();
+    let cut = tmp.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 3 / 4]).unwrap();
+    let (code, out, err) = run(&["observe", "--config", s(&config), "--json", s(&cut)]);
+    assert_eq!(code, 0, "{err}");
+    let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
+    let why = doc.repairs[0].faults.truncated.as_deref().unwrap();
+    assert!(why.contains("a recording cut short"), "{why}");
+    let (_, whole, _) = run(&["observe", "--config", s(&config), "--json", s(&full)]);
+    let whole = episodes(&whole);
+    let part = episodes(&out);
+    assert!(!part.is_empty() && part.len() <= whole.len());
+    for (_, e) in &part {
+        assert!(
+            whole
+                .iter()
+                .any(|(_, w)| (w.kind, w.link, w.t_detect) == (e.kind, e.link, e.t_detect)),
+            "{e:?} is not one of the full bag's episodes"
+        );
+    }
+    // The summary says it too.
+    let (_, text, _) = run(&["observe", "--config", s(&config), s(&cut)]);
+    assert!(text.contains("a recording cut short"), "{text}");
+}
+
 /// The settings without `[calibration] logs` (the file names differ).
 fn settings_without_log_names(path: &Path) -> String {
     let text = std::fs::read_to_string(path).unwrap();
@@ -238,9 +271,9 @@ fn a_bag_that_is_not_the_arms_joint_states_is_a_one_line_error() {
             "/joint_states (sensor_msgs/msg/JointState), /rosout_text (std_msgs/msg/String)",
         ],
     );
-    // A truncated bag: an error naming the file, never a panic or a silent short replay.
+    // A bag cut before its first message is no log: an error naming the file.
     let cut = tmp.path().join("cut.mcap");
     let bytes = std::fs::read(bag("clean_test_01.mcap")).unwrap();
-    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-    observe(&cut, &[], &["cut.mcap"]);
+    std::fs::write(&cut, &bytes[..200]).unwrap();
+    observe(&cut, &[], &["cut.mcap", "not a readable MCAP file"]);
 }

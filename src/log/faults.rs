@@ -45,6 +45,10 @@ pub struct LogFaults {
     pub gaps: Vec<Gap>,
     /// Gaps found, kept or not.
     pub gap_count: u64,
+    /// The file ended inside a record (a bag whose recording was cut short): what was read
+    /// before is the log, and this says so.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truncated: Option<String>,
 }
 
 impl LogFaults {
@@ -55,6 +59,7 @@ impl LogFaults {
             && self.off_grid == 0
             && self.filled == 0
             && self.gap_count == 0
+            && self.truncated.is_none()
     }
 
     /// Gaps that end a segment.
@@ -94,6 +99,9 @@ impl std::fmt::Display for LogFaults {
         }
         if self.off_grid > 0 {
             parts.push(format!("{} off-grid row(s) dropped", self.off_grid));
+        }
+        if let Some(why) = &self.truncated {
+            parts.push(why.clone());
         }
         f.write_str(&parts.join(", "))
     }

@@ -137,6 +137,9 @@ impl<const N: usize> Iterator for LogReader<N> {
             }
             Ok(None) => {
                 self.done = true;
+                if let Some(why) = self.rows.truncated() {
+                    self.faults.truncated = Some(why.clone());
+                }
                 (self.count < 2).then(|| {
                     Err(LogError::TooShort {
                         file: self.rows.file.clone(),

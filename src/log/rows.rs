@@ -236,6 +236,14 @@ impl<const N: usize> Rows<N> {
         })
     }
 
+    /// Why the log ended before its end, if it did (a bag cut short).
+    pub(super) fn truncated(&self) -> Option<&String> {
+        match &self.source {
+            Source::Bag(b) => b.truncated.as_ref(),
+            Source::Text { .. } => None,
+        }
+    }
+
     /// The line an error at `offset` names: of a text log, its line; of a bag, the number of
     /// the message on the topic (a bag has no lines).
     pub(super) fn line(&self, offset: u64) -> u64 {

@@ -43,6 +43,9 @@ pub(super) struct BagRows<const N: usize> {
     q_offset: SVector<f64, N>,
     /// Messages of the topic read so far.
     messages: u64,
+    /// Why the bag ended early, if it did: a recording cut short (the recorder killed) ends
+    /// inside a record, and what was read before is still replayed, with this reported.
+    pub(super) truncated: Option<String>,
 }
 
 impl<const N: usize> BagRows<N> {
@@ -89,6 +92,7 @@ impl<const N: usize> BagRows<N> {
             q_gain: map.q_sign * map.angle_unit.to_rad(),
             q_offset: map.q_offset,
             messages: 0,
+            truncated: None,
         })
     }
 
@@ -104,6 +108,14 @@ impl<const N: usize> BagRows<N> {
         loop {
             let event = match self.reader.next_event() {
                 None => return self.end(),
+                // A recording cut short: the messages before the cut are the log.
+                Some(Err(mcap::McapError::UnexpectedEof)) if self.messages > 0 => {
+                    self.truncated = Some(format!(
+                        "the bag ends inside a record after {} message(s) on `{}` (a recording cut short): those are replayed",
+                        self.messages, self.topic
+                    ));
+                    return Ok(None);
+                }
                 Some(e) => e.map_err(|e| LogError::Bag {
                     file: self.file.clone(),
                     message: format!("not a readable MCAP file: {e}"),
