@@ -6,9 +6,9 @@
 Without --scheduler a local cluster of --workers processes (one thread each) is started on
 this machine. With --scheduler the same script runs on a real cluster: the detector is
 pickled once (its TOML and URDF text, a few kB) and broadcast to every worker, each task
-replays one log file on the worker with `tauwatch.observe_file` (the log is read there, so
-every worker must see the paths: a shared file system or object store mount), and only the
-episodes come back. Nothing here schedules work; Dask does.
+replays a batch of log files on the worker with `tauwatch.observe_file` (about four batches
+per worker; each log is read there, so every worker must see the paths: a shared file system
+or object store mount), and only the episodes come back. Nothing here schedules work; Dask does.
 
 Why Dask and not Ray: the work is a flat map of independent file replays with a small
 result each, which Dask's futures API does with `pip install "dask[distributed]"` alone,
@@ -79,16 +79,32 @@ def episode_rows(path: str, detector: tauwatch.Detector) -> List[Dict]:
     return rows
 
 
+def episode_rows_of(paths: Sequence[str], detector: tauwatch.Detector) -> List[List[Dict]]:
+    """Several logs' rows, one list per log (one task replays a batch of logs)."""
+    return [episode_rows(p, detector) for p in paths]
+
+
+def batches(paths: Sequence[str], workers: int, per_worker: int = 4) -> List[List[str]]:
+    """The logs in about `per_worker` batches per worker, in order: few enough tasks that
+    Dask's cost per task (a few ms) stays small against short logs' replays, enough that the
+    workers stay evenly loaded to the end."""
+    n = max(1, min(len(paths), workers * per_worker))
+    size = -(-len(paths) // n)
+    return [list(paths[k : k + size]) for k in range(0, len(paths), size)]
+
+
 def run_fleet(paths: Sequence[str], detector: tauwatch.Detector, client) -> List[Dict]:
     """Every log's episode rows, replayed on the cluster behind `client`, in the order of
     `paths` (episodes in time order within a log)."""
     # hash=False: a key of its own for each run. Scattering the same detector twice under its
     # content's hash would let the first run's release delete the second run's copy.
     shipped = client.scatter(detector, broadcast=True, hash=False)
-    futures = client.map(episode_rows, list(paths), detector=shipped, pure=False)
+    workers = max(1, len(client.scheduler_info()["workers"]))
+    futures = client.map(episode_rows_of, batches(paths, workers), detector=shipped, pure=False)
     rows: List[Dict] = []
-    for part in client.gather(futures):
-        rows += part
+    for batch in client.gather(futures):
+        for part in batch:
+            rows += part
     return rows
 
 
