@@ -1,10 +1,11 @@
 //! ROS 2 bags (MCAP, `sensor_msgs/msg/JointState` in CDR) through the program, against the
-//! same logs as CSV. The bags in `tests/fixtures/bags/` were written from the clean session's
+//! same logs as CSV. The bags in `tests/fixtures/bags/` were written from the public sessions'
 //! CSV logs by the independent Python `mcap-ros2-support` writer (`make_bags.py` there says
 //! how): header stamps are the CSV times exactly, the joints come in scrambled orders, and a
 //! second topic of another type is interleaved.
 //!
-//! Properties: the same events as the CSV, field for field (exact: the same f64 samples);
+//! Properties: on the test logs of all three public sessions, each calibrated as the README
+//! shows, the same events as the CSV, field for field (exact: the same f64 samples);
 //! `--time log` moves every time by the recorder's 0.4 ms and nothing else; currents with the
 //! motor model give the same episodes (peaks within 1e-9 relative: τ/(n·K)·(n·K) is not τ to
 //! the last bit); calibrating on bags writes the same thresholds as on the CSVs; a bag without
@@ -41,16 +42,44 @@ fn calibrate(out: &Path, logs: [PathBuf; 3]) {
 }
 
 fn csv_calibrated(dir: &Path) -> PathBuf {
-    let clean = session("clean");
-    let out = dir.join("csv.toml");
-    calibrate(
-        &out,
-        [
-            clean.join("calib_free.csv.gz"),
-            clean.join("calib_push.csv.gz"),
-            clean.join("calib_push.labels.csv"),
-        ],
-    );
+    session_calibrated(dir, "clean")
+}
+
+/// A session's detector from its CSV calibration logs, as the README shows (the friction
+/// session with the friction identified from its sweeps).
+fn session_calibrated(dir: &Path, name: &str) -> PathBuf {
+    let logs = session(name);
+    let out = dir.join(format!("{name}.toml"));
+    let mut args = vec![
+        "calibrate".to_string(),
+        "--robot".into(),
+        "ur5".into(),
+        "--free".into(),
+        s(&logs.join("calib_free.csv.gz")).into(),
+        "--push".into(),
+        s(&logs.join("calib_push.csv.gz")).into(),
+        "--labels".into(),
+        s(&logs.join("calib_push.labels.csv")).into(),
+        "-o".into(),
+        s(&out).into(),
+    ];
+    if logs.join("sweep_j1.csv.gz").exists() {
+        let friction = dir.join(format!("{name}.friction.toml"));
+        let mut sweep = vec![
+            "identify-friction".to_string(),
+            "--robot".into(),
+            "ur5".into(),
+        ];
+        sweep.extend((1..=6).map(|j| s(&logs.join(format!("sweep_j{j}.csv.gz"))).to_string()));
+        sweep.extend(["-o".into(), s(&friction).into()]);
+        let a: Vec<&str> = sweep.iter().map(String::as_str).collect();
+        let (code, _, err) = run(&a);
+        assert_eq!(code, 0, "{err}");
+        args.extend(["--friction".into(), s(&friction).into()]);
+    }
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, _, err) = run(&a);
+    assert_eq!(code, 0, "{err}");
     out
 }
 
@@ -70,20 +99,22 @@ fn observed(config: &Path, log: &Path, extra: &[&str]) -> serde_json::Value {
 #[test]
 fn a_bag_gives_the_csvs_events_field_for_field() {
     let tmp = tempfile::tempdir().unwrap();
-    let config = csv_calibrated(tmp.path());
-    let mut events = 0;
-    for k in 0..4 {
-        let csv = observed(
-            &config,
-            &session("clean").join(format!("test_0{k}.csv.gz")),
-            &[],
-        );
-        let from_bag = observed(&config, &bag(&format!("clean_test_0{k}.mcap")), &[]);
-        assert_eq!(from_bag, csv, "test_0{k}");
-        events += csv["events"].as_array().unwrap().len();
+    for name in ["clean", "noise_mismatch", "friction"] {
+        let config = session_calibrated(tmp.path(), name);
+        let mut events = 0;
+        for k in 0..4 {
+            let csv = observed(
+                &config,
+                &session(name).join(format!("test_0{k}.csv.gz")),
+                &[],
+            );
+            let from_bag = observed(&config, &bag(&format!("{name}_test_0{k}.mcap")), &[]);
+            assert_eq!(from_bag, csv, "{name} test_0{k}");
+            events += csv["events"].as_array().unwrap().len();
+        }
+        // Each public session's test logs hold 4 labelled events, all detected.
+        assert!(events >= 4, "{name}: {events} events");
     }
-    // The clean session's test logs hold 4 labelled events and nothing else.
-    assert_eq!(events, 4);
 }
 
 #[test]

@@ -1,5 +1,5 @@
 """ROS 2 bags through Python: `observe_file` on the bags of tests/fixtures/bags (written by
-the independent mcap-ros2-support writer from the clean session's CSV logs) gives the
+the independent mcap-ros2-support writer from the public sessions' CSV logs) gives the
 program's events field for field, and the CSV's apart from the log's name."""
 
 import json
@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 import tauwatch
-from conftest import REPO, SESSIONS
+from conftest import REPO, SESSION_NAMES, SESSIONS
 
 BAGS = REPO / "tests" / "fixtures" / "bags"
 
@@ -21,16 +21,17 @@ def program_events(program, config, log, *extra):
     return json.loads(out.stdout)["events"]
 
 
+@pytest.mark.parametrize("session", SESSION_NAMES)
 @pytest.mark.parametrize("k", range(4))
-def test_a_bag_through_python_equals_the_program_and_the_csv(k, detectors, program):
-    det = tauwatch.Detector.from_toml(detectors["clean"])
-    bag = BAGS / f"clean_test_0{k}.mcap"
+def test_a_bag_through_python_equals_the_program_and_the_csv(session, k, detectors, program):
+    det = tauwatch.Detector.from_toml(detectors[session])
+    bag = BAGS / f"{session}_test_0{k}.mcap"
     got = tauwatch.observe_file(bag, det).to_dicts()
-    assert got == program_events(program, detectors["clean"], bag)
-    csv = tauwatch.observe_file(SESSIONS / "clean" / f"test_0{k}.csv.gz", det).to_dicts()
+    assert got == program_events(program, detectors[session], bag)
+    csv = tauwatch.observe_file(SESSIONS / session / f"test_0{k}.csv.gz", det).to_dicts()
     strip = lambda events: [{k: v for k, v in e.items() if k != "log"} for e in events]
     assert strip(got) == strip(csv)
-    assert all(e["log"] == f"clean_test_0{k}" for e in got)
+    assert all(e["log"] == f"{session}_test_0{k}" for e in got)
 
 
 def test_a_bag_without_an_arm_joint_raises_the_programs_message(detectors, program):
