@@ -198,3 +198,22 @@ def test_calibrate_writes_what_the_program_writes(program, tmp_path):
                              labels=[s / "calib_push.labels.csv"], robot="ur5")
     assert det.to_toml() == tauwatch.Detector.from_toml(out).to_toml()
     assert "[supervisor" in det.to_toml()
+
+
+def test_a_urdf_detector_pickles_with_its_urdf_so_a_worker_needs_no_file(tmp_path):
+    """The pickle carries the URDF's text: unpickled where the file is gone, the detector is
+    the same (and the arm check still holds it to the calibrated arm)."""
+    from conftest import REPO
+
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text((REPO / "robots" / "urdf" / "ur5_robot.urdf").read_text())
+    s = SESSIONS / "clean"
+    det = tauwatch.calibrate(free=[s / "calib_free.csv.gz"], push=[s / "calib_push.csv.gz"],
+                             labels=[s / "calib_push.labels.csv"], urdf=urdf)
+    blob = pickle.dumps(det)
+    urdf.unlink()
+    back = pickle.loads(blob)
+    log = session_logs("clean")[1]
+    assert tauwatch.observe_file(log, back).to_dicts() == tauwatch.observe_file(log, det).to_dicts()
+    with pytest.raises(tauwatch.TauwatchError, match="arm.urdf"):
+        tauwatch.Detector.from_toml_str(det.to_toml())
