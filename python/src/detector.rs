@@ -76,10 +76,25 @@ impl Detector {
         path: &Path,
         traces: bool,
         read_ahead: bool,
+        topic: Option<String>,
+        time: Option<tauwatch::log::BagTime>,
     ) -> PyResult<Replay> {
         // The name `observe` gives the log's events.
         let name = tauwatch::cli::output::log_name(path);
-        let d = &self.detector;
+        let overridden;
+        let d = if topic.is_some() || time.is_some() {
+            let mut d = self.detector.clone();
+            if let Some(t) = topic {
+                d.map.bag.topic = t;
+            }
+            if let Some(t) = time {
+                d.map.bag.time = t;
+            }
+            overridden = d;
+            &overridden
+        } else {
+            &self.detector
+        };
         let (replay, tr) = py
             .detach(|| {
                 let mut tr = traces.then(|| Traces::with_capacity(1 << 16));

@@ -34,17 +34,31 @@ pub(crate) fn error(e: impl std::fmt::Display) -> PyErr {
 /// Replays a log file of any format the command line reads, with the detector's `[input]`
 /// layout, releasing the GIL while it runs. `read_ahead` parses the log on a second thread,
 /// as `observe` does with a core to spare (turn it off where each core already replays a
-/// log: a fleet's workers).
+/// log: a fleet's workers). For a ROS 2 bag, `topic` and `time` ("header" or "log") override
+/// the layout's, as `--topic` and `--time` do.
 #[pyfunction]
-#[pyo3(signature = (path, detector, traces = true, read_ahead = true))]
+#[pyo3(signature = (path, detector, traces = true, read_ahead = true, *, topic = None, time = None))]
 fn observe_file(
     py: Python<'_>,
     path: PathBuf,
     detector: &Detector,
     traces: bool,
     read_ahead: bool,
+    topic: Option<String>,
+    time: Option<String>,
 ) -> PyResult<Replay> {
-    detector.observe_path(py, &path, traces, read_ahead)
+    let time = match time.as_deref() {
+        None => None,
+        Some("header") => Some(tauwatch::log::BagTime::Header),
+        Some("log") => Some(tauwatch::log::BagTime::Log),
+        Some(other) => return Err(error(format!("--time: `{other}`: expected header or log"))),
+    };
+    if topic.as_deref() == Some("") {
+        return Err(error(
+            "--topic: expected a ROS 2 topic such as /joint_states",
+        ));
+    }
+    detector.observe_path(py, &path, traces, read_ahead, topic, time)
 }
 
 /// Runs the command line with `args` (without the program's name) and returns its standard

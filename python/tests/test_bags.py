@@ -46,3 +46,19 @@ def test_a_bag_without_an_arm_joint_raises_the_programs_message(detectors, progr
         tauwatch.observe_file(bag, det)
     assert "tauwatch: " + str(e.value) == out.stderr.strip()
     assert "has no joint `wrist_3_joint`" in str(e.value)
+
+
+def test_topic_and_clock_are_chosen_per_call(detectors, program):
+    """`topic=` and `time=` are the program's --topic and --time."""
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    bag = BAGS / "clean_test_03.mcap"
+    logged = tauwatch.observe_file(bag, det, time="log").to_dicts()
+    assert logged == program_events(program, detectors["clean"], bag, "--time", "log")
+    header = tauwatch.observe_file(bag, det).to_dicts()
+    assert len(logged) == len(header) == 2
+    for a, b in zip(header, logged):
+        assert abs((b["t_detect"] - a["t_detect"]) - 4e-4) < 1e-9
+    with pytest.raises(tauwatch.TauwatchError, match="no message on topic `/arm/joint_states`"):
+        tauwatch.observe_file(bag, det, topic="/arm/joint_states")
+    with pytest.raises(tauwatch.TauwatchError, match="expected header or log"):
+        tauwatch.observe_file(bag, det, time="wall")

@@ -102,10 +102,17 @@ class Detector:
     def __reduce__(self) -> Tuple[Any, Tuple[str, Optional[str]]]: ...
 
 def observe_file(
-    path: _Path, detector: Detector, traces: bool = True, read_ahead: bool = True
+    path: _Path,
+    detector: Detector,
+    traces: bool = True,
+    read_ahead: bool = True,
+    *,
+    topic: Optional[str] = None,
+    time: Optional[str] = None,
 ) -> Replay:
     """Replays a log file of any format the command line reads, GIL released; `read_ahead`
-    parses it on a second thread (off for a fleet's workers, one per core)."""
+    parses it on a second thread (off for a fleet's workers, one per core). For a ROS 2 bag,
+    `topic` and `time` ("header" or "log") override the settings' `[input]`."""
 
 def run_cli(args: List[str]) -> None:
     """Runs the command line with `args` (without the program's name)."""
