@@ -113,8 +113,10 @@ def write_table(rows: List[Dict], out: str) -> None:
     target folder and renamed into place, so a failed run leaves no half-written table."""
     import pyarrow as pa
 
-    table = pa.Table.from_pylist(rows, schema=None) if rows else pa.table({c: [] for c in COLUMNS})
-    table = table.select(COLUMNS) if rows else table
+    if rows:
+        table = pa.Table.from_pylist(rows).select(COLUMNS)
+    else:
+        table = pa.table({c: [] for c in COLUMNS})
     target = pathlib.Path(out)
     tmp = target.with_name(f".{target.name}.{os.getpid()}.partial")
     try:

@@ -302,6 +302,12 @@ fn a_bag_that_is_not_the_arms_joint_states_is_a_one_line_error() {
             "/joint_states (sensor_msgs/msg/JointState), /rosout_text (std_msgs/msg/String)",
         ],
     );
+    // Currents without the motor model that converts them: an error, never taken as torques.
+    observe(
+        &bag("clean_test_03_current.mcap"),
+        &["--effort", "current"],
+        &["needs [input.motor] gear_ratio and torque_constant"],
+    );
     // A bag cut before its first message is no log: an error naming the file.
     let cut = tmp.path().join("cut.mcap");
     let bytes = std::fs::read(bag("clean_test_01.mcap")).unwrap();

@@ -186,12 +186,12 @@ impl Detector {
             arrays::vector("qd", qd)?,
             arrays::vector("tau", tau)?,
         );
-        if self.live.is_none() {
-            let dt = self.detector.dt.unwrap_or(1e-3);
-            self.live = Some(self.detector.monitor(dt).map_err(error)?);
-        }
-        let Some(m) = self.live.as_mut() else {
-            unreachable!("built above")
+        let m = match &mut self.live {
+            Some(m) => m,
+            live @ None => {
+                let dt = self.detector.dt.unwrap_or(1e-3);
+                live.insert(self.detector.monitor(dt).map_err(error)?)
+            }
         };
         let o = m.step(&q, &qd, &tau);
         StepOutput::new(py, &o)

@@ -37,15 +37,11 @@ impl RobotArgs {
         if let Some(r) = self.robot {
             return Ok(Some(Arm::builtin(r)));
         }
-        self.urdf.as_deref().map(urdf_arm).transpose()
+        self.urdf
+            .as_deref()
+            .map(|p| crate::detector::urdf_arm(p).map_err(CliError::from))
+            .transpose()
     }
-}
-
-/// The name (`<robot name>`) and model of the arm a URDF file describes; errors name the file.
-pub fn urdf_arm(path: &std::path::Path) -> CliResult<Arm> {
-    let error = |e: robots::UrdfError| CliError(format!("{}: {e}", path.display()));
-    let spec = robots::urdf::read_urdf_file(path).map_err(error)?;
-    Arm::from_spec(&spec).map_err(error)
 }
 
 /// How to read the logs.

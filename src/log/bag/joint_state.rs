@@ -39,21 +39,26 @@ impl JointState {
     }
 }
 
-/// `sec + nanosec·1e-9` as the nearest f64 to that decimal (one rounding, as a text parser).
+/// `sec + nanosec·1e-9` as the nearest f64 to that decimal (one rounding, as a text parser),
+/// written into a buffer on the stack: no allocation per message.
 pub fn seconds(sec: i64, nanosec: u64) -> f64 {
-    let text = if sec < 0 && nanosec > 0 {
-        // −1 s + 0.5e9 ns is −0.5 s.
-        let total = i128::from(sec) * 1_000_000_000 + i128::from(nanosec);
-        let (s, ns) = (
-            total / 1_000_000_000,
-            (total % 1_000_000_000).unsigned_abs(),
-        );
-        let sign = if total < 0 && s == 0 { "-" } else { "" };
-        format!("{sign}{s}.{ns:09}")
-    } else {
-        format!("{sec}.{nanosec:09}")
-    };
-    text.parse().unwrap_or(f64::NAN)
+    use std::io::Write;
+    let total = i128::from(sec) * 1_000_000_000 + i128::from(nanosec);
+    let (whole, frac) = (
+        total / 1_000_000_000,
+        (total % 1_000_000_000).unsigned_abs(),
+    );
+    // −1 s + 0.5e9 ns is −0.5 s: the sign stands before a zero whole part too.
+    let sign = if total < 0 && whole == 0 { "-" } else { "" };
+    let mut buf = [0u8; 48];
+    let mut w = std::io::Cursor::new(&mut buf[..]);
+    match write!(w, "{sign}{whole}.{frac:09}") {
+        Ok(()) => {
+            let n = w.position() as usize;
+            fast_float2::parse::<f64, _>(&buf[..n]).unwrap_or(f64::NAN)
+        }
+        Err(_) => f64::NAN,
+    }
 }
 
 /// Why a message could not be decoded.
