@@ -63,6 +63,8 @@ fn fixture() -> &'static Fixture {
             CalibrationOptions::default(),
         )
         .unwrap();
+        // The stuck-channel limits the calibration found, as `observe` runs them.
+        let setup = setup.with_limits(setup.limits.with_stuck(calibrated.stuck));
         let mut fx = Fixture {
             setup,
             calibrated,
@@ -272,14 +274,14 @@ proptest! {
         check(log, &fault, position)?;
     }
 
-    /// Not met yet (issue 17): a channel frozen while the arm accelerates looks, to the
-    /// observer, like the external torque that would stop the joint (a frozen q̇ takes
-    /// M·q̈ out of Ṗ at once), and the monitor has no frozen-channel check. Measured over 100
-    /// placements (25 per log), the share that fails: q̇1 frozen 10 rows 21, q̇2 frozen 40 rows
-    /// 49, q1 frozen 40 rows 0, q2 frozen 40 rows 14, τ2 frozen 40 rows 20, τ3 frozen 40 rows 7.
-    /// `cargo test --test fault_property -- --ignored` shows the first counterexample.
+    /// A channel frozen while the arm accelerates looks, to the observer, like the external
+    /// torque that would stop the joint (a frozen q̇ takes M·q̈ out of Ṗ at once). The monitor
+    /// predicts a position or velocity from its second repeat on and stops the observers once a
+    /// run passes the calibrated limit (`observer_core::StuckLimits`). Before that (without
+    /// either), 21 % of placements of q̇1 frozen 10 rows failed, 49 % of q̇2 frozen 40 rows,
+    /// 14 % of q2, 20 % of τ2 and 7 % of τ3 (100 placements each); with it, 800 cases passed
+    /// (`cases: 800` for one run).
     #[test]
-    #[ignore = "issue 17: a stuck channel is not told from a force yet"]
     fn a_stuck_channel_never_removes_a_distant_detection_nor_adds_a_reaction(
         log in 0usize..LOGS.len(),
         fault in stuck(),
@@ -297,4 +299,55 @@ fn the_clean_logs_detect_their_events() {
     let fx = fixture();
     let counts: Vec<usize> = fx.logs.iter().map(|(_, e)| e.len()).collect();
     assert_eq!(counts, [2, 1, 1, 0]);
+}
+
+/// A velocity frozen for longer than its calibrated limit, while the arm moves, is reported as
+/// stuck from the first row past the limit to the last frozen row (the observers stop, `bridged`
+/// false), and every other row is admitted. The limit comes from the session's calibration logs
+/// (2 × their longest run + 2, a handful of rows for this noisy channel).
+#[test]
+fn a_velocity_frozen_past_its_limit_is_reported_as_stuck() {
+    let fx = fixture();
+    let limit = fx.calibrated.stuck.velocity[1] as usize;
+    assert!(
+        (3..=16).contains(&limit),
+        "q̇2's limit {limit}: the noisy fixture repeats a value for a few rows at most"
+    );
+    let (rows, _) = &fx.logs[1];
+    // 4.0 s into test_01: the arm is moving (its collision is at 4.58 s).
+    let at = 4000;
+    let (faulted, _) = inject(
+        rows,
+        &Fault::Stuck {
+            column: 8,
+            rows: 40,
+        },
+        at,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("log.csv");
+    std::fs::write(&path, format!("{HEADER}\n{}\n", faulted.join("\n"))).unwrap();
+    let log = read_log::<6>(&path).unwrap();
+    let mut m = fx
+        .setup
+        .with_model(fx.calibrated.model)
+        .with_friction(fx.calibrated.friction)
+        .monitor(fx.calibrated.calibration.supervisor_options())
+        .unwrap();
+    let r = replay(&mut m, &log).unwrap();
+    let rows_faulted: Vec<usize> = r.faults.iter().map(|(k, _)| *k).collect();
+    // Rows at+1 … at+39 repeat row at's value: runs 1 … 39; those over the limit are stuck.
+    let expected: Vec<usize> = (at + 1 + limit..at + 40).collect();
+    assert_eq!(rows_faulted, expected);
+    for (_, f) in &r.faults {
+        assert_eq!(
+            (f.signal, f.joint, f.reason, f.bridged),
+            (
+                observer_core::Signal::Velocity,
+                2,
+                observer_core::FaultReason::Stuck,
+                false
+            )
+        );
+    }
 }

@@ -86,6 +86,11 @@ fn full_detector() -> DetectorFile {
             standstill_speed: 0.01,
         }),
         input: Some(input),
+        stuck: Some(observer_core::StuckLimits {
+            position: [6; 6],
+            velocity: [7, 8, 8, 8, 8, 8],
+            torque: [4, 4, 4, 4, 4, 5],
+        }),
         calibration: Some(CalibrationSection {
             logs: vec!["calib_free.csv.gz".into()],
             lpob_margin_rest: SVector::repeat(2.0),
@@ -303,6 +308,24 @@ fn bad_detector_values_are_refused_naming_file_key_and_value() {
             &["ur6", "ur5"],
         ),
         ("dt = 0.001", "dt = 0.0", "zero_dt", &["dt", "0"]),
+        (
+            "velocity = [7, 8,",
+            "velocity = [0, 8,",
+            "zero_stuck",
+            &["[stuck]", "stuck.velocity", "0"],
+        ),
+        (
+            "torque = [4, 4, 4, 4, 4, 5]",
+            "torque = [4, 4]",
+            "short_stuck",
+            &["invalid length 2"],
+        ),
+        (
+            "torque = [4, 4, 4, 4, 4, 5]",
+            "torque = [4, 4, 4, 4, 4, -5]",
+            "negative_stuck",
+            &["-5"],
+        ),
         (
             "bpob_low_hz = 4.6",
             "bpob_low_hz = 40.0",

@@ -56,8 +56,8 @@ pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use monitor::{
-    CollisionMonitor, MonitorOutput, ResidualMonitor, ResidualOutput, SampleFault, SampleLimits,
-    Signal, IMPACT_BAND_HZ,
+    CollisionMonitor, FaultReason, MonitorOutput, RepeatTracker, ResidualMonitor, ResidualOutput,
+    SampleFault, SampleLimits, Signal, StuckLimits, IMPACT_BAND_HZ,
 };
 pub use motor::MotorModel;
 pub use observer::{ConvolutionObserver, ObserverOptions, ObserverStart, ResidualFilter};

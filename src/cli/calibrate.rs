@@ -380,6 +380,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 || section.q_offset.is_some())
             .then_some(section)
         },
+        stuck: Some(cal.stuck),
         calibration: Some(CalibrationSection {
             logs: logs
                 .iter()

@@ -147,7 +147,7 @@ impl Detector {
         map.bag.joints.clone_from(&arm.joint_names);
         Ok(Self {
             model,
-            limits: arm.limits,
+            limits: arm.limits.with_stuck(cfg.stuck.unwrap_or_default()),
             ripple: cfg.ripple,
             friction: overrides.friction.unwrap_or(cfg.friction),
             dt: Some(cfg.dt),

@@ -36,7 +36,8 @@ pub struct LogRepairs {
 pub struct RejectedSample {
     /// The sample's time, s.
     pub t: f64,
-    /// The input, the joint, the value and whether the last valid sample stood in for it.
+    /// The input, the joint, the value, whether the last valid sample stood in for it, and
+    /// why it was rejected (`limit`, `step` or `stuck`).
     #[serde(with = "fault_json")]
     #[serde(flatten)]
     pub fault: observer_core::SampleFault,
@@ -44,7 +45,7 @@ pub struct RejectedSample {
 
 /// [`observer_core::SampleFault`] with its value as a number or `"nan"`/`"inf"`/`"-inf"`.
 mod fault_json {
-    use observer_core::{SampleFault, Signal};
+    use observer_core::{FaultReason, SampleFault, Signal};
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     #[derive(Serialize, Deserialize)]
@@ -60,6 +61,8 @@ mod fault_json {
         joint: usize,
         value: Value,
         bridged: bool,
+        #[serde(default)]
+        reason: FaultReason,
     }
 
     pub fn serialize<S: Serializer>(f: &SampleFault, s: S) -> Result<S::Ok, S::Error> {
@@ -77,6 +80,7 @@ mod fault_json {
             joint: f.joint,
             value,
             bridged: f.bridged,
+            reason: f.reason,
         }
         .serialize(s)
     }
@@ -101,6 +105,7 @@ mod fault_json {
             joint: f.joint,
             value,
             bridged: f.bridged,
+            reason: f.reason,
         })
     }
 }

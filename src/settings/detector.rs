@@ -90,6 +90,9 @@ pub struct DetectorFile {
     /// Log layout.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<InputSection>,
+    /// The stuck-channel limits (`observer_core::StuckLimits`; absent: no check).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stuck: Option<observer_core::StuckLimits<6>>,
     /// Margins on the calibration logs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibration: Option<CalibrationSection>,
@@ -208,6 +211,9 @@ impl DetectorFile {
             i.column_map()
                 .map_err(|m| invalid("input", m))
                 .map(|_| ())?;
+        }
+        if let Some(s) = &self.stuck {
+            s.validate().map_err(config("stuck"))?;
         }
         Ok(())
     }

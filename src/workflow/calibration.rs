@@ -3,7 +3,7 @@
 
 use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, JointStateOptions, JointStates,
-    Motion, ObserverOptions, SampleRole,
+    Motion, ObserverOptions, RepeatTracker, SampleRole, StuckLimits,
 };
 use robots::friction::SmoothStribeck;
 use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
@@ -90,6 +90,21 @@ pub struct Calibrated<const N: usize> {
     pub calibration: Calibration<f64, N>,
     /// Per log and label, how far the push rose above the collision-free noise.
     pub pushes: Vec<Vec<PushStrength>>,
+    /// The stuck-channel limits for logs like these ([`stuck_limits`]).
+    pub stuck: StuckLimits<N>,
+}
+
+/// The stuck-channel limits for logs like `logs`: [`StuckLimits::from_longest`] of the longest
+/// run of bit-identical values each channel shows in them (their resolution and noise).
+pub fn stuck_limits<const N: usize>(logs: &[(&[Sample<N>], &[Label])]) -> StuckLimits<N> {
+    let mut runs = RepeatTracker::<f64, N>::new();
+    for (log, _) in logs {
+        runs.restart();
+        for s in *log {
+            runs.observe(&s.q, &s.qd, &s.tau);
+        }
+    }
+    StuckLimits::from_longest(&runs.longest())
 }
 
 /// Fits the inertial correction ([`robots::inertial_id`]) on the collision-free samples of the
@@ -196,6 +211,7 @@ pub fn calibrate<const N: usize>(
         ripple,
         calibration,
         pushes,
+        stuck: stuck_limits(logs),
     })
 }
 

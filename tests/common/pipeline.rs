@@ -140,7 +140,10 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     .unwrap();
     let calibration = calibrated.calibration;
     let model = calibrated.model;
-    let setup = setup.with_friction(calibrated.friction);
+    // The stuck-channel limits the calibration found, as `observe` runs them.
+    let setup = setup
+        .with_friction(calibrated.friction)
+        .with_limits(setup.limits.with_stuck(calibrated.stuck));
     let mut score = Score::default();
     let mut episodes = Vec::new();
     for name in tests {

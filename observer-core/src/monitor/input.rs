@@ -3,6 +3,7 @@
 
 use nalgebra::SVector;
 
+use super::stuck::StuckLimits;
 use crate::scalar::Scalar;
 use crate::validate::{positive, positive_vector, ConfigError};
 
@@ -19,6 +20,21 @@ pub enum Signal {
     Torque,
 }
 
+/// Why an input sample was rejected.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum FaultReason {
+    /// NaN, ±inf, or beyond the [`SampleLimits`] of its signal.
+    #[default]
+    Limit,
+    /// A position where the velocities say it cannot be
+    /// ([`SampleLimits::max_position_step`]): an encoder glitch.
+    Step,
+    /// A value repeated bit for bit longer than its channel's [`StuckLimits`].
+    Stuck,
+}
+
 /// A rejected input sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -31,8 +47,12 @@ pub struct SampleFault {
     /// The value (NaN, ±inf or out of range).
     pub value: f64,
     /// `true` if the last valid sample stood in for it; `false` once the observers were
-    /// stopped (too many faults in a row) and will restart at the next valid sample.
+    /// stopped (too many faults in a row, or a stuck channel) and will restart at the next
+    /// valid sample.
     pub bridged: bool,
+    /// What was wrong with it.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub reason: FaultReason,
 }
 
 /// Plausibility limits of an input sample, per joint where the arm's limits differ per joint.
@@ -59,6 +79,11 @@ pub struct SampleLimits<T: Scalar, const N: usize> {
     /// a 0.02 rad glitch moves the UR5's gravity torque by ≈ 2 N·m for one sample, 0.2 N·m
     /// in the low-pass residual.
     pub max_position_step: T,
+    /// The most repeats in a row of a bit-identical value per channel ([`StuckLimits`]; off by
+    /// default, calibrated by `calibrate`): a longer run is a stuck channel, and the observers
+    /// stop until it changes.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub stuck: StuckLimits<N>,
 }
 
 impl<T: Scalar, const N: usize> Default for SampleLimits<T, N> {
@@ -69,6 +94,7 @@ impl<T: Scalar, const N: usize> Default for SampleLimits<T, N> {
             max_torque: SVector::repeat(T::of_f64(1e4)),
             max_bridged: 5,
             max_position_step: T::of_f64(0.02),
+            stuck: StuckLimits::OFF,
         }
     }
 }
@@ -107,7 +133,13 @@ impl<T: Scalar, const N: usize> SampleLimits<T, N> {
         positive("max_position", self.max_position)?;
         positive_vector("max_velocity", &self.max_velocity)?;
         positive_vector("max_torque", &self.max_torque)?;
-        positive("max_position_step", self.max_position_step)
+        positive("max_position_step", self.max_position_step)?;
+        self.stuck.validate()
+    }
+
+    /// The same limits with these stuck-channel limits.
+    pub fn with_stuck(self, stuck: StuckLimits<N>) -> Self {
+        Self { stuck, ..self }
     }
 
     /// The first joint whose position moved from the last valid sample (`q0`, `qd0`, `elapsed`
@@ -130,6 +162,7 @@ impl<T: Scalar, const N: usize> SampleLimits<T, N> {
                     joint: i + 1,
                     value: q[i].as_f64(),
                     bridged: true,
+                    reason: FaultReason::Step,
                 });
             }
         }
@@ -168,6 +201,7 @@ impl<T: Scalar, const N: usize> SampleLimits<T, N> {
                         joint: i + 1,
                         value: v[i].as_f64(),
                         bridged: true,
+                        reason: FaultReason::Limit,
                     });
                 }
             }

@@ -8,7 +8,9 @@
 //! velocities say it can be from the last valid sample (an encoder glitch). A rejected sample is
 //! reported as a [`SampleFault`] and replaced by the last valid sample (the inputs are held, the
 //! filters keep their time base); after more than `max_bridged` rejected samples in a row the
-//! observers stop and restart cleanly at the next valid sample. The monitor keeps detecting
+//! observers stop and restart cleanly at the next valid sample. A channel that repeats its
+//! value bit for bit for longer than its calibrated [`StuckLimits`] is stuck: the observers stop
+//! at once and restart when it changes (a frozen velocity reads as a force at once). The monitor keeps detecting
 //! afterwards, and a NaN never becomes a 0 in the output: while samples are rejected the output
 //! holds the last valid residuals and says so. No episode opens on a bridged sample nor within
 //! the supervisor's warm-up after one: holding the inputs for a sample disturbs the residuals
@@ -16,9 +18,14 @@
 
 mod input;
 mod residuals;
+mod stuck;
 
-pub use input::{SampleFault, SampleLimits, Signal};
+pub use input::{FaultReason, SampleFault, SampleLimits, Signal};
 pub use residuals::{ResidualMonitor, ResidualOutput, IMPACT_BAND_HZ};
+pub use stuck::{
+    RepeatTracker, StuckChannels, StuckLimits, PREDICTED_UP_TO, REPAIR_FROM, STUCK_ALLOWANCE,
+    STUCK_FACTOR,
+};
 
 use nalgebra::SVector;
 
@@ -178,7 +185,6 @@ where
     fn supervise(
         supervisor: &mut Supervisor<T, N>,
         residuals: &ResidualMonitor<T, D, Fr, L, B, OL, OB, N>,
-        qd: &SVector<T, N>,
         p: Passed<T>,
     ) -> MonitorOutput<T, N> {
         let (lpob, bpob, impact) = residuals.last();
@@ -193,8 +199,9 @@ where
                     supervisor.rearm(p.clock);
                 }
                 let (dynamic, model, gravity) = residuals.motion();
+                // The velocities the observers took (a repeating one as predicted).
                 let m = Motion {
-                    qd,
+                    qd: residuals.held_qd(),
                     dynamic,
                     model,
                     gravity,
@@ -255,7 +262,7 @@ where
         tau_motor: &SVector<T, N>,
     ) -> MonitorOutput<T, N> {
         let p = self.residuals.pass(q, qd, tau_motor, None, None);
-        Self::supervise(&mut self.supervisor, &self.residuals, qd, p)
+        Self::supervise(&mut self.supervisor, &self.residuals, p)
     }
 
     /// As [`step`](Self::step) with motor currents (τ = n_har·K_dri·i_m).
@@ -302,7 +309,7 @@ where
     ) -> Result<(), E> {
         let supervisor = &mut self.supervisor;
         self.residuals.pass_block(samples, |res, s, p| {
-            sink(s, &Self::supervise(supervisor, res, &s.qd, p))
+            sink(s, &Self::supervise(supervisor, res, p))
         })
     }
 

@@ -5,7 +5,8 @@
 
 use nalgebra::{Matrix1, SMatrix, SVector};
 
-use super::input::{SampleFault, SampleLimits};
+use super::input::{FaultReason, SampleFault, SampleLimits};
+use super::stuck::StuckChannels;
 use crate::discretize::{nyquist_hz, Discretization};
 use crate::dynamics::{JointFriction, ObserverDynamics, ObserverTerms, TERMS_BATCH};
 use crate::filter_bank::{ChannelFilter, FilterBank};
@@ -138,6 +139,9 @@ pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: us
     impact: FilterBank<T, 1, N>,
     startup: Option<StartupCorrection<T, N>>,
     limits: SampleLimits<T, N>,
+    /// The runs of repeated values per channel and their predictions, kept only when
+    /// `limits.stuck` checks a channel.
+    stuck: Option<StuckChannels<T, N>>,
     /// Whether `held` holds a valid sample yet.
     has_valid: bool,
     held: Held<T, N>,
@@ -199,6 +203,7 @@ where
             options,
             startup: None,
             limits: SampleLimits::default(),
+            stuck: None,
             has_valid: false,
             held: Held {
                 q: SVector::zeros(),
@@ -277,6 +282,7 @@ where
     pub fn with_sample_limits(mut self, limits: SampleLimits<T, N>) -> Result<Self, ConfigError> {
         limits.validate()?;
         self.limits = limits;
+        self.stuck = (!limits.stuck.is_off()).then(StuckChannels::new);
         Ok(self)
     }
 
@@ -315,6 +321,9 @@ where
         let t = self.clock();
         self.k += 1;
         let mut fault = self.limits.check(q, qd, tau_motor);
+        if let (None, Some(s)) = (fault, self.stuck.as_ref()) {
+            fault = s.stuck(&self.limits.stuck);
+        }
         if fault.is_none() && self.has_valid && !self.stopped {
             // Against the last valid sample, as many periods back as samples were bridged.
             let elapsed = self.options.dt * T::of_f64(f64::from(self.faults_in_row + 1));
@@ -352,6 +361,7 @@ where
             Some(f)
                 if self.has_valid
                     && !self.stopped
+                    && f.reason != FaultReason::Stuck
                     && self.faults_in_row < self.limits.max_bridged =>
             {
                 self.faults_in_row += 1;
@@ -359,7 +369,11 @@ where
                 true
             }
             Some(f) => {
-                // Too many in a row (or nothing valid yet): stop the observers, hold the output.
+                // Too many in a row (or nothing valid yet), or a stuck channel: stop the
+                // observers, hold the output. A stuck channel is found only after its run
+                // exceeds the limit, so the samples before were already filtered with the
+                // frozen value; holding would keep their error in the filters, a restart
+                // when the channel moves again clears it.
                 f.bridged = false;
                 self.stopped = true;
                 return Admitted::Stopped { t, fault: *f };
@@ -386,6 +400,9 @@ where
         self.k = self.k.max(k as u64);
         self.stopped = true;
         self.faults_in_row = 0;
+        if let Some(s) = self.stuck.as_mut() {
+            s.restart();
+        }
         Some((last, t - (last + self.start)))
     }
 
@@ -404,6 +421,17 @@ where
         let gap = match t {
             Some(t) => self.resume_at(t),
             None => None,
+        };
+        // A position or velocity that keeps repeating is taken as predicted (its dynamics
+        // terms then are the prediction's).
+        let dt = self.options.dt;
+        let repaired = match self.stuck.as_mut() {
+            Some(s) => s.observe(&self.limits.stuck, dt, q, qd, tau),
+            None => None,
+        };
+        let (q, qd, terms) = match &repaired {
+            Some((q1, qd1)) => (q1, qd1, None),
+            None => (q, qd, terms),
         };
         match self.admit(q, qd, tau) {
             Admitted::Stopped { t, fault } => Passed {
@@ -493,7 +521,8 @@ where
         &self.motion
     }
 
-    /// The velocities of the held sample (what a bridged sample used).
+    /// The velocities of the last valid sample as the observers took them (also what a
+    /// bridged sample used).
     #[inline(always)]
     pub(crate) fn held_qd(&self) -> &SVector<T, N> {
         &self.held.qd
@@ -585,6 +614,9 @@ where
         self.impact.reset();
         if let Some(s) = self.startup.as_mut() {
             s.reset();
+        }
+        if let Some(s) = self.stuck.as_mut() {
+            s.restart();
         }
         self.has_valid = false;
         self.faults_in_row = 0;
