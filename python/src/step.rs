@@ -22,7 +22,7 @@ pub struct StepOutput {
     pub event: Option<Py<PyAny>>,
     /// The episode that closed at this sample (a dict as `observe --json`'s events), or `None`.
     pub closed: Option<Py<PyAny>>,
-    /// Why this input sample was rejected (time, signal, joint, value, bridged), or `None`.
+    /// Why this input sample was rejected (time, signal, joint, value, bridged, reason), or `None`.
     pub fault: Option<Py<PyAny>>,
 }
 

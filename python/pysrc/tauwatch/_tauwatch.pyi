@@ -32,7 +32,7 @@ class StepOutput:
     closed: Optional[Dict[str, Any]]
     """The episode that closed at this sample (an events entry), or None."""
     fault: Optional[Dict[str, Any]]
-    """Why this input sample was rejected (t, signal, joint, value, bridged), or None."""
+    """Why this input sample was rejected (t, signal, joint, value, bridged, reason: limit, step or stuck), or None."""
 
 class Replay:
     """The result of `Detector.observe` and `observe_file`."""
