@@ -125,9 +125,47 @@ fn batches(c: &mut Criterion) {
     });
 }
 
+/// `step_block` as above with the stuck-channel check a calibration sets (`[stuck]`: each run of
+/// repeats counted, positions and velocities predicted from their second repeat). The states
+/// change every sample, so this is the check's cost on a sample that needs no repair.
+fn stuck_check(c: &mut Criterion) {
+    let states = states::states(1024);
+    let samples: Vec<observer_core::Sample<f64, 6>> = states
+        .iter()
+        .enumerate()
+        .map(|(k, (q, qd, tau))| observer_core::Sample::new(k as f64 * 1e-3, *q, *qd, *tau))
+        .collect();
+    let sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
+    let limits = observer_core::SampleLimits::default().with_stuck(observer_core::StuckLimits {
+        position: [8; 6],
+        velocity: [8; 6],
+        torque: [8; 6],
+    });
+    let mut m = paper_monitor(
+        ChainDynamics::new(builtin::UR5),
+        PaperFriction::<f64, 6>::table1(),
+        ObserverOptions::new(1e-3),
+        sup,
+    )
+    .unwrap()
+    .with_sample_limits(limits)
+    .unwrap();
+    let mut j = 0usize;
+    c.bench_function("lpob_bpob_supervisor_stuck_check_step_block_256_f64", |b| {
+        b.iter(|| {
+            let k = (j & 3) * 256;
+            j += 1;
+            m.step_block(&samples[k..k + 256], |_, o| {
+                black_box(o);
+            })
+        })
+    });
+}
+
 fn monitors(c: &mut Criterion) {
     terms(c);
     batches(c);
+    stuck_check(c);
     monitor::<f64>(c, "lpob_bpob_supervisor_step_f64");
     monitor::<f32>(c, "lpob_bpob_supervisor_step_f32");
 }

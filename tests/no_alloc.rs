@@ -193,3 +193,58 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         "dynamics and monitor steps (one by one and in blocks) allocated {n} times"
     );
 }
+
+/// The stuck-channel check (`[stuck]`) on the step path allocates nothing either: positions and
+/// velocities frozen for 12 rows every 200 take the prediction path (from the second repeat) and
+/// the stuck fault (past the limit of 8), which stops and restarts the observers.
+#[test]
+fn the_stuck_channel_check_allocates_nothing() {
+    use filters::paper::paper_monitor;
+    use observer_core::{
+        FaultReason, NoFriction, ObserverOptions, SampleLimits, StuckLimits, SupervisorOptions,
+    };
+    let limits = SampleLimits::default().with_stuck(StuckLimits {
+        position: [8; 6],
+        velocity: [8; 6],
+        torque: [u32::MAX; 6],
+    });
+    let mut monitor = paper_monitor(
+        robots::ChainDynamics::new(robots::builtin::UR5),
+        NoFriction,
+        ObserverOptions::new(1e-3),
+        SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(5.0)),
+    )
+    .unwrap()
+    .with_sample_limits(limits)
+    .unwrap();
+    let samples: Vec<Sample<f64, 6>> = (0..2000)
+        .map(|k| {
+            // Frozen at the value of row k0 for rows k0+1 … k0+12.
+            let k_held = if k % 200 > 100 && k % 200 <= 112 {
+                k - (k % 200 - 100)
+            } else {
+                k
+            };
+            let t = k_held as f64 * 1e-3;
+            Sample::new(
+                k as f64 * 1e-3,
+                SVector::from_fn(|i, _| (t + i as f64).sin()),
+                SVector::from_fn(|i, _| (t + i as f64).cos()),
+                SVector::repeat(0.0),
+            )
+        })
+        .collect();
+    let mut stuck = 0usize;
+    let (n, ()) = count(|| {
+        for s in &samples[..1000] {
+            let o = monitor.step(&s.q, &s.qd, &s.tau);
+            stuck += usize::from(o.fault.is_some_and(|f| f.reason == FaultReason::Stuck));
+        }
+        monitor.step_block(&samples[1000..], |_, o| {
+            stuck += usize::from(o.fault.is_some_and(|f| f.reason == FaultReason::Stuck));
+        });
+    });
+    // Rows 9–12 of each of the 10 frozen runs are past the limit of 8 repeats.
+    assert_eq!(stuck, 40, "stuck faults");
+    assert_eq!(n, 0, "the stuck-channel check allocated {n} times");
+}
