@@ -566,6 +566,25 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         );
     }
     detectable(&cal.model, &cal.calibration, &logs[0].0);
+    let st = &cal.stuck;
+    let list = |v: &[u32; 6]| {
+        v.iter()
+            .map(|n| {
+                if *n == u32::MAX {
+                    "-".to_string()
+                } else {
+                    n.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    say!(
+        "stuck channels: a value repeated bit for bit more often in a row than q [{}], q̇ [{}], τ [{}] is a stuck channel (2 × the longest run in these logs + 2)",
+        list(&st.position),
+        list(&st.velocity),
+        list(&st.torque)
+    );
     if mode == Mode::Write {
         say!("wrote {}", args.output.display());
     }
