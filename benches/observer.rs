@@ -126,7 +126,7 @@ fn batches(c: &mut Criterion) {
 }
 
 /// `step_block` as above with the stuck-channel check a calibration sets (`[stuck]`: each run of
-/// repeats counted, positions and velocities predicted from their second repeat). The states
+/// repeats counted, positions and velocities predicted where they repeat). The states
 /// change every sample, so this is the check's cost on a sample that needs no repair.
 fn stuck_check(c: &mut Criterion) {
     let states = states::states(1024);

@@ -276,11 +276,11 @@ proptest! {
 
     /// A channel frozen while the arm accelerates looks, to the observer, like the external
     /// torque that would stop the joint (a frozen q̇ takes M·q̈ out of Ṗ at once). The monitor
-    /// predicts a position or velocity from its second repeat on and stops the observers once a
+    /// predicts a position or velocity that repeats and stops the observers once a
     /// run passes the calibrated limit (`observer_core::StuckLimits`). Before that (without
     /// either), 21 % of placements of q̇1 frozen 10 rows failed, 49 % of q̇2 frozen 40 rows,
-    /// 14 % of q2, 20 % of τ2 and 7 % of τ3 (100 placements each); with it, 800 cases passed
-    /// (`cases: 800` for one run).
+    /// 14 % of q2, 20 % of τ2 and 7 % of τ3 (100 placements each); with it, three runs of 2000 cases
+    /// each passed, and so did this file's other property (`cases: 2000` for a run).
     #[test]
     fn a_stuck_channel_never_removes_a_distant_detection_nor_adds_a_reaction(
         log in 0usize..LOGS.len(),
@@ -314,8 +314,9 @@ fn a_velocity_frozen_past_its_limit_is_reported_as_stuck() {
         "q̇2's limit {limit}: the noisy fixture repeats a value for a few rows at most"
     );
     let (rows, _) = &fx.logs[1];
-    // 4.0 s into test_01: the arm is moving (its collision is at 4.58 s).
-    let at = 4000;
+    // 3.0 s into test_01: joint 2 moves at 0.5 rad/s and accelerates (its collision is at
+    // 4.58 s).
+    let at = 3000;
     let (faulted, _) = inject(
         rows,
         &Fault::Stuck {

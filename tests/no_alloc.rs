@@ -195,7 +195,7 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
 }
 
 /// The stuck-channel check (`[stuck]`) on the step path allocates nothing either: positions and
-/// velocities frozen for 12 rows every 200 take the prediction path (from the second repeat) and
+/// velocities frozen for 12 rows every 200 take the prediction path (from the first repeat) and
 /// the stuck fault (past the limit of 8), which stops and restarts the observers.
 #[test]
 fn the_stuck_channel_check_allocates_nothing() {

@@ -426,7 +426,11 @@ where
         // terms then are the prediction's).
         let dt = self.options.dt;
         let repaired = match self.stuck.as_mut() {
-            Some(s) => s.observe(&self.limits.stuck, dt, q, qd, tau),
+            Some(s) => {
+                // A value the limits reject (a spike) never feeds a prediction.
+                let plausible = self.limits.check(q, qd, tau).is_none();
+                s.observe(&self.limits.stuck, dt, q, qd, tau, plausible)
+            }
             None => None,
         };
         let (q, qd, terms) = match &repaired {

@@ -9,9 +9,11 @@
 //! often that is depends on the arm and the logger, so the limit is calibrated per channel
 //! ([`StuckLimits::from_longest`]) from the longest run of repeats the calibration logs show.
 //!
-//! A run within the limit may still be a frozen channel, and four frozen velocity rows during
-//! an acceleration already open a false contact. So a position or velocity that repeats for
-//! the [`REPAIR_FROM`]th time in a row is replaced by its prediction ([`StuckChannels`]): the
+//! A run within the limit may still be a frozen channel, and one frozen velocity row during a
+//! strong acceleration already opens a false contact: the observer passes the momentum with
+//! the filter's gain f(0) (122 /s for the LPOB), so a sample's M·q̈·dt error at 2 rad/s² on the
+//! UR5's shoulder reads as 0.7 N·m. So a position or velocity that repeats (from its
+//! [`REPAIR_FROM`]th repeat in a row) is replaced by its prediction ([`StuckChannels`]): the
 //! position by the last one moved by the velocities (trapezoid rule), the velocity by the last
 //! one moved by its recent trend. For a value that truly repeated (noise and quantization) the
 //! two differ by about the channel's noise; for a frozen one the prediction is far better. Only
@@ -214,9 +216,10 @@ impl<T: Scalar, const N: usize> RepeatTracker<T, N> {
 /// carries the last trend on would be the error.
 pub const PREDICTED_UP_TO: u32 = 16;
 
-/// The repeat in a row from which a position or velocity is replaced by its prediction: one
-/// frozen sample changes the momentum by M·q̈·dt only, a second one doubles it.
-pub const REPAIR_FROM: u32 = 2;
+/// The repeat in a row from which a position or velocity is replaced by its prediction: the
+/// first, since one frozen sample already moves the residual by f(0)·M·q̈·dt (see the
+/// [module](self) docs), and a true repeat is where the prediction and the value agree.
+pub const REPAIR_FROM: u32 = 1;
 
 /// Weight of the newest change in a velocity's trend (an exponential mean over ≈ 5 samples:
 /// long enough to average the noise of a difference down by 3×, short enough to follow an
@@ -266,8 +269,10 @@ impl<T: Scalar, const N: usize> StuckChannels<T, N> {
 
     /// One raw input sample, `dt` s after the last: counts its repeats and returns the
     /// position and velocity the observers should take instead, if a value of either repeated
-    /// for the [`REPAIR_FROM`]th time or more on a channel whose limit in `limits` is at most
-    /// [`PREDICTED_UP_TO`] (`None`: the sample as it is). A repeating value
+    /// for the [`REPAIR_FROM`]th time or more, up to its limit in `limits`, on a channel whose
+    /// limit is at most [`PREDICTED_UP_TO`] (`None`: the sample as it is). Past the limit the
+    /// value is a stuck fault, not a prediction. A sample that is not `plausible` (the monitor's
+    /// limits reject it) counts in the runs only. A repeating value
     /// is the one its run began with, so the prediction is that value moved along: the velocity
     /// by its trend per sample, the position by the velocities' trapezoid.
     #[inline(always)]
@@ -278,8 +283,14 @@ impl<T: Scalar, const N: usize> StuckChannels<T, N> {
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
         tau: &SVector<T, N>,
+        plausible: bool,
     ) -> Option<(SVector<T, N>, SVector<T, N>)> {
         self.runs.observe(q, qd, tau);
+        if !plausible {
+            // Rejected and bridged by the monitor: nothing to predict from it, and its value
+            // (a spike of 1e6) must not become the trend.
+            return None;
+        }
         if !self.has_last {
             self.qd = *qd;
             self.has_last = true;
@@ -300,7 +311,8 @@ impl<T: Scalar, const N: usize> StuckChannels<T, N> {
                 }
             } else {
                 best[i] = qd[i] + T::of_f64(f64::from(r)) * self.trend[i];
-                if r >= REPAIR_FROM && limits.velocity[i] <= PREDICTED_UP_TO {
+                let l = limits.velocity[i];
+                if r >= REPAIR_FROM && r <= l && l <= PREDICTED_UP_TO {
                     qd1[i] = best[i];
                     repaired = true;
                 }
@@ -311,9 +323,8 @@ impl<T: Scalar, const N: usize> StuckChannels<T, N> {
                 self.travel[i] = T::zero();
             } else {
                 self.travel[i] += half * (best[i] + self.qd[i]);
-                if run[0][i] >= REPAIR_FROM
-                    && limits.position[i] <= PREDICTED_UP_TO
-                    && self.travel[i].is_finite()
+                let (r, l) = (run[0][i], limits.position[i]);
+                if r >= REPAIR_FROM && r <= l && l <= PREDICTED_UP_TO && self.travel[i].is_finite()
                 {
                     q1[i] = q[i] + self.travel[i];
                     repaired = true;
@@ -367,9 +378,9 @@ mod tests {
         let (dt, a) = (1e-3, 2.0);
         let mut s = StuckChannels::<f64, 2>::new();
         let limits = StuckLimits {
-            position: [8; 2],
-            velocity: [8; 2],
-            torque: [8; 2],
+            position: [12; 2],
+            velocity: [12; 2],
+            torque: [12; 2],
         };
         let z = V::zeros();
         let truth = |k: usize| {
@@ -379,7 +390,7 @@ mod tests {
         // Joint 2 is at rest (a true repeat) throughout.
         for k in 0..200 {
             let (q, qd) = truth(k);
-            if let Some((q1, qd1)) = s.observe(&limits, dt, &q, &qd, &z) {
+            if let Some((q1, qd1)) = s.observe(&limits, dt, &q, &qd, &z, true) {
                 assert_eq!(
                     (q1, qd1),
                     (q, qd),
@@ -387,13 +398,13 @@ mod tests {
                 );
             }
         }
-        // Joint 1 frozen at sample 199 for 10 samples.
+        // Joint 1 frozen at sample 199 for 10 samples (within the limit of 12).
         let (q0, qd0) = truth(199);
         for k in 200..210 {
             let (q, qd) = truth(k);
-            let got = s.observe(&limits, dt, &q0, &qd0, &z);
+            let got = s.observe(&limits, dt, &q0, &qd0, &z, true);
             if k - 199 >= REPAIR_FROM as usize {
-                let (q1, qd1) = got.expect("repaired from the second repeat");
+                let (q1, qd1) = got.expect("repaired from the first repeat");
                 assert!(
                     (qd1[0] - qd[0]).abs() <= 1e-9,
                     "{k}: {} vs {}",
@@ -404,13 +415,20 @@ mod tests {
                 assert_eq!((q1[1], qd1[1]), (0.0, 0.0), "a true repeat at rest stays");
             }
         }
+        // A spike the limits reject feeds no trend: the rows after it are not moved by 1e6 rad/s.
+        let spike = V::new(1e6, 0.0);
+        assert_eq!(s.observe(&limits, dt, &q0, &spike, &z, false), None);
+        let (_, qd1) = s
+            .observe(&limits, dt, &q0, &qd0, &z, true)
+            .expect("predicted");
+        assert!((qd1[0] - qd0[0]).abs() <= 1.0, "{}", qd1[0]);
         // A channel that repeats for long in its calibration is taken as it is.
         let coarse = StuckLimits {
             velocity: [PREDICTED_UP_TO + 1; 2],
             position: [PREDICTED_UP_TO + 1; 2],
             ..limits
         };
-        assert_eq!(s.observe(&coarse, dt, &q0, &qd0, &z), None);
+        assert_eq!(s.observe(&coarse, dt, &q0, &qd0, &z, true), None);
     }
 
     #[test]
