@@ -348,3 +348,41 @@ fn joint_limits_are_read_and_checked() {
     assert_eq!(effort[1], Some(150.0));
     assert_eq!(effort[5], Some(28.0));
 }
+
+/// A declaration of the reserved prefix `xmlns` (XML Namespaces 1.0, section 3) made the URDF
+/// parser behind `urdf-rs` panic ("No namespace prefix bound"; found by the `urdf` fuzz target,
+/// kept as `fuzz/regressions/urdf/xmlns_prefix_minimal`). It is a parse error naming the
+/// declaration, as are `xml` bound to another URI and an element named `xmlns:…`; `xml` bound
+/// to its own URI and an ordinary prefix (`xacro`) still load.
+#[test]
+fn reserved_namespace_prefixes_are_parse_errors() {
+    let valid = two_link(&good_inertial(), "revolute", "0 1 0", "");
+    for (from, to, named) in [
+        (
+            "<robot name=\"two\">",
+            "<robot name=\"two\" xmlns:xmlns=\"http://x\">",
+            "xmlns:xmlns",
+        ),
+        (
+            "<robot name=\"two\">",
+            "<robot name=\"two\" xmlns:xml=\"http://x\">",
+            "xmlns:xml",
+        ),
+        (
+            "<link name=\"base\"/>",
+            "<link name=\"base\"/><xmlns:a/>",
+            "<xmlns:a>",
+        ),
+    ] {
+        let (e, m) = err_msg(load2(&valid.replace(from, to)));
+        assert!(matches!(e, UrdfError::Parse { .. }), "{to}: {e:?}");
+        assert!(m.contains(named) && m.contains("reserved"), "{to}: {m}");
+    }
+    for to in [
+        "<robot name=\"two\" xmlns:xml=\"http://www.w3.org/XML/1998/namespace\">",
+        "<robot name=\"two\" xmlns:xacro=\"http://wiki.ros.org/xacro\">",
+    ] {
+        let r = load2(&valid.replace("<robot name=\"two\">", to));
+        assert!(r.is_ok(), "{to}: {:?}", r.err());
+    }
+}

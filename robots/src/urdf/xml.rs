@@ -16,6 +16,7 @@ pub(super) fn check_xml_shape(text: &str) -> Result<(), UrdfError> {
     loop {
         match reader.read_event() {
             Ok(Event::Start(e)) => {
+                reserved_prefix(&e, &reader)?;
                 if !root_seen {
                     root_seen = true;
                     let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
@@ -32,6 +33,7 @@ pub(super) fn check_xml_shape(text: &str) -> Result<(), UrdfError> {
                 }
             }
             Ok(Event::Empty(e)) => {
+                reserved_prefix(&e, &reader)?;
                 if !root_seen {
                     let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
                     if name != "robot" {
@@ -54,6 +56,44 @@ pub(super) fn check_xml_shape(text: &str) -> Result<(), UrdfError> {
         return Err(UrdfError::Parse {
             message: "no XML element found".into(),
         });
+    }
+    Ok(())
+}
+
+/// The namespace URI the prefix `xml` is bound to, and the only one it may be declared with.
+const XML_NAMESPACE: &[u8] = b"http://www.w3.org/XML/1998/namespace";
+
+/// Refuses a declaration of the reserved prefixes (XML Namespaces 1.0, section 3: `xmlns` must
+/// not be declared, `xml` only to its own URI) and an element named with the prefix `xmlns`.
+/// Such a document is not namespace-well-formed, and the URDF parser behind `urdf-rs` panics
+/// on it (found by fuzzing: `fuzz/regressions/urdf/xmlns_prefix_minimal`).
+fn reserved_prefix(
+    e: &quick_xml::events::BytesStart<'_>,
+    reader: &quick_xml::Reader<&[u8]>,
+) -> Result<(), UrdfError> {
+    let refuse = |what: String| {
+        Err(UrdfError::Parse {
+            message: format!(
+                "at byte {}: {what}: the prefix is reserved (XML namespaces, section 3)",
+                reader.buffer_position()
+            ),
+        })
+    };
+    let name = e.name();
+    if name.as_ref().starts_with(b"xmlns:") {
+        let text = String::from_utf8_lossy(name.as_ref());
+        return refuse(format!(
+            "element <{}>",
+            text.chars().take(200).collect::<String>()
+        ));
+    }
+    for a in e.attributes().flatten() {
+        let key = a.key.as_ref();
+        let bad =
+            key == b"xmlns:xmlns" || (key == b"xmlns:xml" && a.value.as_ref() != XML_NAMESPACE);
+        if bad {
+            return refuse(format!("the declaration {}", String::from_utf8_lossy(key)));
+        }
     }
     Ok(())
 }
