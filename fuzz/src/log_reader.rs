@@ -2,11 +2,14 @@
 //! read. Checked: no panic; the reader's samples are in strictly increasing finite time; an
 //! error is the reader's last item; the monitor replays whatever the reader accepted
 //! (non-finite cells are faults it rejects, never a panic), with finite residuals on every
-//! sample it did not reject.
+//! sample it did not reject. Bit 2 of the first byte turns on the stuck-channel check with a
+//! limit of 2 repeats (its predictions and stuck faults on arbitrary values).
 
 use tauwatch::filters::paper::paper_monitor;
 use tauwatch::log::{AngleUnit, ColumnMap, Effort, LogReader, Sample};
-use tauwatch::observer_core::{MotorModel, NoFriction, ObserverOptions, SupervisorOptions};
+use tauwatch::observer_core::{
+    MotorModel, NoFriction, ObserverOptions, SampleLimits, StuckLimits, SupervisorOptions,
+};
 use tauwatch::robots::{builtin, ChainDynamics};
 use tauwatch::workflow::replay_into;
 
@@ -91,6 +94,16 @@ pub fn check(data: &[u8]) {
     ) else {
         return; // a period the filters cannot be discretized at is a typed error
     };
+    if selector & 4 != 0 {
+        let stuck = StuckLimits {
+            position: [2; 6],
+            velocity: [2; 6],
+            torque: [2; 6],
+        };
+        monitor = monitor
+            .with_sample_limits(SampleLimits::default().with_stuck(stuck))
+            .expect("valid limits");
+    }
     let _ = replay_into(&mut monitor, &samples, |s, out| {
         if out.fault.is_none() && finite(s) {
             assert!(
