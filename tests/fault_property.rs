@@ -25,7 +25,7 @@ use proptest::prelude::*;
 use robots::builtin;
 use tauwatch::log::{read_labels, read_log, Sample};
 use tauwatch::settings::BuiltinArm;
-use tauwatch::workflow::{calibrate, no_friction, replay, Calibrated, CalibrationSetup};
+use tauwatch::workflow::{calibrate, no_friction, replay, Calibrated, CalibrationSetup, Replay};
 
 const HEADER: &str = "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6";
 const LOGS: [&str; 4] = ["test_00", "test_01", "test_02", "test_03"];
@@ -83,8 +83,8 @@ fn fixture() -> &'static Fixture {
     })
 }
 
-/// The episodes of a log written as `rows`, read by the reader as `observe` reads it.
-fn episodes_of(fx: &Fixture, rows: &[String]) -> Result<Vec<Episode<f64, 6>>, String> {
+/// The replay of a log written as `rows`, read by the reader as `observe` reads it.
+fn replay_of(fx: &Fixture, rows: &[String]) -> Result<Replay<6>, String> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("log.csv");
     std::fs::write(&path, format!("{HEADER}\n{}\n", rows.join("\n"))).unwrap();
@@ -95,7 +95,12 @@ fn episodes_of(fx: &Fixture, rows: &[String]) -> Result<Vec<Episode<f64, 6>>, St
         .with_friction(fx.calibrated.friction)
         .monitor(fx.calibrated.calibration.supervisor_options())
         .unwrap();
-    Ok(replay(&mut m, &log).map_err(|e| e.to_string())?.episodes)
+    replay(&mut m, &log).map_err(|e| e.to_string())
+}
+
+/// The episodes of a log written as `rows`.
+fn episodes_of(fx: &Fixture, rows: &[String]) -> Result<Vec<Episode<f64, 6>>, String> {
+    Ok(replay_of(fx, rows)?.episodes)
 }
 
 /// One fault, at row `at` of the log.
@@ -325,17 +330,7 @@ fn a_velocity_frozen_past_its_limit_is_reported_as_stuck() {
         },
         at,
     );
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("log.csv");
-    std::fs::write(&path, format!("{HEADER}\n{}\n", faulted.join("\n"))).unwrap();
-    let log = read_log::<6>(&path).unwrap();
-    let mut m = fx
-        .setup
-        .with_model(fx.calibrated.model)
-        .with_friction(fx.calibrated.friction)
-        .monitor(fx.calibrated.calibration.supervisor_options())
-        .unwrap();
-    let r = replay(&mut m, &log).unwrap();
+    let r = replay_of(fx, &faulted).unwrap();
     let rows_faulted: Vec<usize> = r.faults.iter().map(|(k, _)| *k).collect();
     // Rows at+1 … at+39 repeat row at's value: runs 1 … 39; those over the limit are stuck.
     let expected: Vec<usize> = (at + 1 + limit..at + 40).collect();
