@@ -43,6 +43,49 @@ fn monitor<T: Scalar>(c: &mut Criterion, name: &str) {
     });
 }
 
+/// The paper's monitor of the UR5 at 1 kHz with Table 1's friction (what the block entries run).
+fn ur5_monitor(
+    sup: SupervisorOptions<f64, 6>,
+) -> filters::paper::PaperMonitor<f64, ChainDynamics<f64, 6>, PaperFriction<f64, 6>, 6> {
+    paper_monitor(
+        ChainDynamics::new(builtin::UR5),
+        PaperFriction::<f64, 6>::table1(),
+        ObserverOptions::new(1e-3),
+        sup,
+    )
+    .unwrap()
+}
+
+/// The states as a log at 1 kHz.
+fn samples(
+    states: &[(SVector<f64, 6>, SVector<f64, 6>, SVector<f64, 6>)],
+) -> Vec<observer_core::Sample<f64, 6>> {
+    states
+        .iter()
+        .enumerate()
+        .map(|(k, (q, qd, tau))| observer_core::Sample::new(k as f64 * 1e-3, *q, *qd, *tau))
+        .collect()
+}
+
+/// `step_block` over 256 of `samples` per call, cycling through 4 blocks.
+fn block_entry(
+    c: &mut Criterion,
+    name: &str,
+    m: &mut filters::paper::PaperMonitor<f64, ChainDynamics<f64, 6>, PaperFriction<f64, 6>, 6>,
+    samples: &[observer_core::Sample<f64, 6>],
+) {
+    let mut j = 0usize;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let k = (j & 3) * 256;
+            j += 1;
+            m.step_block(&samples[k..k + 256], |_, o| {
+                black_box(o);
+            })
+        })
+    });
+}
+
 fn terms(c: &mut Criterion) {
     use observer_core::ObserverDynamics;
     let states = states::states(1024);
@@ -78,51 +121,27 @@ fn batches(c: &mut Criterion) {
         })
     });
     let sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
-    let mut m = paper_monitor(
-        ChainDynamics::new(builtin::UR5),
-        PaperFriction::<f64, 6>::table1(),
-        ObserverOptions::new(1e-3),
-        sup,
-    )
-    .unwrap();
-    let samples: Vec<observer_core::Sample<f64, 6>> = states
-        .iter()
-        .enumerate()
-        .map(|(k, (q, qd, tau))| observer_core::Sample::new(k as f64 * 1e-3, *q, *qd, *tau))
-        .collect();
-    let mut j = 0usize;
-    c.bench_function("lpob_bpob_supervisor_step_block_256_f64", |b| {
-        b.iter(|| {
-            let k = (j & 3) * 256;
-            j += 1;
-            m.step_block(&samples[k..k + 256], |_, o| {
-                black_box(o);
-            })
-        })
-    });
+    let mut m = ur5_monitor(sup);
+    let samples = samples(&states);
+    block_entry(
+        c,
+        "lpob_bpob_supervisor_step_block_256_f64",
+        &mut m,
+        &samples,
+    );
     // The same with thresholds that grow with the arm's state (observer_core::envelope).
     let mut sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
     sup.lpob_envelope.speed = SVector::repeat(0.1);
     sup.lpob_envelope.dynamic = SVector::repeat(0.1);
     sup.lpob_envelope.change = SVector::repeat(0.1);
     sup.lpob_envelope.gravity = SVector::repeat(0.01);
-    let mut m = paper_monitor(
-        ChainDynamics::new(builtin::UR5),
-        PaperFriction::<f64, 6>::table1(),
-        ObserverOptions::new(1e-3),
-        sup,
-    )
-    .unwrap();
-    let mut j = 0usize;
-    c.bench_function("lpob_bpob_supervisor_envelope_step_block_256_f64", |b| {
-        b.iter(|| {
-            let k = (j & 3) * 256;
-            j += 1;
-            m.step_block(&samples[k..k + 256], |_, o| {
-                black_box(o);
-            })
-        })
-    });
+    let mut m = ur5_monitor(sup);
+    block_entry(
+        c,
+        "lpob_bpob_supervisor_envelope_step_block_256_f64",
+        &mut m,
+        &samples,
+    );
 }
 
 /// `step_block` as above with the stuck-channel check a calibration sets (`[stuck]`: each run of
@@ -130,36 +149,20 @@ fn batches(c: &mut Criterion) {
 /// change every sample, so this is the check's cost on a sample that needs no repair.
 fn stuck_check(c: &mut Criterion) {
     let states = states::states(1024);
-    let samples: Vec<observer_core::Sample<f64, 6>> = states
-        .iter()
-        .enumerate()
-        .map(|(k, (q, qd, tau))| observer_core::Sample::new(k as f64 * 1e-3, *q, *qd, *tau))
-        .collect();
+    let samples = samples(&states);
     let sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
     let limits = observer_core::SampleLimits::default().with_stuck(observer_core::StuckLimits {
         position: [8; 6],
         velocity: [8; 6],
         torque: [8; 6],
     });
-    let mut m = paper_monitor(
-        ChainDynamics::new(builtin::UR5),
-        PaperFriction::<f64, 6>::table1(),
-        ObserverOptions::new(1e-3),
-        sup,
-    )
-    .unwrap()
-    .with_sample_limits(limits)
-    .unwrap();
-    let mut j = 0usize;
-    c.bench_function("lpob_bpob_supervisor_stuck_check_step_block_256_f64", |b| {
-        b.iter(|| {
-            let k = (j & 3) * 256;
-            j += 1;
-            m.step_block(&samples[k..k + 256], |_, o| {
-                black_box(o);
-            })
-        })
-    });
+    let mut m = ur5_monitor(sup).with_sample_limits(limits).unwrap();
+    block_entry(
+        c,
+        "lpob_bpob_supervisor_stuck_check_step_block_256_f64",
+        &mut m,
+        &samples,
+    );
 }
 
 fn monitors(c: &mut Criterion) {

@@ -10,8 +10,8 @@
 //! filters keep their time base); after more than `max_bridged` rejected samples in a row the
 //! observers stop and restart cleanly at the next valid sample. A channel that repeats its
 //! value bit for bit for longer than its calibrated [`StuckLimits`] is stuck: the observers stop
-//! at once and restart when it changes (a frozen velocity reads as a force at once). The monitor keeps detecting
-//! afterwards, and a NaN never becomes a 0 in the output: while samples are rejected the output
+//! at once and restart when it changes (a frozen velocity reads as a force at once). The
+//! monitor keeps detecting afterwards, and a NaN never becomes a 0 in the output: while samples are rejected the output
 //! holds the last valid residuals and says so. No episode opens on a bridged sample nor within
 //! the supervisor's warm-up after one: holding the inputs for a sample disturbs the residuals
 //! itself, and that is no external force.

@@ -312,15 +312,17 @@ where
     /// Checks a sample and updates the fault state: [`Admitted::Stopped`] when the observers
     /// are stopped (the output holds), otherwise whether the held sample stands in for it.
     #[inline(always)]
+    /// `checked` is [`SampleLimits::check`] of this sample, which the caller has already run.
     fn admit(
         &mut self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
         tau_motor: &SVector<T, N>,
+        checked: Option<SampleFault>,
     ) -> Admitted<T> {
         let t = self.clock();
         self.k += 1;
-        let mut fault = self.limits.check(q, qd, tau_motor);
+        let mut fault = checked;
         if let (None, Some(s)) = (fault, self.stuck.as_ref()) {
             fault = s.stuck(&self.limits.stuck);
         }
@@ -425,19 +427,17 @@ where
         // A position or velocity that keeps repeating is taken as predicted (its dynamics
         // terms then are the prediction's).
         let dt = self.options.dt;
+        let checked = self.limits.check(q, qd, tau);
         let repaired = match self.stuck.as_mut() {
-            Some(s) => {
-                // A value the limits reject (a spike) never feeds a prediction.
-                let plausible = self.limits.check(q, qd, tau).is_none();
-                s.observe(&self.limits.stuck, dt, q, qd, tau, plausible)
-            }
+            // A value the limits reject (a spike) never feeds a prediction.
+            Some(s) => s.observe(&self.limits.stuck, dt, q, qd, tau, checked.is_none()),
             None => None,
         };
-        let (q, qd, terms) = match &repaired {
-            Some((q1, qd1)) => (q1, qd1, None),
-            None => (q, qd, terms),
+        let (q, qd, terms, checked) = match &repaired {
+            Some((q1, qd1)) => (q1, qd1, None, self.limits.check(q1, qd1, tau)),
+            None => (q, qd, terms, checked),
         };
-        match self.admit(q, qd, tau) {
+        match self.admit(q, qd, tau, checked) {
             Admitted::Stopped { t, fault } => Passed {
                 clock: t,
                 fault: Some(fault),

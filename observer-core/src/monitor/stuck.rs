@@ -348,6 +348,37 @@ mod tests {
 
     type V = SVector<f64, 2>;
 
+    /// A spike the limits reject feeds no trend: after it, a frozen velocity is still predicted
+    /// by the acceleration's trend, not moved by 0.2 × 1e6 rad/s. The change across the spike
+    /// spans two samples and enters the mean as one, so the trend is 1.2 × a·dt: the prediction
+    /// is within 0.25 × a·dt (5e-4 rad/s) of the truth.
+    #[test]
+    fn a_rejected_spike_feeds_no_prediction() {
+        let (dt, a) = (1e-3, 2.0);
+        let limits = StuckLimits {
+            position: [8; 2],
+            velocity: [8; 2],
+            torque: [8; 2],
+        };
+        let mut s = StuckChannels::<f64, 2>::new();
+        let z = V::zeros();
+        let qd = |k: usize| V::new(a * k as f64 * dt, 1.0 + k as f64 * 1e-3);
+        let q = |k: usize| V::new(k as f64, k as f64);
+        for k in 0..200 {
+            s.observe(&limits, dt, &q(k), &qd(k), &z, true);
+        }
+        assert_eq!(
+            s.observe(&limits, dt, &q(200), &V::new(1e6, 1e6), &z, false),
+            None
+        );
+        s.observe(&limits, dt, &q(201), &qd(201), &z, true);
+        let (_, qd1) = s
+            .observe(&limits, dt, &q(202), &qd(201), &z, true)
+            .expect("the repeat after the spike is predicted");
+        let err = (qd1[0] - qd(202)[0]).abs();
+        assert!(err <= 0.25 * a * dt, "{} vs {}", qd1[0], qd(202)[0]);
+    }
+
     #[test]
     fn a_run_counts_exact_repeats_and_a_nan_never_repeats() {
         let mut r = RepeatTracker::<f64, 2>::new();
@@ -415,13 +446,6 @@ mod tests {
                 assert_eq!((q1[1], qd1[1]), (0.0, 0.0), "a true repeat at rest stays");
             }
         }
-        // A spike the limits reject feeds no trend: the rows after it are not moved by 1e6 rad/s.
-        let spike = V::new(1e6, 0.0);
-        assert_eq!(s.observe(&limits, dt, &q0, &spike, &z, false), None);
-        let (_, qd1) = s
-            .observe(&limits, dt, &q0, &qd0, &z, true)
-            .expect("predicted");
-        assert!((qd1[0] - qd0[0]).abs() <= 1.0, "{}", qd1[0]);
         // A channel that repeats for long in its calibration is taken as it is.
         let coarse = StuckLimits {
             velocity: [PREDICTED_UP_TO + 1; 2],
