@@ -57,6 +57,10 @@ fn main() {
             if let Some(a) = r.gravity.as_ref().and_then(|g| g.armature) {
                 println!("armature {a:.3?} kg·m²");
             }
+            if let Some(d) = r.gravity.as_ref().and_then(|g| g.friction_delta) {
+                let s = d.map(|d| d.stribeck.map(|s| (s.level, s.velocity, s.evidence)));
+                println!("Stribeck excess (N·m, rad/s, σ) {s:.3?}");
+            }
             if let Some(g) = &r.gravity {
                 println!(
                     "inertial fit: {} rows, rms {:.3} -> {:.3} N·m, dm {:.3?} kept {:?}",

@@ -7,9 +7,10 @@
 mod common;
 
 use common::arm::{force, motion, DT};
-use common::mismatched::{simulate, truth_event, COULOMB, VISCOUS};
-use common::scoring::Score;
-use observer_core::{CalibrationOptions, EpisodeKind};
+use common::mismatched::{
+    assert_push_and_impact_found, push_and_impact, simulate, COULOMB, VISCOUS,
+};
+use observer_core::CalibrationOptions;
 use robots::builtin;
 use robots::simulation::{ExternalForce, ForceProfile};
 use tauwatch::log::Label;
@@ -90,51 +91,12 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
     assert!(e.bodies[0].mass > 0.99, "{:?}", e.bodies[0]);
     assert!(e.bodies[1].first_moment[0] < 0.1, "{:?}", e.bodies[1]);
     assert!(e.determined.0 > 0 && e.determined.0 < e.determined.1);
-    let test_forces = [
-        force(
-            3,
-            0.25,
-            [0.0, 0.3, -1.0],
-            ForceProfile::RaisedCosine {
-                start: 0.8,
-                duration: 1.2,
-                peak: 40.0,
-            },
-        ),
-        force(
-            2,
-            0.2,
-            [0.2, -1.0, 0.1],
-            ForceProfile::HalfSine {
-                start: 2.9,
-                duration: 0.015,
-                peak: 200.0,
-            },
-        ),
-    ];
-    let (test_log, test_truth) = simulate(motion(c, a, 0.5, 3.0), &test_forces, 4.5, 3);
+    let (test_log, test_truth) = simulate(motion(c, a, 0.5, 3.0), &push_and_impact(), 4.5, 3);
     let mut monitor = setup
         .with_model(cal.model)
         .monitor(c2.supervisor_options())
         .unwrap();
     let r = replay(&mut monitor, &test_log).unwrap();
-    for e in &r.episodes {
-        println!("{e}");
-    }
-    let truth = [
-        truth_event(EpisodeKind::Contact, 3, 0.8, 2.0, &test_truth),
-        truth_event(EpisodeKind::Collision, 2, 2.9, 2.915, &test_truth),
-    ];
-    let mut score = Score::default();
-    score.add("simulated", &truth, &r.episodes);
-    for p in &score.problems {
-        println!("  {p}");
-    }
     assert!(r.faults.is_empty());
-    assert_eq!(score.found, 2);
-    assert_eq!(score.false_alarms, 0);
-    assert_eq!(score.kind_right, 2);
-    assert_eq!(score.link_right, 2);
-    let delay = score.max_delay_ms();
-    assert!(delay.is_finite() && delay <= 10.0, "delay {delay} ms");
+    assert_push_and_impact_found("simulated", &test_truth, &r.episodes);
 }

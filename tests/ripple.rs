@@ -7,9 +7,10 @@
 mod common;
 
 use common::arm::{force, motion, DT, V6};
-use common::mismatched::{simulate, truth_event, COULOMB, VISCOUS};
-use common::scoring::Score;
-use observer_core::{CalibrationOptions, EpisodeKind};
+use common::mismatched::{
+    assert_push_and_impact_found, push_and_impact, simulate, COULOMB, VISCOUS,
+};
+use observer_core::CalibrationOptions;
 use robots::builtin;
 use robots::ripple::TorqueRipple;
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint};
@@ -141,46 +142,8 @@ fn the_ripple_is_identified_and_compensated() {
 #[test]
 fn detection_holds_with_the_ripple_compensated() {
     let (run, cal) = calibrated(true);
-    let forces = [
-        force(
-            3,
-            0.25,
-            [0.0, 0.3, -1.0],
-            ForceProfile::RaisedCosine {
-                start: 0.8,
-                duration: 1.2,
-                peak: 40.0,
-            },
-        ),
-        force(
-            2,
-            0.2,
-            [0.2, -1.0, 0.1],
-            ForceProfile::HalfSine {
-                start: 2.9,
-                duration: 0.015,
-                peak: 200.0,
-            },
-        ),
-    ];
-    let (log, sim) = with_ripple(motion(C, A, 0.5, 3.0), &forces, 4.5, 3);
+    let (log, sim) = with_ripple(motion(C, A, 0.5, 3.0), &push_and_impact(), 4.5, 3);
     let mut m = run.monitor(cal.calibration.supervisor_options()).unwrap();
     let r = replay(&mut m, &log).unwrap();
-    for e in &r.episodes {
-        println!("{e}");
-    }
-    let truth = [
-        truth_event(EpisodeKind::Contact, 3, 0.8, 2.0, &sim),
-        truth_event(EpisodeKind::Collision, 2, 2.9, 2.915, &sim),
-    ];
-    let mut score = Score::default();
-    score.add("ripple", &truth, &r.episodes);
-    for p in &score.problems {
-        println!("  {p}");
-    }
-    assert_eq!(score.found, 2);
-    assert_eq!(score.false_alarms, 0);
-    assert_eq!((score.kind_right, score.link_right), (2, 2));
-    let delay = score.max_delay_ms();
-    assert!(delay.is_finite() && delay <= 10.0, "delay {delay} ms");
+    assert_push_and_impact_found("ripple", &sim, &r.episodes);
 }

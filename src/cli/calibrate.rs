@@ -479,6 +479,27 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             list(|j| j.viscous),
             list(|j| j.offset)
         );
+        let excess = cal
+            .inertial
+            .as_ref()
+            .and_then(|g| g.friction_delta)
+            .map(|d| d.map(|d| d.stribeck));
+        match excess.filter(|e| e.iter().any(Option::is_some)) {
+            Some(e) => {
+                for (j, s) in e.iter().enumerate() {
+                    if let Some(s) = s {
+                        say!(
+                            "joint {}: a Stribeck excess of {:.3} N·m decaying over {} rad/s ({:.0} standard deviations), compensated",
+                            j + 1,
+                            s.level,
+                            s.velocity,
+                            s.evidence
+                        );
+                    }
+                }
+            }
+            None => say!("no Stribeck excess shown by the logs on any joint (Coulomb + viscous)"),
+        }
     }
     let row = |name: &str, v: &[f64]| {
         let cells: Vec<String> = v.iter().map(|x| format!("{x:8.3}")).collect();

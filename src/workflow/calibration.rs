@@ -125,7 +125,7 @@ pub fn fit_inertial<const N: usize>(
     let mut fit = InertialFit::new(&setup.model, lp, dt, method).map_err(ObserverError::from)?;
     if setup.identify_friction {
         fit = fit
-            .with_friction(lp, dt, method, setup.friction.epsilon)
+            .with_friction(lp, dt, method, &setup.friction)
             .map_err(ObserverError::from)?;
     }
     if setup.identify_payload {
@@ -230,7 +230,9 @@ pub fn with_torque_gain<const N: usize>(
 
 /// The compensation after the identified change: each coefficient moved by its delta, the
 /// Coulomb and viscous ones kept non-negative (friction dissipates; a negative fit is noise on
-/// a joint that barely moved); the offset has either sign.
+/// a joint that barely moved); the offset has either sign. A Stribeck excess the logs show is
+/// added (Eq. 36, σ = 1) on a joint whose given compensation has none; one the sweeps
+/// measured is kept as it is.
 fn identified_friction<const N: usize>(
     given: &SmoothStribeck<f64, N>,
     delta: &[FrictionDelta; N],
@@ -240,6 +242,11 @@ fn identified_friction<const N: usize>(
         j.coulomb = (j.coulomb + d.coulomb).max(0.0);
         j.viscous = (j.viscous + d.viscous).max(0.0);
         j.offset += d.offset;
+        if let Some(s) = d.stribeck.filter(|_| j.stribeck == 0.0) {
+            j.stribeck = s.level;
+            j.stribeck_velocity = s.velocity;
+            j.shape = 1.0;
+        }
     }
     f
 }

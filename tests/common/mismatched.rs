@@ -3,14 +3,14 @@
 #![allow(dead_code)]
 
 use nalgebra::Vector3;
-use observer_core::EpisodeKind;
+use observer_core::{Episode, EpisodeKind};
 use robots::friction::{SmoothStribeck, StribeckParams};
-use robots::simulation::{ExternalForce, PointToPoint, Simulated, Simulator};
+use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated, Simulator};
 use robots::{builtin, SerialChain};
 use tauwatch::log::Sample;
 
-use super::arm::{gains, DT, V6};
-use super::scoring::TruthEvent;
+use super::arm::{force, gains, DT, V6};
+use super::scoring::{Score, TruthEvent};
 
 /// A deterministic normal generator (xorshift64* and Box–Muller), so runs repeat exactly.
 pub struct Noise(pub u64);
@@ -78,7 +78,19 @@ pub fn simulate_plant(
     seconds: f64,
     seed: u64,
 ) -> (Vec<Sample<6>>, Vec<Simulated<6>>) {
-    let mut sim = Simulator::new(plant, plant_friction(), gains(), trajectory, DT, 10).unwrap();
+    simulate_with(plant, plant_friction(), trajectory, forces, seconds, seed)
+}
+
+/// As [`simulate_plant`] with the plant's joints carrying `friction`.
+pub fn simulate_with(
+    plant: SerialChain<f64, 6>,
+    friction: SmoothStribeck<f64, 6>,
+    trajectory: PointToPoint<6>,
+    forces: &[ExternalForce],
+    seconds: f64,
+    seed: u64,
+) -> (Vec<Sample<6>>, Vec<Simulated<6>>) {
+    let mut sim = Simulator::new(plant, friction, gains(), trajectory, DT, 10).unwrap();
     for f in forces {
         sim.push(*f).unwrap();
     }
@@ -119,4 +131,57 @@ pub fn truth_event(
         t_end: end,
         peak_tau: peak,
     }
+}
+
+/// The test forces of the mismatched-arm tests: a 40 N push on link 3 (raised cosine from
+/// 0.8 s for 1.2 s) and a 200 N impact on link 2 (half sine at 2.9 s for 15 ms).
+pub fn push_and_impact() -> [ExternalForce; 2] {
+    [
+        force(
+            3,
+            0.25,
+            [0.0, 0.3, -1.0],
+            ForceProfile::RaisedCosine {
+                start: 0.8,
+                duration: 1.2,
+                peak: 40.0,
+            },
+        ),
+        force(
+            2,
+            0.2,
+            [0.2, -1.0, 0.1],
+            ForceProfile::HalfSine {
+                start: 2.9,
+                duration: 0.015,
+                peak: 200.0,
+            },
+        ),
+    ]
+}
+
+/// Asserts that `episodes` of a log simulated with [`push_and_impact`] (truth `sim`) are the
+/// two events exactly: found, right kind and link, no false alarm, the impact within 10 ms.
+pub fn assert_push_and_impact_found(
+    name: &str,
+    sim: &[Simulated<6>],
+    episodes: &[Episode<f64, 6>],
+) {
+    for e in episodes {
+        println!("{e}");
+    }
+    let truth = [
+        truth_event(EpisodeKind::Contact, 3, 0.8, 2.0, sim),
+        truth_event(EpisodeKind::Collision, 2, 2.9, 2.915, sim),
+    ];
+    let mut score = Score::default();
+    score.add(name, &truth, episodes);
+    for p in &score.problems {
+        println!("  {p}");
+    }
+    assert_eq!(score.found, 2);
+    assert_eq!(score.false_alarms, 0);
+    assert_eq!((score.kind_right, score.link_right), (2, 2));
+    let delay = score.max_delay_ms();
+    assert!(delay.is_finite() && delay <= 10.0, "delay {delay} ms");
 }

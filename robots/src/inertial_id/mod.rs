@@ -35,10 +35,15 @@
 //! inertia to the fit.
 
 mod excitation;
+mod friction;
 mod physical;
+mod solve;
 
 pub use excitation::{BodyExcitation, Excitation};
-use physical::nearest_physical;
+pub use friction::{
+    FrictionDelta, StribeckExcess, FRICTION_PRIOR, OFFSET_PRIOR, STRIBECK_EVIDENCE,
+    STRIBECK_MAX_RATIO, STRIBECK_PRIOR, STRIBECK_VELOCITIES,
+};
 
 use nalgebra::{DMatrix, DVector, Matrix3, SVector, Vector3};
 use observer_core::{
@@ -47,7 +52,7 @@ use observer_core::{
 
 use crate::chain::SerialChain;
 use crate::data::ChainData;
-use crate::inertial::BodyInertia;
+use crate::friction::SmoothStribeck;
 use crate::observer_terms::observer_terms;
 use crate::ripple::{TorqueRipple, RIPPLE_HARMONICS};
 use crate::torque_fit::TorqueFit;
@@ -59,10 +64,6 @@ pub const PER_BODY: usize = 10;
 /// mass, of its mass × 0.1 m, of its mass × 0.01 m²).
 pub const PRIOR_SCALE: f64 = 0.1;
 
-/// Prior standard deviation of a friction coefficient (Coulomb, N·m; viscous, N·m·s/rad):
-/// wide, so the logs decide (real arms have 5–13 N·m of Coulomb friction).
-pub const FRICTION_PRIOR: f64 = 20.0;
-
 /// How far from the last body's origin an unmodelled payload's centre of mass may lie, m: the
 /// prior scale of its first moment (× its mass) and of its inertia about the origin (× its
 /// mass × this squared), which a tool 0.1–0.2 m out on the flange mostly is.
@@ -71,19 +72,6 @@ pub const PAYLOAD_REACH: f64 = 0.2;
 /// Prior standard deviation of a joint's rotor inertia, kg·m²: wide (a drive's reflected
 /// rotor inertia is 0.1–2 kg·m² on a 5–10 kg payload arm), so the logs decide.
 pub const ARMATURE_PRIOR: f64 = 1.0;
-
-/// Prior standard deviation of a joint's constant torque offset, N·m (a current sensor's
-/// bias, an asymmetric friction's mean: a few N·m on a real arm).
-pub const OFFSET_PRIOR: f64 = 2.0;
-
-/// The prior scale of friction column `kind` (0 Coulomb, 1 viscous, 2 offset).
-fn friction_scale(kind: usize) -> f64 {
-    if kind == 2 {
-        OFFSET_PRIOR
-    } else {
-        FRICTION_PRIOR
-    }
-}
 
 /// Scale of a torque-gain column (a unit of the fit is this change of gain).
 pub const GAIN_PRIOR: f64 = 1.0;
@@ -99,15 +87,6 @@ pub const RIPPLE_EVIDENCE: f64 = 5.0;
 /// A joint's logged torque must correlate this well with the model's for its gain to be
 /// identified (below it the gain stays 1: the joint's torques say too little).
 pub const MIN_GAIN_CORRELATION: f64 = 0.9;
-
-/// The compensation's Coulomb term for a unit coefficient: its smoothed sign of q̇ (the one
-/// [`SmoothStribeck`](crate::friction::SmoothStribeck) applies).
-fn unit_coulomb(qd: f64, epsilon: f64) -> f64 {
-    use observer_core::JointFriction as _;
-    let mut joints = [crate::friction::StribeckParams::zero(); 1];
-    joints[0].coulomb = 1.0;
-    crate::friction::SmoothStribeck { joints, epsilon }.friction(&SVector::<f64, 1>::new(qd))[0]
-}
 
 /// The symmetric unit matrices E_ab of the inertia units, in the order xx yy zz xy xz yz.
 const INERTIA_UNITS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
@@ -214,28 +193,24 @@ pub fn unit_observers<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const
         .collect()
 }
 
-/// The change of one joint's friction compensation that a fit asks for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrictionDelta {
-    /// Of the Coulomb level F_c, N·m.
-    pub coulomb: f64,
-    /// Of the viscous coefficient F_v, N·m·s/rad.
-    pub viscous: f64,
-    /// Of the constant offset F_o, N·m.
-    pub offset: f64,
+/// The friction columns of a fit.
+#[derive(Clone, Debug)]
+struct FrictionColumns<F, const O: usize, const N: usize> {
+    /// Per joint, the unit observers of its columns ([`friction::PER_JOINT`] each).
+    filters: Vec<ResidualFilter<f64, F, O, N>>,
+    /// The compensation's sign smoothing ε, rad/s.
+    epsilon: f64,
+    /// The Coulomb level of the compensation the logs are replayed with, N·m.
+    coulomb: [f64; N],
 }
-
-/// Friction columns per joint: Coulomb, viscous, offset.
-const FRICTION_COLUMNS: usize = 3;
 
 /// Accumulates the normal equations of the fit, sample by sample.
 #[derive(Clone, Debug)]
 pub struct InertialFit<F, const O: usize, const N: usize> {
     base: SerialChain<f64, N>,
     units: Vec<(SerialChain<f64, N>, ResidualFilter<f64, F, O, N>)>,
-    /// With friction identification: per joint, the unit Coulomb and viscous observers, and
-    /// the compensation's sign smoothing ε.
-    friction: Option<(Vec<ResidualFilter<f64, F, O, N>>, f64)>,
+    /// With friction identification, its columns' observers and what they start from.
+    friction: Option<FrictionColumns<F, O, N>>,
     /// With ripple identification: the unit observers of the four harmonics of each joint
     /// (sin θ, cos θ, sin 2θ, cos 2θ, θ the motor angle), and the gears.
     ripple: Option<(Vec<ResidualFilter<f64, F, O, N>>, TorqueRipple<N>)>,
@@ -354,34 +329,37 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     }
 
     /// Also identifies each joint's Coulomb and viscous friction and a constant offset, jointly
-    /// with the inertial parameters, from ordinary motion (no sweeps): three more columns per
-    /// joint, the observer's response to the compensation's own smoothed sign (scale `epsilon`,
-    /// rad/s), to q̇ and to a unit torque. The first two have a weak prior ([`FRICTION_PRIOR`]
-    /// N·m per unit), since a URDF says nothing of friction; the offset a narrower one
-    /// ([`OFFSET_PRIOR`]), since a joint that moves one way only in the logs cannot tell it
-    /// from its Coulomb level, and the Coulomb level is what the other direction needs.
+    /// with the inertial parameters, from ordinary motion (no sweeps), as changes to `given`,
+    /// the compensation the logs are replayed with: three more columns per joint, the
+    /// observer's response to the compensation's own smoothed sign (its scale ε), to q̇ and to
+    /// a unit torque. The first two have a weak prior ([`FRICTION_PRIOR`] N·m per unit), since
+    /// a URDF says nothing of friction; the offset a narrower one ([`OFFSET_PRIOR`]), since a
+    /// joint that moves one way only in the logs cannot tell it from its Coulomb level, and the
+    /// Coulomb level is what the other direction needs. Each joint also gets a Stribeck excess
+    /// (Eq. 36) where the logs show one: one candidate column per velocity of
+    /// [`STRIBECK_VELOCITIES`], of which the solve keeps at most one (see
+    /// [`FrictionDelta::stribeck`]).
     ///
     /// # Errors
-    /// [`ConfigError`] for an unstable filter, a bad period or `epsilon` ≤ 0.
+    /// [`ConfigError`] for an unstable filter, a bad period or a `given` that does not
+    /// validate.
     pub fn with_friction(
         mut self,
         filter: F,
         dt: f64,
         method: Discretization<f64>,
-        epsilon: f64,
+        given: &SmoothStribeck<f64, N>,
     ) -> Result<Self, ConfigError> {
-        if !(epsilon.is_finite() && epsilon > 0.0) {
-            return Err(ConfigError::OutOfRange {
-                field: "friction.epsilon",
-                value: epsilon,
-                expected: "a finite velocity > 0 (rad/s)",
-            });
-        }
-        let filters = unit_observers(filter, dt, method, FRICTION_COLUMNS * N)?;
-        let p = self.columns() + FRICTION_COLUMNS * N;
+        given.validate()?;
+        let filters = unit_observers(filter, dt, method, friction::PER_JOINT * N)?;
+        let p = self.columns() + friction::PER_JOINT * N;
         self.ata = DMatrix::zeros(p, p);
         self.atb = DVector::zeros(p);
-        self.friction = Some((filters, epsilon));
+        self.friction = Some(FrictionColumns {
+            filters,
+            epsilon: given.epsilon,
+            coulomb: given.joints.map(|j| j.coulomb),
+        });
         Ok(self)
     }
 
@@ -486,7 +464,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
 
     /// The first ripple column.
     fn ripple_column(&self) -> usize {
-        N * PER_BODY + self.friction.as_ref().map_or(0, |_| FRICTION_COLUMNS * N)
+        N * PER_BODY
+            + self
+                .friction
+                .as_ref()
+                .map_or(0, |_| friction::PER_JOINT * N)
     }
 
     /// The first armature column.
@@ -504,8 +486,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         for (_, f) in self.units.iter_mut() {
             f.reset();
         }
-        if let Some((filters, _)) = self.friction.as_mut() {
-            for f in filters.iter_mut() {
+        if let Some(c) = self.friction.as_mut() {
+            for f in c.filters.iter_mut() {
                 f.reset();
             }
         }
@@ -561,24 +543,23 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 }
             }
         }
-        if let Some((filters, epsilon)) = self.friction.as_mut() {
+        if let Some(FrictionColumns {
+            filters, epsilon, ..
+        }) = self.friction.as_mut()
+        {
             let none = ObserverTerms {
                 momentum: zero,
                 coriolis_transpose: zero,
                 gravity: zero,
             };
             for (k, f) in filters.iter_mut().enumerate() {
-                let (joint, kind) = (k / FRICTION_COLUMNS, k % FRICTION_COLUMNS);
+                let (joint, kind) = (k / friction::PER_JOINT, k % friction::PER_JOINT);
                 let mut unit = zero;
-                unit[joint] = match kind {
-                    0 => unit_coulomb(qd[joint], *epsilon),
-                    1 => qd[joint],
-                    _ => 1.0,
-                };
+                unit[joint] = friction::unit(kind, qd[joint], *epsilon);
                 let out = f.step(&none, &unit, &zero);
                 let col = N * PER_BODY + k;
                 for row in 0..N {
-                    y[(row, col)] = out[row] * friction_scale(kind) / PRIOR_SCALE;
+                    y[(row, col)] = out[row] * friction::scale(kind) / PRIOR_SCALE;
                 }
             }
         }
@@ -645,195 +626,5 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// Rows added so far.
     pub fn rows(&self) -> usize {
         self.rows
-    }
-
-    /// Solves the regularized fit (see the module documentation) and builds the corrected
-    /// model; `None` without data.
-    pub fn solve(&self) -> Option<InertialCorrection<N>> {
-        if self.rows == 0 {
-            return None;
-        }
-        let p = self.columns();
-        let g0 = self.gain_column();
-        // The torque gains first, on the URDF model as it is: the logged torque against the
-        // torque the model explains, joint by joint. Fitted jointly with the masses they would
-        // trade against them (a scale error of both is invisible); with the URDF holding the
-        // scale, a wrong constant or sign shows as a gain. The other parameters are then fitted
-        // on the corrected torques.
-        let (a, b, sum_sq, gains) = match &self.gain {
-            Some(g) => {
-                let sums = g.sums_at_no_delay();
-                let agg = self.ata.view((g0, g0), (N, N)).into_owned();
-                let bg = self.atb.rows(g0, N).into_owned();
-                // κ_j from the logged torque regressed on the model's (t ≈ m/κ): the model's
-                // torque is a function of q and q̇, nearly free of the torque's noise, which as a
-                // regressor would bias the gain toward 0 on a joint of small torques. A joint
-                // whose torques do not follow the model's (|correlation| < MIN_GAIN_CORRELATION)
-                // keeps κ = 1.
-                let xg = DVector::from_iterator(
-                    N,
-                    (0..N).map(|j| {
-                        let [mt, mm, tt] = sums[j];
-                        let rho = mt / (mm * tt).sqrt();
-                        let kappa = mm / mt;
-                        if rho.is_finite() && rho.abs() >= MIN_GAIN_CORRELATION && kappa.is_finite()
-                        {
-                            (kappa - 1.0) * PRIOR_SCALE / GAIN_PRIOR
-                        } else {
-                            0.0
-                        }
-                    }),
-                );
-                let aog = self.ata.view((0, g0), (g0, N)).into_owned();
-                let bo = self.atb.rows(0, g0) - &aog * &xg;
-                let left = self.sum_sq - 2.0 * xg.dot(&bg) + (xg.transpose() * &agg * &xg)[0];
-                let aoo = self.ata.view((0, 0), (g0, g0)).into_owned();
-                (aoo, bo, left, Some(xg))
-            }
-            None => (self.ata.clone(), self.atb.clone(), self.sum_sq, None),
-        };
-        let po = a.nrows();
-        let ridge = |lambda: f64| {
-            let reg = &a + DMatrix::identity(po, po) * lambda;
-            let x = reg.cholesky()?.solve(&b);
-            let after = sum_sq - 2.0 * x.dot(&b) + (x.transpose() * &a * &x)[0];
-            Some((x, after.max(0.0)))
-        };
-        // First pass, barely regularized: what the model leaves unexplained is the noise level.
-        let mean_diag = a.trace() / po.max(1) as f64;
-        let (_, after0) = ridge(1e-4 * mean_diag.max(1e-12))?;
-        let noise = (after0 / self.rows as f64).max(1e-12);
-        let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
-        let (xo, after) = ridge(lambda)?;
-        let excitation = excitation::excitation::<N>(&a, lambda);
-        // A ripple harmonic is kept where the logs show it: its amplitude against its
-        // posterior standard deviation √(σ²/independent · [(A + λI)⁻¹]_kk).
-        let ripple = self.ripple.as_ref().and_then(|(_, gears)| {
-            let inv = (&a + DMatrix::identity(po, po) * lambda)
-                .cholesky()?
-                .inverse();
-            let r0 = self.ripple_column();
-            let unit = RIPPLE_PRIOR / PRIOR_SCALE;
-            let mut r = *gears;
-            let per = 2 * RIPPLE_HARMONICS;
-            for j in 0..N {
-                for h in 0..RIPPLE_HARMONICS {
-                    let (ks, kc) = (r0 + per * j + 2 * h, r0 + per * j + 2 * h + 1);
-                    let (s, c) = (xo[ks] * unit, xo[kc] * unit);
-                    let sd = |k: usize| (noise / self.independent * inv[(k, k)]).sqrt() * unit;
-                    let shown = s.hypot(c) >= RIPPLE_EVIDENCE * sd(ks).max(sd(kc));
-                    let (s, c) = if shown { (s, c) } else { (0.0, 0.0) };
-                    if h == 0 {
-                        (r.sin1[j], r.cos1[j]) = (s, c);
-                    } else {
-                        (r.sin2[j], r.cos2[j]) = (s, c);
-                    }
-                }
-            }
-            Some(r)
-        });
-        let mut x = DVector::zeros(p);
-        x.rows_mut(0, po).copy_from(&xo);
-        if let Some(xg) = &gains {
-            x.rows_mut(g0, N).copy_from(xg);
-        }
-        let mut model = self.base;
-        let mut delta_mass = [0.0; N];
-        let mut kept_urdf = [false; N];
-        for i in 0..N {
-            let j = &self.base.joints[i];
-            let mut d = Basis {
-                m: 0.0,
-                h: Vector3::zeros(),
-                io: Matrix3::zeros(),
-            };
-            for k in 0..PER_BODY {
-                let b = direction(k);
-                let w = x[i * PER_BODY + k] * self.column_scale(i, k);
-                d.m += w * b.m;
-                d.h += b.h * w;
-                d.io += b.io * w;
-            }
-            let m1 = j.mass + d.m;
-            let h1 = j.com * j.mass + d.h;
-            let io1 = j.inertia + parallel_axis(j.mass, &j.com) + d.io;
-            if !(m1 > 0.5 * j.mass) {
-                kept_urdf[i] = true;
-                continue;
-            }
-            let c1 = h1 / m1;
-            let mut icom = io1 - parallel_axis(m1, &c1);
-            // The one test of a physical body, the one `detector.toml`'s `[model]` is read with
-            // (positive definite, triangle inequality): a correction that fails it is not kept.
-            let physical = |m: &Matrix3<f64>| BodyInertia::new(m1, c1, m).validate(i + 1).is_ok();
-            if !physical(&icom) {
-                // The rotational part is the least observable; the fitted mass and centre of
-                // mass are kept either way. A body near its URDF mass is the URDF's body: its
-                // inertia, scaled with the mass, is the prior's best guess. A body that gained
-                // a tool is another body, of which the URDF's inertia says nothing: the nearest
-                // physical inertia to the fit is.
-                let scaled = j.inertia * (m1 / j.mass);
-                let nearest = nearest_physical(&icom);
-                let same_body = m1 <= SAME_BODY_MASS_RATIO * j.mass;
-                let (first, second) = if same_body {
-                    (scaled, nearest)
-                } else {
-                    (nearest, scaled)
-                };
-                icom = if physical(&first) { first } else { second };
-                if !physical(&icom) || !c1.iter().all(|v| v.is_finite()) {
-                    kept_urdf[i] = true;
-                    continue;
-                }
-            }
-            let b = &mut model.joints[i];
-            b.mass = m1;
-            b.com = c1;
-            b.inertia = icom;
-            delta_mass[i] = d.m;
-        }
-        let a0 = self.armature_column();
-        let armature = self.armature.as_ref().map(|_| {
-            core::array::from_fn(|j| {
-                // A rotor inertia is ≥ 0: a negative fit is noise on a joint that barely
-                // accelerated.
-                let a = self.base.joints[j].armature + x[a0 + j] * ARMATURE_PRIOR / PRIOR_SCALE;
-                a.max(0.0)
-            })
-        });
-        if let Some(a) = &armature {
-            for (j, a) in model.joints.iter_mut().zip(a) {
-                j.armature = *a;
-            }
-        }
-        let friction_delta = self.friction.as_ref().map(|_| {
-            core::array::from_fn(|j| {
-                let at = |k: usize| {
-                    x[N * PER_BODY + FRICTION_COLUMNS * j + k] * friction_scale(k) / PRIOR_SCALE
-                };
-                FrictionDelta {
-                    coulomb: at(0),
-                    viscous: at(1),
-                    offset: at(2),
-                }
-            })
-        });
-        let torque_gain = self
-            .gain
-            .as_ref()
-            .map(|_| core::array::from_fn(|j| 1.0 + x[g0 + j] * GAIN_PRIOR / PRIOR_SCALE));
-        Some(InertialCorrection {
-            model,
-            delta_mass,
-            kept_urdf,
-            friction_delta,
-            armature,
-            torque_gain,
-            rms_before: (self.sum_sq / self.rows as f64).sqrt(),
-            rms_after: (after / self.rows as f64).sqrt(),
-            rows: self.rows,
-            excitation,
-            ripple,
-        })
     }
 }

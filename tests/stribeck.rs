@@ -1,0 +1,207 @@
+//! Issue 16, item 1: the Stribeck excess of real drives (paper Eq. 35–36), identified from
+//! ordinary collision-free motion jointly with the inertial correction and Coulomb + viscous
+//! friction, where the logs show it. The plant is a simulated UR5 unlike its model
+//! (`common::mismatched`) whose joints 1 and 2 carry an excess over their Coulomb level at low
+//! speed: joint 1 of Eq. 36's exponential form at one of the candidate velocities, joint 2 of the
+//! Gaussian form (σ = 2, Armstrong's) at a velocity between candidates, so the fitted form is
+//! not the plant's. The truth is the plant's friction.
+
+mod common;
+
+use common::arm::{motion, DT};
+use common::free_motion::{TEST_MOVES, TOUR};
+use common::mismatched::{
+    assert_push_and_impact_found, plant_friction, plant_model, push_and_impact, simulate_with,
+};
+use observer_core::CalibrationOptions;
+use robots::builtin;
+use robots::friction::SmoothStribeck;
+use robots::inertial_id::StribeckExcess;
+use tauwatch::log::Sample;
+use tauwatch::workflow::{
+    calibrate, no_friction, replay, Calibrated, CalibrationSetup, FRICTION_SIGN_SCALE,
+};
+
+/// The plant's friction: `common::mismatched`'s Coulomb + viscous (its sign smoothed as the
+/// compensation smooths it), with joint 1's excess
+/// 2.0 N·m·e^{−|q̇|/0.1} and joint 2's 2.0 N·m·e^{−(q̇/0.07)²}.
+fn stribeck_plant() -> SmoothStribeck<f64, 6> {
+    let mut f = plant_friction();
+    f.joints[0].stribeck = 2.0;
+    f.joints[0].stribeck_velocity = 0.1;
+    f.joints[0].shape = 1.0;
+    f.joints[1].stribeck = 2.0;
+    f.joints[1].stribeck_velocity = 0.07;
+    f.joints[1].shape = 2.0;
+    // The compensation's sign smoothing: `plant_friction`'s 0.02 rad/s would leave, below
+    // 0.05 rad/s, a friction lower than the compensation's that the fit would have to explain.
+    f.epsilon = FRICTION_SIGN_SCALE;
+    f
+}
+
+/// The tour's seven moves (2.5 s each) on the plant with `friction`, calibrated with the
+/// friction identified from them (the setup starts from none, as `calibrate` without
+/// `--friction` does).
+fn calibrated(
+    friction: SmoothStribeck<f64, 6>,
+) -> (CalibrationSetup<6>, Calibrated<6>, Vec<Vec<Sample<6>>>) {
+    let logs: Vec<Vec<Sample<6>>> = TOUR
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| {
+            let m = motion(w[0], w[1], 0.5, 2.5);
+            simulate_with(plant_model(), friction, m, &[], 3.5, 10 + k as u64).0
+        })
+        .collect();
+    let refs: Vec<_> = logs.iter().map(|l| (l.as_slice(), &[][..])).collect();
+    let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT).identifying_friction();
+    let cal = calibrate(&setup, &refs, CalibrationOptions::default()).unwrap();
+    let run = setup.with_model(cal.model).with_friction(cal.friction);
+    (run, cal, logs)
+}
+
+/// Each joint's Stribeck excess the calibration found.
+fn excesses(cal: &Calibrated<6>) -> [Option<StribeckExcess>; 6] {
+    let delta = cal.inertial.as_ref().and_then(|g| g.friction_delta);
+    delta.expect("friction identified").map(|d| d.stribeck)
+}
+
+/// The excess of joint `j`'s friction at speed `v` > 0: its friction less Coulomb + viscous +
+/// offset, without the sign smoothing.
+fn excess(f: &SmoothStribeck<f64, 6>, j: usize, v: f64) -> f64 {
+    let p = f.joints[j];
+    if p.stribeck == 0.0 {
+        return 0.0;
+    }
+    p.stribeck * (-(v / p.stribeck_velocity).abs().powf(p.shape)).exp()
+}
+
+/// Joints 1 and 2 get an excess, and no other joint does. Over the speeds the calibration
+/// logs visit (every sample of the joint moving faster than 0.01 rad/s), the identified
+/// friction's odd part (Coulomb, viscous, excess; the offset is the mean of the two
+/// directions, which the gravity of joint 2 trades with) is within an RMS of 0.1 N·m of the
+/// plant's, less than half what the best Coulomb + viscous line through the plant's friction
+/// at those same speeds leaves.
+#[test]
+fn a_stribeck_excess_is_identified_where_the_logs_show_it() {
+    let truth = stribeck_plant();
+    let (_, cal, logs) = calibrated(truth);
+    for (j, e) in excesses(&cal).iter().enumerate() {
+        println!("joint {}: {e:?}", j + 1);
+        assert_eq!(e.is_some(), j < 2, "joint {}", j + 1);
+    }
+    let found = cal.friction;
+    // `detector.toml`'s `[friction]` carries the excess as it is.
+    let text = toml::to_string(&found).unwrap();
+    let back: SmoothStribeck<f64, 6> = toml::from_str(&text).unwrap();
+    assert_eq!(back, found, "{text}");
+    assert!(back.validate().is_ok());
+    for j in 0..2 {
+        let speeds: Vec<f64> = logs
+            .iter()
+            .flatten()
+            .map(|s| s.qd[j].abs())
+            .filter(|v| *v > 0.01)
+            .collect();
+        let odd = |f: &SmoothStribeck<f64, 6>, v: f64| {
+            let p = f.joints[j];
+            p.coulomb + p.viscous * v + excess(f, j, v)
+        };
+        let want: Vec<f64> = speeds.iter().map(|v| odd(&truth, *v)).collect();
+        let rms = |got: &dyn Fn(f64) -> f64| {
+            let sum: f64 = speeds
+                .iter()
+                .zip(&want)
+                .map(|(v, w)| (got(*v) - w).powi(2))
+                .sum();
+            (sum / speeds.len() as f64).sqrt()
+        };
+        let (c, v) = line_through(&speeds, &want);
+        let (identified, line) = (rms(&|s| odd(&found, s)), rms(&|s| c + v * s));
+        let p = found.joints[j];
+        println!(
+            "joint {}: {} samples; Fc {:.3} Fv {:.3} Fo {:.3} Fs {:.3} at {:.3} rad/s; RMS {identified:.3} N·m, the best line {line:.3}",
+            j + 1,
+            speeds.len(),
+            p.coulomb,
+            p.viscous,
+            p.offset,
+            p.stribeck,
+            p.stribeck_velocity,
+        );
+        assert!(
+            identified.is_finite() && identified <= 0.1,
+            "joint {}",
+            j + 1
+        );
+        assert!(identified <= 0.5 * line, "joint {}", j + 1);
+    }
+}
+
+/// The least-squares line c + v·s through the points (s, y).
+fn line_through(s: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = s.len() as f64;
+    let (ms, my) = (s.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (a, b) in s.iter().zip(y) {
+        sxy += (a - ms) * (b - my);
+        sxx += (a - ms) * (a - ms);
+    }
+    let v = sxy / sxx;
+    (my - v * ms, v)
+}
+
+/// On the same plant without any excess, no joint gets one: the candidates do not fit the
+/// noise or the model mismatch, with the plant's sign smoothed as the compensation's or over
+/// 0.02 rad/s (which leaves a friction below the compensation's at low speed, fitted as a
+/// negative excess of 0.2–1.4 N·m with strong evidence: no static excess, so not kept).
+#[test]
+fn no_excess_is_found_where_the_plant_has_none() {
+    for epsilon in [FRICTION_SIGN_SCALE, 0.02] {
+        let mut plant = plant_friction();
+        plant.epsilon = epsilon;
+        let (_, cal, _) = calibrated(plant);
+        for (j, e) in excesses(&cal).iter().enumerate() {
+            println!("ε {epsilon}, joint {}: {e:?}", j + 1);
+            assert!(e.is_none(), "ε {epsilon}, joint {}", j + 1);
+            assert_eq!(cal.friction.joints[j].stribeck, 0.0);
+        }
+    }
+}
+
+/// With the excess compensated, the two test moves at twice the calibration's speed raise no
+/// episode, and a push on link 3 and an impact on link 2 during another move are found with the
+/// right kind and link, the impact within 10 ms.
+#[test]
+fn detection_holds_with_the_excess_compensated() {
+    let truth = stribeck_plant();
+    let (run, cal, _) = calibrated(truth);
+    let options = cal.calibration.supervisor_options();
+    for (k, (from, to)) in TEST_MOVES.iter().enumerate() {
+        let (log, _) = simulate_with(
+            plant_model(),
+            truth,
+            motion(*from, *to, 0.5, 1.25),
+            &[],
+            2.5,
+            30 + k as u64,
+        );
+        let mut m = run.monitor(options).unwrap();
+        let r = replay(&mut m, &log).unwrap();
+        for e in &r.episodes {
+            println!("free move {k}: {e}");
+        }
+        assert!(r.episodes.is_empty(), "free move {k}");
+    }
+    let (log, sim) = simulate_with(
+        plant_model(),
+        truth,
+        motion(TOUR[2], TOUR[5], 0.5, 3.0),
+        &push_and_impact(),
+        4.5,
+        40,
+    );
+    let mut m = run.monitor(options).unwrap();
+    let r = replay(&mut m, &log).unwrap();
+    assert_push_and_impact_found("stribeck", &sim, &r.episodes);
+}
