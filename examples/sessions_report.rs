@@ -63,8 +63,8 @@ fn main() {
             }
             if let Some(g) = &r.gravity {
                 println!(
-                    "inertial fit: {} rows, rms {:.3} -> {:.3} N·m, dm {:.3?} kept {:?}",
-                    g.rows, g.rms_before, g.rms_after, g.delta_mass, g.kept_urdf
+                    "inertial fit: {} rows, rms {:.3} -> {:.3} N·m, prior widened {}, dm {:.3?} kept {:?}",
+                    g.rows, g.rms_before, g.rms_after, g.prior_widening, g.delta_mass, g.kept_urdf
                 );
             }
             let c = &r.calibration;

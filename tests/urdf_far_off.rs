@@ -1,15 +1,19 @@
-//! Issue 16, item 1: a URDF far from the arm. A simulated UR5 whose upper arm, forearm and
-//! first wrist are 50–70 % heavier than its URDF is calibrated on seven slow collision-free
-//! moves with the URDF as the model. The fit's prior (10 % of each parameter's scale, weighted
-//! by the noise the logs leave) holds only where the logs say little: where they see the error,
-//! they outweigh it.
+//! Issue 16, item 1: a URDF far from the arm, and a prior chosen from the data. A simulated UR5
+//! whose upper arm, forearm and first wrist are 50–70 % heavier than its URDF is calibrated on
+//! seven slow collision-free moves with the URDF as the model. The fit's prior on the inertial
+//! parameters is chosen among 10, 20, 50 and 100 % of each parameter's scale by blocked
+//! cross-validation (`robots::inertial_id::PRIOR_WIDENINGS`): each of five folds of 1 s blocks
+//! is predicted by the fit on the others, with the bodies made physical as the model will carry
+//! them, and the narrowest prior within one standard error of the best is kept.
 //!
-//! A prior weight chosen from the data by its evidence (MacKay's marginal likelihood over
-//! widenings of 1, 2, 5 and 10) was tried: it widened the prior 10 × here, but it also widened
-//! it (by how much was not recorded) on the paper scenarios' single-motion calibrations, whose
-//! model errors are correlated in time. There the paper's four scenarios found 4 of their 5
-//! events (a collision missed) and named the right link in 1 of 4 (5 of 5 before). It is not
-//! used.
+//! A prior chosen by its evidence (MacKay's marginal likelihood over the same widenings) was
+//! tried before and rejected: on the paper scenarios' single-motion calibrations, whose model
+//! errors are correlated in time, it widened the prior and the scenarios found 4 of their 5
+//! events. So did this cross-validation while it predicted with the fit's raw solution: at
+//! 100 % the wrist bodies' fits were not physical, the model kept their URDF values while the
+//! other bodies had been fitted around the unphysical ones, and the test motions' residual rose
+//! to 8 N·m. Predicting with the physical model (bodies held at the URDF's are refitted
+//! without) keeps 10 % there, and the scenarios unchanged (`tests/cli_outputs.rs`).
 
 mod common;
 
@@ -41,9 +45,10 @@ fn a_urdf_far_from_the_arm_is_corrected_where_the_logs_see_it() {
     let masses: Vec<f64> = cal.model.joints.iter().map(|j| j.mass).collect();
     let n1 = cal.calibration.lpob.moving;
     println!(
-        "moving RMS {:.3} -> {:.3} N·m; masses {masses:.2?}; N1 moving {:.3?}",
+        "moving RMS {:.3} -> {:.3} N·m; prior widened {}; masses {masses:.2?}; N1 moving {:.3?}",
         fit.rms_before,
         fit.rms_after,
+        fit.prior_widening,
         n1.as_slice()
     );
     assert!(
@@ -62,4 +67,23 @@ fn a_urdf_far_from_the_arm_is_corrected_where_the_logs_see_it() {
         .map(|test| episodes(&setup, &cal, test).len())
         .sum();
     assert_eq!(count, 0, "no false alarm at twice the speed");
+    assert!(fit.prior_widening >= 2.0, "{}", fit.prior_widening);
+}
+
+/// On an arm within 5 % of its URDF (masses ±5 %, centres of mass moved by 1–2 cm:
+/// `common::mismatched`), the same moves keep the narrow prior: widening it predicts the
+/// held-out blocks no better.
+#[test]
+fn a_urdf_close_to_the_arm_keeps_the_narrow_prior() {
+    let mut rng = Noise::new(4);
+    let calib = tour(&common::mismatched::plant_model(), 2.5, &mut rng);
+    let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
+    let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT);
+    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let fit = cal.inertial.as_ref().unwrap();
+    println!(
+        "moving RMS {:.3} -> {:.3} N·m; prior widened {}",
+        fit.rms_before, fit.rms_after, fit.prior_widening
+    );
+    assert_eq!(fit.prior_widening, 1.0);
 }

@@ -409,10 +409,11 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     );
     if let Some(i) = &cal.inertial {
         say!(
-            "model correction: residual RMS on moving joints {:.3} -> {:.3} N·m ({} rows)",
+            "model correction: residual RMS on moving joints {:.3} -> {:.3} N·m ({} rows); the URDF's inertial parameters held to ±{:.0} % (the prior the held-out blocks of the logs chose)",
             i.rms_before,
             i.rms_after,
-            i.rows
+            i.rows,
+            100.0 * robots::inertial_id::PRIOR_SCALE * i.prior_widening
         );
     }
     if args.identify_payload {

@@ -49,12 +49,16 @@ pub struct Excitation<const N: usize> {
 }
 
 /// The excitation of a fit with normal matrix `a` (its first `N·PER_BODY` columns the
-/// bodies') and ridge weight `lambda`; `None` when `a + λI` is not positive definite.
-pub(super) fn excitation<const N: usize>(a: &DMatrix<f64>, lambda: f64) -> Option<Excitation<N>> {
+/// bodies') and ridge weights `ridge` (the prior's precision of each column, in the data's
+/// units); `None` when `a + diag(ridge)` is not positive definite.
+pub(super) fn excitation<const N: usize>(a: &DMatrix<f64>, ridge: &[f64]) -> Option<Excitation<N>> {
     let p = a.nrows();
-    let reg = a + DMatrix::identity(p, p) * lambda;
+    let mut reg = a.clone();
+    for k in 0..p {
+        reg[(k, k)] += ridge[k];
+    }
     let inv = reg.cholesky()?.inverse();
-    let ratio = |k: usize| (lambda * inv[(k, k)]).max(0.0).sqrt().min(1.0);
+    let ratio = |k: usize| (ridge[k] * inv[(k, k)]).max(0.0).sqrt().min(1.0);
     let bodies = core::array::from_fn(|i| {
         let at = |k: usize| ratio(i * PER_BODY + k);
         BodyExcitation {
@@ -63,8 +67,11 @@ pub(super) fn excitation<const N: usize>(a: &DMatrix<f64>, lambda: f64) -> Optio
             inertia: core::array::from_fn(|k| at(4 + k)),
         }
     });
-    let eigen = a.clone().symmetric_eigen();
-    let determined = eigen.eigenvalues.iter().filter(|e| **e > lambda).count();
+    // Determined: a direction whose data precision exceeds the prior's, in the coordinates
+    // where the prior is white (Λ^{-1/2} A Λ^{-1/2}, eigenvalue > 1).
+    let white = DMatrix::from_fn(p, p, |r, c| a[(r, c)] / (ridge[r] * ridge[c]).sqrt());
+    let eigen = white.symmetric_eigen();
+    let determined = eigen.eigenvalues.iter().filter(|e| **e > 1.0).count();
     Some(Excitation {
         bodies,
         determined: (determined, p),

@@ -32,10 +32,22 @@
 //! URDF parameters; one whose inertia about the centre of mass is not (not positive definite,
 //! or against the triangle inequality) keeps its fitted mass and centre of mass with the URDF's
 //! inertia scaled with the mass, or, for a body that gained a payload, the nearest physical
-//! inertia to the fit.
+//! inertia to the fit; a body kept at the URDF's is refitted without, so that no other body
+//! makes up for it.
+//!
+//! The prior's width is chosen from the logs: σ_θ = w·`PRIOR_SCALE` for w in
+//! [`PRIOR_WIDENINGS`] (10 % to 100 %), by blocked cross-validation. The logs' samples are
+//! dealt out in blocks of [`CV_BLOCK`] s to [`CV_FOLDS`] folds; each fold is predicted by the
+//! physical model fitted on the others, and the narrowest w whose prediction error is within
+//! one standard error of the best w's is kept. A URDF 50–100 % off, or a payload it lacks, is
+//! then corrected as far as the logs show it, and a URDF that is right keeps 10 %; held-out
+//! blocks, unlike the fit's own residual, see through model errors that stay correlated over
+//! a motion.
 
+mod bodies;
 mod excitation;
 mod friction;
+mod normal;
 mod physical;
 mod solve;
 
@@ -45,7 +57,7 @@ pub use friction::{
     STRIBECK_MAX_RATIO, STRIBECK_PRIOR, STRIBECK_VELOCITIES,
 };
 
-use nalgebra::{DMatrix, DVector, Matrix3, SVector, Vector3};
+use nalgebra::{DMatrix, Matrix3, SVector, Vector3};
 use observer_core::{
     ConfigError, ConvolutionFilter, Discretization, ObserverStart, ObserverTerms, ResidualFilter,
 };
@@ -56,9 +68,24 @@ use crate::friction::SmoothStribeck;
 use crate::observer_terms::observer_terms;
 use crate::ripple::{TorqueRipple, RIPPLE_HARMONICS};
 use crate::torque_fit::TorqueFit;
+use normal::Normal;
 
 /// Parameters per body.
 pub const PER_BODY: usize = 10;
+
+/// The widenings of the inertial prior the fit chooses among (× [`PRIOR_SCALE`]: the URDF
+/// within 10, 20, 50 or 100 %), by blocked cross-validation: a URDF 50–100 % off, or a
+/// payload it lacks, is corrected as far as the logs show, and a URDF that is right keeps the
+/// narrow prior.
+pub const PRIOR_WIDENINGS: [f64; 4] = [1.0, 2.0, 5.0, 10.0];
+
+/// Folds of the cross-validation: the logs' blocks of [`CV_BLOCK`] s, dealt out in turn.
+pub const CV_FOLDS: usize = 5;
+
+/// A cross-validation block, s: long against the observer filter's memory (8 ms) and the
+/// time over which a model error stays correlated in a motion, so that a held-out block
+/// tests the fit on motion it has not seen, not on the neighbours of its own rows.
+pub const CV_BLOCK: f64 = 1.0;
 
 /// Prior standard deviation of each scaled parameter about the URDF's value (10 % of a body's
 /// mass, of its mass × 0.1 m, of its mass × 0.01 m²).
@@ -224,10 +251,12 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     /// The scale of each inertial column (see `column_scale`), kept for the per-sample loop.
     scales: Vec<f64>,
     data: ChainData<f64, N>,
-    ata: DMatrix<f64>,
-    atb: DVector<f64>,
-    rows: usize,
-    sum_sq: f64,
+    /// The normal equations of each cross-validation fold ([`CV_FOLDS`]).
+    folds: Vec<Normal>,
+    /// Samples given in the current block, and blocks begun.
+    block: (usize, usize),
+    /// Samples per block ([`CV_BLOCK`] s).
+    block_len: usize,
     /// Share of samples independent after the observer's filter, ω_f·dt/2 (at most 1).
     independent: f64,
 }
@@ -257,6 +286,9 @@ pub struct InertialCorrection<const N: usize> {
     pub torque_gain: Option<[f64; N]>,
     /// Rows used.
     pub rows: usize,
+    /// The widening of the inertial prior the logs chose ([`PRIOR_WIDENINGS`]; 1: the URDF
+    /// within [`PRIOR_SCALE`]).
+    pub prior_widening: f64,
     /// Which parameters the logs determined and which stayed at the prior.
     pub excitation: Option<Excitation<N>>,
     /// With ripple identification, the ripple the logs show (harmonics without evidence
@@ -319,10 +351,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             payload: None,
             scales: Vec::new(),
             data: ChainData::new(),
-            ata: DMatrix::zeros(p, p),
-            atb: DVector::zeros(p),
-            rows: 0,
-            sum_sq: 0.0,
+            folds: vec![Normal::zeros(p); CV_FOLDS],
+            block: (0, 0),
+            block_len: ((CV_BLOCK / dt).round() as usize).max(1),
         };
         fit.scales = fit.inertial_scales();
         Ok(fit)
@@ -352,14 +383,12 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     ) -> Result<Self, ConfigError> {
         given.validate()?;
         let filters = unit_observers(filter, dt, method, friction::PER_JOINT * N)?;
-        let p = self.columns() + friction::PER_JOINT * N;
-        self.ata = DMatrix::zeros(p, p);
-        self.atb = DVector::zeros(p);
         self.friction = Some(FrictionColumns {
             filters,
             epsilon: given.epsilon,
             coulomb: given.joints.map(|j| j.coulomb),
         });
+        self.resize();
         Ok(self)
     }
 
@@ -377,9 +406,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         method: Discretization<f64>,
     ) -> Result<Self, ConfigError> {
         self.gain = Some(TorqueFit::new(filter, dt, method, 0.0)?);
-        let p = self.columns();
-        self.ata = DMatrix::zeros(p, p);
-        self.atb = DVector::zeros(p);
+        self.resize();
         Ok(self)
     }
 
@@ -401,9 +428,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         gears.validate()?;
         let filters = unit_observers(filter, dt, method, 2 * RIPPLE_HARMONICS * N)?;
         self.ripple = Some((filters, gears));
-        let p = self.columns();
-        self.ata = DMatrix::zeros(p, p);
-        self.atb = DVector::zeros(p);
+        self.resize();
         Ok(self)
     }
 
@@ -421,9 +446,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         method: Discretization<f64>,
     ) -> Result<Self, ConfigError> {
         self.armature = Some(unit_observers(filter, dt, method, N)?);
-        let p = self.columns();
-        self.ata = DMatrix::zeros(p, p);
-        self.atb = DVector::zeros(p);
+        self.resize();
         Ok(self)
     }
 
@@ -435,6 +458,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         self.payload = Some(mass).filter(|m| m.is_finite() && *m > 0.0);
         self.scales = self.inertial_scales();
         self
+    }
+
+    /// Empty normal equations of the columns the fit now has.
+    fn resize(&mut self) {
+        self.folds = vec![Normal::zeros(self.columns()); CV_FOLDS];
     }
 
     fn inertial_scales(&self) -> Vec<f64> {
@@ -504,6 +532,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         if let Some(g) = self.gain.as_mut() {
             g.start_log();
         }
+        // A log starts a block of its own.
+        self.block.0 = self.block_len;
     }
 
     /// One sample: q, q̇, the logged torque τ, the monitor's residual r of the same sample,
@@ -517,6 +547,10 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         r: &SVector<f64, N>,
         use_row: &[bool; N],
     ) {
+        if self.block.0 >= self.block_len {
+            self.block = (0, self.block.1 + 1);
+        }
+        self.block.0 += 1;
         if !q.iter().chain(qd.iter()).all(|v| v.is_finite()) {
             return;
         }
@@ -611,20 +645,16 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         if !r.iter().all(|v| v.is_finite()) {
             return;
         }
+        let fold = &mut self.folds[self.block.1 % CV_FOLDS];
         for row in 0..N {
-            if !use_row[row] {
-                continue;
+            if use_row[row] {
+                fold.add_row(&y, row, r[row]);
             }
-            let yr = y.row(row);
-            self.ata += yr.transpose() * yr;
-            self.atb -= yr.transpose() * r[row];
-            self.rows += 1;
-            self.sum_sq += r[row] * r[row];
         }
     }
 
     /// Rows added so far.
     pub fn rows(&self) -> usize {
-        self.rows
+        self.folds.iter().map(|f| f.rows).sum()
     }
 }

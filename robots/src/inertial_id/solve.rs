@@ -1,95 +1,42 @@
 //! Solving the fit: the torque gains against the URDF's scale, the ridge under the prior with
 //! each joint's Stribeck candidate chosen where the logs show one, and the corrected model.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::DVector;
 use observer_core::ConvolutionFilter;
 
+use super::bodies::PhysicalFit;
 use super::friction::{self, FrictionDelta, StribeckExcess, STRIBECK_EVIDENCE, STRIBECK_MAX_RATIO};
-use super::physical::nearest_physical;
+use super::normal::Normal;
 use super::{
-    direction, excitation, parallel_axis, Basis, InertialCorrection, InertialFit, ARMATURE_PRIOR,
-    GAIN_PRIOR, MIN_GAIN_CORRELATION, PER_BODY, PRIOR_SCALE, RIPPLE_EVIDENCE, RIPPLE_PRIOR,
-    SAME_BODY_MASS_RATIO,
+    excitation, InertialCorrection, InertialFit, ARMATURE_PRIOR, GAIN_PRIOR, MIN_GAIN_CORRELATION,
+    PER_BODY, PRIOR_SCALE, PRIOR_WIDENINGS, RIPPLE_EVIDENCE, RIPPLE_PRIOR,
 };
-use crate::chain::SerialChain;
-use crate::inertial::BodyInertia;
 use crate::ripple::RIPPLE_HARMONICS;
-
-/// The normal equations left once the torque gains are fixed.
-struct Normal {
-    a: DMatrix<f64>,
-    b: DVector<f64>,
-    sum_sq: f64,
-}
-
-/// A ridge solution on a subset of the columns.
-struct Solution {
-    /// The solution, scattered into the full size (0 on inactive columns).
-    x: DVector<f64>,
-    /// The residual sum of squares it leaves.
-    after: f64,
-    /// (A + λI)⁻¹ on the active columns.
-    inverse: DMatrix<f64>,
-    /// The active columns, ascending.
-    active: Vec<usize>,
-}
-
-impl Solution {
-    /// [(A + λI)⁻¹]_kk of full column k: its posterior variance over σ²/independent.
-    fn inverse_diagonal(&self, k: usize) -> f64 {
-        self.active
-            .binary_search(&k)
-            .map_or(0.0, |i| self.inverse[(i, i)])
-    }
-}
-
-impl Normal {
-    fn reduced(&self, active: &[usize]) -> DMatrix<f64> {
-        let n = active.len();
-        DMatrix::from_fn(n, n, |r, c| self.a[(active[r], active[c])])
-    }
-
-    /// The ridge solution with weight `lambda` on the columns `active` (ascending).
-    fn solve(&self, active: &[usize], lambda: f64) -> Option<Solution> {
-        let n = active.len();
-        let a = self.reduced(active);
-        let b = DVector::from_fn(n, |r, _| self.b[active[r]]);
-        let chol = (&a + DMatrix::identity(n, n) * lambda).cholesky()?;
-        let xr = chol.solve(&b);
-        let after = self.sum_sq - 2.0 * xr.dot(&b) + (xr.transpose() * &a * &xr)[0];
-        let mut x = DVector::zeros(self.a.nrows());
-        for (r, c) in active.iter().enumerate() {
-            x[*c] = xr[r];
-        }
-        Some(Solution {
-            x,
-            after: after.max(0.0),
-            inverse: chol.inverse(),
-            active: active.to_vec(),
-        })
-    }
-}
 
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {
     /// Solves the regularized fit (see the module documentation) and builds the corrected
     /// model; `None` without data.
     pub fn solve(&self) -> Option<InertialCorrection<N>> {
-        if self.rows == 0 {
-            return None;
-        }
+        let total = Normal::sum(&self.folds).filter(|t| t.rows > 0)?;
         let p = self.columns();
         let g0 = self.gain_column();
-        let (normal, gains) = self.without_gains();
+        let gains = self.gains();
+        let normal = self.without_gains(&total, gains.as_ref());
         let base: Vec<usize> = (0..normal.a.nrows())
             .filter(|k| self.stribeck_candidate(*k).is_none())
             .collect();
         // First pass, barely regularized: what the model leaves unexplained is the noise level.
         let mean_diag = base.iter().map(|k| normal.a[(*k, *k)]).sum::<f64>() / base.len() as f64;
-        let first = normal.solve(&base, 1e-4 * mean_diag.max(1e-12))?;
-        let noise = (first.after / self.rows as f64).max(1e-12);
+        let first = normal.solve(&base, &vec![1e-4 * mean_diag.max(1e-12); normal.a.nrows()])?;
+        let noise = (first.after / total.rows as f64).max(1e-12);
         let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
-        let (solution, stribeck) = self.with_stribeck(&normal, base, lambda, noise)?;
-        let excitation = excitation::excitation::<N>(&normal.reduced(&solution.active), lambda);
+        let widening = self.prior_widening(&normal, gains.as_ref(), &base, lambda);
+        let ridge = self.ridge(normal.a.nrows(), lambda, widening);
+        let (fit, stribeck) = self.with_stribeck(&normal, base, &ridge, noise)?;
+        let solution = &fit.solution;
+        let active_ridge: Vec<f64> = solution.active.iter().map(|k| ridge[*k]).collect();
+        let excitation =
+            excitation::excitation::<N>(&normal.reduced(&solution.active), &active_ridge);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
         // A ripple harmonic is kept where the logs show it: its amplitude against its
         // posterior standard deviation √(σ²/independent · [(A + λI)⁻¹]_kk).
@@ -114,11 +61,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             r
         });
         let mut x = DVector::zeros(p);
-        x.rows_mut(0, normal.a.nrows()).copy_from(&solution.x);
+        x.rows_mut(0, normal.a.nrows()).copy_from(&fit.x);
         if let Some(xg) = &gains {
             x.rows_mut(g0, N).copy_from(xg);
         }
-        let (mut model, delta_mass, kept_urdf) = self.corrected_bodies(&x);
+        let (mut model, delta_mass, kept_urdf) = (fit.model, fit.delta_mass, fit.kept_urdf);
         let a0 = self.armature_column();
         let armature = self.armature.as_ref().map(|_| {
             core::array::from_fn(|j| {
@@ -157,9 +104,10 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             friction_delta,
             armature,
             torque_gain,
-            rms_before: (self.sum_sq / self.rows as f64).sqrt(),
-            rms_after: (solution.after / self.rows as f64).sqrt(),
-            rows: self.rows,
+            rms_before: (total.sum_sq / total.rows as f64).sqrt(),
+            rms_after: (solution.after / total.rows as f64).sqrt(),
+            rows: total.rows,
+            prior_widening: widening,
             excitation,
             ripple,
         })
@@ -187,9 +135,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         &self,
         normal: &Normal,
         base: Vec<usize>,
-        lambda: f64,
+        ridge: &[f64],
         noise: f64,
-    ) -> Option<(Solution, [Option<StribeckExcess>; N])> {
+    ) -> Option<(PhysicalFit<N>, [Option<StribeckExcess>; N])> {
         let candidates: Vec<usize> = (0..normal.a.nrows())
             .filter(|k| self.stribeck_candidate(*k).is_some())
             .collect();
@@ -205,12 +153,12 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         if !candidates.is_empty() {
             for _ in 0..2 {
                 for j in 0..N {
-                    let mut best = (normal.solve(&with(&chosen, j, None), lambda)?.after, None);
+                    let mut best = (normal.solve(&with(&chosen, j, None), ridge)?.after, None);
                     for &k in candidates
                         .iter()
                         .filter(|k| self.stribeck_candidate(**k).is_some_and(|(i, _)| i == j))
                     {
-                        if let Some(s) = normal.solve(&with(&chosen, j, Some(k)), lambda) {
+                        if let Some(s) = normal.solve(&with(&chosen, j, Some(k)), ridge) {
                             if s.after < best.0 {
                                 best = (s.after, Some(k));
                             }
@@ -226,7 +174,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             let mut active = base.clone();
             active.extend(chosen.iter().flatten());
             active.sort_unstable();
-            let s = normal.solve(&active, lambda)?;
+            let fit = self.fit_physical(normal, &active, ridge)?;
+            let s = &fit.solution;
             let mut excess = [None; N];
             let mut dropped = false;
             for (j, c) in chosen.iter_mut().enumerate() {
@@ -254,7 +203,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 }
             }
             if !dropped {
-                return Some((s, excess));
+                return Some((fit, excess));
             }
         }
     }
@@ -262,27 +211,16 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// The torque gains first, on the URDF model as it is: the logged torque against the torque
     /// the model explains, joint by joint. Fitted jointly with the masses they would trade
     /// against them (a scale error of both is invisible); with the URDF holding the scale, a
-    /// wrong constant or sign shows as a gain. The other parameters are then fitted on the
-    /// corrected torques: the normal equations of the columns before the gains, and the gains'
-    /// solution (in fit units).
-    fn without_gains(&self) -> (Normal, Option<DVector<f64>>) {
-        let g0 = self.gain_column();
-        let Some(g) = &self.gain else {
-            let normal = Normal {
-                a: self.ata.clone(),
-                b: self.atb.clone(),
-                sum_sq: self.sum_sq,
-            };
-            return (normal, None);
-        };
+    /// wrong constant or sign shows as a gain. The gains' solution in fit units; `None`
+    /// without gain identification.
+    fn gains(&self) -> Option<DVector<f64>> {
+        let g = self.gain.as_ref()?;
         let sums = g.sums_at_no_delay();
-        let agg = self.ata.view((g0, g0), (N, N)).into_owned();
-        let bg = self.atb.rows(g0, N).into_owned();
         // κ_j from the logged torque regressed on the model's (t ≈ m/κ): the model's torque is
         // a function of q and q̇, nearly free of the torque's noise, which as a regressor would
         // bias the gain toward 0 on a joint of small torques. A joint whose torques do not
         // follow the model's (|correlation| < MIN_GAIN_CORRELATION) keeps κ = 1.
-        let xg = DVector::from_iterator(
+        Some(DVector::from_iterator(
             N,
             (0..N).map(|j| {
                 let [mt, mm, tt] = sums[j];
@@ -294,74 +232,101 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                     0.0
                 }
             }),
-        );
-        let aog = self.ata.view((0, g0), (g0, N)).into_owned();
-        let normal = Normal {
-            b: self.atb.rows(0, g0) - &aog * &xg,
-            sum_sq: self.sum_sq - 2.0 * xg.dot(&bg) + (xg.transpose() * &agg * &xg)[0],
-            a: self.ata.view((0, 0), (g0, g0)).into_owned(),
-        };
-        (normal, Some(xg))
+        ))
     }
 
-    /// The model with each body's parameters moved by the solution `x` where the result is a
-    /// physical body; with the mass change per body and the bodies kept at the URDF's.
-    fn corrected_bodies(&self, x: &DVector<f64>) -> (SerialChain<f64, N>, [f64; N], [bool; N]) {
-        let mut model = self.base;
-        let mut delta_mass = [0.0; N];
-        let mut kept_urdf = [false; N];
-        for i in 0..N {
-            let j = &self.base.joints[i];
-            let mut d = Basis {
-                m: 0.0,
-                h: Vector3::zeros(),
-                io: Matrix3::zeros(),
-            };
-            for k in 0..PER_BODY {
-                let b = direction(k);
-                let w = x[i * PER_BODY + k] * self.column_scale(i, k);
-                d.m += w * b.m;
-                d.h += b.h * w;
-                d.io += b.io * w;
-            }
-            let m1 = j.mass + d.m;
-            let h1 = j.com * j.mass + d.h;
-            let io1 = j.inertia + parallel_axis(j.mass, &j.com) + d.io;
-            if !(m1 > 0.5 * j.mass) {
-                kept_urdf[i] = true;
-                continue;
-            }
-            let c1 = h1 / m1;
-            let mut icom = io1 - parallel_axis(m1, &c1);
-            // The one test of a physical body, the one `detector.toml`'s `[model]` is read with
-            // (positive definite, triangle inequality): a correction that fails it is not kept.
-            let physical = |m: &Matrix3<f64>| BodyInertia::new(m1, c1, m).validate(i + 1).is_ok();
-            if !physical(&icom) {
-                // The rotational part is the least observable; the fitted mass and centre of
-                // mass are kept either way. A body near its URDF mass is the URDF's body: its
-                // inertia, scaled with the mass, is the prior's best guess. A body that gained
-                // a tool is another body, of which the URDF's inertia says nothing: the nearest
-                // physical inertia to the fit is.
-                let scaled = j.inertia * (m1 / j.mass);
-                let nearest = nearest_physical(&icom);
-                let same_body = m1 <= SAME_BODY_MASS_RATIO * j.mass;
-                let (first, second) = if same_body {
-                    (scaled, nearest)
-                } else {
-                    (nearest, scaled)
-                };
-                icom = if physical(&first) { first } else { second };
-                if !physical(&icom) || !c1.iter().all(|v| v.is_finite()) {
-                    kept_urdf[i] = true;
-                    continue;
-                }
-            }
-            let b = &mut model.joints[i];
-            b.mass = m1;
-            b.com = c1;
-            b.inertia = icom;
-            delta_mass[i] = d.m;
+    /// The normal equations of the columns before the gains, with the gains `xg` fixed (the
+    /// other parameters are fitted on the corrected torques); `n` itself without gains.
+    fn without_gains(&self, n: &Normal, xg: Option<&DVector<f64>>) -> Normal {
+        let Some(xg) = xg else {
+            return n.clone();
+        };
+        let g0 = self.gain_column();
+        let agg = n.a.view((g0, g0), (N, N)).into_owned();
+        let bg = n.b.rows(g0, N).into_owned();
+        let aog = n.a.view((0, g0), (g0, N)).into_owned();
+        Normal {
+            b: n.b.rows(0, g0) - &aog * xg,
+            sum_sq: n.sum_sq - 2.0 * xg.dot(&bg) + (xg.transpose() * &agg * xg)[0],
+            a: n.a.view((0, 0), (g0, g0)).into_owned(),
+            rows: n.rows,
         }
-        (model, delta_mass, kept_urdf)
+    }
+
+    /// The ridge weight of each of the first `p` columns: `lambda` (the prior of
+    /// [`PRIOR_SCALE`] fit units), the inertial columns' divided by `widening`².
+    fn ridge(&self, p: usize, lambda: f64, widening: f64) -> Vec<f64> {
+        (0..p)
+            .map(|k| {
+                if k < N * PER_BODY {
+                    lambda / (widening * widening)
+                } else {
+                    lambda
+                }
+            })
+            .collect()
+    }
+
+    /// The widening of the inertial prior ([`PRIOR_WIDENINGS`]) that predicts best the blocks
+    /// each fold holds out, fitted on the others (the columns `base`, ridge `lambda`), or the
+    /// narrowest whose held-out cost is within one standard error of the best's. Held-out blocks, unlike the evidence of the fit's own rows, see through
+    /// model errors that stay correlated over a motion: a wider prior that fits them on one
+    /// part of a motion predicts the next part worse. 1 with fewer than two folds of rows.
+    fn prior_widening(
+        &self,
+        normal: &Normal,
+        gains: Option<&DVector<f64>>,
+        base: &[usize],
+        lambda: f64,
+    ) -> f64 {
+        let folds: Vec<Normal> = self
+            .folds
+            .iter()
+            .filter(|f| f.rows > 0)
+            .map(|f| self.without_gains(f, gains))
+            .collect();
+        if folds.len() < 2 {
+            return 1.0;
+        }
+        // Per widening, each fold's held-out cost.
+        let costs: Vec<Option<Vec<f64>>> = PRIOR_WIDENINGS
+            .iter()
+            .map(|&w| {
+                let ridge = self.ridge(normal.a.nrows(), lambda, w);
+                folds
+                    .iter()
+                    .map(|fold| {
+                        let trained = self.fit_physical(&normal.without(fold), base, &ridge)?;
+                        Some(fold.cost(&trained.x)).filter(|c| c.is_finite())
+                    })
+                    .collect()
+            })
+            .collect();
+        let total = |k: usize| costs[k].as_ref().map(|c| c.iter().sum::<f64>());
+        let Some(best) = (0..PRIOR_WIDENINGS.len())
+            .filter(|k| total(*k).is_some())
+            .min_by(|a, b| {
+                total(*a)
+                    .unwrap_or(f64::INFINITY)
+                    .total_cmp(&total(*b).unwrap_or(f64::INFINITY))
+            })
+        else {
+            return 1.0;
+        };
+        let best_costs = costs[best].as_deref().unwrap_or_default();
+        // The one-standard-error rule: the narrowest prior whose held-out cost exceeds the
+        // best's by no more than the standard error of that excess (paired over the folds).
+        (0..best)
+            .find(|&k| {
+                let Some(c) = costs[k].as_deref() else {
+                    return false;
+                };
+                let d: Vec<f64> = c.iter().zip(best_costs).map(|(a, b)| a - b).collect();
+                let n = d.len() as f64;
+                let mean = d.iter().sum::<f64>() / n;
+                let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                mean * n <= (var * n).sqrt()
+            })
+            .map_or(PRIOR_WIDENINGS[best], |k| PRIOR_WIDENINGS[k])
     }
 }
