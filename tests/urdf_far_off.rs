@@ -87,3 +87,33 @@ fn a_urdf_close_to_the_arm_keeps_the_narrow_prior() {
     );
     assert_eq!(fit.prior_widening, 1.0);
 }
+
+/// A body far lighter than its URDF (the first wrist at 20 % of its mass): a fit that asks
+/// for less than half the URDF's mass is not kept, the body stays at the URDF's and the others
+/// are refitted without its columns. The calibration completes, says the body was kept and
+/// that the logs did not excite it (every ratio 1), and its model is the URDF's.
+#[test]
+fn a_body_the_fit_cannot_make_physical_is_held_at_the_urdf() {
+    let ur5 = builtin::UR5;
+    let mut plant = ur5;
+    plant.joints[3].mass *= 0.2;
+    plant.joints[3].inertia *= 0.2;
+    let mut rng = Noise::new(6);
+    let calib = tour(&plant, 2.5, &mut rng);
+    let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
+    let setup = CalibrationSetup::new(ur5, no_friction(), DT);
+    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let fit = cal.inertial.as_ref().unwrap();
+    println!(
+        "prior widened {}; kept {:?}; dm {:.3?}; RMS {:.3} -> {:.3} N·m",
+        fit.prior_widening, fit.kept_urdf, fit.delta_mass, fit.rms_before, fit.rms_after
+    );
+    assert!(fit.kept_urdf[3]);
+    assert_eq!(cal.model.joints[3], ur5.joints[3]);
+    let e = fit.excitation.as_ref().expect("the excitation is reported");
+    let b = &e.bodies[3];
+    assert!(std::iter::once(b.mass)
+        .chain(b.first_moment)
+        .chain(b.inertia)
+        .all(|r| r == 1.0));
+}

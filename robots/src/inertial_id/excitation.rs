@@ -13,6 +13,8 @@
 
 use nalgebra::DMatrix;
 
+use super::normal::{Normal, Solution};
+
 use super::PER_BODY;
 
 /// One body's posterior ÷ prior standard deviations, per basis coordinate: a point mass at the
@@ -48,17 +50,22 @@ pub struct Excitation<const N: usize> {
     pub determined: (usize, usize),
 }
 
-/// The excitation of a fit with normal matrix `a` (its first `N·PER_BODY` columns the
-/// bodies') and ridge weights `ridge` (the prior's precision of each column, in the data's
-/// units); `None` when `a + diag(ridge)` is not positive definite.
-pub(super) fn excitation<const N: usize>(a: &DMatrix<f64>, ridge: &[f64]) -> Option<Excitation<N>> {
-    let p = a.nrows();
-    let mut reg = a.clone();
-    for k in 0..p {
-        reg[(k, k)] += ridge[k];
-    }
-    let inv = reg.cholesky()?.inverse();
-    let ratio = |k: usize| (ridge[k] * inv[(k, k)]).max(0.0).sqrt().min(1.0);
+/// The excitation of the fit `solution` of `normal` (its first `N·PER_BODY` columns the
+/// bodies') under the ridge weights `ridge` (the prior's precision of each column, in the
+/// data's units). A column the solution left out (a body held at the URDF's) is not excited.
+pub(super) fn excitation<const N: usize>(
+    normal: &Normal,
+    ridge: &[f64],
+    solution: &Solution,
+) -> Option<Excitation<N>> {
+    let active = &solution.active;
+    let ratio = |k: usize| match active.binary_search(&k) {
+        Ok(_) => (ridge[k] * solution.inverse_diagonal(k))
+            .max(0.0)
+            .sqrt()
+            .min(1.0),
+        Err(_) => 1.0,
+    };
     let bodies = core::array::from_fn(|i| {
         let at = |k: usize| ratio(i * PER_BODY + k);
         BodyExcitation {
@@ -69,7 +76,11 @@ pub(super) fn excitation<const N: usize>(a: &DMatrix<f64>, ridge: &[f64]) -> Opt
     });
     // Determined: a direction whose data precision exceeds the prior's, in the coordinates
     // where the prior is white (Λ^{-1/2} A Λ^{-1/2}, eigenvalue > 1).
-    let white = DMatrix::from_fn(p, p, |r, c| a[(r, c)] / (ridge[r] * ridge[c]).sqrt());
+    let p = active.len();
+    let a = normal.reduced(active);
+    let white = DMatrix::from_fn(p, p, |r, c| {
+        a[(r, c)] / (ridge[active[r]] * ridge[active[c]]).sqrt()
+    });
     let eigen = white.symmetric_eigen();
     let determined = eigen.eigenvalues.iter().filter(|e| **e > 1.0).count();
     Some(Excitation {

@@ -34,9 +34,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let ridge = self.ridge(normal.a.nrows(), lambda, widening);
         let (fit, stribeck) = self.with_stribeck(&normal, base, &ridge, noise)?;
         let solution = &fit.solution;
-        let active_ridge: Vec<f64> = solution.active.iter().map(|k| ridge[*k]).collect();
-        let excitation =
-            excitation::excitation::<N>(&normal.reduced(&solution.active), &active_ridge);
+        let excitation = excitation::excitation::<N>(&normal, &ridge, solution);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
         // A ripple harmonic is kept where the logs show it: its amplitude against its
         // posterior standard deviation √(σ²/independent · [(A + λI)⁻¹]_kk).
