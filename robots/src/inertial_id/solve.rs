@@ -37,7 +37,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let excitation = excitation::excitation::<N>(&normal, &ridge, solution);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
         // A ripple harmonic is kept where the logs show it: its amplitude against its
-        // posterior standard deviation √(σ²/independent · [(A + λI)⁻¹]_kk).
+        // posterior standard deviation √(σ²/independent · [(A + Λ)⁻¹]_kk).
         let ripple = self.ripple.as_ref().map(|(_, gears)| {
             let r0 = self.ripple_column();
             let unit = RIPPLE_PRIOR / PRIOR_SCALE;
