@@ -9,7 +9,8 @@
 mod common;
 
 use common::arm::{motion, DT};
-use common::free_motion::{TEST_MOVES, TOUR};
+use common::cli::{episodes, run, s};
+use common::free_motion::{write_csv, TEST_MOVES, TOUR};
 use common::mismatched::{
     assert_push_and_impact_found, plant_friction, plant_model, push_and_impact, simulate_with,
 };
@@ -204,4 +205,52 @@ fn detection_holds_with_the_excess_compensated() {
     let mut m = run.monitor(options).unwrap();
     let r = replay(&mut m, &log).unwrap();
     assert_push_and_impact_found("stribeck", &sim, &r.episodes);
+}
+
+/// The command line end to end: `calibrate` on the seven moves written as CSV (no `--friction`)
+/// names joints 1 and 2's excess and no other joint's, `detector.toml`'s `[friction]` carries
+/// them, and `observe` with that file runs a test move twice as fast without an episode.
+#[test]
+fn calibrate_names_the_excess_and_observe_runs_it() {
+    let truth = stribeck_plant();
+    let (_, _, logs) = calibrated(truth);
+    let tmp = tempfile::tempdir().unwrap();
+    let paths: Vec<std::path::PathBuf> = logs
+        .iter()
+        .enumerate()
+        .map(|(k, log)| {
+            let p = tmp.path().join(format!("free_{k}.csv"));
+            write_csv(&p, log);
+            p
+        })
+        .collect();
+    let detector = tmp.path().join("detector.toml");
+    let mut args = vec!["calibrate", "--robot", "ur5", "--free"];
+    args.extend(paths.iter().map(|p| s(p)));
+    args.extend(["-o", s(&detector)]);
+    let (code, out, err) = run(&args);
+    println!("{out}{err}");
+    assert_eq!(code, 0, "{err}");
+    for j in 1..=6 {
+        let line = format!("joint {j}: a Stribeck excess of");
+        assert_eq!(out.contains(&line), j <= 2, "joint {j}: {out}");
+    }
+    let cfg = tauwatch::settings::DetectorFile::read(&detector).unwrap();
+    for (j, p) in cfg.friction.joints.iter().enumerate() {
+        assert_eq!(p.stribeck > 0.0, j < 2, "joint {}: {p:?}", j + 1);
+    }
+    let (from, to) = TEST_MOVES[0];
+    let (test, _) = simulate_with(
+        plant_model(),
+        truth,
+        motion(from, to, 0.5, 1.25),
+        &[],
+        2.5,
+        50,
+    );
+    let test_path = tmp.path().join("test.csv");
+    write_csv(&test_path, &test);
+    let (code, out, err) = run(&["observe", "--config", s(&detector), "--json", s(&test_path)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(episodes(&out).is_empty(), "{out}");
 }
