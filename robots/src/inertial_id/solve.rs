@@ -125,10 +125,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         }
     }
 
-    /// The fit on `base` plus, per joint, the Stribeck candidate that lowers the residual most,
-    /// kept only while its level is positive, at most [`STRIBECK_MAX_RATIO`] × the joint's
-    /// Coulomb level and at least [`STRIBECK_EVIDENCE`] posterior standard deviations (a joint failing it is dropped and the rest refitted, until all
-    /// that stay pass). Without friction columns, the fit on `base`.
+    /// The physical fit on `base` plus, per joint, the Stribeck candidate that lowers the
+    /// residual most, kept only while its level is positive, at most [`STRIBECK_MAX_RATIO`] ×
+    /// the joint's Coulomb level and at least [`STRIBECK_EVIDENCE`] posterior standard
+    /// deviations (a joint failing it is dropped and the rest refitted, until all that stay
+    /// pass). Without friction columns, the physical fit on `base`.
     fn with_stribeck(
         &self,
         normal: &Normal,
@@ -267,9 +268,10 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
 
     /// The widening of the inertial prior ([`PRIOR_WIDENINGS`]) that predicts best the blocks
     /// each fold holds out, fitted on the others (the columns `base`, ridge `lambda`), or the
-    /// narrowest whose held-out cost is within one standard error of the best's. Held-out blocks, unlike the evidence of the fit's own rows, see through
-    /// model errors that stay correlated over a motion: a wider prior that fits them on one
-    /// part of a motion predicts the next part worse. 1 with fewer than two folds of rows.
+    /// narrowest whose held-out cost is within one standard error of the best's. Held-out
+    /// blocks, unlike the evidence of the fit's own rows, see through model errors that stay
+    /// correlated over a motion: a wider prior that fits them on one part of a motion predicts
+    /// the next part worse. 1 with fewer than two folds of rows.
     fn prior_widening(
         &self,
         normal: &Normal,
