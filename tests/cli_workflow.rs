@@ -5,6 +5,7 @@
 mod common;
 
 use common::cli::{episodes, observe_flags, rewrite, run, s, session};
+use common::free_motion::write_csv;
 use common::scoring::{read_truth, Score, TABLE_HEADER};
 use observer_core::{Episode, EpisodeKind};
 
@@ -188,50 +189,116 @@ fn rtde_and_velocity_free_logs_are_read() {
         && (e.t_detect - reference[0].1.t_detect).abs() < 5e-3));
 }
 
+/// The friction session's log `name` decimated to every 10th row (a 100 Hz logger of a 1 kHz
+/// controller), in the sessions' CSV layout.
+fn decimated(dir: &std::path::Path, name: &str) -> Vec<tauwatch::log::Sample<6>> {
+    let log = tauwatch::log::read_log::<6>(&dir.join(format!("{name}.csv.gz"))).unwrap();
+    log.into_iter().step_by(10).collect()
+}
+
+/// Gear ratios and torque constants of the controller text logs below (a Doosan-like arm).
+const GEAR: [f64; 6] = [120.0, 120.0, 100.0, 80.0, 80.0, 80.0];
+const KT: [f64; 6] = [0.09, 0.09, 0.075, 0.06, 0.06, 0.06];
+
+/// `log` as a controller writes its own text log: no header, fields aligned by runs of blanks,
+/// time in ms, motor currents (A) before the joint positions (deg) and velocities (deg/s), a row
+/// in 37 swapped with the next and a row in 53 written twice.
+fn write_controller_text(log: &[tauwatch::log::Sample<6>], path: &std::path::Path) {
+    let mut rows: Vec<String> = log
+        .iter()
+        .map(|s| {
+            let mut row = vec![format!("{:>8.0}", s.t * 1e3)];
+            row.extend((0..6).map(|j| format!("{:>14.9e}", s.tau[j] / (GEAR[j] * KT[j]))));
+            row.extend(s.q.iter().map(|x| format!("{:>16.10}", x.to_degrees())));
+            row.extend(s.qd.iter().map(|x| format!("{:>16.10}", x.to_degrees())));
+            row.join("  ")
+        })
+        .collect();
+    for k in (37..rows.len() - 1).step_by(37) {
+        rows.swap(k, k + 1);
+    }
+    let mut text = String::new();
+    for (k, r) in rows.iter().enumerate() {
+        text.push_str(r);
+        text.push('\n');
+        if k % 53 == 52 {
+            text.push_str(r);
+            text.push('\n');
+        }
+    }
+    std::fs::write(path, text).unwrap();
+}
+
 /// Issue 16, item 6: logs at 100 Hz work end to end. The friction session's logs decimated to
 /// every 10th row (a 100 Hz logger of a 1 kHz controller, as the reallike
 /// `heavy_friction_100hz` session), no sweeps: `calibrate` identifies the friction from the
 /// ordinary motion and the detector runs at 0.01 s; `observe` finds both collisions of the test
 /// logs (the contacts too, all with no false alarm), their delay within 25 ms (2.5 periods).
+///
+/// The same logs as a controller's own text log (issue 16, item 6: no header, blank-separated
+/// columns by number, ms, degrees, motor currents, rows out of order and repeated) are
+/// calibrated through `calibrate --input input.toml` and observed with the detector.toml it
+/// writes: the thresholds equal the CSV route's within 1e-3 relative and every episode is the
+/// same (kind, link, detection time). Not closer: the session quantizes q̇ to 1e-5 rad/s, one
+/// `calib_push` sample sits exactly at the 0.01 rad/s standstill speed, and the degrees'
+/// rounding puts it on the other side, so the fit has one row more or less (1e-5 relative on
+/// N1 here).
 #[test]
 fn logs_at_100_hz_work_end_to_end() {
     let dir = session("friction");
     let tmp = tempfile::tempdir().unwrap();
-    let decimate = |name: &str| -> std::path::PathBuf {
-        let log = tauwatch::log::read_log::<6>(&dir.join(format!("{name}.csv.gz"))).unwrap();
-        let mut text = String::from(
-            "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6\n",
+    let names = [
+        "calib_free",
+        "calib_push",
+        "test_00",
+        "test_01",
+        "test_02",
+        "test_03",
+    ];
+    for name in names {
+        let log = decimated(&dir, name);
+        write_csv(&tmp.path().join(format!("{name}.csv")), &log);
+        write_controller_text(&log, &tmp.path().join(format!("{name}.txt")));
+    }
+    let labels = dir.join("calib_push.labels.csv");
+    let calibrate = |ext: &str, extra: &[&str], detector: &std::path::Path| {
+        let (free, push) = (
+            tmp.path().join(format!("calib_free.{ext}")),
+            tmp.path().join(format!("calib_push.{ext}")),
         );
-        for s in log.iter().step_by(10) {
-            let mut row = vec![format!("{:.3}", s.t)];
-            for v in [&s.q, &s.qd, &s.tau] {
-                row.extend(v.iter().map(|x| format!("{x}")));
-            }
-            text.push_str(&row.join(","));
-            text.push('\n');
+        let mut args = vec![
+            "calibrate",
+            "--robot",
+            "ur5",
+            "--free",
+            s(&free),
+            "--push",
+            s(&push),
+            "--labels",
+            s(&labels),
+            "-o",
+            s(detector),
+        ];
+        args.extend(extra);
+        let (code, out, err) = run(&args);
+        println!("{out}{err}");
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let observe = |ext: &str, detector: &std::path::Path, score: &mut Score| {
+        let mut all = Vec::new();
+        for name in &names[2..] {
+            let log = tmp.path().join(format!("{name}.{ext}"));
+            let (code, out, err) = run(&["observe", "--config", s(detector), "--json", s(&log)]);
+            assert_eq!(code, 0, "{err}");
+            let eps: Vec<Episode<f64, 6>> = episodes(&out).into_iter().map(|(_, e)| e).collect();
+            score.add(name, &read_truth(&dir.join(format!("{name}.json"))), &eps);
+            all.extend(eps);
         }
-        let p = tmp.path().join(format!("{name}.csv"));
-        std::fs::write(&p, text).unwrap();
-        p
+        all
     };
     let detector = tmp.path().join("detector.toml");
-    let (free, push) = (decimate("calib_free"), decimate("calib_push"));
-    let labels = dir.join("calib_push.labels.csv");
-    let (code, out, err) = run(&[
-        "calibrate",
-        "--robot",
-        "ur5",
-        "--free",
-        s(&free),
-        "--push",
-        s(&push),
-        "--labels",
-        s(&labels),
-        "-o",
-        s(&detector),
-    ]);
-    println!("{out}{err}");
-    assert_eq!(code, 0, "{err}");
+    let out = calibrate("csv", &[], &detector);
     assert!(out.contains("100 samples per second"), "{out}");
     assert!(
         out.contains("friction identified from the collision-free motion"),
@@ -240,13 +307,7 @@ fn logs_at_100_hz_work_end_to_end() {
     let cfg = tauwatch::settings::DetectorFile::read(&detector).unwrap();
     assert_eq!(cfg.dt, 0.01);
     let mut score = Score::default();
-    for name in ["test_00", "test_01", "test_02", "test_03"] {
-        let log = decimate(name);
-        let (code, out, err) = run(&["observe", "--config", s(&detector), "--json", s(&log)]);
-        assert_eq!(code, 0, "{err}");
-        let eps: Vec<Episode<f64, 6>> = episodes(&out).into_iter().map(|(_, e)| e).collect();
-        score.add(name, &read_truth(&dir.join(format!("{name}.json"))), &eps);
-    }
+    let csv_episodes = observe("csv", &detector, &mut score);
     println!("{TABLE_HEADER}\n{}", score.row("friction at 100 Hz"));
     for p in &score.problems {
         println!("  {p}");
@@ -255,4 +316,51 @@ fn logs_at_100_hz_work_end_to_end() {
     assert_eq!(score.false_alarms, 0);
     let delay = score.max_delay_ms();
     assert!(delay.is_finite() && delay <= 25.0, "{delay} ms");
+
+    let input = tmp.path().join("input.toml");
+    let join = |v: &[f64; 6]| v.map(|x| x.to_string()).join(", ");
+    std::fs::write(
+        &input,
+        format!(
+            "[input]\nformat = \"custom\"\ndelimiter = \"blanks\"\nheader = false\n\
+             time = \"1\"\ntime_scale = 0.001\ncurrent = \"{{j+1}}\"\nq = \"{{j+7}}\"\n\
+             qd = \"{{j+13}}\"\nangle_unit = \"deg\"\n[input.motor]\ngear_ratio = [{}]\n\
+             torque_constant = [{}]\n",
+            join(&GEAR),
+            join(&KT)
+        ),
+    )
+    .unwrap();
+    let text_detector = tmp.path().join("text_detector.toml");
+    let out = calibrate("txt", &["--input", s(&input)], &text_detector);
+    assert!(out.contains("100 samples per second"), "{out}");
+    let text_cfg = tauwatch::settings::DetectorFile::read(&text_detector).unwrap();
+    let layout = text_cfg
+        .input
+        .as_ref()
+        .expect("detector.toml carries [input]");
+    assert_eq!(layout.format, tauwatch::settings::LogFormat::Custom);
+    assert_eq!(layout.angle_unit, Some(tauwatch::log::AngleUnit::Deg));
+    let (a, b) = (
+        &cfg.supervisor.lpob_thresholds,
+        &text_cfg.supervisor.lpob_thresholds,
+    );
+    for (x, y) in a
+        .rest
+        .iter()
+        .chain(&a.moving)
+        .zip(b.rest.iter().chain(&b.moving))
+    {
+        assert!(
+            x.is_finite() && y.is_finite() && (x - y).abs() <= 1e-3 * x.abs(),
+            "N1 {x} by the CSV route, {y} by the text route"
+        );
+    }
+    let mut text_score = Score::default();
+    let text_episodes = observe("txt", &text_detector, &mut text_score);
+    assert_eq!(text_episodes.len(), csv_episodes.len());
+    for (x, y) in csv_episodes.iter().zip(&text_episodes) {
+        assert_eq!((x.kind, x.link), (y.kind, y.link));
+        assert!((x.t_detect - y.t_detect).abs() < 1e-9, "{x} / {y}");
+    }
 }

@@ -20,6 +20,7 @@
 pub mod calibration;
 pub mod discretize;
 pub mod dynamics;
+pub mod elapsed;
 pub mod envelope;
 pub mod episode;
 pub mod filter;

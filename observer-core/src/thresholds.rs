@@ -11,6 +11,7 @@
 
 use nalgebra::SVector;
 
+use crate::elapsed::reached;
 use crate::scalar::Scalar;
 use crate::validate::{non_negative, positive, positive_vector, ConfigError};
 
@@ -145,7 +146,8 @@ impl<T: Scalar, const N: usize> JointStates<T, N> {
     #[inline]
     pub fn settled_moving(&self, i: usize) -> bool {
         self.moving[i]
-            && self.changed_at[i].is_none_or(|c| self.now - c >= self.options.transition_hold)
+            && self.changed_at[i]
+                .is_none_or(|c| reached(self.now - c, self.options.transition_hold))
     }
 
     /// [`settled_moving`](Self::settled_moving) of every joint.

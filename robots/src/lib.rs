@@ -31,6 +31,7 @@ pub mod rnea;
 pub mod sensor_response;
 pub mod simulation;
 pub mod torque_fit;
+pub mod torque_gain;
 pub mod urdf;
 
 pub use chain::{Joint, JointKind, SerialChain};

@@ -29,6 +29,11 @@ pub struct Args {
     pub robot: RobotArgs,
     #[command(flatten)]
     pub input: InputArgs,
+    /// The logs' layout: a TOML file with only an `[input]` section (a controller's own text
+    /// log: columns by number, units, joint directions, motor model), as in detector.toml;
+    /// the flags above override it, and detector.toml carries it on to `observe`.
+    #[arg(long = "input", value_name = "input.toml")]
+    pub layout: Option<PathBuf>,
     /// Collision-free logs.
     #[arg(long, required = true, num_args = 1.., value_name = "LOG")]
     pub free: Vec<PathBuf>,
@@ -134,6 +139,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .chain(args.push.iter().map(|p| ("--push", p.as_path())))
             .chain(args.labels.iter().map(|p| ("--labels", p.as_path())))
             .chain(args.friction.iter().map(|p| ("--friction", p.as_path())))
+            .chain(args.layout.iter().map(|p| ("--input", p.as_path())))
             .chain(args.robot.urdf.iter().map(|p| ("--urdf", p.as_path())));
         check_output(&args.output, inputs)?;
     }
@@ -149,8 +155,13 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             args.labels.len()
         )));
     }
-    let section = args.input.section(None);
-    let mut map = args.input.column_map(None)?;
+    let layout = args
+        .layout
+        .as_deref()
+        .map(crate::settings::read_input_file)
+        .transpose()?;
+    let section = args.input.section(layout.as_ref());
+    let mut map = args.input.column_map(layout.as_ref())?;
     map.bag.joints.clone_from(&arm.joint_names);
     let friction = match &args.friction {
         Some(p) => FrictionFile::read(p)?.model(FRICTION_SIGN_SCALE),
@@ -454,7 +465,13 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     }
     if let Some(k) = &cal.torque_gain {
         for (j, g) in k.iter().enumerate() {
-            if (g - 1.0).abs() > 0.1 {
+            if (g + 1.0).abs() < 1e-9 {
+                // Exactly −1 is the sign alone, from the friction (robots::torque_gain).
+                say!(
+                    "joint {}: the friction in the logged torque pushes with the motion, so its sign is flipped (written as input.torque_gain = -1); the model's torque on this joint is too small beside its friction to give its constant, which is kept",
+                    j + 1
+                );
+            } else if (g - 1.0).abs() > 0.1 {
                 say!(
                     "joint {}: the logged torque is {:.3} × the torque the model explains; its {} (written as input.torque_gain)",
                     j + 1,

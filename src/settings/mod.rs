@@ -9,7 +9,9 @@
 //!   correction ([`observer_core::StartupOptions`]), the log layout, and the margins left on the
 //!   calibration logs;
 //! * `friction.toml` ([`FrictionFile`], `tauwatch identify-friction`): per joint the Eq. 40
-//!   levels' fits and the model kept.
+//!   levels' fits and the model kept;
+//! * `input.toml` ([`read_input_file`], `calibrate --input`, `check --input`): only `[input]`,
+//!   the layout of a controller's own logs before there is a detector file.
 //!
 //! Unknown keys are errors (a typo must not silently fall back to a default), and so are
 //! per-joint arrays of the wrong length. The comments come from one key → doc table
@@ -20,12 +22,14 @@ pub mod docs;
 pub mod error;
 pub mod friction_file;
 pub mod input;
+pub mod input_file;
 pub mod robot;
 
 pub use detector::{CalibrationSection, DetectorFile, FilterSection};
 pub use error::SettingsError;
 pub use friction_file::{FrictionFile, FrictionModelKind, JointFrictionFit};
 pub use input::{EffortKind, InputSection, LogFormat};
+pub use input_file::read_input_file;
 pub use robot::{Arm, ArmIdentity, BuiltinArm, RobotSection};
 
 use std::path::Path;

@@ -22,11 +22,13 @@ pub const PUSH_GUARD_S: f64 = 0.3;
 /// The role of the sample at `t` in a calibration log with these labels: inside a push, the
 /// decay after one (`guard` s), or collision-free.
 pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
+    // A label's ends are included whatever the rounding of the log's time stamps.
+    let slack = observer_core::elapsed::SLACK;
     for l in labels {
-        if t >= l.t_start && t <= l.t_end {
+        if t >= l.t_start - slack && t <= l.t_end + slack {
             return SampleRole::Push;
         }
-        if t > l.t_end && t <= l.t_end + guard {
+        if t > l.t_end && t <= l.t_end + guard + slack {
             return SampleRole::Ignore;
         }
     }
@@ -143,7 +145,7 @@ pub fn fit_inertial<const N: usize>(
     }
     if setup.identify_torque_gain {
         fit = fit
-            .with_torque_gain(lp, dt, method)
+            .with_torque_gain(lp, dt, method, setup.friction.epsilon)
             .map_err(ObserverError::from)?;
     }
     for (log, labels) in logs {

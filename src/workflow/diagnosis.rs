@@ -5,6 +5,7 @@
 use observer_core::{JointStateOptions, ObserverOptions};
 use robots::sensor_response::{SensorFit, SensorResponse};
 use robots::torque_fit::{JointTorqueFit, TorqueFit};
+use robots::torque_gain::{GainFit, JointGain};
 
 use super::calibration::each_free_moving;
 use super::{CalibrationSetup, WorkflowError};
@@ -32,6 +33,9 @@ const FOLLOWS: f64 = 0.8;
 pub struct Diagnosis<const N: usize> {
     /// Per joint, the logged torque against the model's.
     pub joints: [JointTorqueFit; N],
+    /// Per joint, the logged torque against the model's and the joint's friction together:
+    /// the gain beyond friction, and the sign the friction shows.
+    pub gains: [JointGain; N],
     /// The channel's delay (s) and how much of the unexplained torque it leaves (ratio).
     pub common_delay: Option<(f64, f64)>,
     /// The channel's pure delay and low-pass, fitted together where a delay shows.
@@ -74,8 +78,34 @@ impl<const N: usize> Diagnosis<N> {
                 ));
                 continue;
             }
-            if j.correlation.abs() < 0.5 {
-                continue; // too little torque on this joint to say anything
+            // Beyond friction first: on a joint of large friction the plain correlation says
+            // nothing, and the friction's own sign still shows a flipped channel.
+            let g = &self.gains[i];
+            if g.slope_identified() && g.slope < 0.0 {
+                out.push(format!(
+                    "joint {n}: beyond its friction, the torque follows {:.2} × the model's (partial correlation {:.2}); its sign is flipped{} (calibrate --identify-torque-gain)",
+                    g.slope,
+                    g.partial_correlation,
+                    if (g.slope + 1.0).abs() > 0.15 { " and its constant is off" } else { "" }
+                ));
+                continue;
+            }
+            if g.slope_identified() && (g.slope - 1.0).abs() > 0.15 {
+                out.push(format!(
+                    "joint {n}: beyond its friction, the torque follows {:.2} × the model's (partial correlation {:.2}); its constant, or the model's inertia seen by this joint, is off (calibrate --identify-torque-gain, unless a payload explains it)",
+                    g.slope, g.partial_correlation
+                ));
+                continue;
+            }
+            if !g.slope_identified() && g.friction_says_flipped() {
+                out.push(format!(
+                    "joint {n}: the friction in its torque pushes with the motion (Coulomb {:.2} N·m, viscous {:.2} N·m·s/rad as logged, {:.0} and {:.0} standard deviations), so its sign is flipped; beside the friction the model's torque explains too little of it (partial correlation {:.2}) to give its constant (calibrate --identify-torque-gain)",
+                    g.friction[0], g.friction[1], g.friction_evidence[0], g.friction_evidence[1], g.partial_correlation
+                ));
+                continue;
+            }
+            if g.slope_identified() || j.correlation.abs() < 0.5 {
+                continue; // right beyond friction, or too little torque to say anything
             }
             if j.slope < 0.0 {
                 out.push(format!(
@@ -159,13 +189,18 @@ pub fn diagnose<const N: usize>(
     let method = ObserverOptions::<f64, N>::new(dt).discretization;
     let mut fit =
         TorqueFit::<_, 1, N>::new(lp, dt, method, MAX_TORQUE_DELAY).map_err(ObserverError::from)?;
+    let mut gain = GainFit::<_, 1, N>::new(lp, dt, method, setup.friction.epsilon)
+        .map_err(ObserverError::from)?;
     for (log, labels) in logs {
         fit.start_log();
+        gain.start_log();
         each_free_moving(setup, log, labels, states, |s, lpob, rows| {
-            fit.add(&s.tau, lpob, rows);
+            let t = fit.add(&s.tau, lpob, rows);
+            gain.add(&(lpob + t), &t, &s.qd, rows);
         })?;
     }
     let joints = fit.finish();
+    let gains = gain.finish();
     let common_delay = fit.common_delay(FOLLOWS);
     // Where a lag shows, its pure delay and low-pass together (a second replay: only a late
     // channel pays for it).
@@ -191,6 +226,7 @@ pub fn diagnose<const N: usize>(
     };
     Ok(Diagnosis {
         joints,
+        gains,
         common_delay,
         sensor,
     })

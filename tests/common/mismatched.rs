@@ -49,10 +49,15 @@ pub const COULOMB: [f64; 6] = [2.0, 1.5, 1.2, 0.4, 0.4, 0.3];
 pub const VISCOUS: [f64; 6] = [1.5, 1.2, 1.0, 0.6, 0.6, 0.5];
 
 pub fn plant_friction() -> SmoothStribeck<f64, 6> {
+    joint_friction(COULOMB, VISCOUS)
+}
+
+/// Coulomb + viscous friction per joint, the sign smoothed over 0.02 rad/s.
+pub fn joint_friction(coulomb: [f64; 6], viscous: [f64; 6]) -> SmoothStribeck<f64, 6> {
     let mut joints = [StribeckParams::zero(); 6];
     for i in 0..6 {
-        joints[i].coulomb = COULOMB[i];
-        joints[i].viscous = VISCOUS[i];
+        joints[i].coulomb = coulomb[i];
+        joints[i].viscous = viscous[i];
     }
     SmoothStribeck {
         joints,

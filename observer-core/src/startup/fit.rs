@@ -17,6 +17,7 @@ use nalgebra::SVector;
 
 use super::StartupOptions;
 use crate::dynamics::Inertia;
+use crate::elapsed::reached;
 use crate::scalar::Scalar;
 
 /// A rest shorter than this, s, is not a standstill an onset can follow.
@@ -110,7 +111,7 @@ impl<T: Scalar, const N: usize> StartupFitter<T, N> {
             for i in 0..N {
                 self.excess[i] = self.excess[i].max(lpob[i].abs() - self.n1[i]);
             }
-            if t >= end {
+            if reached(t, end) {
                 for i in 0..N {
                     let e = self.excess[i].max(T::zero());
                     self.rows.count[i] += 1;
@@ -127,7 +128,7 @@ impl<T: Scalar, const N: usize> StartupFitter<T, N> {
         } else {
             let rested = self
                 .rest_since
-                .is_some_and(|r| t - r >= T::of_f64(MIN_REST));
+                .is_some_and(|r| reached(t - r, T::of_f64(MIN_REST)));
             if self.window_end.is_none() && rested {
                 self.onsets += 1;
                 self.excess = SVector::zeros();

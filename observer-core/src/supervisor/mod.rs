@@ -62,6 +62,7 @@ pub use options::{CollisionReaction, IsolationOptions, SupervisorOptions};
 
 use nalgebra::SVector;
 
+use crate::elapsed::{reached, within};
 use crate::envelope::{Motion, MotionTracker};
 use crate::episode::{Episode, EpisodeKind, Reaction};
 use crate::scalar::Scalar;
@@ -347,7 +348,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             self.n1 = self.n1.sup(&envelope);
         }
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
-        if t < armed_from {
+        if !reached(t, armed_from) {
             return SupervisorOutput::NOTHING;
         }
         let s = self.scan(t, lpob, bpob, impact);
@@ -460,7 +461,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         // A sample that opens a new episode is that episode's, not this one's: its peaks and
         // its isolation are tracked only once it is known to belong here.
         if s.impact_hit {
-            if t - a.episode.t_detect <= o.upgrade_window {
+            if within(t - a.episode.t_detect, o.upgrade_window) {
                 out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.isolation_n1, Some(a)));
             } else {
                 self.active = Some(a);
@@ -488,7 +489,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         } else if s.below_release {
             let since = a.release_since.unwrap_or(t);
             a.release_since = Some(since);
-            if a.gone_since.is_none() && t - since >= o.release_time {
+            if a.gone_since.is_none() && reached(t - since, o.release_time) {
                 if a.paused {
                     a.gone_since = Some(since);
                 } else {
@@ -502,7 +503,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             a.release_since = None;
         }
         if let Some(gone) = a.gone_since {
-            if t - gone >= o.resume_after {
+            if reached(t - gone, o.resume_after) {
                 a.episode.push_action(Reaction::Resume, t);
                 self.active = Some(a);
                 out.event = Some(Self::event(
@@ -514,7 +515,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
                 out.closed = self.close(gone);
                 return out;
             }
-        } else if !a.paused && !self.latched && t - a.episode.t_detect >= o.pause_after {
+        } else if !a.paused && !self.latched && reached(t - a.episode.t_detect, o.pause_after) {
             a.paused = true;
             a.episode.push_action(Reaction::Pause, t);
             out.event = Some(Self::event(&a, EventKind::ContactPause, t, Reaction::Pause));
@@ -537,7 +538,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         a.track(r);
         if !a.isolator.frozen {
             a.isolator.update(r.lpob, &s.isolation_n1);
-            if t - a.episode.t_detect >= o.isolation.window || a.isolator.past_peak(r.lpob) {
+            if reached(t - a.episode.t_detect, o.isolation.window) || a.isolator.past_peak(r.lpob) {
                 a.isolator.frozen = true;
                 let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Collision);
                 a.episode.link = link;
@@ -553,7 +554,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         if s.below_release {
             let since = a.release_since.unwrap_or(t);
             a.release_since = Some(since);
-            if a.isolator.frozen && t - since >= o.release_time {
+            if a.isolator.frozen && reached(t - since, o.release_time) {
                 self.active = Some(a);
                 if out.event.is_none() {
                     out.event = Some(Self::event(&a, EventKind::CollisionEnd, t, Reaction::None));

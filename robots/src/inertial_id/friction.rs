@@ -86,7 +86,7 @@ pub(super) fn scale(kind: usize) -> f64 {
 /// The compensation's torque for a unit coefficient of column `kind` at velocity `qd`, with
 /// the sign smoothed as [`SmoothStribeck`] smooths it (scale `epsilon`): the column is then
 /// exactly what the identified compensation will subtract.
-pub(super) fn unit(kind: usize, qd: f64, epsilon: f64) -> f64 {
+pub(crate) fn unit(kind: usize, qd: f64, epsilon: f64) -> f64 {
     let mut joints = [StribeckParams::zero(); 1];
     match kind {
         0 => joints[0].coulomb = 1.0,

@@ -47,6 +47,7 @@
 mod bodies;
 mod excitation;
 mod friction;
+pub(crate) use friction::unit as friction_unit;
 mod normal;
 mod physical;
 mod solve;
@@ -68,6 +69,7 @@ use crate::friction::SmoothStribeck;
 use crate::observer_terms::observer_terms;
 use crate::ripple::{TorqueRipple, RIPPLE_HARMONICS};
 use crate::torque_fit::TorqueFit;
+use crate::torque_gain::GainFit;
 use normal::Normal;
 
 /// Parameters per body.
@@ -244,8 +246,9 @@ pub struct InertialFit<F, const O: usize, const N: usize> {
     /// With armature identification: per joint, the unit observer of a rotor inertia (a
     /// momentum q̇_j on its own joint).
     armature: Option<Vec<ResidualFilter<f64, F, O, N>>>,
-    /// With torque-gain identification: the logged torque against the model's, at no delay.
-    gain: Option<TorqueFit<F, O, N>>,
+    /// With torque-gain identification: the logged torque against the model's, at no delay,
+    /// and against the model's and the joint's friction together.
+    gain: Option<(TorqueFit<F, O, N>, GainFit<F, O, N>)>,
     /// Prior scale of the last body's mass, kg, when a payload is looked for (else its own).
     payload: Option<f64>,
     /// The scale of each inertial column (see `column_scale`), kept for the per-sample loop.
@@ -394,18 +397,23 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
 
     /// Also identifies a gain κ_j per joint of the logged torque (a wrong or sign-flipped
     /// current constant): the logged torque, filtered as the observer does, against the
-    /// torque the URDF model explains. The URDF's masses fix the scale; the other parameters
-    /// are then fitted on the corrected torques.
+    /// torque the URDF model explains and the joint's friction ([`crate::torque_gain`]). The
+    /// URDF's masses fix the scale; the other parameters are then fitted on the corrected
+    /// torques. `epsilon` is the friction compensation's sign smoothing, rad/s.
     ///
     /// # Errors
-    /// [`ConfigError`] for an unstable filter or a bad period.
+    /// [`ConfigError`] for an unstable filter, a bad period or smoothing.
     pub fn with_torque_gain(
         mut self,
         filter: F,
         dt: f64,
         method: Discretization<f64>,
+        epsilon: f64,
     ) -> Result<Self, ConfigError> {
-        self.gain = Some(TorqueFit::new(filter, dt, method, 0.0)?);
+        self.gain = Some((
+            TorqueFit::new(filter, dt, method, 0.0)?,
+            GainFit::new(filter, dt, method, epsilon)?,
+        ));
         self.resize();
         Ok(self)
     }
@@ -529,8 +537,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 f.reset();
             }
         }
-        if let Some(g) = self.gain.as_mut() {
+        if let Some((g, beyond)) = self.gain.as_mut() {
             g.start_log();
+            beyond.start_log();
         }
         // A log starts a block of its own.
         self.block.0 = self.block_len;
@@ -635,9 +644,10 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             }
         }
         let first_gain = self.gain_column();
-        if let Some(g) = self.gain.as_mut() {
+        if let Some((g, beyond)) = self.gain.as_mut() {
             // The observer of the logged torque alone gives −f*τ_j on its joint's row.
             let t = g.add(tau, r, use_row);
+            beyond.add(&(r + t), &t, qd, use_row);
             for j in 0..N {
                 y[(j, first_gain + j)] = -t[j] * GAIN_PRIOR / PRIOR_SCALE;
             }

@@ -213,19 +213,31 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// wrong constant or sign shows as a gain. The gains' solution in fit units; `None`
     /// without gain identification.
     fn gains(&self) -> Option<DVector<f64>> {
-        let g = self.gain.as_ref()?;
+        let (g, beyond) = self.gain.as_ref()?;
         let sums = g.sums_at_no_delay();
-        // κ_j from the logged torque regressed on the model's (t ≈ m/κ): the model's torque is
-        // a function of q and q̇, nearly free of the torque's noise, which as a regressor would
-        // bias the gain toward 0 on a joint of small torques. A joint whose torques do not
-        // follow the model's (|correlation| < MIN_GAIN_CORRELATION) keeps κ = 1.
+        let beyond = beyond.finish();
+        // κ_j from the logged torque regressed on the model's and the joint's friction
+        // (`crate::torque_gain`): beyond friction where the model's torque explains the rest
+        // (partial correlation ≥ MIN_PARTIAL_CORRELATION), else −1 where the friction the
+        // channel carries pushes with the motion (a flipped sign whose size these logs cannot
+        // give). Otherwise the logged torque regressed on the model's alone (t ≈ m/κ): the
+        // model's torque is a function of q and q̇, nearly free of the torque's noise, which as
+        // a regressor would bias the gain toward 0 on a joint of small torques. A joint whose
+        // torques do not follow the model's (|correlation| < MIN_GAIN_CORRELATION) keeps κ = 1.
         Some(DVector::from_iterator(
             N,
             (0..N).map(|j| {
+                let b = &beyond[j];
                 let [mt, mm, tt] = sums[j];
                 let rho = mt / (mm * tt).sqrt();
-                let kappa = mm / mt;
-                if rho.is_finite() && rho.abs() >= MIN_GAIN_CORRELATION && kappa.is_finite() {
+                let kappa = if b.slope_identified() || b.friction_says_flipped() {
+                    b.correction()
+                } else if rho.is_finite() && rho.abs() >= MIN_GAIN_CORRELATION {
+                    mm / mt
+                } else {
+                    1.0
+                };
+                if kappa.is_finite() {
                     (kappa - 1.0) * PRIOR_SCALE / GAIN_PRIOR
                 } else {
                     0.0
