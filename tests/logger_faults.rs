@@ -108,6 +108,52 @@ fn a_faulty_logger_is_repaired_and_counted() {
     assert!(f.to_string().contains("1 ending a segment"), "{f}");
 }
 
+/// A torque delay never pairs a state with a torque from the other side of a gap. 4000 clean
+/// rows with rows 2000..2200 removed, read with `torque_delay` = 0.05 s (50 rows): every state
+/// at row k carries row k + 50's torque exactly, the 50 states before the gap (whose torque fell
+/// in it) and the last 50 of the log (never logged) are dropped, and nothing else is; and
+/// `workflow::with_torque_delay` on the log read without the delay gives the same samples.
+/// Before, the 50 states before the gap took the torque logged 0.2 s after theirs, and on a
+/// 100 Hz log with a 0.1 s sensor delay that raised a false contact just before each gap.
+#[test]
+fn a_torque_delay_never_reaches_across_a_gap() {
+    let tmp = tempfile::tempdir().unwrap();
+    let clean = clean_rows(4000);
+    let in_gap = |k: usize| (2000..2200).contains(&k);
+    let lines: Vec<String> = clean
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !in_gap(*k))
+        .map(|(_, s)| line(s))
+        .collect();
+    let path = write(tmp.path(), "gap.csv", &lines);
+    let mut map = ColumnMap::csv();
+    map.torque_delay = 0.05;
+    let got: Vec<_> = LogReader::<6>::open(&path, &map)
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    let kept = |k: usize| !in_gap(k) && !in_gap(k + 50) && k + 50 < clean.len();
+    let want: Vec<Sample<f64, 6>> = (0..clean.len())
+        .filter(|&k| kept(k))
+        .map(|k| Sample {
+            tau: clean[k + 50].tau,
+            ..clean[k]
+        })
+        .collect();
+    assert_eq!(got.len(), want.len());
+    assert_eq!(got.len(), 4000 - 200 - 50 - 50);
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g, w, "the state at {} with the torque 50 ms later", w.t);
+    }
+    let undelayed = LogReader::<6>::open(&path, &ColumnMap::csv())
+        .unwrap()
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
+    let realigned = tauwatch::workflow::with_torque_delay(&undelayed, 0.05, 1e-3);
+    assert_eq!(realigned, want);
+}
+
 /// Gaps of up to 10 periods are filled by linear interpolation between the rows around them
 /// (exact to 1e-12 against the interpolation computed here); 11 missing rows end a segment.
 #[test]

@@ -85,8 +85,19 @@ impl<const N: usize> LogReader<N> {
                     }
                 }
                 Some(k) if self.delayed.len() > k => {
-                    let later = self.delayed[k].tau;
-                    return Ok(self.delayed.pop_front().map(|s| Sample { tau: later, ..s }));
+                    let (first, later) = (self.delayed[0], self.delayed[k]);
+                    let dt = self.dt().unwrap_or(0.0);
+                    self.delayed.pop_front();
+                    // Across a gap the k-th next sample is not k periods later: the torque of
+                    // this state fell in the gap and was never logged, so the state goes too
+                    // (the gap, which the observers restart after, grows by the delay).
+                    if (later.t - first.t - k as f64 * dt).abs() <= 0.5 * dt {
+                        return Ok(Some(Sample {
+                            tau: later.tau,
+                            ..first
+                        }));
+                    }
+                    continue;
                 }
                 _ => {}
             }
