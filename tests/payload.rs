@@ -11,7 +11,7 @@ use nalgebra::Vector3;
 use robots::builtin;
 use robots::inertial::Payload;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup};
+use tauwatch::workflow::{calibrate, no_friction, replay, with_torque_gain, CalibrationSetup};
 
 /// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'
 /// measurement noise) is calibrated collision-free without a tool; a 3 kg tool is then
@@ -125,6 +125,48 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
     for test in twice_as_fast(&plant, &mut rng) {
         let found = episodes(&setup, &cal, &test);
         assert!(found.is_empty(), "no false alarm at twice the speed");
+    }
+}
+
+/// A tool and a flipped current constant at once (`calibrate --identify-payload
+/// --identify-torque-gain`; a real arm's logs had both): the arm of the test above with its
+/// 2.5 kg tool, joint 3's logged torque of the wrong sign. With a payload looked for, the gains
+/// take only a sign: a constant's size and the tool's torque on the proximal joints cannot be
+/// told apart by the gains-first fit, which gave the tool's torque to the constants (measured
+/// before: κ 0.62, 0.79, −0.44 on joints 1–3 and a 1.62 kg tool). Now κ is −1 on joint 3 and 1
+/// elsewhere, exactly, the tool is found within 10 % as without the flip (2.38 kg), and test
+/// motions twice as fast, read with the correction, raise no episode.
+#[test]
+fn a_payload_and_a_flipped_constant_are_told_apart() {
+    let ur5 = builtin::UR5;
+    let tool = Payload {
+        mass: 2.5,
+        com: Vector3::new(0.0, 0.13, 0.0),
+        inertia: [0.0038, 0.0031, 0.0038, 0.0, 0.0, 0.0],
+    };
+    let plant = tool.attach_to(&ur5);
+    let mut rng = Noise::new(11);
+    let flip = nalgebra::SVector::<f64, 6>::from([1.0, 1.0, -1.0, 1.0, 1.0, 1.0]);
+    let calib: Vec<_> = tour(&plant, 2.5, &mut rng)
+        .iter()
+        .map(|l| with_torque_gain(l, &flip))
+        .collect();
+    let setup = CalibrationSetup::new(ur5, no_friction(), DT)
+        .identifying_payload()
+        .identifying_torque_gain();
+    let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
+    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let kappa = cal.torque_gain.expect("gains identified");
+    let mass = cal.model.joints[5].mass - ur5.joints[5].mass;
+    println!("κ {kappa:?}, tool {mass:.3} kg (true 2.5)");
+    assert_eq!(kappa, flip);
+    assert!((mass - 2.5).abs() <= 0.1 * 2.5, "mass {mass} kg");
+    for test in twice_as_fast(&plant, &mut rng) {
+        let read = with_torque_gain(&with_torque_gain(&test, &flip), &kappa);
+        assert!(
+            episodes(&setup, &cal, &read).is_empty(),
+            "no false alarm at twice the speed"
+        );
     }
 }
 

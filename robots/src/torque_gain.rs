@@ -31,6 +31,13 @@ pub const MIN_PARTIAL_CORRELATION: f64 = 0.9;
 /// A friction coefficient this many standard deviations below zero says the sign is flipped.
 pub const SIGN_EVIDENCE: f64 = 5.0;
 
+/// ... and only if the friction it implies at the joint's RMS speed pushes with the motion by
+/// at least this much, N·m: an arm without friction leaves coefficients of a few hundredths
+/// that the model's own errors fake, at several standard deviations (the reallike
+/// `payload_fast` wrist at 100 Hz: −0.07 N·m at 6 σ, from its unmodelled tool), while a flipped
+/// drive's friction is N·m (−5 N·m on a flipped wrist with 3.5 N·m of Coulomb friction).
+pub const MIN_FLIPPED_FRICTION: f64 = 0.5;
+
 /// Columns per joint: the model's torque, Coulomb (smoothed sign), viscous, offset.
 const COLUMNS: usize = 4;
 
@@ -45,6 +52,9 @@ pub struct JointGain {
     pub friction: [f64; 2],
     /// Those two in their standard deviations.
     pub friction_evidence: [f64; 2],
+    /// The friction they imply at the joint's RMS speed over the rows used, N·m (negative:
+    /// pushing with the motion).
+    pub friction_at_rms_speed: f64,
     /// Rows used.
     pub rows: usize,
 }
@@ -59,10 +69,15 @@ impl JointGain {
     }
 
     /// Does the friction the channel carries say its sign is flipped: one coefficient at least
-    /// [`SIGN_EVIDENCE`] standard deviations below zero and neither clearly above it?
+    /// [`SIGN_EVIDENCE`] standard deviations below zero, neither clearly above it, and the
+    /// friction they imply pushing with the motion by [`MIN_FLIPPED_FRICTION`] or more?
     pub fn friction_says_flipped(&self) -> bool {
         let [c, v] = self.friction_evidence;
-        c.is_finite() && v.is_finite() && c.min(v) <= -SIGN_EVIDENCE && c.max(v) < SIGN_EVIDENCE
+        c.is_finite()
+            && v.is_finite()
+            && c.min(v) <= -SIGN_EVIDENCE
+            && c.max(v) < SIGN_EVIDENCE
+            && self.friction_at_rms_speed <= -MIN_FLIPPED_FRICTION
     }
 
     /// The factor κ that corrects the logged torque (τ = κ·τ_log): 1/g where the slope is
@@ -90,6 +105,8 @@ pub struct GainFit<F, const O: usize, const N: usize> {
     xx: [Matrix4<f64>; N],
     xt: [Vector4<f64>; N],
     tt: [f64; N],
+    /// Σ q̇² over the rows used.
+    speed_squares: [f64; N],
     rows: [usize; N],
 }
 
@@ -125,6 +142,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
             xx: [Matrix4::zeros(); N],
             xt: [Vector4::zeros(); N],
             tt: [0.0; N],
+            speed_squares: [0.0; N],
             rows: [0; N],
         })
     }
@@ -173,6 +191,9 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
             self.xx[j] += x * x.transpose();
             self.xt[j] += x * t[j];
             self.tt[j] += t[j] * t[j];
+            if qd[j].is_finite() {
+                self.speed_squares[j] += qd[j] * qd[j];
+            }
             self.rows[j] += 1;
         }
     }
@@ -188,6 +209,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
             partial_correlation: f64::NAN,
             friction: [f64::NAN; 2],
             friction_evidence: [f64::NAN; 2],
+            friction_at_rms_speed: f64::NAN,
             rows: self.rows[j],
         };
         let (a, b, n) = (self.xx[j], self.xt[j], self.rows[j]);
@@ -232,6 +254,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
             partial_correlation: partial.abs(),
             friction: [x[1], x[2]],
             friction_evidence: [x[1] / sd(1), x[2] / sd(2)],
+            friction_at_rms_speed: x[1] + x[2] * (self.speed_squares[j] / n as f64).sqrt(),
             rows: n,
         }
     }

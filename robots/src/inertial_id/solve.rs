@@ -237,6 +237,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 } else {
                     1.0
                 };
+                // With a payload looked for, only the sign: a tool's torque on the proximal
+                // joints would otherwise be taken as their constants (1.30 and −1.81 on the
+                // reallike `payload_fast` tool), and no payload be left to find.
+                let kappa = if self.payload.is_some() {
+                    kappa.signum()
+                } else {
+                    kappa
+                };
                 if kappa.is_finite() {
                     (kappa - 1.0) * PRIOR_SCALE / GAIN_PRIOR
                 } else {
