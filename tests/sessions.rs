@@ -487,3 +487,34 @@ fn residual_budget_splits_noise_from_model_error() {
         assert!(b.model_error < 2.0 * b.noise, "joint {} model error", j + 1);
     }
 }
+
+/// Issue 16, item 5, at a real controller's rate: the reallike `payload_fast` session (an
+/// unmodelled 2.5 kg tool, test motions faster than the calibration's) logged at 100 Hz, every
+/// 10th row (`tests/fixtures/reallike_payload_100hz`), calibrated with the payload identified.
+/// Its calibration excites no rotational inertia, and the envelope's fit alone gave joint 3 no
+/// dynamic-torque slope: 4 false contacts at the faster motions' onsets (measured with the floor
+/// at 0; 3 with half of it). With N1's dynamic slope at least the inertia's prior
+/// uncertainty (`workflow::calibrate`), every event is found with the right kind and link and
+/// no false alarm, the collisions within 25 ms (2.5 periods; measured 11.5).
+#[test]
+fn payload_session_at_100_hz_holds_at_the_faster_motions() {
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/reallike_payload_100hz");
+    let tests = [
+        "test_00", "test_01", "test_02", "test_03", "test_04", "test_05", "test_06", "test_07",
+    ];
+    let options = SessionOptions {
+        identify_payload: true,
+        ..SessionOptions::default()
+    };
+    let r = run_session_with(&dir, &tests, options);
+    let s = &r.score;
+    println!("{}", s.row("payload_fast at 100 Hz"));
+    for p in &s.problems {
+        println!("  {p}");
+    }
+    assert_eq!((s.found, s.false_alarms), (s.events, 0), "{:?}", s.problems);
+    assert_eq!((s.kind_right, s.link_right), (s.found, s.found));
+    let max = s.max_delay_ms();
+    assert!(max.is_finite() && max <= 25.0, "{max} ms");
+}
