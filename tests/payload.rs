@@ -128,14 +128,16 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
     }
 }
 
-/// A tool and a flipped current constant at once (`calibrate --identify-payload
+/// A tool and flipped current constants at once (`calibrate --identify-payload
 /// --identify-torque-gain`; a real arm's logs had both): the arm of the test above with its
-/// 2.5 kg tool, joint 3's logged torque of the wrong sign. With a payload looked for, the gains
-/// take only a sign: a constant's size and the tool's torque on the proximal joints cannot be
-/// told apart by the gains-first fit, which gave the tool's torque to the constants (measured
-/// before: κ 0.62, 0.79, −0.44 on joints 1–3 and a 1.62 kg tool). Now κ is −1 on joint 3 and 1
-/// elsewhere, exactly, the tool is found within 10 % as without the flip (2.38 kg), and test
-/// motions twice as fast, read with the correction, raise no episode.
+/// 2.5 kg tool, joints 3 and 4 logged with the wrong sign. Joint 4 (the first wrist, no
+/// friction) carries mostly the tool's torque, so against the URDF's model it shows no sign.
+/// The gains-first fit gave the tool's torque to the constants (κ 0.62, 0.79, −0.44 on joints
+/// 1–3, a 1.62 kg tool, with joint 3 alone flipped); taking only signs found the tool but left
+/// joint 4 flipped (0.56 kg with both flipped). Now the tool is fitted on the joints whose
+/// channel the URDF's model establishes, and the gains against it (`workflow::calibrate`): every
+/// κ within 0.03 of the truth (measured 1.009, 1.000, −0.999, −0.997, 1.001, 1), the tool within
+/// 10 % (2.39 kg), and test motions twice as fast, read with the correction, raise no episode.
 #[test]
 fn a_payload_and_a_flipped_constant_are_told_apart() {
     let ur5 = builtin::UR5;
@@ -146,7 +148,7 @@ fn a_payload_and_a_flipped_constant_are_told_apart() {
     };
     let plant = tool.attach_to(&ur5);
     let mut rng = Noise::new(11);
-    let flip = nalgebra::SVector::<f64, 6>::from([1.0, 1.0, -1.0, 1.0, 1.0, 1.0]);
+    let flip = nalgebra::SVector::<f64, 6>::from([1.0, 1.0, -1.0, -1.0, 1.0, 1.0]);
     let calib: Vec<_> = tour(&plant, 2.5, &mut rng)
         .iter()
         .map(|l| with_torque_gain(l, &flip))
@@ -159,7 +161,15 @@ fn a_payload_and_a_flipped_constant_are_told_apart() {
     let kappa = cal.torque_gain.expect("gains identified");
     let mass = cal.model.joints[5].mass - ur5.joints[5].mass;
     println!("κ {kappa:?}, tool {mass:.3} kg (true 2.5)");
-    assert_eq!(kappa, flip);
+    for j in 0..6 {
+        assert!(
+            kappa[j].is_finite() && (kappa[j] - flip[j]).abs() <= 0.03,
+            "joint {}: κ {}, want {}",
+            j + 1,
+            kappa[j],
+            flip[j]
+        );
+    }
     assert!((mass - 2.5).abs() <= 0.1 * 2.5, "mass {mass} kg");
     for test in twice_as_fast(&plant, &mut rng) {
         let read = with_torque_gain(&with_torque_gain(&test, &flip), &kappa);

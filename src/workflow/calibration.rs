@@ -120,6 +120,16 @@ pub fn fit_inertial<const N: usize>(
     logs: &[(&[Sample<N>], &[Label])],
     states: JointStateOptions<f64>,
 ) -> Result<Option<InertialCorrection<N>>, WorkflowError> {
+    fit_inertial_on(setup, logs, states, [true; N])
+}
+
+/// [`fit_inertial`] on the rows of the joints `joints` marks only.
+fn fit_inertial_on<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    states: JointStateOptions<f64>,
+    joints: [bool; N],
+) -> Result<Option<InertialCorrection<N>>, WorkflowError> {
     let dt = setup.dt;
     let lp = filters::LowPass1::from_cutoff_hz(filters::paper::LPOB_CUTOFF_HZ, dt)
         .map_err(ObserverError::from)?;
@@ -151,7 +161,8 @@ pub fn fit_inertial<const N: usize>(
     for (log, labels) in logs {
         fit.start_log();
         each_free_moving(setup, log, labels, states, |s, lpob, rows| {
-            fit.add(&s.q, &s.qd, &s.tau, lpob, rows)
+            let rows: [bool; N] = core::array::from_fn(|i| rows[i] && joints[i]);
+            fit.add(&s.q, &s.qd, &s.tau, lpob, &rows)
         })?;
     }
     Ok(fit.solve())
@@ -167,7 +178,11 @@ pub fn calibrate<const N: usize>(
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
 ) -> Result<Calibrated<N>, WorkflowError> {
-    let inertial = fit_inertial(setup, logs, options.joint_states)?;
+    let inertial = if setup.identify_torque_gain && setup.identify_payload {
+        fit_gains_and_payload(setup, logs, options.joint_states)?
+    } else {
+        fit_inertial(setup, logs, options.joint_states)?
+    };
     let corrected = inertial.as_ref().map_or(setup.model, |g| g.model);
     let friction = match inertial.as_ref().and_then(|g| g.friction_delta) {
         Some(delta) => identified_friction(&setup.friction, &delta),
@@ -221,6 +236,77 @@ pub fn calibrate<const N: usize>(
         pushes,
         stuck: stuck_limits(logs),
     })
+}
+
+/// The torque gains and a payload together. The gains-first fit can take only their signs
+/// when a payload is looked for (a tool's torque on the proximal joints would be taken as their
+/// constants), and a joint whose torque is mostly the tool's (a wrist without friction) shows
+/// no sign at all against the URDF's model, while its flipped rows would mislead the payload's
+/// fit. So: the payload is fitted on the joints whose channel the URDF's model establishes
+/// (the slope beyond friction, the friction's own sign, or a plain correlation ≥
+/// `MIN_GAIN_CORRELATION`), their signs corrected; every joint's gain is then fitted against
+/// that model, where the tool's torque is explained; and the model once more on the logs
+/// corrected by those gains, on every joint, which the thresholds then see.
+///
+/// # Errors
+/// As [`fit_inertial`].
+fn fit_gains_and_payload<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    states: JointStateOptions<f64>,
+) -> Result<Option<InertialCorrection<N>>, WorkflowError> {
+    let d = super::diagnose(setup, logs, states)?;
+    let established: [bool; N] = core::array::from_fn(|j| {
+        let (g, p) = (&d.gains[j], &d.joints[j]);
+        g.slope_identified()
+            || g.friction_says_flipped()
+            || p.correlation.abs() >= robots::inertial_id::MIN_GAIN_CORRELATION
+    });
+    let signs = nalgebra::SVector::<f64, N>::from_fn(|j, _| {
+        let (g, p) = (&d.gains[j], &d.joints[j]);
+        if !established[j] {
+            1.0
+        } else if g.slope_identified() || g.friction_says_flipped() {
+            g.correction().signum()
+        } else {
+            p.slope.signum()
+        }
+    });
+    let corrected_by = |k: &nalgebra::SVector<f64, N>| -> Vec<(Vec<Sample<N>>, &[Label])> {
+        logs.iter()
+            .map(|(log, labels)| (with_torque_gain(log, k), *labels))
+            .collect()
+    };
+    let plain = CalibrationSetup {
+        identify_torque_gain: false,
+        ..*setup
+    };
+    let signed = corrected_by(&signs);
+    let Some(first) = fit_inertial_on(&plain, &as_refs(&signed), states, established)? else {
+        return Ok(None);
+    };
+    let against = CalibrationSetup {
+        identify_payload: false,
+        ..setup.with_model(first.model)
+    };
+    let kappa = match fit_inertial(&against, &as_refs(&signed), states)?.and_then(|g| g.torque_gain)
+    {
+        Some(k) => signs.component_mul(&nalgebra::SVector::from(k)),
+        None => signs,
+    };
+    let corrected = corrected_by(&kappa);
+    let mut last = fit_inertial(&plain, &as_refs(&corrected), states)?;
+    if let Some(g) = last.as_mut() {
+        g.torque_gain = Some(kappa.into());
+    }
+    Ok(last)
+}
+
+/// Borrowed views of owned logs and their labels.
+fn as_refs<'a, const N: usize>(
+    v: &'a [(Vec<Sample<N>>, &'a [Label])],
+) -> Vec<(&'a [Sample<N>], &'a [Label])> {
+    v.iter().map(|(l, b)| (l.as_slice(), *b)).collect()
 }
 
 /// The relative uncertainty the calibration leaves on the model's rotational inertia, the least
