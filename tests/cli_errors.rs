@@ -753,3 +753,50 @@ fn values_beyond_the_arms_limits_are_faults() {
         assert_eq!(seen[7], (Velocity, 2, 40.0), "{arm:?}");
     }
 }
+
+/// `calibrate --input` and `check --input` (a controller's own layout): a missing file, a file
+/// with another table beside `[input]` (a detector.toml given by mistake), and a layout the
+/// reader cannot follow are each one line naming the file and what is wrong, exit 2, and no
+/// detector.toml is written.
+#[test]
+fn a_bad_input_layout_file_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let free = session("clean").join("calib_free.csv.gz");
+    let out = tmp.path().join("detector.toml");
+    let missing = tmp.path().join("missing.toml");
+    let other = tmp.path().join("other.toml");
+    std::fs::write(
+        &other,
+        "[input]\nformat = \"csv\"\n[robot]\nbuiltin = \"ur5\"\n",
+    )
+    .unwrap();
+    let unreadable = tmp.path().join("layout.toml");
+    std::fs::write(
+        &unreadable,
+        "[input]\nformat = \"custom\"\ntime = \"t\"\nq = \"q{j}\"\n",
+    )
+    .unwrap();
+    for (file, needle) in [
+        (&missing, "missing.toml"),
+        (&other, "robot"),
+        (&unreadable, "tau"),
+    ] {
+        for command in ["calibrate", "check"] {
+            fails_with(
+                &[
+                    command,
+                    "--robot",
+                    "ur5",
+                    "--input",
+                    s(file),
+                    "--free",
+                    s(&free),
+                    "-o",
+                    s(&out),
+                ],
+                &[s(file), needle],
+            );
+        }
+    }
+    assert!(!out.exists(), "nothing written");
+}

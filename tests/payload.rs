@@ -77,6 +77,16 @@ fn a_declared_payload_needs_no_recalibration() {
     assert!(declared.is_empty(), "no false alarm with the tool declared");
 }
 
+/// The tool of the identification tests: 2.5 kg, 0.13 m out along the flange, a cylinder's
+/// inertia.
+fn tool() -> Payload<f64> {
+    Payload {
+        mass: 2.5,
+        com: Vector3::new(0.0, 0.13, 0.0),
+        inertia: [0.0038, 0.0031, 0.0038, 0.0, 0.0, 0.0],
+    }
+}
+
 /// Identification (`calibrate --identify-payload`): the arm carries a 2.5 kg tool, 0.13 m out
 /// along the flange with a cylinder's inertia, that the URDF lacks; seven slow collision-free
 /// motions (2.5 s each) calibrate it. The fit recovers the tool: its mass within 10 % (the
@@ -90,12 +100,7 @@ fn a_declared_payload_needs_no_recalibration() {
 #[test]
 fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
     let ur5 = builtin::UR5;
-    let tool = Payload {
-        mass: 2.5,
-        com: Vector3::new(0.0, 0.13, 0.0),
-        inertia: [0.0038, 0.0031, 0.0038, 0.0, 0.0, 0.0],
-    };
-    let plant = tool.attach_to(&ur5);
+    let plant = tool().attach_to(&ur5);
     let mut rng = Noise::new(11);
     let setup = CalibrationSetup::new(ur5, no_friction(), DT).identifying_payload();
     let calib = tour(&plant, 2.5, &mut rng);
@@ -141,12 +146,7 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
 #[test]
 fn a_payload_and_a_flipped_constant_are_told_apart() {
     let ur5 = builtin::UR5;
-    let tool = Payload {
-        mass: 2.5,
-        com: Vector3::new(0.0, 0.13, 0.0),
-        inertia: [0.0038, 0.0031, 0.0038, 0.0, 0.0, 0.0],
-    };
-    let plant = tool.attach_to(&ur5);
+    let plant = tool().attach_to(&ur5);
     let mut rng = Noise::new(11);
     let flip = nalgebra::SVector::<f64, 6>::from([1.0, 1.0, -1.0, -1.0, 1.0, 1.0]);
     let calib: Vec<_> = tour(&plant, 2.5, &mut rng)

@@ -217,15 +217,12 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
             return nan;
         }
         // A joint that barely moves has near-empty friction columns: a ridge of 1e-9 of the
-        // diagonal keeps the solve defined without moving a coefficient the logs determine.
-        let ridge = |m: &Matrix4<f64>| {
-            let mut m = *m;
-            for k in 0..COLUMNS {
-                m[(k, k)] += 1e-9 * m[(k, k)].max(f64::MIN_POSITIVE);
-            }
-            m
-        };
-        let Some(inv) = ridge(&a).try_inverse() else {
+        // diagonal keeps the solves defined without moving a coefficient the logs determine.
+        let mut a = a;
+        for k in 0..COLUMNS {
+            a[(k, k)] += 1e-9 * a[(k, k)].max(f64::MIN_POSITIVE);
+        }
+        let Some(inv) = a.try_inverse() else {
             return nan;
         };
         let x = inv * b;
@@ -233,16 +230,12 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
         // Without the model's column: friction alone.
         let a3 = a.fixed_view::<3, 3>(1, 1).into_owned();
         let b3 = b.fixed_rows::<3>(1).into_owned();
-        let mut a3r = a3;
-        for k in 0..3 {
-            a3r[(k, k)] += 1e-9 * a3r[(k, k)].max(f64::MIN_POSITIVE);
-        }
-        let rss_friction = match a3r.try_inverse() {
+        let rss_friction = match a3.try_inverse() {
             Some(i3) => (self.tt[j] - (i3 * b3).dot(&b3)).max(0.0),
             None => self.tt[j],
         };
         let partial = if rss_friction > 0.0 {
-            (1.0 - rss_full / rss_friction).max(0.0).sqrt() * x[0].signum()
+            (1.0 - rss_full / rss_friction).max(0.0).sqrt()
         } else {
             f64::NAN
         };
@@ -251,7 +244,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
         let sd = |k: usize| (sigma2 * inv[(k, k)]).sqrt();
         JointGain {
             slope: x[0],
-            partial_correlation: partial.abs(),
+            partial_correlation: partial,
             friction: [x[1], x[2]],
             friction_evidence: [x[1] / sd(1), x[2] / sd(2)],
             friction_at_rms_speed: x[1] + x[2] * (self.speed_squares[j] / n as f64).sqrt(),
