@@ -347,3 +347,30 @@ fn a_velocity_frozen_past_its_limit_is_reported_as_stuck() {
         );
     }
 }
+
+/// The case CI's random placements found (issue 16): q₁ frozen 10 rows while the arm moves
+/// stops the observers at 2.969 s; they restart mid-motion at the next row, 27 ms before a
+/// contact begins. The contact is still detected when it was on the clean log (3.025 s): the
+/// restart leaves the envelope's held dynamic torque the motion's own. When the −f·P(t₀) start
+/// term sat in the G + F bank, D restarted at f(0⁺)·|P| and, with N1's dynamic slope floored,
+/// held the contact back to 3.079 s (54 ms late).
+#[test]
+fn a_contact_just_after_a_restart_mid_motion_is_not_held_back() {
+    let fault = Fault::Stuck {
+        column: 1,
+        rows: 10,
+    };
+    let fx = fixture();
+    let (rows, clean) = &fx.logs[2];
+    let (faulted, _) = inject(rows, &fault, 2960);
+    let got = replay_of(fx, &faulted).unwrap();
+    assert!(
+        got.faults.iter().any(|(_, f)| !f.bridged),
+        "the stuck channel stops the observers"
+    );
+    assert_eq!(got.episodes.len(), 1, "{:?}", got.episodes);
+    let (clean, got) = (&clean[0], &got.episodes[0]);
+    println!("clean {clean}\nafter the restart {got}");
+    assert_eq!((got.kind, got.link), (clean.kind, clean.link));
+    assert!((got.t_detect - clean.t_detect).abs() <= 2e-3);
+}

@@ -247,6 +247,67 @@ fn start_while_moving_has_no_transient() {
     assert!(bad > 1.0);
 }
 
+/// Issue 16, item 5: started mid-motion, the model's dynamic torque f * (Mq̈ + Cq̇), which the
+/// thresholds' envelope holds for 0.1 s, is the motion's own from the start on: the convolution
+/// begun at t₀ is the one begun at 0 less its past decaying with the filter,
+/// D(t) = D₀(t) − e^{−ω(t−t₀)}·D₀(t₀) for the first-order LPOB (exact for its discretization,
+/// whose pole is e^{−ω·dt}: 1e-9 N·m allows the rounding; measured 1e-13). The −f·P(t₀) start
+/// term belongs to it; kept with G + F instead, D started at f(0⁺)·P(t₀) (127 N·m here) and
+/// raised N1 for the envelope's hold after each restart. The residual is the same as the
+/// observer's without the dynamic torque (1e-9 N·m).
+#[test]
+fn start_while_moving_gives_the_dynamic_torque_no_transient() {
+    let samples = run(&[], 2.0);
+    let omega = 2.0 * std::f64::consts::PI * 19.5;
+    let make = || {
+        ResidualFilter::<f64, _, 1, 6>::new(
+            LowPass1::new(omega),
+            DT,
+            Discretization::FirstOrderHold,
+            Discretization::ZeroOrderHold,
+            ObserverStart::Moving,
+        )
+        .unwrap()
+    };
+    let mut from_zero = make().keeping_dynamic_torque();
+    let mut restarted = make().keeping_dynamic_torque();
+    let mut plain = make();
+    let mut d = dynamics();
+    let k0 = 1500;
+    assert!(amax(&samples[k0].qd) > 0.1, "the arm must be moving at t₀");
+    let (mut err, mut peak, mut residual_err, mut first) = (0.0f64, 0.0f64, 0.0f64, f64::NAN);
+    let mut d0_at_start = V6::zeros();
+    for (k, s) in samples.iter().enumerate() {
+        let terms = d.observer_terms(&s.q, &s.qd);
+        from_zero.step(&terms, &V6::zeros(), &s.tau);
+        let d0 = *from_zero.dynamic_torque();
+        if k < k0 {
+            continue;
+        }
+        if k == k0 {
+            d0_at_start = d0;
+        }
+        let r = restarted.step(&terms, &V6::zeros(), &s.tau);
+        let r_plain = plain.step(&terms, &V6::zeros(), &s.tau);
+        residual_err = nan_max(residual_err, amax(&(r - r_plain)));
+        let decay = (-omega * (k - k0) as f64 * DT).exp();
+        let want = d0 - d0_at_start * decay;
+        err = nan_max(err, amax(&(restarted.dynamic_torque() - want)));
+        peak = nan_max(peak, amax(&d0));
+        if k == k0 {
+            first = amax(restarted.dynamic_torque());
+        }
+    }
+    let p0 = amax(&d.observer_terms(&samples[k0].q, &samples[k0].qd).momentum);
+    println!(
+        "restart mid-motion: |D| at t₀ {first:.3e} N·m (f(0)·|P| = {:.2}), largest |D − expected| {err:.3e} of peak {peak:.2} N·m, residual difference {residual_err:.1e}",
+        omega * p0
+    );
+    assert!(first.is_finite() && first < 0.05 * omega * p0);
+    assert!(err.is_finite() && err <= 1e-9);
+    assert!(residual_err.is_finite() && residual_err <= 1e-9);
+}
+
 fn plant_friction() -> SmoothStribeck<f64, 6> {
     sim::heavy_joint_friction(1.0)
 }

@@ -491,14 +491,12 @@ fn residual_budget_splits_noise_from_model_error() {
 /// Issue 16, item 5, at a real controller's rate: the reallike `payload_fast` session (an
 /// unmodelled 2.5 kg tool, test motions faster than the calibration's) logged at 100 Hz, every
 /// 10th row (`tests/fixtures/reallike_payload_100hz`), calibrated with the payload identified.
-/// Goal: every event found with the right kind and link, no false alarm, the collisions within
-/// 25 ms (2.5 periods). Missed: 4 false contacts at the faster motions' onsets (joint 3, whose
-/// envelope fit has no dynamic-torque slope: its calibration excites no rotational inertia). A
-/// floor on that slope (the inertia's remaining prior uncertainty) removed them, but delayed a
-/// contact re-detected after a stuck channel's restart by 54 ms (`tests/fault_property.rs`), so
-/// it is not in the code; the test stays, ignored, until the goal is met.
+/// Its calibration excites no rotational inertia, and the envelope's fit alone gave joint 3 no
+/// dynamic-torque slope: 4 false contacts at the faster motions' onsets. With N1's dynamic
+/// slope at least the inertia's remaining prior uncertainty (`workflow::calibrate`), every
+/// event is found with the right kind and link and no false alarm, the collisions within 25 ms
+/// (2.5 periods; measured 11.5).
 #[test]
-#[ignore = "issue 16: 4 false contacts at 100 Hz on faster motions (see the doc comment)"]
 fn payload_session_at_100_hz_holds_at_the_faster_motions() {
     let dir =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/reallike_payload_100hz");

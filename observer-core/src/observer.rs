@@ -275,10 +275,20 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         tau0: &SVector<T, N>,
     ) {
         let u0 = self.model_input(gf0, ctq0);
-        self.f_bank
-            .set_continuous_state(&(-(self.b_cont * p0.transpose())), &u0);
-        self.coriolis_bank
-            .set_continuous_state(&SMatrix::zeros(), ctq0);
+        let start = self.b_cont * p0.transpose();
+        if self.keep_dynamic {
+            // The −f·P(0) term is the motion's own, so it belongs in the dynamic torque
+            // f * (Mq̈ + Cq̇), which the envelope holds for 0.1 s: in the G + F bank it would
+            // leave D at f(0⁺)·P(0) (hundreds of N·m on a moving arm) after every restart, and
+            // N1 raised with it. The Coriolis bank is the same filter f and is subtracted, so
+            // it takes +B·P(0); the residual is the same either way (f is linear).
+            self.f_bank.set_continuous_state(&SMatrix::zeros(), &u0);
+            self.coriolis_bank.set_continuous_state(&start, ctq0);
+        } else {
+            self.f_bank.set_continuous_state(&(-start), &u0);
+            self.coriolis_bank
+                .set_continuous_state(&SMatrix::zeros(), ctq0);
+        }
         self.torque_bank
             .set_continuous_state(&SMatrix::zeros(), tau0);
         self.fdot_bank.set_continuous_state(&SMatrix::zeros(), p0);

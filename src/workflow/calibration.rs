@@ -218,6 +218,12 @@ pub fn calibrate<const N: usize>(
         Some(_) => scaled.iter().map(|(l, b)| (l.as_slice(), *b)).collect(),
         None => logs.to_vec(),
     };
+    let options = CalibrationOptions {
+        envelope_dynamic_floor: options
+            .envelope_dynamic_floor
+            .max(inertia_left_uncertain(inertial.as_ref())),
+        ..options
+    };
     let calibration = calibrate_thresholds(&corrected_setup, &refs, options)?;
     let pushes = push_strengths(&corrected_setup, &refs, &calibration, options.joint_states)?;
     Ok(Calibrated {
@@ -301,6 +307,34 @@ fn as_refs<'a, const N: usize>(
     v: &'a [(Vec<Sample<N>>, &'a [Label])],
 ) -> Vec<(&'a [Sample<N>], &'a [Label])> {
     v.iter().map(|(l, b)| (l.as_slice(), *b)).collect()
+}
+
+/// The relative uncertainty the calibration leaves on the model's rotational inertia, the least
+/// dynamic-torque slope of N1's envelope: the inertial prior's width (10 % of each parameter's
+/// scale, times the widening the logs chose) times how little the logs taught of it, the mean
+/// over the bodies of their best-seen inertia coordinate's posterior ÷ prior σ (1: not excited
+/// at all, as on every reallike session). Calibration motions that leave the inertia at its
+/// prior say nothing of the residual a faster motion shows, and the envelope's fit alone, the
+/// tightest bound on the samples, then grows with the dynamic torque only as far as they did:
+/// at 100 Hz, `payload_fast`'s faster test motions raised contacts of 0.7–1.3 N·m at their
+/// onsets on joint 3, whose fitted slope was 0. Without an inertial fit, 0.
+fn inertia_left_uncertain<const N: usize>(inertial: Option<&InertialCorrection<N>>) -> f64 {
+    let Some((g, e)) = inertial.and_then(|g| g.excitation.as_ref().map(|e| (g, e))) else {
+        return 0.0;
+    };
+    let seen: f64 = e
+        .bodies
+        .iter()
+        .map(|b| {
+            b.inertia
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                .clamp(0.0, 1.0)
+        })
+        .sum::<f64>()
+        / N as f64;
+    robots::inertial_id::PRIOR_SCALE * g.prior_widening * seen
 }
 
 /// The log with each joint's torque multiplied by its gain.

@@ -68,6 +68,12 @@ pub struct CalibrationOptions<T: Scalar> {
     pub envelope: bool,
     /// The hold time constant of the dynamic torque for the envelope, s (0.1).
     pub envelope_hold: T,
+    /// The least dynamic-torque slope of the envelope, before the margin (0: none). The model's
+    /// inertial parameters that the calibration motions did not excite keep their prior
+    /// uncertainty, and a motion faster than those shows it as a residual growing with the
+    /// dynamic torque that the calibration samples never had; the calibration sets this to
+    /// that relative uncertainty (see `tauwatch::workflow::calibrate`).
+    pub envelope_dynamic_floor: T,
 }
 
 impl<T: Scalar> Default for CalibrationOptions<T> {
@@ -81,6 +87,7 @@ impl<T: Scalar> Default for CalibrationOptions<T> {
             warmup: T::of_f64(0.05),
             envelope: true,
             envelope_hold: ThresholdEnvelope::<T, 1>::default().hold,
+            envelope_dynamic_floor: T::zero(),
         }
     }
 }
@@ -107,6 +114,7 @@ impl<T: Scalar> CalibrationOptions<T> {
         positive("impact_floor", self.impact_floor)?;
         non_negative("warmup", self.warmup)?;
         non_negative("envelope_hold", self.envelope_hold)?;
+        non_negative("envelope_dynamic_floor", self.envelope_dynamic_floor)?;
         self.joint_states.validate()
     }
 }
@@ -366,10 +374,17 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
         let floor = o.lpob_floor.as_f64();
         let mut left = ratio(lpob, &self.free_lpob);
         for i in 0..N {
-            let Some(e) = envelope_fit::fit_joint(&self.samples[i], MAX_DYNAMIC_SLOPE / margin)
-            else {
+            let cap = MAX_DYNAMIC_SLOPE / margin;
+            let Some(mut e) = envelope_fit::fit_joint(&self.samples[i], cap) else {
                 continue;
             };
+            // Raising a slope keeps the envelope above every sample; the cap on c + e holds.
+            let floor_c = o
+                .envelope_dynamic_floor
+                .as_f64()
+                .min(cap - e.change)
+                .max(0.0);
+            e.dynamic = e.dynamic.max(floor_c);
             let of = |x: f64| T::of_f64(x * margin);
             env.rest[i] = of(e.rest).max(o.lpob_floor);
             env.moving[i] = of(e.moving).max(o.lpob_floor);
