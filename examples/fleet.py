@@ -7,7 +7,7 @@ Without --scheduler a local cluster of --workers processes (one thread each) is 
 this machine. With --scheduler the same script runs on a real cluster: the detector is
 pickled once (its TOML and URDF text, a few kB) and broadcast to every worker, each task
 replays a batch of log files on the worker with `tauwatch.observe_file` (about four batches
-per worker; each log is read there, so every worker must see the paths: a shared file system
+per worker, of about equal size; each log is read there, so every worker must see the paths: a shared file system
 or object store mount), and only the episodes come back. Nothing here schedules work; Dask does.
 
 Why Dask and not Ray: the work is a flat map of independent file replays with a small
@@ -84,13 +84,28 @@ def episode_rows_of(paths: Sequence[str], detector: tauwatch.Detector) -> List[L
     return [episode_rows(p, detector) for p in paths]
 
 
-def batches(paths: Sequence[str], workers: int, per_worker: int = 4) -> List[List[str]]:
-    """The logs in about `per_worker` batches per worker, in order: few enough tasks that
-    Dask's cost per task (a few ms) stays small against short logs' replays, enough that the
-    workers stay evenly loaded to the end."""
+def batches(paths: Sequence[str], workers: int, per_worker: int = 4) -> List[List[int]]:
+    """The logs' indices in about `per_worker` batches per worker, of about equal work: few
+    enough tasks that Dask's cost per task (a few ms) stays small against short logs'
+    replays, and of equal size so that no worker is left with a long batch at the end while
+    the other idles. A log's work is taken as its file's size, each log going to the lightest
+    batch so far, largest first; where the client cannot see a file (a path only the workers
+    mount), every log counts the same. Each batch keeps its logs in the order given."""
     n = max(1, min(len(paths), workers * per_worker))
-    size = -(-len(paths) // n)
-    return [list(paths[k : k + size]) for k in range(0, len(paths), size)]
+    sizes = []
+    for p in paths:
+        try:
+            sizes.append(os.path.getsize(p))
+        except OSError:
+            sizes = [1] * len(paths)
+            break
+    load = [0] * n
+    out: List[List[int]] = [[] for _ in range(n)]
+    for k in sorted(range(len(paths)), key=lambda k: -sizes[k]):
+        b = min(range(n), key=lambda b: load[b])
+        out[b].append(k)
+        load[b] += sizes[k]
+    return [sorted(b) for b in out if b]
 
 
 def run_fleet(paths: Sequence[str], detector: tauwatch.Detector, client) -> List[Dict]:
@@ -100,12 +115,15 @@ def run_fleet(paths: Sequence[str], detector: tauwatch.Detector, client) -> List
     # content's hash would let the first run's release delete the second run's copy.
     shipped = client.scatter(detector, broadcast=True, hash=False)
     workers = max(1, len(client.scheduler_info()["workers"]))
-    futures = client.map(episode_rows_of, batches(paths, workers), detector=shipped, pure=False)
-    rows: List[Dict] = []
-    for batch in client.gather(futures):
-        for part in batch:
-            rows += part
-    return rows
+    groups = batches(paths, workers)
+    futures = client.map(
+        episode_rows_of, [[paths[k] for k in g] for g in groups], detector=shipped, pure=False
+    )
+    per_log: List[List[Dict]] = [[] for _ in paths]
+    for g, batch in zip(groups, client.gather(futures)):
+        for k, part in zip(g, batch):
+            per_log[k] = part
+    return [row for part in per_log for row in part]
 
 
 def write_table(rows: List[Dict], out: str) -> None:

@@ -2,9 +2,10 @@
 
     python python/benchmarks/fleet_throughput.py [--copies 4] [--minutes 4 --logs 16] [--repeat 3]
 
-Two fleets, each replayed by a local cluster of 1, then 2 worker processes (one thread each);
-the cluster is started before the clock, the detector's broadcast is inside it, and
-the best of --repeat runs is kept (this machine is shared: single runs vary by ±20 %):
+Two fleets, each replayed by a local cluster of 1 and one of 2 worker processes (one thread
+each), in --repeat alternating sittings; each cluster is started before the clock, the
+detector's broadcast is inside it, and the best sitting of each is kept (this machine is
+shared: single runs vary by ±20 %):
   * short logs: the public sessions' 24 logs (5-20 s each), each listed --copies times;
   * long logs: --logs logs of --minutes each (long_log.py), as an arm's shift is recorded.
 The goal (issue 19): 2 workers on 2 cores ≥ 1.8× 1 worker.
@@ -50,19 +51,23 @@ def main():
 
 def measure(fleet, det, name, logs, repeat):
     samples = sum(tauwatch.observe_file(p, det, traces=False).samples for p in logs)
-    rates = {}
-    for workers in (1, 2):
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
-            fleet.run_fleet(logs[:2], det, client)  # warm the workers' imports
-            elapsed = float("inf")
-            for _ in range(repeat):
+    best = {1: float("inf"), 2: float("inf")}
+    episodes = {}
+    # The sittings alternate 1 and 2 workers, so a slower spell of this shared machine falls on
+    # both alike instead of on whichever ran last; the best of each is kept.
+    for _ in range(repeat):
+        for workers in (1, 2):
+            with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                              dashboard_address=None) as cluster, Client(cluster) as client:
+                fleet.run_fleet(logs[:2], det, client)  # warm the workers' imports
                 t0 = time.perf_counter()
                 rows = fleet.run_fleet(logs, det, client)
-                elapsed = min(elapsed, time.perf_counter() - t0)
-        rates[workers] = samples / elapsed
-        print(f"{name}, {workers} worker(s): {len(logs)} logs, {samples} samples, "
-              f"{len(rows)} episodes in {elapsed:.2f} s = {rates[workers] / 1e6:.3f} M samples/s")
+                best[workers] = min(best[workers], time.perf_counter() - t0)
+                episodes[workers] = len(rows)
+    rates = {w: samples / best[w] for w in best}
+    for w in (1, 2):
+        print(f"{name}, {w} worker(s): {len(logs)} logs, {samples} samples, "
+              f"{episodes[w]} episodes in {best[w]:.2f} s = {rates[w] / 1e6:.3f} M samples/s")
     print(f"{name}: 2 workers / 1 worker = {rates[2] / rates[1]:.2f}x")
 
 

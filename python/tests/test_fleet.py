@@ -62,3 +62,23 @@ def test_the_script_writes_a_csv_and_refuses_a_bad_config(detectors, tmp_path, c
     assert fleet.main(["--config", str(bad), "-o", str(tmp_path / "x.csv"), *logs]) == 2
     assert "fleet: " in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_batches_are_of_about_equal_work_and_keep_every_log_once(tmp_path):
+    """Logs of very different lengths (here 1 to 40 kB) go into batches whose sizes differ by
+    at most the largest log (greedy, largest first), every log exactly once, in the given
+    order within a batch; a path the client cannot see counts as one unit."""
+    fleet = load_fleet()
+    paths = []
+    for k, kb in enumerate([40, 1, 1, 1, 30, 2, 2, 25, 1, 3, 20, 1]):
+        p = tmp_path / f"log_{k:02}.csv"
+        p.write_bytes(b"x" * (kb * 1000))
+        paths.append(str(p))
+    groups = fleet.batches(paths, workers=2, per_worker=2)
+    assert len(groups) == 4
+    assert sorted(k for g in groups for k in g) == list(range(len(paths)))
+    assert all(g == sorted(g) for g in groups)
+    load = [sum(pathlib.Path(paths[k]).stat().st_size for k in g) for g in groups]
+    assert max(load) - min(load) <= 40_000, load
+    missing = [str(tmp_path / "not_here.csv")] + paths[:3]
+    assert sorted(len(g) for g in fleet.batches(missing, workers=2, per_worker=2)) == [1, 1, 1, 1]
