@@ -13,7 +13,12 @@ use std::path::{Path, PathBuf};
 
 use common::arm::{impact_run, monitor};
 use common::cli::session;
-use observer_core::{EpisodeKind, Sample};
+use filters::paper::paper_monitor;
+use nalgebra::SVector;
+use observer_core::{EpisodeKind, NoFriction, ObserverOptions, Sample, SupervisorOptions};
+use robots::{builtin, ChainDynamics};
+
+type V6 = SVector<f64, 6>;
 use tauwatch::log::{read_log, ColumnMap, LogError, LogReader, MAX_GAP_PERIODS};
 
 const HEADER: &str = "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6";
@@ -306,6 +311,78 @@ fn a_long_gap_restarts_the_monitor_which_keeps_detecting() {
     let e = &episodes[0];
     assert_eq!(e.kind, EpisodeKind::Collision);
     assert!(e.t_detect >= 2.6 && e.t_detect <= 2.61, "{}", e.t_detect);
+}
+
+/// After a gap mid-motion the observers' convolutions start anew, so the model torque τ̂ they
+/// give rises from 0 to the model's within a few filter time constants. With N1 growing with
+/// the held dynamic torque D and the model torque's change Δ (slopes 0.2 and 0.4 here), that
+/// start must not read as motion: once the warm-up is over (1.35 s), N1 is at most 5 % above
+/// the uninterrupted run's (measured 1.00×; it may be lower: the gap took the held peak's
+/// memory). With the rise counted as a change, N1 here was up to 80× the uninterrupted (on the
+/// reallike `heavy_friction_100hz`, gaps placed every 0.37 s: 2×). No false alarm, and the
+/// impact at 2.6 s is found within 10 ms.
+#[test]
+fn a_restart_mid_motion_does_not_lift_the_enveloped_threshold() {
+    let run = impact_run();
+    let all: Vec<Sample<f64, 6>> = run.iter().map(|s| s.sample).collect();
+    let cut: Vec<Sample<f64, 6>> = all
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !(1001..1300).contains(k))
+        .map(|(_, s)| *s)
+        .collect();
+    assert!(
+        all[1300].qd.amax() > 0.3,
+        "the arm moves at the restart: {}",
+        all[1300].qd.amax()
+    );
+    let n1_of = |samples: &[Sample<f64, 6>]| {
+        // N1's constant part low, so that the envelope is what N1 is while the arm moves.
+        let mut options = SupervisorOptions::new(V6::repeat(0.05), V6::repeat(1.0));
+        options.lpob_envelope.dynamic = V6::repeat(0.2);
+        options.lpob_envelope.change = V6::repeat(0.4);
+        let mut m = paper_monitor(
+            ChainDynamics::new(builtin::UR5),
+            NoFriction,
+            ObserverOptions::new(1e-3),
+            options,
+        )
+        .unwrap();
+        let mut out = Vec::new();
+        let mut episodes = Vec::new();
+        m.step_block(samples, |s, o| {
+            out.push((s.t, o.lpob_thresholds));
+            episodes.extend(o.closed);
+        });
+        episodes.extend(m.finish());
+        (out, episodes)
+    };
+    let (uninterrupted, _) = n1_of(&all);
+    let (restarted, episodes) = n1_of(&cut);
+    let (mut highest, mut lowest, mut enveloped) = (0.0f64, f64::INFINITY, 0.0f64);
+    for (t, n1) in restarted.iter().filter(|(t, _)| (1.35..1.65).contains(t)) {
+        let k = (t / 1e-3).round() as usize;
+        let (t0, n0) = uninterrupted[k];
+        assert!((t0 - t).abs() < 1e-9);
+        for i in 0..6 {
+            let r = n1[i] / n0[i];
+            assert!(r.is_finite(), "{t} joint {}: {} / {}", i + 1, n1[i], n0[i]);
+            highest = highest.max(r);
+            lowest = lowest.min(r);
+            enveloped = enveloped.max(n0[i]);
+        }
+    }
+    println!(
+        "N1 after the restart ÷ uninterrupted, 1.35–1.65 s: {lowest:.3}–{highest:.3} (uninterrupted N1 up to {enveloped:.2} N·m)"
+    );
+    assert!(enveloped > 0.5, "the envelope is N1 there: {enveloped}");
+    assert!(highest <= 1.05, "{highest}");
+    for e in &episodes {
+        println!("{e}");
+    }
+    assert_eq!(episodes.len(), 1, "no false alarm before or after the gap");
+    assert_eq!(episodes[0].kind, EpisodeKind::Collision);
+    assert!(episodes[0].t_detect >= 2.6 && episodes[0].t_detect <= 2.61);
 }
 
 /// `observe` on a log with a long gap: exit 0 (the log is not rejected), the gap in the text

@@ -35,6 +35,7 @@
 
 use nalgebra::SVector;
 
+use crate::elapsed::reached;
 use crate::scalar::Scalar;
 use crate::validate::{non_negative, ConfigError};
 
@@ -205,6 +206,8 @@ pub struct MotionTracker<T: Scalar, const N: usize> {
     last_t: Option<T>,
     /// The last step's period and its decay factor (the period rarely changes: one `exp`).
     decay: (T, T),
+    /// After the observers restarted, until this time the low-pass follows τ̂ (no change).
+    settling_until: Option<T>,
 }
 
 impl<T: Scalar, const N: usize> MotionTracker<T, N> {
@@ -216,7 +219,20 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             model_lowpass: SVector::zeros(),
             last_t: None,
             decay: (T::zero(), T::one()),
+            settling_until: None,
         }
+    }
+
+    /// The observers restarted mid-motion: their convolutions begin anew, so τ̂ = f * (model
+    /// torque) rises from 0 to the model's torque within a few of the filter's time constants.
+    /// That rise is the filter's start, not a change of the torque, and would read as up to the
+    /// whole model torque in Δ, held for the hold time and lifting N1 just after the warm-up
+    /// (measured: twice the uninterrupted N1 on a joint with a change slope). Until `until`
+    /// (the supervisor's re-armed warm-up) the low-pass follows τ̂, so Δ counts the changes
+    /// after the filters settled. The held dynamic torque needs nothing: the start term
+    /// is the motion's own ([`ResidualFilter::start`](crate::ResidualFilter::start)).
+    pub fn restarted(&mut self, until: T) {
+        self.settling_until = Some(until);
     }
 
     /// The sample at time `t`. A non-finite dynamic or model torque leaves its feature as it
@@ -237,6 +253,14 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             _ => T::zero(),
         };
         self.last_t = Some(t);
+        let settling = match self.settling_until {
+            Some(until) if !reached(t, until) => true,
+            Some(_) => {
+                self.settling_until = None;
+                false
+            }
+            None => false,
+        };
         let f = &mut self.features;
         for i in 0..N {
             // |NaN| stays NaN in speed and gravity (a NaN threshold is never exceeded; the
@@ -250,7 +274,7 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             if tau.is_finite() {
                 // The low-pass starts at the first torque: a log begins at rest, no change.
                 let lp = &mut self.model_lowpass[i];
-                *lp = if first {
+                *lp = if first || settling {
                     tau
                 } else {
                     tau + (*lp - tau) * decay

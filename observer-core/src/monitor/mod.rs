@@ -196,7 +196,7 @@ where
             Run::Stopped => SupervisorOutput::NOTHING,
             Run::Fresh { restarted } => {
                 if restarted {
-                    supervisor.rearm(p.clock);
+                    supervisor.restarted(p.clock);
                 }
                 let (dynamic, model, gravity) = residuals.motion();
                 // The velocities the observers took (a repeating one as predicted).

@@ -193,9 +193,17 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.n1_constant = self.n1;
     }
 
-    /// Disarms detection for the warm-up from `t` on (after the observers restarted).
+    /// Disarms detection for the warm-up from `t` on (after a held sample).
     pub fn rearm(&mut self, t: T) {
         self.armed_from = Some(t + self.options.warmup);
+    }
+
+    /// The observers restarted at `t` (after a gap or an outage): detection is disarmed for
+    /// the warm-up, and the envelope's model-torque change ignores the filters' start over it
+    /// ([`MotionTracker::restarted`]).
+    pub fn restarted(&mut self, t: T) {
+        self.rearm(t);
+        self.motion.restarted(t + self.options.warmup);
     }
 
     /// A gap in the samples after `t`: the episode in progress is closed at `t` (nothing is
