@@ -51,6 +51,9 @@ class CollisionNode(Node):
         self.last_stamp = stamp
         pick = lambda values: [values[i] for i in index]
         out = self.detector.step(pick(msg.position), pick(msg.velocity), pick(msg.effort))
+        if out is None:
+            # A detector with [input] torque_delay holds each state until its torque arrives.
+            return
         if out.event is not None:
             self.events.publish(String(data=json.dumps(out.event)))
         if out.closed is not None:

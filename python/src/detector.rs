@@ -24,8 +24,9 @@ pub struct Detector {
     toml: String,
     /// The URDF's text, where the settings name a URDF.
     urdf: Option<String>,
-    /// The live monitor of `step`, built at the first sample.
-    live: Option<ArmMonitor>,
+    /// The live monitor of `step` and the realignment of its samples by the torque delay,
+    /// built at the first sample.
+    live: Option<(ArmMonitor, detector::LiveRealigner)>,
 }
 
 impl Detector {
@@ -172,29 +173,41 @@ impl Detector {
     }
 
     /// One live sample (q rad, qd rad/s, tau N·m; six values each) through the detector's
-    /// monitor at the calibration's period; the first call builds the monitor. Returns the
-    /// residuals, the event decided now, the episode closed now and the fault, if any.
+    /// monitor at the calibration's period; the first call builds the monitor. The layout's
+    /// channel corrections apply as to a log's samples (q's sign and offset, the torque's
+    /// gain); with a torque delay of k periods, each state waits for the torque logged k
+    /// samples after it, so the output is the state's of k calls ago, and `None` for the
+    /// first k calls. Returns the residuals, the event decided now, the episode closed now
+    /// and the fault, if any.
     fn step(
         &mut self,
         py: Python<'_>,
         q: PyArrayLike1<'_, f64, AllowTypeChange>,
         qd: PyArrayLike1<'_, f64, AllowTypeChange>,
         tau: PyArrayLike1<'_, f64, AllowTypeChange>,
-    ) -> PyResult<StepOutput> {
-        let (q, qd, tau) = (
-            arrays::vector("q", q)?,
-            arrays::vector("qd", qd)?,
-            arrays::vector("tau", tau)?,
-        );
-        let m = match &mut self.live {
-            Some(m) => m,
+    ) -> PyResult<Option<StepOutput>> {
+        let sample = tauwatch::log::Sample {
+            t: 0.0,
+            q: arrays::vector("q", q)?,
+            qd: arrays::vector("qd", qd)?,
+            tau: arrays::vector("tau", tau)?,
+        };
+        let (m, realigner) = match &mut self.live {
+            Some(live) => live,
             live @ None => {
                 let dt = self.detector.dt.unwrap_or(1e-3);
-                live.insert(self.detector.monitor(dt).map_err(error)?)
+                let correction = detector::ChannelCorrection::of(&self.detector.map);
+                live.insert((
+                    self.detector.monitor(dt).map_err(error)?,
+                    detector::LiveRealigner::new(correction, dt),
+                ))
             }
         };
-        let o = m.step(&q, &qd, &tau);
-        StepOutput::new(py, &o)
+        let Some(s) = realigner.push(&sample) else {
+            return Ok(None);
+        };
+        let o = m.step(&s.q, &s.qd, &s.tau);
+        StepOutput::new(py, &o).map(Some)
     }
 
     /// Back to the state before the first `step`: the observers restart at the next sample.

@@ -217,3 +217,51 @@ def test_a_urdf_detector_pickles_with_its_urdf_so_a_worker_needs_no_file(tmp_pat
     assert tauwatch.observe_file(log, back).to_dicts() == tauwatch.observe_file(log, det).to_dicts()
     with pytest.raises(tauwatch.TauwatchError, match="arm.urdf"):
         tauwatch.Detector.from_toml_str(det.to_toml())
+
+
+def with_channels(text, delay, gain, sign):
+    """A detector's TOML with [input] channel corrections (torque delay, gain, q sign)."""
+    lines = [
+        f"torque_delay = {delay!r}",
+        f"torque_gain = {[float(x) for x in gain]!r}",
+        f"q_sign = {[float(x) for x in sign]!r}",
+    ]
+    if "\n[input]\n" in text:
+        return text.replace("\n[input]\n", "\n[input]\n" + "\n".join(lines) + "\n", 1)
+    return text + '\n[input]\nformat = "csv"\n' + "\n".join(lines) + "\n"
+
+
+def test_channel_corrections_apply_to_arrays_steps_and_files(detectors, tmp_path):
+    """A detector's [input] corrections of the arm's channels (torque delay, gain, q sign)
+    are the arm's, so they apply to numpy arrays and live steps as to a file's samples.
+    The logged arrays are a clean log as an arm with those faults writes it: the torque 20
+    samples late, divided by the gain, q and q̇ of joint 2 negated. Corrected, every state but
+    the last 20 (whose torque came after the end) gets its own torque back exactly (gains -2
+    and 0.5, sign -1: exact in binary), so the replay must equal the clean detector's on the
+    clean log's first n - 20 samples, field for field; the file and the live steps give the
+    same. Without the corrections, arrays gave other events than the file (the reallike
+    sensor_delay session: two false contacts, the labelled one missed)."""
+    clean = tauwatch.Detector.from_toml(detectors["clean"])
+    t, q, qd, tau = load_csv(session_logs("clean")[1])
+    gain = np.array([1.0, -2.0, 1.0, 0.5, 1.0, 1.0])
+    sign = np.array([1.0, -1.0, 1.0, 1.0, 1.0, 1.0])
+    k = 20
+    det = tauwatch.Detector.from_toml_str(with_channels(clean.to_toml(), k * 1e-3, gain, sign))
+    logged_tau = np.vstack([np.repeat(tau[:1], k, axis=0), tau[:-k]]) / gain
+    logged_q, logged_qd = q * sign, qd * sign
+    n = len(t) - k
+    expected = clean.observe(t[:n], q[:n], qd[:n], tau[:n], name="logged").to_dicts()
+    assert expected, "test_01 of the clean session has a contact"
+    got = det.observe(t, logged_q, logged_qd, logged_tau, name="logged")
+    assert got.to_dicts() == expected
+    assert got.t.shape == (n,) and np.allclose(got.t, t[:n], rtol=0, atol=1e-9)
+    # The same numbers as a file, read through the reader's corrections.
+    path = tmp_path / "logged.csv"
+    header = "t," + ",".join(f"{c}{j}" for c in ("q", "qd", "tau") for j in range(1, 7))
+    rows = np.hstack([t[:, None], logged_q, logged_qd, logged_tau])
+    path.write_text(header + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n")
+    assert tauwatch.observe_file(path, det).to_dicts() == expected
+    # Live: the first k steps wait for their torque, then each output is the state k back.
+    outputs = [det.step(logged_q[i], logged_qd[i], logged_tau[i]) for i in range(len(t))]
+    assert all(o is None for o in outputs[:k]) and all(o is not None for o in outputs[k:])
+    assert np.array_equal(np.array([o.lpob for o in outputs[k:]]), got.lpob)

@@ -5,9 +5,11 @@
 //! `tauwatch observe` and the Python package both run this type, so a log gives the same
 //! events through either.
 
+mod channels;
 mod error;
 mod replay;
 
+pub use channels::{ChannelCorrection, LiveRealigner};
 pub use error::DetectorError;
 pub use replay::LogReplay;
 

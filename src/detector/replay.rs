@@ -106,7 +106,11 @@ impl Detector {
     /// Replays samples already in memory (one log's, in SI units, in time order on one
     /// grid: a step that is not a whole number of periods is an error; a step of several
     /// periods is a gap, after which the observers restart) and hands every sample with its
-    /// output to `sink`.
+    /// output to `sink`. The layout's channel corrections (q's sign and offset, the torque's
+    /// gain and delay: [`ChannelCorrection`](super::ChannelCorrection)) are applied as a
+    /// reader applies them to a file's samples, so `sink` sees the corrected samples; with a
+    /// delay, the last states (whose torque came after the end) and those whose torque fell
+    /// in a gap are not replayed.
     ///
     /// # Errors
     /// [`DetectorError::Arrays`] for times that are not finite, not increasing or off the
@@ -122,6 +126,18 @@ impl Detector {
         };
         let dt = self.period(&arrays, first.t, samples.get(1).map(|s| s.t))?;
         check_grid(samples, dt, self.map.dt_tolerance)?;
+        let correction = super::ChannelCorrection::of(&self.map);
+        let corrected;
+        let samples = if correction.is_identity() {
+            samples
+        } else {
+            corrected = correction.log(samples, dt);
+            if corrected.is_empty() {
+                return Err(DetectorError::NoSamples { file: arrays });
+            }
+            &corrected
+        };
+        let first = &samples[0];
         let mut monitor = self.monitor(dt)?.with_start_time(first.t)?;
         let mut out = LogReplay {
             dt,

@@ -94,9 +94,16 @@ class Detector:
         traces: bool = True,
         name: Optional[str] = None,
     ) -> Replay:
-        """Replays one log's arrays (t (n,) s; q, qd, tau (n, 6) rad, rad/s, N·m), GIL released."""
-    def step(self, q: _Vec, qd: _Vec, tau: _Vec) -> StepOutput:
-        """One live sample through the detector's monitor."""
+        """Replays one log's arrays (t (n,) s; q, qd, tau (n, 6) rad, rad/s, N·m), GIL released.
+        The detector's channel corrections apply as to a file's samples: q sign and offset,
+        torque gain, and with a torque delay each state gets the torque logged that long
+        after it (the last states, and those whose torque fell in a gap, are not replayed:
+        the traces' `t` says which were)."""
+    def step(self, q: _Vec, qd: _Vec, tau: _Vec) -> Optional[StepOutput]:
+        """One live sample (rad, rad/s, N·m) through the detector's monitor, with the
+        detector's channel corrections (q sign and offset, torque gain). With a torque delay
+        of k periods ([input] torque_delay) each state waits for the torque logged k samples
+        later: the output is the state's of k calls ago, and None for the first k calls."""
     def reset(self) -> None:
         """Restarts the live monitor at the next `step`."""
     def __reduce__(self) -> Tuple[Any, Tuple[str, Optional[str]]]: ...
