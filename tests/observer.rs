@@ -553,6 +553,60 @@ fn every_discretization_works_and_foh_is_most_accurate() {
     assert!(free[1] > 10.0 * free[0].max(free[2]));
 }
 
+/// Issue 16, item 6: a smoothed torque channel (T = 20 ms, the low-pass running since the
+/// log began) and an observer that restarts mid-motion (t = 1.5 s, |q̇| up to 0.3 rad/s, as
+/// after a gap). The logged torque's low-pass has its whole history; the model's side must
+/// too, so the sensor's low-pass is on the model's terms before the convolutions that begin at
+/// the restart. What is left is the low-pass's unknown history: it starts at the terms' steady
+/// state, so the momentum's low-pass starts without the lagged dynamic torque the logged
+/// torque still holds, e₀ = |L·τ(t₀) − (G − Cᵀq̇)(t₀)|, a mismatch decaying with T through f,
+/// at most e₀. Measured over the next 0.5 s: 0.49 N·m for e₀ = 0.92; with the low-pass after
+/// the convolutions, started with them, 20.8 N·m, the model torque's whole rise through the
+/// lag (on the reallike `sensor_delay` session at a gap, a false contact after the warm-up).
+#[test]
+fn a_smoothed_channel_restarted_mid_motion_has_no_transient() {
+    let samples = run(&[], 2.0);
+    let t_sensor = 0.02;
+    let a = (-DT / t_sensor).exp();
+    let mut y = samples[0].tau;
+    let logged: Vec<V6> = samples
+        .iter()
+        .map(|s| {
+            y = y * a + s.tau * (1.0 - a);
+            y
+        })
+        .collect();
+    let k0 = 1500;
+    assert!(
+        amax(&samples[k0].qd) > 0.1,
+        "the arm must be moving at the restart"
+    );
+    let moving = ObserverOptions {
+        start: ObserverStart::Moving,
+        ..options()
+    };
+    let mut m = filters::paper::paper_residuals(dynamics(), NoFriction, moving)
+        .unwrap()
+        .with_torque_lowpass(t_sensor)
+        .unwrap();
+    let worst = max_abs(
+        samples[k0..]
+            .iter()
+            .zip(&logged[k0..])
+            .map(|(s, tau)| amax(&m.step(&s.q, &s.qd, tau).lpob)),
+    );
+    // What the low-pass's history held beyond what a steady state at t₀ gives: the logged
+    // torque less the model's static terms (the lagged Ṗ the momentum's low-pass starts
+    // without).
+    let terms = dynamics().observer_terms(&samples[k0].q, &samples[k0].qd);
+    let lag = amax(&(logged[k0] - terms.gravity + terms.coriolis_transpose));
+    println!(
+        "smoothed channel restarted mid-motion: largest |r| {worst:.2} N·m, the lag's e₀ {lag:.2}"
+    );
+    assert!(lag > 0.1, "the torque changes at the restart: {lag}");
+    assert!(worst.is_finite() && worst <= lag, "{worst} vs {lag}");
+}
+
 /// Issue 16: a torque channel logged through a first-order low-pass (a joint-torque sensor,
 /// T = 15 ms, the exact discretization of the 1 kHz held torque). With
 /// `with_torque_lowpass(T)` the model's side passes through the same low-pass and the LPOB

@@ -129,8 +129,8 @@ pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     /// f * (G + F) of the last sample.
     static_torque: SVector<T, N>,
     /// A torque channel that reaches the log through a first-order low-pass (a joint-torque
-    /// sensor): the pole e^(−dt/T) the model's side passes through too, and its state.
-    sensor: Option<(T, SVector<T, N>)>,
+    /// sensor): the same low-pass on the model's side.
+    sensor: Option<SensorLowPass<T, N>>,
 }
 
 impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usize>
@@ -214,8 +214,12 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
             1.0,
             "a time constant in [0, 1] s",
         )?;
-        self.sensor =
-            (time_constant > T::zero()).then(|| ((-dt / time_constant).exp(), SVector::zeros()));
+        self.sensor = (time_constant > T::zero()).then(|| SensorLowPass {
+            pole: (-dt / time_constant).exp(),
+            momentum: SVector::zeros(),
+            gf: SVector::zeros(),
+            coriolis: SVector::zeros(),
+        });
         Ok(())
     }
 
@@ -321,32 +325,34 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         // H = G + F − Cᵀq̇ (Eq. 8 with Eq. 2). The paper prints +Cᵀq̇ in Eq. 13, 14 and 30: a sign
         // error, since −Ṁq̇ + Cq̇ = −(C + Cᵀ)q̇ + Cq̇ = −Cᵀq̇. The De Luca equivalence test fails
         // with the printed sign.
-        let gf = terms.gravity + friction;
         let first = !self.started;
+        let (momentum, gf, ctq) = match self.sensor.as_mut() {
+            Some(lp) => lp.step(
+                &terms.momentum,
+                &(terms.gravity + friction),
+                &terms.coriolis_transpose,
+                first,
+            ),
+            None => (
+                terms.momentum,
+                terms.gravity + friction,
+                terms.coriolis_transpose,
+            ),
+        };
         if first {
-            self.start(&terms.momentum, &gf, &terms.coriolis_transpose, tau_motor);
+            self.start(&momentum, &gf, &ctq, tau_motor);
         }
-        let fdot_p = self.fdot_bank.step(&terms.momentum);
+        let fdot_p = self.fdot_bank.step(&momentum);
         let f_tau = self.torque_bank.step(tau_motor);
         if self.keep_dynamic {
             // Filtered apart (f is linear): G + F, and Cᵀq̇, so the dynamic torque is known.
-            self.dynamic = fdot_p + terms.momentum * self.f0
-                - self.coriolis_bank.step(&terms.coriolis_transpose);
+            self.dynamic = fdot_p + momentum * self.f0 - self.coriolis_bank.step(&ctq);
             self.static_torque = self.f_bank.step(&gf);
             self.residual = self.dynamic + self.static_torque - f_tau;
         } else {
-            let u = gf - terms.coriolis_transpose;
+            let u = gf - ctq;
             let filtered = self.f_bank.step(&u) - f_tau;
-            self.residual = fdot_p + terms.momentum * self.f0 + filtered;
-        }
-        if let Some((a, y)) = self.sensor.as_mut() {
-            // The model's side through the sensor's low-pass, started at its steady state.
-            let model = self.residual + f_tau;
-            if first {
-                *y = model;
-            }
-            *y = *y * *a + model * (T::one() - *a);
-            self.residual = *y - f_tau;
+            self.residual = fdot_p + momentum * self.f0 + filtered;
         }
         self.residual
     }
@@ -493,5 +499,45 @@ where
     /// −f·P(0) term of Eq. 11 taken from it, so the arm may be moving (no start transient).
     pub fn reset(&mut self) {
         self.core.reset();
+    }
+}
+
+/// The torque sensor's first-order low-pass on the model's side, applied to the model's terms
+/// (P, G + F, Cᵀq̇) before the convolutions. Filters commute, so in a run begun at rest this is
+/// the low-pass of τ̂_f; but the logged torque's own low-pass has run since long before a
+/// restart mid-motion, so the model's must too: it starts at the first terms' steady state,
+/// and the convolutions that begin at the restart see terms already through it. Applied to
+/// τ̂_f instead, it started at the restart with the convolutions and lagged their rise, a
+/// transient of the whole model torque through the sensor's lag (6.6 N·m on joint 2 of the
+/// reallike `sensor_delay` session, still 0.35 N·m at the warm-up's end: a false contact).
+#[derive(Clone, Copy, Debug)]
+struct SensorLowPass<T: Scalar, const N: usize> {
+    /// e^(−dt/T).
+    pole: T,
+    momentum: SVector<T, N>,
+    gf: SVector<T, N>,
+    coriolis: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> SensorLowPass<T, N> {
+    /// The terms of one sample through the low-pass (at `first`, its steady state for them).
+    #[inline(always)]
+    fn step(
+        &mut self,
+        momentum: &SVector<T, N>,
+        gf: &SVector<T, N>,
+        coriolis: &SVector<T, N>,
+        first: bool,
+    ) -> (SVector<T, N>, SVector<T, N>, SVector<T, N>) {
+        let a = self.pole;
+        let b = T::one() - a;
+        for (y, x) in [
+            (&mut self.momentum, momentum),
+            (&mut self.gf, gf),
+            (&mut self.coriolis, coriolis),
+        ] {
+            *y = if first { *x } else { *y * a + x * b };
+        }
+        (self.momentum, self.gf, self.coriolis)
     }
 }
