@@ -227,7 +227,7 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
     /// torque) rises from 0 to the model's torque within a few of the filter's time constants.
     /// That rise is the filter's start, not a change of the torque, and would read as up to the
     /// whole model torque in Δ, held for the hold time and lifting N1 just after the warm-up
-    /// (measured: twice the uninterrupted N1 on a joint with a change slope). Until `until`
+    /// (up to 80× the uninterrupted N1 on a simulated gap, `tests/logger_faults.rs`). Until `until`
     /// (the supervisor's re-armed warm-up) the low-pass follows τ̂, so Δ counts the changes
     /// after the filters settled. The held dynamic torque needs nothing: the start term
     /// is the motion's own ([`ResidualFilter::start`](crate::ResidualFilter::start)).

@@ -195,7 +195,9 @@ impl Detector {
 
     /// The paper's monitor of this detector at sample period `dt` (LPOB + BPOB + supervisor,
     /// with the impact band, the arm's sample limits, the torque channel's low-pass and the
-    /// start-up correction as set).
+    /// start-up correction as set). It steps corrected samples: a log reader corrects a file's,
+    /// and samples from elsewhere go through [`ChannelCorrection`] or [`LiveRealigner`] first
+    /// (q's sign and offset, the torque's gain and delay), as [`Detector::replay_samples`] does.
     ///
     /// # Errors
     /// [`DetectorError::Filter`] if a filter frequency does not fit `dt`; a bad setting.
