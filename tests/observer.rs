@@ -553,6 +553,19 @@ fn every_discretization_works_and_foh_is_most_accurate() {
     assert!(free[1] > 10.0 * free[0].max(free[2]));
 }
 
+/// `xs` through a torque sensor's first-order low-pass of time constant `t_sensor` (s), the
+/// exact discretization of the held 1 kHz torque, started at its steady state for `xs[0]`.
+fn sensor_smoothed(xs: &[V6], t_sensor: f64) -> Vec<V6> {
+    let a = (-DT / t_sensor).exp();
+    let mut y = xs[0];
+    xs.iter()
+        .map(|x| {
+            y = y * a + x * (1.0 - a);
+            y
+        })
+        .collect()
+}
+
 /// Issue 16, item 6: a smoothed torque channel (T = 20 ms, the low-pass running since the
 /// log began) and an observer that restarts mid-motion (t = 1.5 s, |q̇| up to 0.3 rad/s, as
 /// after a gap). The logged torque's low-pass has its whole history; the model's side must
@@ -567,15 +580,7 @@ fn every_discretization_works_and_foh_is_most_accurate() {
 fn a_smoothed_channel_restarted_mid_motion_has_no_transient() {
     let samples = run(&[], 2.0);
     let t_sensor = 0.02;
-    let a = (-DT / t_sensor).exp();
-    let mut y = samples[0].tau;
-    let logged: Vec<V6> = samples
-        .iter()
-        .map(|s| {
-            y = y * a + s.tau * (1.0 - a);
-            y
-        })
-        .collect();
+    let logged = sensor_smoothed(&samples.iter().map(|s| s.tau).collect::<Vec<_>>(), t_sensor);
     let k0 = 1500;
     assert!(
         amax(&samples[k0].qd) > 0.1,
@@ -623,19 +628,9 @@ fn a_smoothed_torque_channel_is_matched_by_smoothing_the_model() {
         3.0,
     );
     let t_sensor = 0.015;
-    let a = (-DT / t_sensor).exp();
-    let smooth = |xs: &[V6]| -> Vec<V6> {
-        let mut y = xs[0];
-        xs.iter()
-            .map(|x| {
-                y = y * a + x * (1.0 - a);
-                y
-            })
-            .collect()
-    };
     let f = LowPass1::<f64>::from_cutoff_hz(19.5, DT).unwrap();
-    let truth = smooth(&filtered_truth(&f, &samples));
-    let logged = smooth(&samples.iter().map(|s| s.tau).collect::<Vec<_>>());
+    let truth = sensor_smoothed(&filtered_truth(&f, &samples), t_sensor);
+    let logged = sensor_smoothed(&samples.iter().map(|s| s.tau).collect::<Vec<_>>(), t_sensor);
     let run_with_lowpass = |time_constant: f64| -> (f64, f64) {
         let mut m = filters::paper::paper_residuals(dynamics(), NoFriction, options())
             .unwrap()

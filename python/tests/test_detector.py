@@ -265,3 +265,6 @@ def test_channel_corrections_apply_to_arrays_steps_and_files(detectors, tmp_path
     outputs = [det.step(logged_q[i], logged_qd[i], logged_tau[i]) for i in range(len(t))]
     assert all(o is None for o in outputs[:k]) and all(o is not None for o in outputs[k:])
     assert np.array_equal(np.array([o.lpob for o in outputs[k:]]), got.lpob)
+    # Arrays no longer than the delay: no state has its torque, a clear error.
+    with pytest.raises(tauwatch.TauwatchError, match="none with its torque: .*torque_delay = 0.02 s is 20 periods"):
+        det.observe(t[:k], logged_q[:k], logged_qd[:k], logged_tau[:k])

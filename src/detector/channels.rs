@@ -98,11 +98,6 @@ impl LiveRealigner {
         }
     }
 
-    /// The delay in periods: how many samples [`push`](Self::push) holds back.
-    pub fn periods(&self) -> usize {
-        self.periods
-    }
-
     /// The newest sample in; out, the state `delay` before it with this sample's torque, once
     /// that state has been seen (`None` for the first `periods` samples).
     pub fn push(&mut self, s: &Sample<6>) -> Option<Sample<6>> {
@@ -118,11 +113,6 @@ impl LiveRealigner {
             tau: s.tau,
             ..state
         })
-    }
-
-    /// Forgets the held states (a new stream).
-    pub fn reset(&mut self) {
-        self.held.clear();
     }
 }
 

@@ -114,7 +114,8 @@ impl Detector {
     ///
     /// # Errors
     /// [`DetectorError::Arrays`] for times that are not finite, not increasing or off the
-    /// grid; [`DetectorError::Period`] at another period than calibrated.
+    /// grid, or for arrays no longer than the torque delay (no state has its torque);
+    /// [`DetectorError::Period`] at another period than calibrated.
     pub fn replay_samples(
         &self,
         samples: &[Sample<6>],
@@ -133,7 +134,12 @@ impl Detector {
         } else {
             corrected = correction.log(samples, dt);
             if corrected.is_empty() {
-                return Err(DetectorError::NoSamples { file: arrays });
+                return Err(DetectorError::Arrays(format!(
+                    "arrays: {} samples, none with its torque: [input] torque_delay = {} s is {} periods",
+                    samples.len(),
+                    self.map.torque_delay,
+                    correction.delay_periods(dt)
+                )));
             }
             &corrected
         };
