@@ -28,7 +28,8 @@ fn main() {
             tests.insert(0, "calib_push".into());
         }
         let names: Vec<&str> = tests.iter().map(String::as_str).collect();
-        // FRICTION_FROM_MOTION: ignore the sweeps; NO_FRICTION_ID: no identification either.
+        // FRICTION_FROM_MOTION: ignore the sweeps; NO_FRICTION_ID: no identification either;
+        // SENSOR=d,T: every log's torque through a sensor d s late and T s smoothed first.
         let options = pipeline::SessionOptions {
             use_sweeps: std::env::var("FRICTION_FROM_MOTION").is_err(),
             identify_friction: std::env::var("NO_FRICTION_ID").is_err(),
@@ -36,6 +37,14 @@ fn main() {
             identify_torque_delay: std::env::var("TORQUE_DELAY_ID").is_ok(),
             identify_payload: std::env::var("PAYLOAD_ID").is_ok(),
             identify_armature: std::env::var("ARMATURE_ID").is_ok(),
+            sensor: std::env::var("SENSOR").ok().map(|v| {
+                let x: Vec<f64> = v
+                    .split(',')
+                    .map(|p| p.trim().parse().expect("SENSOR=delay_s,time_constant_s"))
+                    .collect();
+                assert_eq!(x.len(), 2, "SENSOR=delay_s,time_constant_s");
+                (x[0], x[1])
+            }),
         };
         let r = pipeline::run_session_with(dir, &names, options);
         let name = dir.file_name().unwrap().to_string_lossy().to_string();

@@ -451,6 +451,42 @@ fn check_splits_a_slow_sensor_into_delay_and_lowpass() {
     );
 }
 
+/// Not met yet (issue 16): the noise session's every log (calibration and test) through a
+/// sensor 40 ms late and 30 ms smoothed, the slow end of the reallike range, calibrated with
+/// `--identify-torque-delay`, should find every event with no false alarm and no collision
+/// detected before it began. Measured: the split finds 61 + 9 ms, which realigns an impact
+/// 12 ms early; 3 of 4 events, 2 false alarms (`SENSOR=0.04,0.03 TORQUE_DELAY_ID=1 cargo run
+/// --release --example sessions_report -- tests/fixtures/sessions/noise_mismatch`).
+#[test]
+#[ignore = "issue 16: a 40 ms + 30 ms sensor is realigned 12 ms early (61 + 9 ms found)"]
+fn noise_session_through_a_slow_sensor_meets_the_goals() {
+    let options = SessionOptions {
+        identify_torque_delay: true,
+        sensor: Some((0.04, 0.03)),
+        ..SessionOptions::default()
+    };
+    let r = run_session_with(&session("noise_mismatch"), &TESTS, options);
+    let s = &r.score;
+    println!(
+        "{TABLE_HEADER}\n{}",
+        s.row("noise_mismatch through 40 + 30 ms")
+    );
+    for p in &s.problems {
+        println!("  {p}");
+    }
+    println!(
+        "found {:?} + {} s; delays {:?} ms",
+        r.torque_delay, r.torque_lowpass, s.delays_ms
+    );
+    assert_eq!(s.found, s.events, "every event found");
+    assert_eq!(s.false_alarms, 0, "no false alarm");
+    assert_eq!(s.collisions_found, s.collisions);
+    assert!(!s.delays_ms.is_empty());
+    for &d in &s.delays_ms {
+        assert!(d.is_finite() && (0.0..=15.0).contains(&d), "delay {d} ms");
+    }
+}
+
 /// The residual budget `check` prints, on the noise session (torque noise σ_τ per joint in its
 /// `session.json`): the noise share is σ_τ through the one-pole LPOB, √((1 − a)/(1 + a))·σ_τ
 /// with a = exp(−2π·19.5 Hz·dt), to 10 %; the model error is what is left of the moving RMS,

@@ -55,6 +55,9 @@ pub struct SessionOptions {
     pub identify_payload: bool,
     /// Each joint's rotor inertia identified.
     pub identify_armature: bool,
+    /// Every log's torque passed through a sensor (delay s, first-order time constant s)
+    /// before anything reads it, as a joint-torque-sensor channel logs it.
+    pub sensor: Option<(f64, f64)>,
 }
 
 impl Default for SessionOptions {
@@ -66,8 +69,37 @@ impl Default for SessionOptions {
             identify_torque_delay: false,
             identify_payload: false,
             identify_armature: false,
+            sensor: None,
         }
     }
+}
+
+/// The torque a sensor `delay` s late through a first-order low-pass of `time_constant` s
+/// logs (exact for a torque held over each period; at rest before the log), as the reallike
+/// `sensor_delay` session's `torque_sensor` model describes it.
+pub fn through_sensor(
+    log: &[tauwatch::log::Sample<6>],
+    delay: f64,
+    time_constant: f64,
+) -> Vec<tauwatch::log::Sample<6>> {
+    let dt = log[1].t - log[0].t;
+    let a = (-dt / time_constant).exp();
+    let mut y = log[0].tau;
+    let smoothed: Vec<_> = log
+        .iter()
+        .map(|s| {
+            y = y * a + s.tau * (1.0 - a);
+            y
+        })
+        .collect();
+    let k = (delay / dt).round() as usize;
+    log.iter()
+        .enumerate()
+        .map(|(i, s)| tauwatch::log::Sample {
+            tau: smoothed[i.saturating_sub(k)],
+            ..*s
+        })
+        .collect()
 }
 
 pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
@@ -94,8 +126,12 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     } else {
         no_friction()
     };
-    let mut free = read_log::<6>(&log_path(dir, "calib_free")).unwrap();
-    let mut push = read_log::<6>(&log_path(dir, "calib_push")).unwrap();
+    let sensed = |log: Vec<tauwatch::log::Sample<6>>| match o.sensor {
+        Some((d, t)) => through_sensor(&log, d, t),
+        None => log,
+    };
+    let mut free = sensed(read_log::<6>(&log_path(dir, "calib_free")).unwrap());
+    let mut push = sensed(read_log::<6>(&log_path(dir, "calib_push")).unwrap());
     let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
     let mut delay = None;
     let mut lowpass = 0.0;
@@ -147,7 +183,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     let mut score = Score::default();
     let mut episodes = Vec::new();
     for name in tests {
-        let mut log = read_log::<6>(&log_path(dir, name)).unwrap();
+        let mut log = sensed(read_log::<6>(&log_path(dir, name)).unwrap());
         if let Some((d, dt)) = delay {
             log = tauwatch::workflow::with_torque_delay(&log, d, dt);
         }
