@@ -11,7 +11,7 @@ use robots::sensor_response::SensorFit;
 type V2 = SVector<f64, 2>;
 
 fn made(d_samples: usize, t_sensor: f64, dt: f64) -> SensorFit<2> {
-    let n = 20_000;
+    let n: usize = 20_000;
     let model: Vec<V2> = (0..n)
         .map(|k| {
             let t = k as f64 * dt;
@@ -88,4 +88,47 @@ fn delay_and_lowpass_are_recovered() {
     assert!(SensorFit::<2>::new()
         .fit(1e-3, &[0], 0.0, 0.2, 0.05)
         .is_none());
+}
+
+/// A joint whose logged torque is its model's 0.4 s later (beyond the 0.2 s searched) fits
+/// better and better up to the longest lag: it says nothing of the delay, and the fit of the
+/// other joint (61 ms through 11.7 ms) must come out as without it, to one sample and 2 ms.
+#[test]
+fn a_joint_late_beyond_the_range_does_not_pull_the_fit() {
+    let dt = 1e-3;
+    let n: usize = 20_000;
+    let model: Vec<V2> = (0..n)
+        .map(|k| {
+            let t = k as f64 * dt;
+            V2::new(
+                3.0 * (2.0 * std::f64::consts::PI * 0.3 * t).sin()
+                    + 1.0 * (2.0 * std::f64::consts::PI * 2.1 * t).sin(),
+                2.0 * (2.0 * std::f64::consts::PI * 0.2 * t + 1.0).sin(),
+            )
+        })
+        .collect();
+    let a = (-dt / 0.0117f64).exp();
+    let mut y = model[0][0];
+    let smoothed: Vec<f64> = model
+        .iter()
+        .map(|m| {
+            y = y * a + m[0] * (1.0 - a);
+            y
+        })
+        .collect();
+    let noise = |k: usize| 0.03 * ((k as f64 * 12.9898).sin() * 43_758.545).fract();
+    let mut fit = SensorFit::<2>::new();
+    fit.start_log();
+    for k in 0..n {
+        let logged = V2::new(
+            smoothed[k.saturating_sub(61)] + noise(k),
+            model[k.saturating_sub(400)][1] + noise(k + 7),
+        );
+        fit.add(&model[k], &logged, &[k >= 400; 2]);
+    }
+    let r = fit.fit(dt, &[0, 1], 0.0727, 0.2, 0.05).expect("a fit");
+    assert!(
+        (r.delay - 0.061).abs() <= 1.01e-3 && (r.time_constant - 0.0117).abs() <= 0.002,
+        "{r:?}"
+    );
 }

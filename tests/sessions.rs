@@ -13,7 +13,9 @@ use common::finite::{amax, nan_max};
 
 use std::path::PathBuf;
 
-use common::pipeline::{log_path, run_session, run_session_with, SessionOptions, DT};
+use common::pipeline::{
+    log_path, run_session, run_session_with, through_sensor, SessionOptions, DT,
+};
 use common::scoring::TABLE_HEADER;
 use observer_core::ObserverOptions;
 use robots::builtin;
@@ -399,66 +401,52 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
     assert!(s.iter().any(|l| l.contains("lags the state by")), "{s:?}");
 }
 
-/// Not met yet (issue 16): a sensor 40 ms late through a 20 ms low-pass (exact for the held
-/// torque) on the noise session's calibration log should be named with the delay within 5 ms
-/// and the time constant within 8 ms. Measured: 53 ms and 6 ms (d + T right, the split
-/// wrong), so a slower sensor than the reallike session's 11.7 ms is realigned late.
+/// Issue 16, item 4: a torque sensor late *and* smoothed is split into its delay and its
+/// low-pass. On the noise session's calibration log passed through sensors of the reallike
+/// range (exact for the held torque), `check` names the delay within 5 ms and the time
+/// constant within 8 ms, and says the channel is smoothed. Measured (d + T → found): 40 + 20
+/// → 43 + 18 ms, 70 + 25 → 73 + 23 ms, 100 + 10 → 98 + 13 ms. Before the split was decided by
+/// the likelihood, 40 + 20 came out as 53 + 6 ms: d + T right, the split wrong.
 #[test]
-#[ignore = "issue 16: the delay/low-pass split is off for a 20 ms sensor (53 + 6 ms for 40 + 20)"]
 fn check_splits_a_slow_sensor_into_delay_and_lowpass() {
     use tauwatch::workflow::{diagnose, CalibrationSetup};
     let dir = session("noise_mismatch");
     let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT);
     let states = observer_core::CalibrationOptions::default().joint_states;
-    let say = |log: &[tauwatch::log::Sample<6>]| {
-        let d = diagnose(&setup, &[(log, &[])], states).unwrap();
+    for (d_true, t_true) in [(0.04, 0.02), (0.07, 0.025), (0.1, 0.01)] {
+        let sensor = through_sensor(&free, d_true, t_true);
+        let d = diagnose(&setup, &[(&sensor, &[])], states).unwrap();
         let s = d.sentences();
-        (d, s)
-    };
-    let a = (-DT / 0.02f64).exp();
-    let mut y = free[0].tau;
-    let smoothed: Vec<_> = free
-        .iter()
-        .map(|smp| {
-            y = y * a + smp.tau * (1.0 - a);
-            y
-        })
-        .collect();
-    let sensor: Vec<_> = free
-        .iter()
-        .enumerate()
-        .map(|(k, smp)| tauwatch::log::Sample {
-            tau: smoothed[k.saturating_sub(40)],
-            ..*smp
-        })
-        .collect();
-    let (d, s) = say(&sensor);
-    let (delay, lowpass) = (d.torque_delay(), d.torque_lowpass());
-    assert!(
-        delay.is_some_and(|x| (x - 0.04).abs() <= 0.005),
-        "{delay:?} {:?}",
-        d.sensor
-    );
-    assert!(
-        lowpass.is_some_and(|x| (x - 0.02).abs() <= 0.008),
-        "{lowpass:?} {:?}",
-        d.sensor
-    );
-    assert!(
-        s.iter().any(|l| l.contains("smoothed by a low-pass")),
-        "{s:?}"
-    );
+        let (delay, lowpass) = (d.torque_delay(), d.torque_lowpass());
+        println!("{d_true} + {t_true} s: found {delay:?} + {lowpass:?}");
+        assert!(
+            delay.is_some_and(|x| (x - d_true).abs() <= 0.005),
+            "{d_true} + {t_true}: {delay:?} {:?}",
+            d.sensor
+        );
+        assert!(
+            lowpass.is_some_and(|x| (x - t_true).abs() <= 0.008),
+            "{d_true} + {t_true}: {lowpass:?} {:?}",
+            d.sensor
+        );
+        assert!(
+            s.iter().any(|l| l.contains("smoothed by a low-pass")),
+            "{s:?}"
+        );
+    }
 }
 
-/// Not met yet (issue 16): the noise session's every log (calibration and test) through a
-/// sensor 40 ms late and 30 ms smoothed, the slow end of the reallike range, calibrated with
-/// `--identify-torque-delay`, should find every event with no false alarm and no collision
-/// detected before it began. Measured: the split finds 61 + 9 ms, which realigns an impact
-/// 12 ms early; 3 of 4 events, 2 false alarms (`SENSOR=0.04,0.03 TORQUE_DELAY_ID=1 cargo run
-/// --release --example sessions_report -- tests/fixtures/sessions/noise_mismatch`).
+/// Issue 16: the noise session's every log (calibration and test) through a sensor 40 ms late
+/// and 30 ms smoothed, the slow end of the reallike range, calibrated with
+/// `--identify-torque-delay`: the split within 5 and 8 ms, every event found with no false
+/// alarm, kind and link right, and no collision detected before it began or more than 15 ms
+/// after (the 30 ms low-pass slows the rise, so the 5 ms goal of an unsmoothed channel does
+/// not apply). Measured: 44 + 27 ms, 4/4, collision delays 6.7 and 4.3 ms. With the split of
+/// before (61 + 9 ms) an impact was realigned 12 ms early: 3 of 4 events, 2 false alarms
+/// (`SENSOR=0.04,0.03 TORQUE_DELAY_ID=1 cargo run --release --example sessions_report --
+/// tests/fixtures/sessions/noise_mismatch`).
 #[test]
-#[ignore = "issue 16: a 40 ms + 30 ms sensor is realigned 12 ms early (61 + 9 ms found)"]
 fn noise_session_through_a_slow_sensor_meets_the_goals() {
     let options = SessionOptions {
         identify_torque_delay: true,
@@ -474,12 +462,16 @@ fn noise_session_through_a_slow_sensor_meets_the_goals() {
     for p in &s.problems {
         println!("  {p}");
     }
-    println!(
-        "found {:?} + {} s; delays {:?} ms",
-        r.torque_delay, r.torque_lowpass, s.delays_ms
+    let (delay, lowpass) = (r.torque_delay, r.torque_lowpass);
+    println!("found {delay:?} + {lowpass} s; delays {:?} ms", s.delays_ms);
+    assert!(
+        delay.is_some_and(|d| (d - 0.04).abs() <= 0.005) && (lowpass - 0.03).abs() <= 0.008,
+        "{delay:?} {lowpass}"
     );
     assert_eq!(s.found, s.events, "every event found");
     assert_eq!(s.false_alarms, 0, "no false alarm");
+    assert_eq!(s.kind_right, s.found);
+    assert_eq!(s.link_right, s.found);
     assert_eq!(s.collisions_found, s.collisions);
     assert!(!s.delays_ms.is_empty());
     for &d in &s.delays_ms {

@@ -10,10 +10,18 @@
 
 use nalgebra::SVector;
 
-/// The share of what the best pure delay leaves unexplained (squared) that a low-pass must
-/// explain to be kept: 3 %. Measured: 4.2 % on the reallike `sensor_delay` session (61 ms,
-/// T = 11.7 ms; fitted 62 ms and 8 ms), 2.3 % for a pure 50 ms delay on the noise session.
-pub const LOWPASS_EVIDENCE: f64 = 0.03;
+/// The share of what the best pure delay leaves unexplained (squared; per joint, on the
+/// geometric mean over the joints) that a low-pass must explain to be kept: 9 %.
+///
+/// A model torque computed from noisy velocities fits better smoothed even where the channel
+/// is not: on the noise session's calibration logs delayed by 30, 50, 60 or 90 ms (no
+/// low-pass), a 12 ms low-pass explains 7.7 % more. Channels that are smoothed gain more:
+/// 11.6 % on the reallike `sensor_delay` session (61 ms, T = 11.7 ms), 12.7–18.5 % on the
+/// noise session's logs through 10–30 ms low-passes. Missing a low-pass costs more than
+/// adding one: realigned by about d + T, an impact's edge reaches the detector up to T early
+/// (2 false alarms and a missed collision for 40 ms + 30 ms), while a needless 12 ms
+/// low-pass delays detection by 5 ms. Hence a threshold nearer the unsmoothed channels'.
+pub const LOWPASS_EVIDENCE: f64 = 0.09;
 
 /// A torque channel's delay and smoothing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,8 +109,8 @@ impl<const N: usize> SensorFit<N> {
     }
 
     /// Per joint of `joints`, the unexplained share squared of the logged torque regressed
-    /// on `model` `k` samples earlier (within a log), summed over the joints.
-    fn cost(&self, model: &[SVector<f64, N>], k: usize, joints: &[usize]) -> f64 {
+    /// on `model` `k` samples earlier (within a log); 1 where a joint has no samples.
+    fn shares(&self, model: &[SVector<f64, N>], k: usize, joints: &[usize]) -> SVector<f64, N> {
         let mut sums = vec![[0.0f64; 3]; N];
         let ends = self
             .starts
@@ -125,24 +133,59 @@ impl<const N: usize> SensorFit<N> {
                 }
             }
         }
-        joints
+        let mut share = SVector::<f64, N>::repeat(1.0);
+        for &j in joints {
+            let [mt, mm, tt] = sums[j];
+            if mm > 0.0 && tt > 0.0 {
+                share[j] = (1.0 - mt * mt / (mm * tt)).max(0.0);
+            }
+        }
+        share
+    }
+
+    /// What `model` `k` samples earlier leaves unexplained of the logged torque of `joints`.
+    fn costs(&self, model: &[SVector<f64, N>], k: usize, joints: &[usize]) -> Cost {
+        Cost::new(&self.shares(model, k, joints), joints)
+    }
+
+    /// The joints of `joints` whose own pure-delay fit is best at a lag inside the range (all
+    /// of them if none is): a joint that fits better and better up to the longest lag says
+    /// nothing of the delay (on the reallike `sensor_delay` session, the shoulder's, whose
+    /// torque is mostly gravity the URDF has a few % wrong).
+    fn informative(&self, raw: &[SVector<f64, N>], lags: usize, joints: &[usize]) -> Vec<usize> {
+        let curves: Vec<SVector<f64, N>> = (0..lags).map(|c| self.shares(raw, c, joints)).collect();
+        let inside: Vec<usize> = joints
             .iter()
-            .map(|&j| {
-                let [mt, mm, tt] = sums[j];
-                if mm > 0.0 && tt > 0.0 {
-                    (1.0 - mt * mt / (mm * tt)).max(0.0)
-                } else {
-                    1.0
-                }
+            .copied()
+            .filter(|&j| {
+                let best = (0..lags)
+                    .min_by(|&a, &b| curves[a][j].total_cmp(&curves[b][j]))
+                    .unwrap_or(0);
+                best > 0 && best + 1 < lags
             })
-            .sum()
+            .collect();
+        if inside.is_empty() {
+            joints.to_vec()
+        } else {
+            inside
+        }
     }
 
     /// The delay (up to `max_delay` s) and time constant (up to `max_time_constant` s, in
     /// steps of one period) that explain the logged torque of `joints` best; `None` without
-    /// joints or samples. `start` is the single lag a cross-correlation found: a smooth
-    /// torque's phase fixes mostly d + T, so for each T the delays within 10 samples of
-    /// `start` − T are tried, then the best is refined by coordinate descent.
+    /// joints or samples.
+    ///
+    /// * The split of d + T is the one of highest likelihood, each joint with its own error
+    ///   variance: the least sum of ln(unexplained share) over the [informative](Self::informative)
+    ///   joints. The joints the model explains almost entirely (the base joint, which carries
+    ///   no gravity) then decide it; the plain sum of the shares let the wrist's 2–6 % of model
+    ///   error pull 40 ms + 20 ms to 53 + 6 ms. `start` is the single lag a cross-correlation
+    ///   found: a smooth torque's phase fixes mostly d + T, so for each T the delays within
+    ///   10 samples of `start` − T are tried, then the best is refined by coordinate descent.
+    /// * A low-pass must earn its place ([`LOWPASS_EVIDENCE`]). Without one, the channel is a
+    ///   pure delay: the one of least summed share, as before the split was fitted (the
+    ///   likelihood's own pure delay follows the gravity-loaded joints late at 100 Hz: 110 ms
+    ///   where the rehearsal's sensor is 86 + 12 ms, with 5 false alarms).
     pub fn fit(
         &self,
         dt: f64,
@@ -157,19 +200,28 @@ impl<const N: usize> SensorFit<N> {
         let lags = (max_delay / dt).round() as usize + 1;
         let steps = (max_time_constant / dt).round() as usize;
         let raw = self.smoothed(0.0, dt);
-        let none = self.cost(&raw, 0, joints);
-        if !(none > 0.0) {
+        let none = self.costs(&raw, 0, joints);
+        if !(none.total > 0.0) {
             return None;
         }
+        let (mut pure_k, mut pure) = (0, none);
+        for cand in 0..lags {
+            let c = self.costs(&raw, cand, joints);
+            if c.total < pure.total {
+                (pure_k, pure) = (cand, c);
+            }
+        }
+        let all = joints;
+        let joints = &self.informative(&raw, lags, all);
         let lag = ((start / dt).round() as usize).min(lags - 1);
-        let (mut best, mut k, mut s) = (self.cost(&raw, lag, joints), lag, 0usize);
+        let (mut best, mut k, mut s) = (self.costs(&raw, lag, joints), lag, 0usize);
         // Along the valley d + T ≈ the lag.
         for cand_s in 0..=steps {
             let model = self.smoothed(cand_s as f64 * dt, dt);
             let centre = lag as i64 - cand_s as i64;
             for cand_k in (centre - 10).max(0)..=(centre + 10).min(lags as i64 - 1) {
-                let c = self.cost(&model, cand_k as usize, joints);
-                if c < best {
+                let c = self.costs(&model, cand_k as usize, joints);
+                if c.more_likely_than(&best) {
                     (best, k, s) = (c, cand_k as usize, cand_s);
                 }
             }
@@ -178,15 +230,15 @@ impl<const N: usize> SensorFit<N> {
         for _ in 0..2 {
             let mut moved = false;
             for cand in 0..=steps {
-                let c = self.cost(&self.smoothed(cand as f64 * dt, dt), k, joints);
-                if c < best {
+                let c = self.costs(&self.smoothed(cand as f64 * dt, dt), k, joints);
+                if c.more_likely_than(&best) {
                     (best, s, moved) = (c, cand, true);
                 }
             }
             let model = self.smoothed(s as f64 * dt, dt);
             for cand in 0..lags {
-                let c = self.cost(&model, cand, joints);
-                if c < best {
+                let c = self.costs(&model, cand, joints);
+                if c.more_likely_than(&best) {
                     (best, k, moved) = (c, cand, true);
                 }
             }
@@ -194,19 +246,59 @@ impl<const N: usize> SensorFit<N> {
                 break;
             }
         }
-        // A low-pass must earn its place: a noisy model torque fits better smoothed even
-        // where the channel is not (errors in the regressor), which a pure delay of 50 ms on
-        // the noise session shows as 44 ms and 6 ms for 2.3 % less unexplained.
-        let (pure_k, pure) = (0..lags)
-            .map(|c| (c, self.cost(&raw, c, joints)))
-            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-        if s > 0 && best > (1.0 - LOWPASS_EVIDENCE) * pure {
-            (best, k, s) = (pure, pure_k, 0);
+        // The evidence against the likelihood's own best pure delay.
+        let mut likely_pure = self.costs(&raw, 0, joints);
+        for cand in 0..lags {
+            let c = self.costs(&raw, cand, joints);
+            if c.more_likely_than(&likely_pure) {
+                likely_pure = c;
+            }
         }
+        if s == 0 || !best.explains_more_than(&likely_pure, LOWPASS_EVIDENCE) {
+            (k, s) = (pure_k, 0);
+        }
+        let fitted = self.costs(&self.smoothed(s as f64 * dt, dt), k, all);
         Some(SensorResponse {
             delay: k as f64 * dt,
             time_constant: s as f64 * dt,
-            ratio: (best / none).sqrt(),
+            ratio: (fitted.total / none.total).sqrt(),
         })
+    }
+}
+
+/// What one (d, T) leaves unexplained.
+#[derive(Clone, Copy, Debug)]
+struct Cost {
+    /// Σ ln(share) over the joints: minus the log-likelihood with each joint's own error
+    /// variance, up to constants.
+    log_shares: f64,
+    /// Σ share over the joints.
+    total: f64,
+    /// How many joints.
+    joints: usize,
+}
+
+impl Cost {
+    /// A share below this is taken as this: a joint the model explains to rounding cannot
+    /// outweigh the others without limit.
+    const FLOOR: f64 = 1e-9;
+
+    fn new<const N: usize>(share: &SVector<f64, N>, joints: &[usize]) -> Self {
+        Self {
+            log_shares: joints.iter().map(|&j| share[j].max(Self::FLOOR).ln()).sum(),
+            total: joints.iter().map(|&j| share[j]).sum(),
+            joints: joints.len(),
+        }
+    }
+
+    fn more_likely_than(&self, other: &Self) -> bool {
+        self.log_shares < other.log_shares
+    }
+
+    /// Does this leave, per joint on the geometric mean, at least `fraction` less
+    /// unexplained than `other`?
+    fn explains_more_than(&self, other: &Self, fraction: f64) -> bool {
+        let per_joint = (self.log_shares - other.log_shares) / self.joints.max(1) as f64;
+        per_joint <= (1.0 - fraction).ln()
     }
 }
