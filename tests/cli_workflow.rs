@@ -135,6 +135,71 @@ fn identify_friction_matches_the_simulated_arm() {
     }
 }
 
+/// Issue 16 (a current constant of the wrong sign) on sweeps: with joints 3 and 6 of the
+/// friction session's sweeps flipped, the friction fitted there pushes with the motion.
+/// identify-friction says so, naming both joints and their numbers, exits 2 and writes nothing
+/// (before, it failed on "coulomb[3] = -2.49: expected a finite value ≥ 0", as if the file
+/// were at fault). With `--input` giving those joints -1 in `[input] torque_gain`, it writes
+/// the simulated arm's friction (Coulomb within 0.02 N·m, viscous within 5 %, as unflipped).
+#[test]
+fn identify_friction_names_a_flipped_sign_and_takes_its_correction() {
+    let dir = session("friction");
+    let tmp = tempfile::tempdir().unwrap();
+    let mut sweeps = Vec::new();
+    for j in 1..=6 {
+        let mut log =
+            tauwatch::log::read_log::<6>(&dir.join(format!("sweep_j{j}.csv.gz"))).unwrap();
+        for smp in &mut log {
+            smp.tau[2] = -smp.tau[2];
+            smp.tau[5] = -smp.tau[5];
+        }
+        let p = tmp.path().join(format!("sweep_j{j}.csv"));
+        write_csv(&p, &log);
+        sweeps.push(p.display().to_string());
+    }
+    let out = tmp.path().join("f.toml");
+    let with = |extra: &[String]| {
+        let mut args = vec!["identify-friction".to_string()];
+        args.extend(extra.iter().cloned());
+        args.extend(sweeps.iter().cloned());
+        args.extend(["-o".into(), out.display().to_string()]);
+        let a: Vec<&str> = args.iter().map(|x| x.as_str()).collect();
+        run(&a)
+    };
+    let (code, _, err) = with(&[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("pushes with the motion on joint 3 (F_c = -")
+            && err.contains("joint 6 (F_c = -")
+            && err.contains("sign is flipped")
+            && err.contains("wrote nothing"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let input = tmp.path().join("input.toml");
+    std::fs::write(
+        &input,
+        "[input]\nformat = \"csv\"\ntorque_gain = [1, 1, -1, 1, 1, -1]\n",
+    )
+    .unwrap();
+    let (code, _, err) = with(&["--input".into(), input.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let f = tauwatch::settings::FrictionFile::read(&out).unwrap();
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap();
+    assert_eq!(f.joint.len(), 6);
+    for j in &f.joint {
+        let fc = meta["robot"]["friction"]["coulomb_Nm"][j.joint - 1]
+            .as_f64()
+            .unwrap();
+        let fv = meta["robot"]["friction"]["viscous_Nms_per_rad"][j.joint - 1]
+            .as_f64()
+            .unwrap();
+        assert!((j.coulomb - fc).abs() < 0.02, "joint {}", j.joint);
+        assert!((j.viscous - fv).abs() < 0.05 * fv, "joint {}", j.joint);
+    }
+}
+
 /// The RTDE recorder's layout with motor currents and the motor model, and a log without q̇
 /// (derived by central differences), give the episodes of the original log.
 #[test]

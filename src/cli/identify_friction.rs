@@ -26,6 +26,10 @@ pub struct Args {
     pub robot: RobotArgs,
     #[command(flatten)]
     pub input: InputArgs,
+    /// The logs' layout: a TOML file with only an `[input]` section, as `calibrate --input`
+    /// takes it (its `torque_gain` corrects a flipped or wrong constant before the fit).
+    #[arg(long = "input", value_name = "input.toml")]
+    pub layout: Option<PathBuf>,
     /// Sweep logs; each moves one joint through forward and backward passes at constant
     /// velocities (the swept joint is found from the logged motion).
     #[arg(required = true, value_name = "SWEEP")]
@@ -40,11 +44,19 @@ pub fn run(args: &Args) -> CliResult<()> {
     // Checked before any work: the output is never one of the sweeps, nor a device.
     check_output(
         &args.output,
-        args.sweeps.iter().map(|p| ("a sweep", p.as_path())),
+        args.sweeps
+            .iter()
+            .map(|p| ("a sweep", p.as_path()))
+            .chain(args.layout.iter().map(|p| ("--input", p.as_path()))),
     )?;
     // A bad URDF is an error even though Eq. 40 needs no model; its joint names read bags.
     let arm = args.robot.arm()?;
-    let mut map = args.input.column_map(None)?;
+    let layout = args
+        .layout
+        .as_deref()
+        .map(crate::settings::read_input_file)
+        .transpose()?;
+    let mut map = args.input.column_map(layout.as_ref())?;
     if let Some(arm) = &arm {
         map.bag.joints.clone_from(&arm.joint_names);
     }
@@ -173,6 +185,24 @@ pub fn run(args: &Args) -> CliResult<()> {
             rms_stribeck: fitted.map(|s| s.rms_residual),
             levels: levels.len(),
         });
+    }
+    // Friction opposes the motion: a fit that pushes with it is a torque of the wrong sign.
+    let flipped: Vec<String> = file
+        .joint
+        .iter()
+        .filter(|j| j.coulomb < 0.0)
+        .map(|j| {
+            format!(
+                "joint {} (F_c = {:.3} N·m, F_v = {:.3} N·m·s/rad)",
+                j.joint, j.coulomb, j.viscous
+            )
+        })
+        .collect();
+    if !flipped.is_empty() {
+        return Err(CliError(format!(
+            "the friction identified pushes with the motion on {}: friction always opposes it, so the logged torque's sign is flipped there (a current constant of the wrong sign); wrote nothing. Give those joints -1 in [input] torque_gain of an input.toml (`tauwatch check` and `calibrate --identify-torque-gain` find the sign and the constant from ordinary motion) and run identify-friction --input input.toml again",
+            flipped.join(", ")
+        )));
     }
     // What is written must load as `calibrate --friction` will load it: checked before writing.
     file.validate(&args.output)?;
