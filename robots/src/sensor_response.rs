@@ -183,9 +183,10 @@ impl<const N: usize> SensorFit<N> {
     ///   found: a smooth torque's phase fixes mostly d + T, so for each T the delays within
     ///   10 samples of `start` − T are tried, then the best is refined by coordinate descent.
     /// * A low-pass must earn its place ([`LOWPASS_EVIDENCE`]). Without one, the channel is a
-    ///   pure delay: the one of least summed share, as before the split was fitted (the
-    ///   likelihood's own pure delay follows the gravity-loaded joints late at 100 Hz: 110 ms
-    ///   where the rehearsal's sensor is 86 + 12 ms, with 5 false alarms).
+    ///   pure delay: the one of least summed share, as before the split was fitted. The
+    ///   likelihood's own pure delay follows the gravity-loaded joints late at 100 Hz: 120 ms
+    ///   for the rehearsal's sensor of 86 + 12 ms (5 false alarms there), 110 ms with the
+    ///   uninformative joints left out, where the summed share gives 100 ms (none).
     pub fn fit(
         &self,
         dt: f64,
