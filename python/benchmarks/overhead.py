@@ -2,7 +2,8 @@
 
     python python/benchmarks/overhead.py [--minutes 10] [--repeat 3]
 
-Times, best of --repeat, in this one run (a ratio, so the machine's speed cancels):
+Times, best of --repeat rounds in this one run (a ratio, so the machine's speed cancels; each
+round times all three in turn, so a slower spell falls on all of them alike):
   * `tauwatch observe --config detector.toml LOG --json` (the release program);
   * `tauwatch.observe_file(LOG, det)` (the same file, parsed by the extension);
   * `det.observe(t, q, qd, tau)` on arrays already in memory (numpy in, no per-sample call).
@@ -21,19 +22,20 @@ import tauwatch
 from long_log import REPO, long_log
 
 
-def best(f, repeat):
-    times = []
+def best(fs, repeat):
+    times = [float("inf")] * len(fs)
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+        for i, f in enumerate(fs):
+            t0 = time.perf_counter()
+            f()
+            times[i] = min(times[i], time.perf_counter() - t0)
+    return times
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--minutes", type=float, default=10.0)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     subprocess.run(["cargo", "build", "--release", "--bin", "tauwatch"], cwd=REPO, check=True)
     program = REPO / "target" / "release" / "tauwatch"
@@ -51,11 +53,13 @@ def main():
         data = np.loadtxt(log, delimiter=",", skiprows=1)
         t, q, qd, tau = data[:, 0], data[:, 1:7], data[:, 7:13], data[:, 13:19]
 
-        cli = best(lambda: subprocess.run(
-            [str(program), "observe", "--config", str(config), str(log), "--json"],
-            check=True, capture_output=True), args.repeat)
-        pyfile = best(lambda: tauwatch.observe_file(log, det), args.repeat)
-        pyarr = best(lambda: det.observe(t, q, qd, tau), args.repeat)
+        cli, pyfile, pyarr = best([
+            lambda: subprocess.run(
+                [str(program), "observe", "--config", str(config), str(log), "--json"],
+                check=True, capture_output=True),
+            lambda: tauwatch.observe_file(log, det),
+            lambda: det.observe(t, q, qd, tau),
+        ], args.repeat)
         events = [
             len(tauwatch.observe_file(log, det).to_dicts()),
             len(det.observe(t, q, qd, tau).to_dicts()),
