@@ -97,23 +97,11 @@ fn workflow_on_the_friction_session() {
     workflow("friction");
 }
 
-/// identify-friction on the friction session's sweeps writes friction.toml whose Coulomb and
-/// viscous coefficients match the simulated arm (Coulomb within 0.02 N·m, viscous within 5 %).
-#[test]
-fn identify_friction_matches_the_simulated_arm() {
-    let dir = session("friction");
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("f.toml");
-    let mut args = vec!["identify-friction".to_string()];
-    for j in 1..=6 {
-        args.push(dir.join(format!("sweep_j{j}.csv.gz")).display().to_string());
-    }
-    args.extend(["-o".into(), out.display().to_string()]);
-    let a: Vec<&str> = args.iter().map(|x| x.as_str()).collect();
-    let (code, stdout, err) = run(&a);
-    println!("{stdout}");
-    assert_eq!(code, 0, "{err}");
-    let f = tauwatch::settings::FrictionFile::read(&out).unwrap();
+/// The friction file `out` against the simulated arm of session `dir` (`session.json`,
+/// MuJoCo's frictionloss and damping): Coulomb within 0.02 N·m, viscous within 5 %, each
+/// joint from its 10 levels by the Coulomb + viscous model (MuJoCo's has no Stribeck term).
+fn assert_friction_of_the_simulated_arm(out: &std::path::Path, dir: &std::path::Path) {
+    let f = tauwatch::settings::FrictionFile::read(out).unwrap();
     let meta: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap();
     assert_eq!(f.joint.len(), 6);
@@ -133,6 +121,25 @@ fn identify_friction_matches_the_simulated_arm() {
             "MuJoCo's friction has no Stribeck term"
         );
     }
+}
+
+/// identify-friction on the friction session's sweeps writes friction.toml whose Coulomb and
+/// viscous coefficients match the simulated arm (Coulomb within 0.02 N·m, viscous within 5 %).
+#[test]
+fn identify_friction_matches_the_simulated_arm() {
+    let dir = session("friction");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("f.toml");
+    let mut args = vec!["identify-friction".to_string()];
+    for j in 1..=6 {
+        args.push(dir.join(format!("sweep_j{j}.csv.gz")).display().to_string());
+    }
+    args.extend(["-o".into(), out.display().to_string()]);
+    let a: Vec<&str> = args.iter().map(|x| x.as_str()).collect();
+    let (code, stdout, err) = run(&a);
+    println!("{stdout}");
+    assert_eq!(code, 0, "{err}");
+    assert_friction_of_the_simulated_arm(&out, &dir);
 }
 
 /// Issue 16 (a current constant of the wrong sign) on sweeps: with joints 3 and 6 of the
@@ -184,20 +191,7 @@ fn identify_friction_names_a_flipped_sign_and_takes_its_correction() {
     .unwrap();
     let (code, _, err) = with(&["--input".into(), input.display().to_string()]);
     assert_eq!(code, 0, "{err}");
-    let f = tauwatch::settings::FrictionFile::read(&out).unwrap();
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("session.json")).unwrap()).unwrap();
-    assert_eq!(f.joint.len(), 6);
-    for j in &f.joint {
-        let fc = meta["robot"]["friction"]["coulomb_Nm"][j.joint - 1]
-            .as_f64()
-            .unwrap();
-        let fv = meta["robot"]["friction"]["viscous_Nms_per_rad"][j.joint - 1]
-            .as_f64()
-            .unwrap();
-        assert!((j.coulomb - fc).abs() < 0.02, "joint {}", j.joint);
-        assert!((j.viscous - fv).abs() < 0.05 * fv, "joint {}", j.joint);
-    }
+    assert_friction_of_the_simulated_arm(&out, &dir);
 }
 
 /// The RTDE recorder's layout with motor currents and the motor model, and a log without q̇

@@ -10,38 +10,52 @@ use robots::sensor_response::SensorFit;
 
 type V2 = SVector<f64, 2>;
 
-fn made(d_samples: usize, t_sensor: f64, dt: f64) -> SensorFit<2> {
-    let n: usize = 20_000;
-    let model: Vec<V2> = (0..n)
+/// Σ a·sin(2π f t + φ) over `parts` (a, f Hz, φ), 20 000 samples of `dt`.
+fn sines(parts: [&[(f64, f64, f64)]; 2], dt: f64) -> Vec<V2> {
+    let at = |p: &[(f64, f64, f64)], t: f64| -> f64 {
+        p.iter()
+            .map(|(a, f, phi)| a * (2.0 * std::f64::consts::PI * f * t + phi).sin())
+            .sum()
+    };
+    (0..20_000)
         .map(|k| {
             let t = k as f64 * dt;
-            V2::new(
-                3.0 * (2.0 * std::f64::consts::PI * 0.3 * t).sin()
-                    + 1.0 * (2.0 * std::f64::consts::PI * 2.1 * t).sin(),
-                2.0 * (2.0 * std::f64::consts::PI * 0.7 * t + 1.0).sin()
-                    + 0.5 * (2.0 * std::f64::consts::PI * 4.0 * t).cos(),
-            )
+            V2::new(at(parts[0], t), at(parts[1], t))
         })
-        .collect();
-    let a = (-dt / t_sensor).exp();
-    let mut y = model[0];
-    let smoothed: Vec<V2> = model
-        .iter()
+        .collect()
+}
+
+/// `x` through a first-order low-pass of `time_constant` (exact for a held input; at rest
+/// before the first sample).
+fn lowpassed(x: &[V2], time_constant: f64, dt: f64) -> Vec<V2> {
+    let a = (-dt / time_constant).exp();
+    let mut y = x[0];
+    x.iter()
         .map(|m| {
             y = y * a + m * (1.0 - a);
             y
         })
-        .collect();
-    // Deterministic noise: 1 % of the signal.
-    let noise = |k: usize| 0.03 * ((k as f64 * 12.9898).sin() * 43_758.545).fract();
+        .collect()
+}
+
+/// Deterministic noise: 1 % of the signal.
+fn noise(k: usize) -> f64 {
+    0.03 * ((k as f64 * 12.9898).sin() * 43_758.545).fract()
+}
+
+fn made(d_samples: usize, t_sensor: f64, dt: f64) -> SensorFit<2> {
+    let model = sines(
+        [
+            &[(3.0, 0.3, 0.0), (1.0, 2.1, 0.0)],
+            &[(2.0, 0.7, 1.0), (0.5, 4.0, std::f64::consts::FRAC_PI_2)],
+        ],
+        dt,
+    );
+    let smoothed = lowpassed(&model, t_sensor, dt);
     let mut fit = SensorFit::<2>::new();
     fit.start_log();
-    for k in 0..n {
-        let logged = if k >= d_samples {
-            smoothed[k - d_samples]
-        } else {
-            smoothed[0]
-        };
+    for k in 0..model.len() {
+        let logged = smoothed[k.saturating_sub(d_samples)];
         fit.add(
             &model[k],
             &(logged + V2::repeat(noise(k))),
@@ -96,32 +110,16 @@ fn delay_and_lowpass_are_recovered() {
 #[test]
 fn a_joint_late_beyond_the_range_does_not_pull_the_fit() {
     let dt = 1e-3;
-    let n: usize = 20_000;
-    let model: Vec<V2> = (0..n)
-        .map(|k| {
-            let t = k as f64 * dt;
-            V2::new(
-                3.0 * (2.0 * std::f64::consts::PI * 0.3 * t).sin()
-                    + 1.0 * (2.0 * std::f64::consts::PI * 2.1 * t).sin(),
-                2.0 * (2.0 * std::f64::consts::PI * 0.2 * t + 1.0).sin(),
-            )
-        })
-        .collect();
-    let a = (-dt / 0.0117f64).exp();
-    let mut y = model[0][0];
-    let smoothed: Vec<f64> = model
-        .iter()
-        .map(|m| {
-            y = y * a + m[0] * (1.0 - a);
-            y
-        })
-        .collect();
-    let noise = |k: usize| 0.03 * ((k as f64 * 12.9898).sin() * 43_758.545).fract();
+    let model = sines(
+        [&[(3.0, 0.3, 0.0), (1.0, 2.1, 0.0)], &[(2.0, 0.2, 1.0)]],
+        dt,
+    );
+    let smoothed = lowpassed(&model, 0.0117, dt);
     let mut fit = SensorFit::<2>::new();
     fit.start_log();
-    for k in 0..n {
+    for k in 0..model.len() {
         let logged = V2::new(
-            smoothed[k.saturating_sub(61)] + noise(k),
+            smoothed[k.saturating_sub(61)][0] + noise(k),
             model[k.saturating_sub(400)][1] + noise(k + 7),
         );
         fit.add(&model[k], &logged, &[k >= 400; 2]);
