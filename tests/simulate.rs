@@ -116,3 +116,36 @@ fn measurement_settings_are_validated() {
         assert!(friction_experiment(&builtin::UR5, &bad).is_err());
     }
 }
+
+/// The suite's run 764 (`tauwatch simulate --suite 900`, seed 1): a 337 N·m impact on link 5
+/// at 1.949 s, then the arm's rebound. Its collision is found, and nothing else: before the
+/// model torque's change was held in N1's envelope (observer_core::envelope), joint 4's N1 fell
+/// from 16 N·m to 0.29 N·m 0.14 s after the impact, under the rebound's −0.24 N·m residual,
+/// and a 12 ms "contact" at 2.110 s was the suite's one false alarm. The run is drawn exactly
+/// as the suite draws it: scenario 764 of one generator seeded `1 ^ 0x5eed`, simulated with
+/// seed 1 + 1000 + 764.
+#[test]
+fn the_rebound_after_a_large_impact_raises_no_contact() {
+    use tauwatch::scenarios::{random_scenario, run_scenario, Noise};
+    let mut rng = Noise::new(1 ^ 0x5eed);
+    let scenario = (0..=764)
+        .map(|i| random_scenario(i, &mut rng))
+        .last()
+        .unwrap();
+    let settings = SimSettings {
+        tau_noise: 0.1,
+        mismatch: 0.05,
+        friction: 0.0,
+        seed: 1 + 1000 + 764,
+        ..SimSettings::default()
+    };
+    let o = run_scenario(&builtin::UR5, &scenario, &settings).unwrap();
+    for e in &o.episodes {
+        println!("{e}");
+    }
+    assert_eq!(o.run.truth.len(), 1);
+    assert!(o.run.truth[0].peak_tau.iter().all(|x| x.is_finite()));
+    assert_eq!(o.score.collisions_found, 1, "{:?}", o.score.problems);
+    assert_eq!(o.score.false_alarms, 0, "{:?}", o.score.problems);
+    assert_eq!(o.episodes.len(), 1);
+}

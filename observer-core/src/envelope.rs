@@ -18,10 +18,15 @@
 //!   torque through the LPOB filter,
 //!   [`ResidualFilter::dynamic_torque`](crate::ResidualFilter::dynamic_torque)) decaying with
 //!   time constant `hold`: what an inertial error scales with;
-//! * Δ_i the **recent change of the model torque**: |τ̂_i − LP_hold(τ̂_i)|, the model's whole
-//!   torque τ̂ = f * (Mq̈ + Cq̇ + G + F) less its own low-pass at `hold`. A torque channel
-//!   that is smoothed or late by d reads τ̂(t − d), so its residual is the change of τ̂ over
-//!   d, which this covers — the change of gravity and friction included, which D misses.
+//! * Δ_i the **recent change of the model torque**: the peak of |τ̂_i − LP_hold(τ̂_i)|, the
+//!   model's whole torque τ̂ = f * (Mq̈ + Cq̇ + G + F) less its own low-pass at `hold`,
+//!   decaying with time constant `hold` as D does. A torque channel that is smoothed or late
+//!   by d reads τ̂(t − d), so its residual is the change of τ̂ over d, which this covers — the
+//!   change of gravity and friction included, which D misses. It is held because the
+//!   residual does not fall with it: where τ̂ turns back, τ̂ − LP_hold(τ̂) passes through zero
+//!   while the model's error of the motion before is still in the residual. Unheld, N1 of
+//!   joint 4 dipped from 16 N·m to 0.29 N·m 0.14 s after a 337 N·m impact on the simulated
+//!   suite's run 764, under the rebound's −0.24 N·m: a false contact.
 //!
 //! # Why these features and not the acceleration
 //! Every feature that a collision moves lifts the threshold just when the collision should
@@ -163,7 +168,7 @@ pub struct MotionFeatures<T: Scalar, const N: usize> {
     pub speed: SVector<T, N>,
     /// The held |f * (Mq̈ + Cq̇)_i|, N·m.
     pub dynamic: SVector<T, N>,
-    /// |τ̂_i − LP_hold(τ̂_i)|, the model torque's recent change, N·m.
+    /// The peak of |τ̂_i − LP_hold(τ̂_i)| decaying with `hold`: the model torque's recent change, N·m.
     pub change: SVector<T, N>,
     /// |G_i(q)|, N·m.
     pub gravity: SVector<T, N>,
@@ -279,7 +284,9 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
                 } else {
                     tau + (*lp - tau) * decay
                 };
-                f.change[i] = (tau - *lp).abs();
+                let c = (tau - *lp).abs();
+                let held = f.change[i] * decay;
+                f.change[i] = if c > held { c } else { held };
             }
         }
         &self.features
@@ -335,5 +342,48 @@ mod tests {
         assert!((last.dynamic[0] - expected).abs() < 1e-9, "{:?}", last);
         assert!((last.change[0] - 4.0 * (-0.201f64 / hold).exp()).abs() < 1e-9);
         assert_eq!((last.speed[0], last.gravity[0]), (0.5, 3.0));
+    }
+
+    /// Where the model torque turns back, τ̂ − LP_hold(τ̂) passes through zero; the change
+    /// feature does not follow it down. Property, on 10 N·m at 2 Hz for 1 s: at every sample
+    /// it is at least |τ̂ − LP_hold(τ̂)| (the low-pass computed here, exact to 1e-12) and at
+    /// least the last sample's value × exp(−dt/hold), and it equals the larger of the two.
+    #[test]
+    fn the_change_is_held_through_its_zero_crossings() {
+        let hold = 0.1;
+        let mut tr = MotionTracker::<f64, 1>::new(hold);
+        let (qd, g, d) = (V1::new(0.0), V1::new(0.0), V1::new(0.0));
+        let dt = 1e-3;
+        let a = (-dt / hold).exp();
+        let (mut lp, mut last) = (0.0f64, 0.0f64);
+        let mut dipped = 0;
+        for k in 0..=1000 {
+            let t = k as f64 * dt;
+            let tau = 10.0 * (2.0 * std::f64::consts::PI * 2.0 * t).sin();
+            let m = V1::new(tau);
+            let f = *tr.step(
+                t,
+                &Motion {
+                    qd: &qd,
+                    dynamic: &d,
+                    model: &m,
+                    gravity: &g,
+                },
+            );
+            lp = if k == 0 { tau } else { tau + (lp - tau) * a };
+            let raw = (tau - lp).abs();
+            let c = f.change[0];
+            assert!(c.is_finite());
+            assert!(
+                (c - raw.max(last * a)).abs() < 1e-12,
+                "t {t}: {c} vs {raw}, {last}"
+            );
+            if raw < 0.5 * c {
+                dipped += 1;
+            }
+            last = c;
+        }
+        // The raw change did pass near zero, so the hold was exercised.
+        assert!(dipped > 10, "{dipped}");
     }
 }
