@@ -186,11 +186,13 @@ pub fn run(args: &Args) -> CliResult<()> {
             levels: levels.len(),
         });
     }
-    // Friction opposes the motion: a fit that pushes with it is a torque of the wrong sign.
+    // Friction opposes the motion: a fit whose Coulomb and viscous parts both push with it is
+    // a torque of the wrong sign (one of them alone below zero is a poor fit, which the
+    // file's check below names).
     let flipped: Vec<String> = file
         .joint
         .iter()
-        .filter(|j| j.coulomb < 0.0)
+        .filter(|j| j.coulomb < 0.0 && j.viscous <= 0.0)
         .map(|j| {
             format!(
                 "joint {} (F_c = {:.3} N·m, F_v = {:.3} N·m·s/rad)",
