@@ -401,6 +401,45 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
     assert!(s.iter().any(|l| l.contains("lags the state by")), "{s:?}");
 }
 
+/// Issue 16, no silent wrong answer: `check` says which joints' constants the logs cannot
+/// check. On the clean session every joint is checked. On the friction session the last wrist
+/// joint, whose torque is mostly friction, is not (measured partial correlation 0.32), and it
+/// stays unchecked with its constant 1.6 × too high, as a real arm's wrist can be. Before,
+/// `check` said nothing of it, and "every joint's torque follows the model's".
+#[test]
+fn check_names_the_joints_whose_constant_it_cannot_check() {
+    use tauwatch::workflow::{diagnose, with_torque_gain, CalibrationSetup};
+    let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT);
+    let states = observer_core::CalibrationOptions::default().joint_states;
+    let unchecked = |log: &[tauwatch::log::Sample<6>]| {
+        let d = diagnose(&setup, &[(log, &[])], states).unwrap();
+        (d.unchecked_joints(), d.unchecked_sentence())
+    };
+    let clean = read_log::<6>(&log_path(&session("clean"), "calib_free")).unwrap();
+    let (joints, line) = unchecked(&clean);
+    assert!(joints.is_empty() && line.is_none(), "{joints:?} {line:?}");
+    let friction = read_log::<6>(&log_path(&session("friction"), "calib_free")).unwrap();
+    for gain in [1.0, 1.6] {
+        let log = with_torque_gain(
+            &friction,
+            &nalgebra::SVector::from([1.0, 1.0, 1.0, 1.0, 1.0, gain]),
+        );
+        let (joints, line) = unchecked(&log);
+        println!("gain {gain}: {joints:?}");
+        assert!(
+            joints
+                .iter()
+                .any(|&(j, p)| j == 5 && p.is_finite() && p < 0.9),
+            "{joints:?}"
+        );
+        let line = line.expect("a sentence");
+        assert!(
+            line.starts_with("not checked: ") && line.contains("joint 6 (partial correlation"),
+            "{line}"
+        );
+    }
+}
+
 /// Issue 16, item 4: a torque sensor late *and* smoothed is split into its delay and its
 /// low-pass. On the noise session's calibration log passed through sensors of the reallike
 /// range (exact for the held torque), `check` names the delay within 5 ms and the time

@@ -251,8 +251,19 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     // The delay against the URDF's model: a model corrected on the late torque would absorb
     // the lag (as would friction fitted on it).
     let delay_sentence = before.delay_sentence();
+    let unchecked = before.unchecked_sentence();
     if sentences.is_empty() && delay_sentence.is_none() {
-        say!("torque channel: every joint's torque follows the model's, without delay");
+        say!(
+            "torque channel: {} torque follows the model's, without delay",
+            if unchecked.is_some() {
+                "every checked joint's"
+            } else {
+                "every joint's"
+            }
+        );
+    }
+    if let Some(line) = &unchecked {
+        say!("  {line}");
     }
     if let Some(line) = &delay_sentence {
         say!("  {line}");

@@ -134,6 +134,44 @@ impl<const N: usize> Diagnosis<N> {
         out
     }
 
+    /// The joints whose torque constant these logs cannot check: moved, but neither the
+    /// model's torque beyond friction (partial correlation below the identification's) nor
+    /// the plain correlation (< 0.5) ties the logged torque to the model's, and the friction
+    /// shows no flipped sign. A constant off there goes unseen until it shows as external
+    /// torque in proportion to the joint's own torque (the controller's reaction to an impact
+    /// above all). With each joint, its partial correlation.
+    pub fn unchecked_joints(&self) -> Vec<(usize, f64)> {
+        self.joints
+            .iter()
+            .zip(self.gains.iter())
+            .enumerate()
+            .filter(|(_, (j, g))| {
+                j.slope.is_finite()
+                    && j.rows > 0
+                    && !g.slope_identified()
+                    && !g.friction_says_flipped()
+                    && j.correlation.abs() < 0.5
+            })
+            .map(|(i, (_, g))| (i, g.partial_correlation))
+            .collect()
+    }
+
+    /// The sentence naming the joints whose constant these logs cannot check, if any.
+    pub fn unchecked_sentence(&self) -> Option<String> {
+        let joints = self.unchecked_joints();
+        if joints.is_empty() {
+            return None;
+        }
+        let list: Vec<String> = joints
+            .iter()
+            .map(|(i, p)| format!("joint {} (partial correlation {:.2})", i + 1, p))
+            .collect();
+        Some(format!(
+            "not checked: {}: beside friction the model's torque explains too little of the logged torque to check the joint's current constant or torque gain; an error there goes unseen until it shows as external torque in proportion to the joint's torque (motions that move these joints against gravity or accelerate them harder would check it)",
+            list.join(", ")
+        ))
+    }
+
     /// The proximal joints (of the first three) whose torque follows more than 1.15 × the
     /// model's: when two or more do, all the same way, a load the model lacks (a tool, a
     /// payload) is more likely than several wrong constants.
