@@ -147,7 +147,8 @@ fn identify_friction_matches_the_simulated_arm() {
 /// identify-friction says so, naming both joints and their numbers, exits 2 and writes nothing
 /// (before, it failed on "coulomb[3] = -2.49: expected a finite value ≥ 0", as if the file
 /// were at fault). With `--input` giving those joints -1 in `[input] torque_gain`, it writes
-/// the simulated arm's friction (Coulomb within 0.02 N·m, viscous within 5 %, as unflipped).
+/// the simulated arm's friction (Coulomb within 0.02 N·m, viscous within 5 %, as unflipped);
+/// an input file with another table is a one-line error and writes nothing.
 #[test]
 fn identify_friction_names_a_flipped_sign_and_takes_its_correction() {
     let dir = session("friction");
@@ -182,6 +183,17 @@ fn identify_friction_names_a_flipped_sign_and_takes_its_correction() {
             && err.contains("wrote nothing"),
         "{err}"
     );
+    assert!(!out.exists());
+    // An input file holding another table is a one-line error naming it; nothing written.
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "[input]\nformat = \"csv\"\n[model]\nx = 1\n").unwrap();
+    let (code, _, err) = with(&["--input".into(), bad.display().to_string()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("unknown field `model`"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!out.exists());
     let input = tmp.path().join("input.toml");
     std::fs::write(

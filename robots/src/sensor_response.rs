@@ -148,12 +148,12 @@ impl<const N: usize> SensorFit<N> {
         Cost::new(&self.shares(model, k, joints), joints)
     }
 
-    /// The joints of `joints` whose own pure-delay fit is best at a lag inside the range (all
-    /// of them if none is): a joint that fits better and better up to the longest lag says
-    /// nothing of the delay (on the reallike `sensor_delay` session, the shoulder's, whose
-    /// torque is mostly gravity the URDF has a few % wrong).
-    fn informative(&self, raw: &[SVector<f64, N>], lags: usize, joints: &[usize]) -> Vec<usize> {
-        let curves: Vec<SVector<f64, N>> = (0..lags).map(|c| self.shares(raw, c, joints)).collect();
+    /// The joints of `joints` whose own pure-delay fit (`curves`: the shares at each lag) is
+    /// best at a lag inside the range (all of them if none is): a joint that fits better and
+    /// better up to the longest lag says nothing of the delay (on the reallike `sensor_delay`
+    /// session, the shoulder's, whose torque is mostly gravity the URDF has a few % wrong).
+    fn informative(curves: &[SVector<f64, N>], joints: &[usize]) -> Vec<usize> {
+        let lags = curves.len();
         let inside: Vec<usize> = joints
             .iter()
             .copied()
@@ -201,19 +201,30 @@ impl<const N: usize> SensorFit<N> {
         let lags = (max_delay / dt).round() as usize + 1;
         let steps = (max_time_constant / dt).round() as usize;
         let raw = self.smoothed(0.0, dt);
-        let none = self.costs(&raw, 0, joints);
+        // Every pure delay once: the summed share's best, the informative joints, and the
+        // likelihood's best over them all come from these.
+        let curves: Vec<SVector<f64, N>> =
+            (0..lags).map(|c| self.shares(&raw, c, joints)).collect();
+        let none = Cost::new(&curves[0], joints);
         if !(none.total > 0.0) {
             return None;
         }
-        let (mut pure_k, mut pure) = (0, none);
-        for cand in 0..lags {
-            let c = self.costs(&raw, cand, joints);
-            if c.total < pure.total {
-                (pure_k, pure) = (cand, c);
-            }
-        }
+        let pure_k = (0..lags)
+            .min_by(|&a, &b| {
+                let (x, y) = (Cost::new(&curves[a], joints), Cost::new(&curves[b], joints));
+                x.total.total_cmp(&y.total)
+            })
+            .unwrap_or(0);
         let all = joints;
-        let joints = &self.informative(&raw, lags, all);
+        let joints = &Self::informative(&curves, all);
+        let likely_pure = curves
+            .iter()
+            .map(|c| Cost::new(c, joints))
+            .fold(None::<Cost>, |a, c| match a {
+                Some(a) if !c.more_likely_than(&a) => Some(a),
+                _ => Some(c),
+            })
+            .unwrap_or(none);
         let lag = ((start / dt).round() as usize).min(lags - 1);
         let (mut best, mut k, mut s) = (self.costs(&raw, lag, joints), lag, 0usize);
         // Along the valley d + T ≈ the lag.
@@ -248,13 +259,6 @@ impl<const N: usize> SensorFit<N> {
             }
         }
         // The evidence against the likelihood's own best pure delay.
-        let mut likely_pure = self.costs(&raw, 0, joints);
-        for cand in 0..lags {
-            let c = self.costs(&raw, cand, joints);
-            if c.more_likely_than(&likely_pure) {
-                likely_pure = c;
-            }
-        }
         if s == 0 || !best.explains_more_than(&likely_pure, LOWPASS_EVIDENCE) {
             (k, s) = (pure_k, 0);
         }

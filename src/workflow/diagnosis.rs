@@ -28,6 +28,10 @@ pub const DELAY_EVIDENCE: f64 = 0.8;
 /// A correlation above this says the logged torque follows the model's.
 const FOLLOWS: f64 = 0.8;
 
+/// Below this plain correlation (and without a fit beyond friction) a joint's torque says
+/// nothing of its constant: too little of it is the model's.
+const TOO_LITTLE: f64 = 0.5;
+
 /// The diagnosis of one set of logs.
 #[derive(Clone, Debug)]
 pub struct Diagnosis<const N: usize> {
@@ -104,7 +108,7 @@ impl<const N: usize> Diagnosis<N> {
                 ));
                 continue;
             }
-            if g.slope_identified() || j.correlation.abs() < 0.5 {
+            if g.slope_identified() || j.correlation.abs() < TOO_LITTLE {
                 continue; // right beyond friction, or too little torque to say anything
             }
             if j.slope < 0.0 {
@@ -136,7 +140,7 @@ impl<const N: usize> Diagnosis<N> {
 
     /// The joints whose torque constant these logs cannot check: moved, but neither the
     /// model's torque beyond friction (partial correlation below the identification's) nor
-    /// the plain correlation (< 0.5) ties the logged torque to the model's, and the friction
+    /// the plain correlation (< 0.5, `TOO_LITTLE`) ties the logged torque to the model's, and the friction
     /// shows no flipped sign. A constant off there goes unseen until it shows as external
     /// torque in proportion to the joint's own torque (the controller's reaction to an impact
     /// above all). With each joint, its partial correlation.
@@ -150,7 +154,7 @@ impl<const N: usize> Diagnosis<N> {
                     && j.rows > 0
                     && !g.slope_identified()
                     && !g.friction_says_flipped()
-                    && j.correlation.abs() < 0.5
+                    && j.correlation.abs() < TOO_LITTLE
             })
             .map(|(i, (_, g))| (i, g.partial_correlation))
             .collect()
