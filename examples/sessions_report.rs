@@ -108,7 +108,7 @@ fn main() {
 
 /// For a session whose simulated joints carry friction (`session.json` `plant.friction`), shows
 /// from the truth why each missed event was missed. A joint held by static friction (|q̇| below
-/// 0.01 rad/s) takes up any torque up to its Coulomb value, so the motor current sees only the
+/// the detector's standstill speed) takes up any torque up to its Coulomb value, so the motor current sees only the
 /// part of the true τ_ext beyond it; a moving joint's current sees all of it. That visible
 /// torque, through the LPOB's own low-pass (19.5 Hz, exact for a torque held over each row),
 /// is the largest residual a perfect model would give; it is compared with the joint's N1 for
@@ -128,7 +128,7 @@ fn hidden_report(dir: &Path, r: &pipeline::SessionResult) {
     if coulomb.len() != 6 {
         return;
     }
-    const HELD: f64 = 0.01;
+    let held = observer_core::JointStateOptions::<f64>::default().standstill_speed;
     let (rest, moving) = (r.calibration.lpob.rest, r.calibration.lpob.moving);
     for (log, t) in &r.score.missed {
         let samples = tauwatch::log::read_log::<6>(&pipeline::log_path(dir, log))
@@ -145,19 +145,19 @@ fn hidden_report(dir: &Path, r: &pipeline::SessionResult) {
                 continue;
             }
             for j in 0..6 {
-                let held = s.qd[j].abs() < HELD;
-                let visible = if held {
+                let stuck = s.qd[j].abs() < held;
+                let visible = if stuck {
                     ext[j].signum() * (ext[j].abs() - coulomb[j]).max(0.0)
                 } else {
                     ext[j]
                 };
                 ideal[j] = a * ideal[j] + (1.0 - a) * visible;
-                let n1 = if held { rest[j] } else { moving[j] };
+                let n1 = if stuck { rest[j] } else { moving[j] };
                 let ratio = ideal[j].abs() / n1;
                 if *tt >= t.t_start {
                     worst[j].0 = worst[j].0.max(ratio);
                     if ext[j].abs() > worst[j].2 {
-                        (worst[j].1, worst[j].2) = (held, ext[j].abs());
+                        (worst[j].1, worst[j].2) = (stuck, ext[j].abs());
                     }
                 }
             }

@@ -83,12 +83,18 @@ pub struct JointStateOptions<T: Scalar> {
 }
 
 impl<T: Scalar> Default for JointStateOptions<T> {
-    /// 0.01 rad/s (50× the velocity noise of a typical encoder-derived q̇, well below any
-    /// commanded motion) and 0.05 s (six LPOB time constants at 19.5 Hz, so a breakaway
-    /// transient has decayed before the moving threshold applies).
+    /// 0.005 rad/s and 0.05 s. The speed is the friction compensation's sign scale ε (the
+    /// program's `FRICTION_SIGN_SCALE`; 25× the velocity noise of an encoder-derived q̇): above
+    /// it the compensation gives ≥ 76 % of F_c with the motion's sign, and a joint there slides
+    /// with kinetic friction, which the moving threshold (fitted on the same rows) covers; below
+    /// it the joint may stick. At 2ε (0.01 rad/s, the value before) a joint crawling at 6–9
+    /// mrad/s through a whole move met its rest threshold, which covers static friction up to
+    /// breakaway, and an impact on its link was named one link short. The hold is six LPOB time
+    /// constants at 19.5 Hz, so a breakaway transient has decayed before the moving threshold
+    /// applies.
     fn default() -> Self {
         Self {
-            standstill_speed: T::of_f64(0.01),
+            standstill_speed: T::of_f64(0.005),
             transition_hold: T::of_f64(0.05),
         }
     }

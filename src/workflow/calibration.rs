@@ -35,10 +35,20 @@ pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
     SampleRole::CollisionFree
 }
 
+/// The identification fits (model, friction, gains, ripple, the torque channel's delay) take a
+/// joint's rows from this many sign scales ε up, where the compensation's smoothed sign is
+/// within 4 % of ±1 (tanh 2 = 0.964). Slower, a joint crawls where a real drive's friction
+/// (breakaway, the controller's own friction feed-forward with its own smoothing) is least like
+/// the compensation's tanh; those rows are left to the thresholds, which see them from ε up
+/// (`JointStateOptions::standstill_speed`). On the reallike `sensor_delay` logs, fitting from
+/// ε up moved the sensor's split from 62 + 14 ms to 51 + 24 ms (true: 61 + 11.7).
+pub const FIT_SPEED_IN_EPSILON: f64 = 2.0;
+
 /// Replays `log` through the setup's observers and hands each sample to `f` with its LPOB
 /// residual and which joints' rows a fit may use: collision-free (outside the labelled pushes
 /// and their decay, no input fault) and moving for longer than the transition hold (a joint at
-/// rest is held by static friction with any torque up to its breakaway value).
+/// rest is held by static friction with any torque up to its breakaway value), at no less than
+/// [`FIT_SPEED_IN_EPSILON`] × the friction compensation's sign scale ε.
 ///
 /// # Errors
 /// [`WorkflowError::Observer`] for an invalid period.
@@ -50,7 +60,11 @@ pub fn each_free_moving<const N: usize>(
     mut f: impl FnMut(&Sample<N>, &nalgebra::SVector<f64, N>, &[bool; N]),
 ) -> Result<(), WorkflowError> {
     let mut m = setup.residuals()?;
-    let mut js = JointStates::<f64, N>::new(states);
+    let fit_speed = FIT_SPEED_IN_EPSILON * setup.friction.epsilon;
+    let mut js = JointStates::<f64, N>::new(JointStateOptions {
+        standstill_speed: states.standstill_speed.max(fit_speed),
+        ..states
+    });
     // A rejected sample (a logger's `nan`) reaches the fits as the last valid one, as the
     // monitor bridges it, and gives no rows: the fits' own filters run on every sample.
     let mut last_valid: Option<Sample<N>> = None;
