@@ -266,7 +266,7 @@ fn bad_detector_values_are_refused_naming_file_key_and_value() {
             &["isolation.window", "-0.03"],
         ),
         (
-            "standstill_speed = 0.01",
+            "standstill_speed = 0.005",
             "standstill_speed = 0.0",
             "standstill",
             &["joint_states.standstill_speed"],
