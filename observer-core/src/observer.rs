@@ -44,6 +44,23 @@ pub enum ObserverStart {
     Moving,
 }
 
+impl ObserverStart {
+    /// A joint faster than this, rad/s, makes a restart [`Moving`](Self::Moving).
+    pub const MOVING_SPEED: f64 = 1e-3;
+
+    /// How observers restart after an outage or a gap at a sample with velocities `qd`: an arm
+    /// that moves restarts with the convolutions beginning there (exact for its momentum), one
+    /// at rest with `at_rest`. The monitor and every fit that mirrors its residual restart by
+    /// this one rule, so that their filters agree sample for sample after the restart.
+    pub fn restart<T: Scalar, const N: usize>(qd: &SVector<T, N>, at_rest: Self) -> Self {
+        if qd.iter().any(|v| v.abs() >= T::of_f64(Self::MOVING_SPEED)) {
+            Self::Moving
+        } else {
+            at_rest
+        }
+    }
+}
+
 /// Settings of a [`ConvolutionObserver`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ObserverOptions<T: Scalar, const N: usize> {

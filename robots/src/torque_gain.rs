@@ -18,7 +18,7 @@
 
 use nalgebra::{Matrix4, SVector, Vector4};
 use observer_core::{
-    ConfigError, ConvolutionFilter, Discretization, ObserverTerms, ResidualFilter,
+    ConfigError, ConvolutionFilter, Discretization, ObserverStart, ObserverTerms, ResidualFilter,
 };
 
 use crate::inertial_id::{friction_unit, unit_observers};
@@ -149,8 +149,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
 
     /// Call before each log.
     pub fn start_log(&mut self) {
+        self.restart(ObserverStart::SteadyState);
+    }
+
+    /// Call where the monitor's observers restart within a log (after a gap), with their start
+    /// ([`ObserverStart::restart`]).
+    pub fn restart(&mut self, start: ObserverStart) {
         for f in self.filters.iter_mut() {
-            f.reset();
+            f.reset_with(start);
         }
     }
 

@@ -3,7 +3,7 @@
 
 use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, JointStateOptions, JointStates,
-    Motion, ObserverOptions, RepeatTracker, SampleRole, StuckLimits,
+    Motion, ObserverOptions, ObserverStart, RepeatTracker, SampleRole, StuckLimits,
 };
 use robots::friction::SmoothStribeck;
 use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
@@ -45,7 +45,9 @@ pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
 pub const FIT_SPEED_IN_EPSILON: f64 = 2.0;
 
 /// Replays `log` through the setup's observers and hands each sample to `f` with its LPOB
-/// residual and which joints' rows a fit may use: collision-free (outside the labelled pushes
+/// residual, which joints' rows a fit may use, and, where the sample starts a new segment after a
+/// gap, how the monitor's observers restarted there (the fit restarts its filters alike):
+/// collision-free (outside the labelled pushes
 /// and their decay, no input fault) and moving for longer than the transition hold (a joint at
 /// rest is held by static friction with any torque up to its breakaway value), at no less than
 /// [`FIT_SPEED_IN_EPSILON`] × the friction compensation's sign scale ε.
@@ -57,9 +59,13 @@ pub fn each_free_moving<const N: usize>(
     log: &[Sample<N>],
     labels: &[Label],
     states: JointStateOptions<f64>,
-    mut f: impl FnMut(&Sample<N>, &nalgebra::SVector<f64, N>, &[bool; N]),
+    mut f: impl FnMut(&Sample<N>, &nalgebra::SVector<f64, N>, &[bool; N], Option<ObserverStart>),
 ) -> Result<(), WorkflowError> {
     let mut m = setup.residuals()?;
+    // On the log's clock, as a replay is: a log that does not start at 0 is no gap.
+    if let Some(first) = log.first() {
+        m.set_start_time(first.t).map_err(ObserverError::from)?;
+    }
     let fit_speed = FIT_SPEED_IN_EPSILON * setup.friction.epsilon;
     let mut js = JointStates::<f64, N>::new(JointStateOptions {
         standstill_speed: states.standstill_speed.max(fit_speed),
@@ -78,11 +84,20 @@ pub fn each_free_moving<const N: usize>(
             (Some(_), None) => return,
         };
         let s = &s;
+        // A gap ends a segment: the monitor's observers restart there, so the fits' own
+        // filters must too (else they carry the state from before the gap into rows whose
+        // residual starts afresh), and every joint counts as just started.
+        let segment_start = out
+            .gap
+            .map(|_| ObserverStart::restart(&s.qd, ObserverStart::SteadyState));
+        if segment_start.is_some() {
+            js.reset();
+        }
         js.step(s.t, &s.qd);
         let free =
             out.fault.is_none() && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
         let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
-        f(s, &out.lpob, &rows);
+        f(s, &out.lpob, &rows, segment_start);
     });
     Ok(())
 }
@@ -174,10 +189,19 @@ fn fit_inertial_on<const N: usize>(
     }
     for (log, labels) in logs {
         fit.start_log();
-        each_free_moving(setup, log, labels, states, |s, lpob, rows| {
-            let rows: [bool; N] = core::array::from_fn(|i| rows[i] && joints[i]);
-            fit.add(&s.q, &s.qd, &s.tau, lpob, &rows)
-        })?;
+        each_free_moving(
+            setup,
+            log,
+            labels,
+            states,
+            |s, lpob, rows, segment_start| {
+                if let Some(start) = segment_start {
+                    fit.restart(start);
+                }
+                let rows: [bool; N] = core::array::from_fn(|i| rows[i] && joints[i]);
+                fit.add(&s.q, &s.qd, &s.tau, lpob, &rows)
+            },
+        )?;
     }
     Ok(fit.solve())
 }

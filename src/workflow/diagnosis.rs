@@ -236,10 +236,20 @@ pub fn diagnose<const N: usize>(
     for (log, labels) in logs {
         fit.start_log();
         gain.start_log();
-        each_free_moving(setup, log, labels, states, |s, lpob, rows| {
-            let t = fit.add(&s.tau, lpob, rows);
-            gain.add(&(lpob + t), &t, &s.qd, rows);
-        })?;
+        each_free_moving(
+            setup,
+            log,
+            labels,
+            states,
+            |s, lpob, rows, segment_start| {
+                if let Some(start) = segment_start {
+                    fit.restart(start);
+                    gain.restart(start);
+                }
+                let t = fit.add(&s.tau, lpob, rows);
+                gain.add(&(lpob + t), &t, &s.qd, rows);
+            },
+        )?;
     }
     let joints = fit.finish();
     let gains = gain.finish();
@@ -257,10 +267,20 @@ pub fn diagnose<const N: usize>(
             for (log, labels) in logs {
                 again.start_log();
                 sensor.start_log();
-                each_free_moving(setup, log, labels, states, |s, lpob, rows| {
-                    let t = again.add(&s.tau, lpob, rows);
-                    sensor.add(&(lpob + t), &t, rows);
-                })?;
+                each_free_moving(
+                    setup,
+                    log,
+                    labels,
+                    states,
+                    |s, lpob, rows, segment_start| {
+                        if let Some(start) = segment_start {
+                            again.restart(start);
+                            sensor.start_log();
+                        }
+                        let t = again.add(&s.tau, lpob, rows);
+                        sensor.add(&(lpob + t), &t, rows);
+                    },
+                )?;
             }
             sensor.fit(dt, &follow, lag, MAX_TORQUE_DELAY, MAX_TORQUE_LOWPASS)
         }

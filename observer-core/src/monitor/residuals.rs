@@ -343,12 +343,7 @@ where
                     // detection re-arms after the warm-up either way.
                     self.stopped = false;
                     restarted = true;
-                    let moving = qd.iter().any(|v| v.abs() >= T::of_f64(1e-3));
-                    let start = if moving {
-                        ObserverStart::Moving
-                    } else {
-                        self.options.start
-                    };
+                    let start = ObserverStart::restart(qd, self.options.start);
                     self.lpob.reset_with(start);
                     self.bpob.reset_with(start);
                     self.impact.reset();

@@ -519,29 +519,43 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
 
     /// Call before each log: the unit observers restart.
     pub fn start_log(&mut self) {
+        self.restart(ObserverStart::SteadyState);
+    }
+
+    /// Call where the monitor's observers restart within a log (after a gap that ends a
+    /// segment), with the start they restart with ([`ObserverStart::restart`]): every filter of
+    /// the fit restarts alike, and the segment starts a block of its own, as a log does.
+    pub fn restart(&mut self, start: ObserverStart) {
         for (_, f) in self.units.iter_mut() {
-            f.reset();
+            f.reset_with(start);
         }
-        if let Some(c) = self.friction.as_mut() {
-            for f in c.filters.iter_mut() {
-                f.reset();
-            }
-        }
-        if let Some((filters, _)) = self.ripple.as_mut() {
-            for f in filters.iter_mut() {
-                f.reset();
-            }
-        }
-        if let Some(filters) = self.armature.as_mut() {
-            for f in filters.iter_mut() {
-                f.reset();
-            }
+        let filters = self
+            .friction
+            .as_mut()
+            .map(|c| c.filters.iter_mut())
+            .into_iter()
+            .flatten()
+            .chain(
+                self.ripple
+                    .as_mut()
+                    .map(|r| r.0.iter_mut())
+                    .into_iter()
+                    .flatten(),
+            )
+            .chain(
+                self.armature
+                    .as_mut()
+                    .map(|a| a.iter_mut())
+                    .into_iter()
+                    .flatten(),
+            );
+        for f in filters {
+            f.reset_with(start);
         }
         if let Some((g, beyond)) = self.gain.as_mut() {
-            g.start_log();
-            beyond.start_log();
+            g.restart(start);
+            beyond.restart(start);
         }
-        // A log starts a block of its own.
         self.block.0 = self.block_len;
     }
 
