@@ -529,6 +529,24 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             }
             None => say!("no Stribeck excess shown by the logs on any joint (Coulomb + viscous)"),
         }
+        let one_way: Vec<String> = cal
+            .inertial
+            .as_ref()
+            .and_then(|g| g.friction_delta)
+            .map(|d| {
+                (0..6)
+                    .filter(|&j| d[j].one_way)
+                    .map(|j| format!("joint {}", j + 1))
+                    .collect()
+            })
+            .unwrap_or_default();
+        if !one_way.is_empty() {
+            say!(
+                "  {} moved one way only in these logs (under {} s the other way): the friction's Coulomb level and offset cannot be told apart, so it is taken as symmetric (offset 0); a motion the other way shows any asymmetry as external torque (calibrate on motions both ways)",
+                one_way.join(", "),
+                robots::inertial_id::MIN_DIRECTION_TIME
+            );
+        }
     }
     let row = |name: &str, v: &[f64]| {
         let cells: Vec<String> = v.iter().map(|x| format!("{x:8.3}")).collect();

@@ -61,6 +61,10 @@ pub struct FrictionDelta {
     pub offset: f64,
     /// The Stribeck excess the logs show, if they show one.
     pub stribeck: Option<StribeckExcess>,
+    /// The joint moved one way only in the logs (less than
+    /// [`MIN_DIRECTION_TIME`](super::MIN_DIRECTION_TIME) the other way): its friction is taken
+    /// as symmetric, the offset not fitted (0) and the Coulomb level the one direction's.
+    pub one_way: bool,
 }
 
 /// A Stribeck excess F_s·e^{−|q̇|/q̇_s}·sgn(q̇) (Eq. 36, σ = 1).

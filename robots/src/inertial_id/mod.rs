@@ -113,6 +113,16 @@ pub const RIPPLE_PRIOR: f64 = 2.0;
 /// standard deviations (else it is noise the fit followed, and the joint gets none).
 pub const RIPPLE_EVIDENCE: f64 = 5.0;
 
+/// A joint's friction offset is fitted only where its rows cover this long, s, in each
+/// direction of motion. Moving one way only, the Coulomb level (odd in q̇) and the offset (even)
+/// enter every row as their sum, and what splits them is the low-speed ends of the moves, where
+/// the smoothed sign is below 1, and the model's own errors there: on the reallike `gaps` arm,
+/// whose shoulder (joint 2) moved up only in its 20 s `calib_free`, the fit gave F_c = 1.11 N·m
+/// and an offset of −1.15, so that a test motion down met a compensation 2.3 N·m wrong and 13
+/// false alarms. Without the other direction the friction is taken as symmetric: the offset
+/// stays 0 and the Coulomb level takes the sum.
+pub const MIN_DIRECTION_TIME: f64 = 0.5;
+
 /// A joint's logged torque must correlate this well with the model's for its gain to be
 /// identified (below it the gain stays 1: the joint's torques say too little).
 pub const MIN_GAIN_CORRELATION: f64 = 0.9;
@@ -231,6 +241,8 @@ struct FrictionColumns<F, const O: usize, const N: usize> {
     epsilon: f64,
     /// The Coulomb level of the compensation the logs are replayed with, N·m.
     coulomb: [f64; N],
+    /// Per joint, the rows used with q̇ > 0 and with q̇ < 0.
+    directions: [[usize; 2]; N],
 }
 
 /// Accumulates the normal equations of the fit, sample by sample.
@@ -390,6 +402,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             filters,
             epsilon: given.epsilon,
             coulomb: given.joints.map(|j| j.coulomb),
+            directions: [[0; 2]; N],
         });
         self.resize();
         Ok(self)
@@ -673,6 +686,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         for row in 0..N {
             if use_row[row] {
                 fold.add_row(&y, row, r[row]);
+            }
+        }
+        if let Some(c) = self.friction.as_mut() {
+            for j in (0..N).filter(|&j| use_row[j] && qd[j] != 0.0) {
+                c.directions[j][usize::from(qd[j] < 0.0)] += 1;
             }
         }
     }

@@ -8,8 +8,9 @@ use super::bodies::PhysicalFit;
 use super::friction::{self, FrictionDelta, StribeckExcess, STRIBECK_EVIDENCE, STRIBECK_MAX_RATIO};
 use super::normal::Normal;
 use super::{
-    excitation, InertialCorrection, InertialFit, ARMATURE_PRIOR, GAIN_PRIOR, MIN_GAIN_CORRELATION,
-    PER_BODY, PRIOR_SCALE, PRIOR_WIDENINGS, RIPPLE_EVIDENCE, RIPPLE_PRIOR,
+    excitation, InertialCorrection, InertialFit, ARMATURE_PRIOR, CV_BLOCK, GAIN_PRIOR,
+    MIN_DIRECTION_TIME, MIN_GAIN_CORRELATION, PER_BODY, PRIOR_SCALE, PRIOR_WIDENINGS,
+    RIPPLE_EVIDENCE, RIPPLE_PRIOR,
 };
 use crate::ripple::RIPPLE_HARMONICS;
 
@@ -22,8 +23,15 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let g0 = self.gain_column();
         let gains = self.gains();
         let normal = self.without_gains(&total, gains.as_ref());
+        let one_way = self.one_way();
+        let offset = |k: usize| {
+            let k = k.checked_sub(N * PER_BODY)?;
+            let (joint, kind) = (k / friction::PER_JOINT, k % friction::PER_JOINT);
+            (self.friction.is_some() && joint < N && kind == 2).then_some(joint)
+        };
         let base: Vec<usize> = (0..normal.a.nrows())
             .filter(|k| self.stribeck_candidate(*k).is_none())
+            .filter(|k| offset(*k).is_none_or(|j| !one_way[j]))
             .collect();
         // First pass, barely regularized: what the model leaves unexplained is the noise level.
         let mean_diag = base.iter().map(|k| normal.a[(*k, *k)]).sum::<f64>() / base.len() as f64;
@@ -88,6 +96,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                     viscous: at(1),
                     offset: at(2),
                     stribeck: stribeck[j],
+                    one_way: one_way[j],
                 }
             })
         });
@@ -109,6 +118,16 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             excitation,
             ripple,
         })
+    }
+
+    /// Per joint, whether its rows cover less than [`MIN_DIRECTION_TIME`] in one direction
+    /// of motion (its friction offset is then not fitted). Without friction columns, none.
+    fn one_way(&self) -> [bool; N] {
+        let least = (MIN_DIRECTION_TIME / CV_BLOCK * self.block_len as f64).ceil() as usize;
+        match self.friction.as_ref() {
+            Some(c) => c.directions.map(|[up, down]| up.min(down) < least),
+            None => [false; N],
+        }
     }
 
     /// The joint and candidate (index into
