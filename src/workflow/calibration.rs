@@ -45,10 +45,10 @@ pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
 pub const FIT_SPEED_IN_EPSILON: f64 = 2.0;
 
 /// Replays `log` through the setup's observers and hands each sample to `f` with its LPOB
-/// residual, which joints' rows a fit may use, and, where the sample starts a new segment after a
-/// gap, how the monitor's observers restarted there (the fit restarts its filters alike):
-/// collision-free (outside the labelled pushes
-/// and their decay, no input fault) and moving for longer than the transition hold (a joint at
+/// residual, which joints' rows a fit may use, and, where the sample starts a new segment after
+/// a gap, how the monitor's observers restarted there (the fit restarts its filters alike).
+/// A row counts where it is collision-free (outside the labelled pushes and their decay, no
+/// input fault) and its joint has been moving for longer than the transition hold (a joint at
 /// rest is held by static friction with any torque up to its breakaway value), at no less than
 /// [`FIT_SPEED_IN_EPSILON`] × the friction compensation's sign scale ε.
 ///

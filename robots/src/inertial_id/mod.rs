@@ -542,28 +542,20 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         for (_, f) in self.units.iter_mut() {
             f.reset_with(start);
         }
-        let filters = self
-            .friction
-            .as_mut()
-            .map(|c| c.filters.iter_mut())
-            .into_iter()
-            .flatten()
-            .chain(
-                self.ripple
-                    .as_mut()
-                    .map(|r| r.0.iter_mut())
-                    .into_iter()
-                    .flatten(),
-            )
-            .chain(
-                self.armature
-                    .as_mut()
-                    .map(|a| a.iter_mut())
-                    .into_iter()
-                    .flatten(),
-            );
-        for f in filters {
-            f.reset_with(start);
+        if let Some(c) = self.friction.as_mut() {
+            for f in c.filters.iter_mut() {
+                f.reset_with(start);
+            }
+        }
+        if let Some((filters, _)) = self.ripple.as_mut() {
+            for f in filters.iter_mut() {
+                f.reset_with(start);
+            }
+        }
+        if let Some(filters) = self.armature.as_mut() {
+            for f in filters.iter_mut() {
+                f.reset_with(start);
+            }
         }
         if let Some((g, beyond)) = self.gain.as_mut() {
             g.restart(start);
