@@ -29,7 +29,8 @@ fn main() {
         }
         let names: Vec<&str> = tests.iter().map(String::as_str).collect();
         // FRICTION_FROM_MOTION: ignore the sweeps; NO_FRICTION_ID: no identification either;
-        // SENSOR=d,T: every log's torque through a sensor d s late and T s smoothed first.
+        // SENSOR=d,T: every log's torque through a sensor d s late and T s smoothed first;
+        // COLLISION_FREE: no labels, the pushes cut out of calib_push.
         let options = pipeline::SessionOptions {
             use_sweeps: std::env::var("FRICTION_FROM_MOTION").is_err(),
             identify_friction: std::env::var("NO_FRICTION_ID").is_err(),
@@ -37,6 +38,7 @@ fn main() {
             identify_torque_delay: std::env::var("TORQUE_DELAY_ID").is_ok(),
             identify_payload: std::env::var("PAYLOAD_ID").is_ok(),
             identify_armature: std::env::var("ARMATURE_ID").is_ok(),
+            collision_free_only: std::env::var("COLLISION_FREE").is_ok(),
             sensor: std::env::var("SENSOR").ok().map(|v| {
                 let x: Vec<f64> = v
                     .split(',')

@@ -585,3 +585,50 @@ fn payload_session_at_100_hz_holds_at_the_faster_motions() {
     let max = s.max_delay_ms();
     assert!(max.is_finite() && max <= 25.0, "{max} ms");
 }
+
+/// The same 100 Hz session calibrated as the real arm of issue 16 was, from collision-free logs
+/// only (`SessionOptions::collision_free_only`: the pushes cut out of `calib_push`, no labels).
+/// The envelope's fit then took the faster motions' onsets on its speed term instead of the
+/// model torque's change, and two onsets (`test_00` 2.67 s, `test_02` 4.37 s), where the LPOB
+/// steps by 1.4 N·m within one 10 ms row, raised false collisions. With the change slope at
+/// least one row's share of the hold (dt / hold = 0.1 before the margin), every event is found
+/// with the right kind and link and no false alarm, the collisions within 25 ms, and every
+/// joint's change slope is at least that floor times the margin.
+#[test]
+fn payload_session_at_100_hz_calibrated_without_labels_holds() {
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/reallike_payload_100hz");
+    let tests = [
+        "test_00", "test_01", "test_02", "test_03", "test_04", "test_05", "test_06", "test_07",
+    ];
+    let options = SessionOptions {
+        identify_payload: true,
+        collision_free_only: true,
+        ..SessionOptions::default()
+    };
+    let r = run_session_with(&dir, &tests, options);
+    let s = &r.score;
+    println!("{}", s.row("payload_fast at 100 Hz, no labels"));
+    for p in &s.problems {
+        println!("  {p}");
+    }
+    assert_eq!((s.found, s.false_alarms), (s.events, 0), "{:?}", s.problems);
+    assert_eq!((s.kind_right, s.link_right), (s.found, s.found));
+    let max = s.max_delay_ms();
+    assert!(max.is_finite() && max <= 25.0, "{max} ms");
+    let o = observer_core::CalibrationOptions::<f64>::default();
+    let floor = o.lpob_margin * 0.01 / o.envelope_hold;
+    let e = &r.calibration.lpob_envelope;
+    println!("change slopes {:?}", e.change);
+    for i in 0..6 {
+        // The floor gives way only to the cap on the two slopes together.
+        let capped = e.change[i] + e.dynamic[i] >= observer_core::MAX_DYNAMIC_SLOPE - 1e-12;
+        assert!(
+            e.change[i].is_finite() && (e.change[i] >= floor - 1e-12 || capped),
+            "joint {}: change {} (dynamic {})",
+            i + 1,
+            e.change[i],
+            e.dynamic[i]
+        );
+    }
+}

@@ -260,6 +260,10 @@ pub fn calibrate<const N: usize>(
         envelope_dynamic_floor: options
             .envelope_dynamic_floor
             .max(inertia_left_uncertain(inertial.as_ref())),
+        // One row's change of the model torque (see `CalibrationOptions::envelope_change_floor`).
+        envelope_change_floor: options
+            .envelope_change_floor
+            .max(setup.dt / options.envelope_hold),
         ..options
     };
     let calibration = calibrate_thresholds(&corrected_setup, &refs, options)?;

@@ -58,6 +58,10 @@ pub struct SessionOptions {
     /// Every log's torque passed through a sensor (delay s, first-order time constant s)
     /// before anything reads it, as a joint-torque-sensor channel logs it.
     pub sensor: Option<(f64, f64)>,
+    /// Calibrated without labels, as an arm with only collision-free logs is: the labelled
+    /// pushes are cut out of `calib_push` (from 50 ms before each to 0.3 s after it, leaving
+    /// gaps that end segments) and both logs are given as collision-free.
+    pub collision_free_only: bool,
 }
 
 impl Default for SessionOptions {
@@ -70,6 +74,7 @@ impl Default for SessionOptions {
             identify_payload: false,
             identify_armature: false,
             sensor: None,
+            collision_free_only: false,
         }
     }
 }
@@ -168,12 +173,23 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     if o.identify_armature {
         setup = setup.identifying_armature();
     }
-    let calibrated = calibrate(
-        &setup,
-        &[(&free, &[]), (&push, &labels)],
-        CalibrationOptions::default(),
-    )
-    .unwrap();
+    let cut: Vec<tauwatch::log::Sample<6>>;
+    let logs: [(&[tauwatch::log::Sample<6>], &[tauwatch::log::Label]); 2] = if o.collision_free_only
+    {
+        cut = push
+            .iter()
+            .filter(|s| {
+                !labels
+                    .iter()
+                    .any(|l| s.t >= l.t_start - 0.05 && s.t <= l.t_end + 0.3)
+            })
+            .copied()
+            .collect();
+        [(&free, &[]), (&cut, &[])]
+    } else {
+        [(&free, &[]), (&push, &labels)]
+    };
+    let calibrated = calibrate(&setup, &logs, CalibrationOptions::default()).unwrap();
     let calibration = calibrated.calibration;
     let model = calibrated.model;
     // The stuck-channel limits the calibration found, as `observe` runs them.

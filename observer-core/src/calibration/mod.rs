@@ -74,6 +74,13 @@ pub struct CalibrationOptions<T: Scalar> {
     /// dynamic torque that the calibration samples never had; the calibration sets this to
     /// that relative uncertainty (see `tauwatch::workflow::calibrate`).
     pub envelope_dynamic_floor: T,
+    /// The least slope of the envelope on the model torque's change Δ, before the margin (0:
+    /// none). The logged torque of a row stands for the whole row while the model's torque
+    /// changes within it, so the residual carries up to one row's change of the model torque;
+    /// Δ is the change over `envelope_hold`, and the calibration sets this to dt / hold (0.1 at
+    /// 100 Hz, see `tauwatch::workflow::calibrate`), so that a motion starting faster than the
+    /// calibration's still lifts N1 by its own change.
+    pub envelope_change_floor: T,
 }
 
 impl<T: Scalar> Default for CalibrationOptions<T> {
@@ -88,6 +95,7 @@ impl<T: Scalar> Default for CalibrationOptions<T> {
             envelope: true,
             envelope_hold: ThresholdEnvelope::<T, 1>::default().hold,
             envelope_dynamic_floor: T::zero(),
+            envelope_change_floor: T::zero(),
         }
     }
 }
@@ -115,6 +123,7 @@ impl<T: Scalar> CalibrationOptions<T> {
         non_negative("warmup", self.warmup)?;
         non_negative("envelope_hold", self.envelope_hold)?;
         non_negative("envelope_dynamic_floor", self.envelope_dynamic_floor)?;
+        non_negative("envelope_change_floor", self.envelope_change_floor)?;
         self.joint_states.validate()
     }
 }
@@ -385,6 +394,12 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
                 .min(cap - e.change)
                 .max(0.0);
             e.dynamic = e.dynamic.max(floor_c);
+            let floor_e = o
+                .envelope_change_floor
+                .as_f64()
+                .min(cap - e.dynamic)
+                .max(0.0);
+            e.change = e.change.max(floor_e);
             let of = |x: f64| T::of_f64(x * margin);
             env.rest[i] = of(e.rest).max(o.lpob_floor);
             env.moving[i] = of(e.moving).max(o.lpob_floor);
