@@ -16,15 +16,14 @@
 mod common;
 
 use common::arm::{force, motion, DT};
+use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use common::mismatched::{joint_friction, plant_model, simulate_with, truth_event};
 use common::scoring::Score;
 use observer_core::{Calibration, CalibrationOptions, EpisodeKind, JointStateOptions};
 use robots::builtin;
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated};
-use tauwatch::log::{Label, Sample};
-use tauwatch::workflow::{
-    calibrate, friction_model, replay, replay_into, CalibrationSetup, FRICTION_SIGN_SCALE,
-};
+use tauwatch::log::Sample;
+use tauwatch::workflow::{calibrate, replay, replay_into, CalibrationSetup, FRICTION_SIGN_SCALE};
 
 const COULOMB: [f64; 6] = [8.0, 6.0, 1.0, 1.5, 1.5, 1.5];
 const VISCOUS: [f64; 6] = [10.0, 10.0, 2.0, 2.0, 2.0, 2.0];
@@ -52,9 +51,11 @@ fn simulate(
 }
 
 fn setup() -> CalibrationSetup<6> {
-    let fc: [f64; 6] = std::array::from_fn(|i| COULOMB[i] * if i % 2 == 0 { 1.1 } else { 0.9 });
-    let fv: [f64; 6] = std::array::from_fn(|i| VISCOUS[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
-    CalibrationSetup::new(builtin::UR5, friction_model(&fc, &fv), DT)
+    CalibrationSetup::new(
+        builtin::UR5,
+        friction_known_to_10_percent(COULOMB, VISCOUS),
+        DT,
+    )
 }
 
 /// Calibrated as a user would: a collision-free log and one with two labelled pushes, ordinary
@@ -64,32 +65,8 @@ fn calibrated(
     envelope: bool,
 ) -> (CalibrationSetup<6>, Calibration<f64, 6>) {
     let (free, _) = simulate(motion(A, B, 0.5, 2.5), &[], 3.5, 1);
-    let pushes = [(2usize, 1.0, 1.3), (4, 3.0, 1.2)];
-    let forces: Vec<ExternalForce> = pushes
-        .iter()
-        .map(|&(link, start, duration)| {
-            force(
-                link,
-                0.15,
-                [0.3, 1.0, -0.5],
-                ForceProfile::RaisedCosine {
-                    start,
-                    duration,
-                    peak: 40.0,
-                },
-            )
-        })
-        .collect();
+    let (forces, labels) = labelled_pushes(40.0);
     let (push_log, _) = simulate(motion(B, C, 0.5, 3.0), &forces, 5.0, 2);
-    let labels: Vec<Label> = pushes
-        .iter()
-        .map(|&(link, start, duration)| Label {
-            kind: "contact".into(),
-            link,
-            t_start: start,
-            t_end: start + duration,
-        })
-        .collect();
     let options = CalibrationOptions {
         joint_states: states,
         envelope,

@@ -8,6 +8,7 @@
 mod common;
 
 use common::arm::{force, motion, DT};
+use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use common::mismatched::{plant_model, simulate_plant, truth_event, COULOMB, VISCOUS};
 use common::scoring::Score;
 use nalgebra::Vector3;
@@ -16,8 +17,8 @@ use robots::builtin;
 use robots::inertial::Payload;
 use robots::simulation::{ExternalForce, ForceProfile};
 use robots::simulation::{PointToPoint, Simulated};
-use tauwatch::log::{Label, Sample};
-use tauwatch::workflow::{calibrate, friction_model, replay, CalibrationSetup};
+use tauwatch::log::Sample;
+use tauwatch::workflow::{calibrate, replay, CalibrationSetup};
 
 const A: [f64; 6] = [0.0, -1.2, 1.4, -0.5, 1.2, 0.0];
 const B: [f64; 6] = [0.6, -0.8, 1.0, -1.0, 1.5, 0.4];
@@ -42,41 +43,19 @@ fn simulate(
 
 /// The observer's setup: the URDF, and friction known to ±10 % (an identification's error).
 fn setup() -> CalibrationSetup<6> {
-    let fc: [f64; 6] = std::array::from_fn(|i| COULOMB[i] * if i % 2 == 0 { 1.1 } else { 0.9 });
-    let fv: [f64; 6] = std::array::from_fn(|i| VISCOUS[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
-    CalibrationSetup::new(builtin::UR5, friction_model(&fc, &fv), DT)
+    CalibrationSetup::new(
+        builtin::UR5,
+        friction_known_to_10_percent(COULOMB, VISCOUS),
+        DT,
+    )
 }
 
 /// Calibration on slow motions (2.5 s and 3 s moves): a collision-free run and a run with two
 /// labelled pushes.
 fn calibrated(envelope: bool) -> (CalibrationSetup<6>, Calibration<f64, 6>) {
     let (free, _) = simulate(motion(A, B, 0.5, 2.5), &[], 3.5, 1);
-    let pushes = [(2usize, 1.0, 1.3), (4, 3.0, 1.2)];
-    let forces: Vec<ExternalForce> = pushes
-        .iter()
-        .map(|&(link, start, duration)| {
-            force(
-                link,
-                0.15,
-                [0.3, 1.0, -0.5],
-                ForceProfile::RaisedCosine {
-                    start,
-                    duration,
-                    peak: 30.0,
-                },
-            )
-        })
-        .collect();
+    let (forces, labels) = labelled_pushes(30.0);
     let (push_log, _) = simulate(motion(B, C, 0.5, 3.0), &forces, 5.0, 2);
-    let labels: Vec<Label> = pushes
-        .iter()
-        .map(|&(link, start, duration)| Label {
-            kind: "contact".into(),
-            link,
-            t_start: start,
-            t_end: start + duration,
-        })
-        .collect();
     let options = CalibrationOptions {
         envelope,
         ..CalibrationOptions::default()

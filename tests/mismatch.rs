@@ -6,15 +6,14 @@
 
 mod common;
 
-use common::arm::{force, motion, DT};
+use common::arm::{motion, DT};
 use common::mismatched::{
     assert_push_and_impact_found, push_and_impact, simulate, COULOMB, VISCOUS,
 };
+use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use observer_core::CalibrationOptions;
 use robots::builtin;
-use robots::simulation::{ExternalForce, ForceProfile};
-use tauwatch::log::Label;
-use tauwatch::workflow::{calibrate, friction_model, replay, CalibrationSetup};
+use tauwatch::workflow::{calibrate, replay, CalibrationSetup};
 
 /// The plant differs from the model in masses, centres of mass, friction and noise. The
 /// library's calibration (inertial correction, then the threshold rule) on a collision-free run
@@ -27,38 +26,10 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
     let b = [0.6, -0.8, 1.0, -1.0, 1.5, 0.4];
     let c = [-0.4, -1.0, 1.6, -0.7, 0.9, -0.3];
     let (free, _) = simulate(motion(a, b, 0.5, 2.5), &[], 3.5, 1);
-    let pushes = [(2usize, 1.0, 1.3), (4, 3.0, 1.2)];
-    let push_forces: Vec<ExternalForce> = pushes
-        .iter()
-        .map(|&(link, start, dur)| {
-            force(
-                link,
-                0.15,
-                [0.3, 1.0, -0.5],
-                ForceProfile::RaisedCosine {
-                    start,
-                    duration: dur,
-                    peak: 30.0,
-                },
-            )
-        })
-        .collect();
+    let (push_forces, labels) = labelled_pushes(30.0);
     let (push_log, _) = simulate(motion(b, c, 0.5, 3.0), &push_forces, 5.0, 2);
-    let labels: Vec<Label> = pushes
-        .iter()
-        .map(|&(link, start, dur)| Label {
-            kind: "contact".into(),
-            link,
-            t_start: start,
-            t_end: start + dur,
-        })
-        .collect();
     // The observer knows the friction only to ±10 % (an identification's error).
-    let model_fc: [f64; 6] =
-        std::array::from_fn(|i| COULOMB[i] * if i % 2 == 0 { 1.1 } else { 0.9 });
-    let model_fv: [f64; 6] =
-        std::array::from_fn(|i| VISCOUS[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
-    let friction = friction_model(&model_fc, &model_fv);
+    let friction = friction_known_to_10_percent(COULOMB, VISCOUS);
     let setup = CalibrationSetup::new(builtin::UR5, friction, DT);
     let cal = calibrate(
         &setup,

@@ -6,16 +6,17 @@
 
 mod common;
 
-use common::arm::{force, motion, DT, V6};
+use common::arm::{motion, DT, V6};
 use common::mismatched::{
     assert_push_and_impact_found, push_and_impact, simulate, COULOMB, VISCOUS,
 };
+use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use observer_core::CalibrationOptions;
 use robots::builtin;
 use robots::ripple::TorqueRipple;
-use robots::simulation::{ExternalForce, ForceProfile, PointToPoint};
-use tauwatch::log::{Label, Sample};
-use tauwatch::workflow::{calibrate, friction_model, replay, Calibrated, CalibrationSetup};
+use robots::simulation::{ExternalForce, PointToPoint};
+use tauwatch::log::Sample;
+use tauwatch::workflow::{calibrate, replay, Calibrated, CalibrationSetup};
 
 const A: [f64; 6] = [0.0, -1.2, 1.4, -0.5, 1.2, 0.0];
 const B: [f64; 6] = [0.6, -0.8, 1.0, -1.0, 1.5, 0.4];
@@ -52,40 +53,18 @@ fn with_ripple(
 }
 
 fn setup() -> CalibrationSetup<6> {
-    let fc: [f64; 6] = std::array::from_fn(|i| COULOMB[i] * if i % 2 == 0 { 1.1 } else { 0.9 });
-    let fv: [f64; 6] = std::array::from_fn(|i| VISCOUS[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
-    CalibrationSetup::new(builtin::UR5, friction_model(&fc, &fv), DT)
+    CalibrationSetup::new(
+        builtin::UR5,
+        friction_known_to_10_percent(COULOMB, VISCOUS),
+        DT,
+    )
 }
 
 fn calibrated(identify: bool) -> (CalibrationSetup<6>, Calibrated<6>) {
     let (free, _) = with_ripple(motion(A, B, 0.5, 2.5), &[], 3.5, 1);
     let (free2, _) = with_ripple(motion(C, B, 0.5, 2.0), &[], 3.0, 4);
-    let pushes = [(2usize, 1.0, 1.3), (4, 3.0, 1.2)];
-    let forces: Vec<ExternalForce> = pushes
-        .iter()
-        .map(|&(link, start, duration)| {
-            force(
-                link,
-                0.15,
-                [0.3, 1.0, -0.5],
-                ForceProfile::RaisedCosine {
-                    start,
-                    duration,
-                    peak: 30.0,
-                },
-            )
-        })
-        .collect();
+    let (forces, labels) = labelled_pushes(30.0);
     let (push_log, _) = with_ripple(motion(B, C, 0.5, 3.0), &forces, 5.0, 2);
-    let labels: Vec<Label> = pushes
-        .iter()
-        .map(|&(link, start, duration)| Label {
-            kind: "contact".into(),
-            link,
-            t_start: start,
-            t_end: start + duration,
-        })
-        .collect();
     let mut s = setup();
     if identify {
         s = s.identifying_ripple(true_ripple().gear_ratio);

@@ -176,3 +176,40 @@ fn simulator_arguments_are_validated() {
     };
     assert!(Simulator::new(builtin::UR5, NoFriction, bad_gains, traj, 1e-3, 10).is_err());
 }
+
+/// The envelope's slope floors are checked where the calibration reads them (a negative or NaN
+/// floor is an error naming it), and a hold of 0, which leaves the model torque's change at 0,
+/// sets no change floor: the calibration the workflow derives from it (dt / hold) must not turn
+/// a valid hold into an infinite floor. On the first 5 s of the vendored `clean` `calib_free`.
+#[test]
+fn calibration_floors_are_checked_and_a_zero_hold_calibrates() {
+    use observer_core::CalibrationOptions;
+    use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+    let log: Vec<tauwatch::log::Sample<6>> =
+        tauwatch::log::read_log::<6>(&common::cli::session("clean").join("calib_free.csv.gz"))
+            .unwrap()
+            .into_iter()
+            .take(5000)
+            .collect();
+    let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT);
+    let run = |o: CalibrationOptions<f64>| calibrate(&setup, &[(&log, &[])], o);
+    for bad in [-0.1, f64::NAN] {
+        for field in ["envelope_change_floor", "envelope_dynamic_floor"] {
+            let mut o = CalibrationOptions::default();
+            if field == "envelope_change_floor" {
+                o.envelope_change_floor = bad;
+            } else {
+                o.envelope_dynamic_floor = bad;
+            }
+            let msg = run(o).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(msg.contains(field), "{field} = {bad}: {msg:?}");
+        }
+    }
+    let zero_hold = CalibrationOptions {
+        envelope_hold: 0.0,
+        ..CalibrationOptions::default()
+    };
+    let cal = run(zero_hold).expect("a hold of 0 calibrates");
+    let change = cal.calibration.lpob_envelope.change;
+    assert!(change.iter().all(|c| c.is_finite()), "{change:?}");
+}

@@ -209,11 +209,10 @@ impl<const N: usize> SensorFit<N> {
         if !(none.total > 0.0) {
             return None;
         }
+        let totals: Vec<f64> = curves.iter().map(|c| Cost::new(c, joints).total).collect();
         let pure_k = (0..lags)
-            .min_by(|&a, &b| {
-                let (x, y) = (Cost::new(&curves[a], joints), Cost::new(&curves[b], joints));
-                x.total.total_cmp(&y.total)
-            })
+            .filter(|&k| totals[k].is_finite())
+            .min_by(|&a, &b| totals[a].total_cmp(&totals[b]))
             .unwrap_or(0);
         let all = joints;
         let joints = &Self::informative(&curves, all);

@@ -45,8 +45,9 @@ pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
 pub const FIT_SPEED_IN_EPSILON: f64 = 2.0;
 
 /// Replays `log` through the setup's observers and hands each sample to `f` with its LPOB
-/// residual, which joints' rows a fit may use, and, where the sample starts a new segment after
-/// a gap, how the monitor's observers restarted there (the fit restarts its filters alike).
+/// residual, which joints' rows a fit may use, and, where the sample starts a segment (the
+/// log's first sample, or the first after a gap), how the monitor's observers start there: the
+/// fit (re)starts its filters alike, so it needs no call of its own at a log's start.
 /// A row counts where it is collision-free (outside the labelled pushes and their decay, no
 /// input fault) and its joint has been moving for longer than the transition hold (a joint at
 /// rest is held by static friction with any torque up to its breakaway value), at no less than
@@ -74,6 +75,7 @@ pub fn each_free_moving<const N: usize>(
     // A rejected sample (a logger's `nan`) reaches the fits as the last valid one, as the
     // monitor bridges it, and gives no rows: the fits' own filters run on every sample.
     let mut last_valid: Option<Sample<N>> = None;
+    let mut first = true;
     m.step_block(log, |s, out| {
         let s = match (out.fault, &last_valid) {
             (None, _) => {
@@ -84,12 +86,17 @@ pub fn each_free_moving<const N: usize>(
             (Some(_), None) => return,
         };
         let s = &s;
-        // A gap ends a segment: the monitor's observers restart there, so the fits' own
-        // filters must too (else they carry the state from before the gap into rows whose
-        // residual starts afresh), and every joint counts as just started.
-        let segment_start = out
-            .gap
-            .map(|_| ObserverStart::restart(&s.qd, ObserverStart::SteadyState));
+        // A segment starts at the log's first sample and after each gap: the monitor's
+        // observers restart there, so the fits' own filters must too (else they carry the
+        // state from before the gap into rows whose residual starts afresh), and every joint
+        // counts as just started.
+        let segment_start = if first {
+            first = false;
+            Some(ObserverStart::SteadyState)
+        } else {
+            out.gap
+                .map(|_| ObserverStart::restart(&s.qd, ObserverStart::SteadyState))
+        };
         if segment_start.is_some() {
             js.reset();
         }
@@ -188,7 +195,6 @@ fn fit_inertial_on<const N: usize>(
             .map_err(ObserverError::from)?;
     }
     for (log, labels) in logs {
-        fit.start_log();
         each_free_moving(
             setup,
             log,
@@ -210,12 +216,16 @@ fn fit_inertial_on<const N: usize>(
 /// thresholds from every log replayed with the corrected model.
 ///
 /// # Errors
-/// [`WorkflowError`]: an invalid period, no collision-free samples, a non-finite residual.
+/// [`WorkflowError`]: invalid options (named), an invalid period, no collision-free samples, a
+/// non-finite residual.
 pub fn calibrate<const N: usize>(
     setup: &CalibrationSetup<N>,
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
 ) -> Result<Calibrated<N>, WorkflowError> {
+    // The caller's options as given: the floors derived below take their maximum with them,
+    // which would pass a NaN or negative one over in silence.
+    options.validate().map_err(CalibrationError::from)?;
     let inertial = if setup.identify_torque_gain && setup.identify_payload {
         fit_gains_and_payload(setup, logs, options.joint_states)?
     } else {
@@ -261,9 +271,14 @@ pub fn calibrate<const N: usize>(
             .envelope_dynamic_floor
             .max(inertia_left_uncertain(inertial.as_ref())),
         // One row's change of the model torque (see `CalibrationOptions::envelope_change_floor`).
-        envelope_change_floor: options
-            .envelope_change_floor
-            .max(setup.dt / options.envelope_hold),
+        // A hold of 0 has no change to scale (Δ is 0).
+        envelope_change_floor: if options.envelope_hold > 0.0 {
+            options
+                .envelope_change_floor
+                .max(setup.dt / options.envelope_hold)
+        } else {
+            options.envelope_change_floor
+        },
         ..options
     };
     let calibration = calibrate_thresholds(&corrected_setup, &refs, options)?;

@@ -234,8 +234,6 @@ pub fn diagnose<const N: usize>(
     let mut gain = GainFit::<_, 1, N>::new(lp, dt, method, setup.friction.epsilon)
         .map_err(ObserverError::from)?;
     for (log, labels) in logs {
-        fit.start_log();
-        gain.start_log();
         each_free_moving(
             setup,
             log,
@@ -265,8 +263,6 @@ pub fn diagnose<const N: usize>(
                 TorqueFit::<_, 1, N>::new(lp, dt, method, 0.0).map_err(ObserverError::from)?;
             let mut sensor = SensorFit::<N>::new();
             for (log, labels) in logs {
-                again.start_log();
-                sensor.start_log();
                 each_free_moving(
                     setup,
                     log,

@@ -7,7 +7,8 @@ use observer_core::{Episode, EpisodeKind};
 use robots::friction::{SmoothStribeck, StribeckParams};
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated, Simulator};
 use robots::{builtin, SerialChain};
-use tauwatch::log::Sample;
+use tauwatch::log::{Label, Sample};
+use tauwatch::workflow::friction_model;
 
 use super::arm::{force, gains, DT, V6};
 use super::scoring::{Score, TruthEvent};
@@ -63,6 +64,48 @@ pub fn joint_friction(coulomb: [f64; 6], viscous: [f64; 6]) -> SmoothStribeck<f6
         joints,
         epsilon: 0.02,
     }
+}
+
+/// The friction compensation an identification gives for `coulomb` and `viscous`: known to
+/// ±10 % (joints 1, 3, 5 with Coulomb 10 % high and viscous 10 % low, the others the reverse).
+pub fn friction_known_to_10_percent(
+    coulomb: [f64; 6],
+    viscous: [f64; 6],
+) -> SmoothStribeck<f64, 6> {
+    let fc: [f64; 6] = std::array::from_fn(|i| coulomb[i] * if i % 2 == 0 { 1.1 } else { 0.9 });
+    let fv: [f64; 6] = std::array::from_fn(|i| viscous[i] * if i % 2 == 0 { 0.9 } else { 1.1 });
+    friction_model(&fc, &fv)
+}
+
+/// The two pushes of the calibration's push log, with the operator's labels: `peak` N, raised
+/// cosine, 0.15 m along link 2 from 1.0 s for 1.3 s and along link 4 from 3.0 s for 1.2 s.
+pub fn labelled_pushes(peak: f64) -> (Vec<ExternalForce>, Vec<Label>) {
+    let pushes = [(2usize, 1.0, 1.3), (4, 3.0, 1.2)];
+    let forces = pushes
+        .iter()
+        .map(|&(link, start, duration)| {
+            force(
+                link,
+                0.15,
+                [0.3, 1.0, -0.5],
+                ForceProfile::RaisedCosine {
+                    start,
+                    duration,
+                    peak,
+                },
+            )
+        })
+        .collect();
+    let labels = pushes
+        .iter()
+        .map(|&(link, start, duration)| Label {
+            kind: "contact".into(),
+            link,
+            t_start: start,
+            t_end: start + duration,
+        })
+        .collect();
+    (forces, labels)
 }
 
 /// Simulates and logs with noise (τ 0.1 N·m, q 1e-5 rad, q̇ 2e-4 rad/s), as a drive would.

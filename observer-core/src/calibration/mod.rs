@@ -388,18 +388,11 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
                 continue;
             };
             // Raising a slope keeps the envelope above every sample; the cap on c + e holds.
-            let floor_c = o
-                .envelope_dynamic_floor
-                .as_f64()
-                .min(cap - e.change)
-                .max(0.0);
-            e.dynamic = e.dynamic.max(floor_c);
-            let floor_e = o
-                .envelope_change_floor
-                .as_f64()
-                .min(cap - e.dynamic)
-                .max(0.0);
-            e.change = e.change.max(floor_e);
+            let raised = |slope: f64, floor: T, other: f64| {
+                slope.max(floor.as_f64().min(cap - other).max(0.0))
+            };
+            e.dynamic = raised(e.dynamic, o.envelope_dynamic_floor, e.change);
+            e.change = raised(e.change, o.envelope_change_floor, e.dynamic);
             let of = |x: f64| T::of_f64(x * margin);
             env.rest[i] = of(e.rest).max(o.lpob_floor);
             env.moving[i] = of(e.moving).max(o.lpob_floor);
