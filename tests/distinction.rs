@@ -51,6 +51,7 @@ fn drive(
             dynamic: &zero,
             model: &zero,
             gravity: &zero,
+            spread: &zero,
         };
         let out = sup.step(t, &at_rest, &lpob(t), &y, &y);
         if let Some(e) = out.event {

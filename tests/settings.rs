@@ -76,6 +76,13 @@ fn full_detector() -> DetectorFile {
                 120.0, 120.0, 100.0, 80.0, 80.0, 80.0,
             ]))
         }),
+        model_spread: Some(robots::gravity_spread::RestTorqueSpread {
+            directions: core::array::from_fn(|k| robots::gravity_spread::SpreadDirection {
+                mass: SVector::repeat(0.01 * k as f64),
+                offset: SVector::repeat(0.02),
+                ..robots::gravity_spread::SpreadDirection::zero()
+            }),
+        }),
         supervisor,
         startup: Some(StartupOptions {
             a: SVector::repeat(0.3),

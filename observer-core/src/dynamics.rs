@@ -92,4 +92,12 @@ pub trait ObserverDynamics<T: Scalar, const N: usize>:
     ) -> [ObserverTerms<T, N>; TERMS_BATCH] {
         core::array::from_fn(|k| self.observer_terms(&q[k], &qd[k]))
     }
+
+    /// The standard deviation of the model's torque at rest at q, G(q) + the friction
+    /// offsets, per joint, N·m: what the calibration left unknown of it (small at the poses
+    /// its logs visited, the prior's width elsewhere), which the thresholds' envelope grows
+    /// with ([`crate::envelope`]). The provided method knows nothing: zero.
+    fn rest_torque_spread(&mut self, _q: &SVector<T, N>) -> SVector<T, N> {
+        SVector::zeros()
+    }
 }

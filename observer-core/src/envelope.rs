@@ -8,7 +8,8 @@
 //! A threshold fitted on calibration motions as one number is exceeded by a motion twice as
 //! fast. So N1 is
 //!
-//! N1_i(t) = max(N_i\[state\], A_i\[state\] + b_i·|q̇_i| + c_i·D_i(t) + e_i·Δ_i(t) + d_i·|G_i(q)|),
+//! N1_i(t) = max(N_i\[state\], A_i\[state\] + b_i·|q̇_i| + c_i·D_i(t) + e_i·Δ_i(t) + d_i·|G_i(q)|
+//!                + u_i·σ_i(q)),
 //!
 //! with N_i the constant thresholds of [`crate::thresholds`] (the peak rule: the envelope only
 //! ever raises N1, so a detector with an envelope is never more sensitive, nor more prone to
@@ -27,6 +28,14 @@
 //!   while the model's error of the motion before is still in the residual. Unheld, N1 of
 //!   joint 4 dipped from 16 N·m to 0.29 N·m 0.14 s after a 337 N·m impact on the simulated
 //!   suite's run 764, under the rebound's −0.24 N·m: a false contact.
+//! * σ_i the **spread of the model's torque at rest** at the pose,
+//!   [`ObserverDynamics::rest_torque_spread`](crate::ObserverDynamics::rest_torque_spread):
+//!   the posterior standard deviation of G_i(q) + F_o,i that the calibration's fit left. The
+//!   other slopes are fitted on the calibration logs, so they cover the model's errors where
+//!   the logs went; σ is what says how wrong the model may be where they did not (a pose no
+//!   calibration motion reached: an elbow on its other side). u is not fitted — the logs
+//!   cannot show it — but a number of standard deviations the calibration is asked for
+//!   ([`SPREAD_SIGMAS`] recommended, 0 by default).
 //!
 //! # Why these features and not the acceleration
 //! Every feature that a collision moves lifts the threshold just when the collision should
@@ -47,6 +56,16 @@ use crate::validate::{non_negative, ConfigError};
 /// The largest sum of the torque slopes (c + e)·margin the calibration sets: a collision
 /// raises the threshold by at most this fraction of its own residual.
 pub const MAX_DYNAMIC_SLOPE: f64 = 0.5;
+
+/// u: the standard deviations of the rest torque's spread a calibration that asks for it
+/// ([`CalibrationOptions::envelope_spread`](crate::CalibrationOptions::envelope_spread))
+/// should add to N1. The posterior is Gaussian only as far as the model's form is right, and
+/// a wrong form (a torque constant left slightly off, friction the model lacks) hides in it:
+/// on the reallike `current_gains` arm calibrated from its 20 s `calib_free` alone, the rest
+/// residual at poses the log never reached was 3.3–3.8 σ. So 4, not the 3 of a Gaussian
+/// bound. Not the default: where the posterior is wide because the logs are noisy (heavy
+/// friction at 100 Hz), 4 σ hides contacts the calibrated N1 finds.
+pub const SPREAD_SIGMAS: f64 = 4.0;
 
 /// The slopes of N1 in the arm's state (the module documentation's b, c, d), per joint; zero
 /// slopes give the constant thresholds of [`crate::thresholds`].
@@ -79,6 +98,13 @@ pub struct ThresholdEnvelope<T: Scalar, const N: usize> {
     /// d: N·m per N·m of the joint's gravity torque (mass and centre-of-mass errors).
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
     pub gravity: SVector<T, N>,
+    /// u: N·m per N·m of the standard deviation of the model's rest torque at the pose
+    /// (poses the calibration did not visit); optional, default 0.
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::serde_array::vector", default = "zero_vector")
+    )]
+    pub spread: SVector<T, N>,
     /// The held dynamic torque decays, and the change is taken against a low-pass, with this
     /// time constant, s (0.1: longer than the LPOB's 8 ms and than the 40–100 ms by which a
     /// torque sensor's channel may lag).
@@ -95,6 +121,7 @@ impl<T: Scalar, const N: usize> Default for ThresholdEnvelope<T, N> {
             dynamic: SVector::zeros(),
             change: SVector::zeros(),
             gravity: SVector::zeros(),
+            spread: SVector::zeros(),
             hold: T::of_f64(0.1),
         }
     }
@@ -116,6 +143,7 @@ impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
                 + self.dynamic[i] * f.dynamic[i]
                 + self.change[i] * f.change[i]
                 + self.gravity[i] * f.gravity[i]
+                + self.spread[i] * f.spread[i]
         })
     }
 
@@ -127,6 +155,7 @@ impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
             .chain(self.dynamic.iter())
             .chain(self.change.iter())
             .chain(self.gravity.iter())
+            .chain(self.spread.iter())
             .all(|s| *s == T::zero())
     }
 
@@ -143,6 +172,7 @@ impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
             ("lpob_envelope.dynamic", &self.dynamic),
             ("lpob_envelope.change", &self.change),
             ("lpob_envelope.gravity", &self.gravity),
+            ("lpob_envelope.spread", &self.spread),
         ] {
             for x in v.iter() {
                 non_negative(field, *x)?;
@@ -161,6 +191,11 @@ impl<T: Scalar, const N: usize> ThresholdEnvelope<T, N> {
     }
 }
 
+#[cfg(feature = "serde")]
+fn zero_vector<T: Scalar, const N: usize>() -> SVector<T, N> {
+    SVector::zeros()
+}
+
 /// The arm's state as the thresholds see it, per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionFeatures<T: Scalar, const N: usize> {
@@ -172,6 +207,8 @@ pub struct MotionFeatures<T: Scalar, const N: usize> {
     pub change: SVector<T, N>,
     /// |G_i(q)|, N·m.
     pub gravity: SVector<T, N>,
+    /// σ_i(q), the rest torque's spread at the pose, N·m.
+    pub spread: SVector<T, N>,
 }
 
 impl<T: Scalar, const N: usize> MotionFeatures<T, N> {
@@ -182,6 +219,7 @@ impl<T: Scalar, const N: usize> MotionFeatures<T, N> {
             dynamic: SVector::zeros(),
             change: SVector::zeros(),
             gravity: SVector::zeros(),
+            spread: SVector::zeros(),
         }
     }
 }
@@ -198,6 +236,8 @@ pub struct Motion<'a, T: Scalar, const N: usize> {
     pub model: &'a SVector<T, N>,
     /// G(q), N·m.
     pub gravity: &'a SVector<T, N>,
+    /// σ(q), the rest torque's spread ([`ObserverDynamics::rest_torque_spread`](crate::ObserverDynamics::rest_torque_spread)), N·m.
+    pub spread: &'a SVector<T, N>,
 }
 
 /// Turns each sample's [`Motion`] into [`MotionFeatures`] (the hold of the dynamic torque);
@@ -272,6 +312,7 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             // monitor checks its inputs first), and never replaces the held value.
             f.speed[i] = m.qd[i].abs();
             f.gravity[i] = m.gravity[i].abs();
+            f.spread[i] = m.spread[i].abs();
             let d = m.dynamic[i].abs();
             let held = f.dynamic[i] * decay;
             f.dynamic[i] = if d > held { d } else { held };
@@ -331,6 +372,7 @@ mod tests {
                     dynamic: &d,
                     model: &m,
                     gravity: &g,
+                    spread: &V1::zeros(),
                 },
             );
             if k == 100 {
@@ -368,6 +410,7 @@ mod tests {
                     dynamic: &d,
                     model: &m,
                     gravity: &g,
+                    spread: &V1::zeros(),
                 },
             );
             lp = if k == 0 { tau } else { tau + (lp - tau) * a };

@@ -9,8 +9,12 @@ use observer_core::{
 
 use crate::chain::SerialChain;
 use crate::data::ChainData;
+use crate::gravity_spread::{RestTorqueSpread, SPREAD_POSE_STEP};
 use crate::lanes::{self, JointStructure, LaneData};
 use crate::{crba, observer_terms};
+
+/// The pose the rest torque's spread was last taken at, and its value there.
+type TakenSpread<T, const N: usize> = (SVector<T, N>, SVector<T, N>);
 
 /// A [`SerialChain`] with its [`ChainData`]: what an observer is generic over.
 ///
@@ -22,6 +26,8 @@ pub struct ChainDynamics<T: Scalar, const N: usize> {
     data: ChainData<T, N>,
     structure: JointStructure<N>,
     lanes: LaneData<N>,
+    /// The rest torque's spread, with the pose it was last taken at and its value there.
+    spread: Option<(RestTorqueSpread<T, N>, Option<TakenSpread<T, N>>)>,
 }
 
 impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
@@ -32,7 +38,15 @@ impl<T: Scalar, const N: usize> ChainDynamics<T, N> {
             lanes: LaneData::new(),
             model,
             data: ChainData::new(),
+            spread: None,
         }
+    }
+
+    /// With what a calibration left unknown of the torque at rest, which
+    /// [`ObserverDynamics::rest_torque_spread`] then reports.
+    pub fn with_rest_spread(mut self, spread: RestTorqueSpread<T, N>) -> Self {
+        self.spread = Some((spread, None));
+        self
     }
 
     /// The model.
@@ -145,5 +159,27 @@ impl<T: Scalar, const N: usize> ObserverDynamics<T, N> for ChainDynamics<T, N> {
             }
         }
         core::array::from_fn(|k| self.observer_terms(&q[k], &qd[k]))
+    }
+
+    /// σ(q) of the spread given [`with_rest_spread`](Self::with_rest_spread) (zero without),
+    /// taken anew once a joint has moved [`SPREAD_POSE_STEP`] since it last was: a kinematics
+    /// pass and the regressor's products with the directions cost about as much as the
+    /// observer terms, and a step at 1 kHz moves a joint by 1 mrad per rad/s.
+    fn rest_torque_spread(&mut self, q: &SVector<T, N>) -> SVector<T, N> {
+        let Some((spread, last)) = self.spread.as_mut() else {
+            return SVector::zeros();
+        };
+        if let Some((at, sigma)) = last {
+            let step = T::of_f64(SPREAD_POSE_STEP);
+            if q.iter()
+                .zip(at.iter())
+                .all(|(a, b)| (*a - *b).abs() <= step)
+            {
+                return *sigma;
+            }
+        }
+        let sigma = spread.sigma(&self.model, &mut self.data, q);
+        *last = Some((*q, sigma));
+        sigma
     }
 }

@@ -20,6 +20,7 @@ pub mod dh;
 pub mod forward_dynamics;
 pub mod friction;
 pub mod friction_id;
+pub mod gravity_spread;
 pub mod inertial;
 pub mod inertial_id;
 pub mod kinematics;

@@ -185,6 +185,10 @@ impl<D: ObserverDynamics<f64, N>, const N: usize> ObserverDynamics<f64, N>
         }
         t
     }
+
+    fn rest_torque_spread(&mut self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        self.inner.rest_torque_spread(q)
+    }
 }
 
 #[cfg(test)]

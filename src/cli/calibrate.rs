@@ -64,6 +64,12 @@ pub struct Args {
     /// are corrected with a prior of 10 kg instead of 10 % of the URDF's, and reported.
     #[arg(long)]
     pub identify_payload: bool,
+    /// Grow N1 by this many standard deviations of the model's torque at rest at each pose
+    /// (`[model_spread]`: what the logs left unknown of gravity and the offsets), so that N1
+    /// holds at poses the logs did not visit; 0: not at all. 4 for logs that do not cover the
+    /// poses the arm works in (one short collision-free log).
+    #[arg(long, default_value_t = 0.0, value_name = "SIGMAS")]
+    pub spread_sigmas: f64,
     /// Identify each joint's rotor inertia (armature: gear ratio² × the motor's rotor inertia,
     /// which a URDF lacks), report it, and write it in `[model] armature`.
     #[arg(long)]
@@ -247,7 +253,11 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             }
         }
     }
-    let first = calibrate(&setup, &refs, CalibrationOptions::default())?;
+    let options = CalibrationOptions {
+        envelope_spread: args.spread_sigmas,
+        ..CalibrationOptions::default()
+    };
+    let first = calibrate(&setup, &refs, options)?;
     // The delay against the URDF's model: a model corrected on the late torque would absorb
     // the lag (as would friction fitted on it).
     let delay_sentence = before.delay_sentence();
@@ -298,7 +308,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
         .collect();
     let cal = match delay {
-        Some(_) => calibrate(&setup, &refs, CalibrationOptions::default())?,
+        Some(_) => calibrate(&setup, &refs, options)?,
         None => first,
     };
     let startup = if args.startup {
@@ -375,6 +385,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .map(|_| InertialParameters::of_chain(&cal.model)),
         payload: None,
         ripple: cal.ripple,
+        model_spread: cal.spread,
         supervisor: c.supervisor_options(),
         startup: startup.as_ref().map(|s| s.options),
         input: {

@@ -22,6 +22,7 @@ use observer_core::{
     SupervisorOptions,
 };
 use robots::friction::SmoothStribeck;
+use robots::gravity_spread::RestTorqueSpread;
 use robots::inertial::Payload;
 use robots::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
@@ -58,6 +59,8 @@ pub struct Detector {
     pub limits: SampleLimits<f64, 6>,
     /// The drives' torque ripple, if any.
     pub ripple: Option<TorqueRipple<6>>,
+    /// What the calibration left unknown of the torque at rest, if known (`[model_spread]`).
+    pub spread: Option<RestTorqueSpread<f64, 6>>,
     /// The friction compensation.
     pub friction: SmoothStribeck<f64, 6>,
     /// The calibration's sample period, s (a log at another period is refused).
@@ -151,6 +154,7 @@ impl Detector {
             model,
             limits: arm.limits.with_stuck(cfg.stuck.unwrap_or_default()),
             ripple: cfg.ripple,
+            spread: cfg.model_spread,
             friction: overrides.friction.unwrap_or(cfg.friction),
             dt: Some(cfg.dt),
             filters: cfg.filters,
@@ -175,6 +179,7 @@ impl Detector {
             model: arm.model,
             limits: arm.limits,
             ripple: None,
+            spread: None,
             friction: friction.unwrap_or_else(|| SmoothStribeck::none(FRICTION_SIGN_SCALE)),
             dt: None,
             filters: FilterSection::default(),
@@ -213,7 +218,23 @@ impl Detector {
         let b = BandPass2::from_band_hz(self.filters.bpob_low_hz, self.filters.bpob_high_hz, dt)
             .map_err(|e| filter("filters.bpob")(&e))?;
         let m = CollisionMonitor::new(
-            RippleDynamics::new(ChainDynamics::new(self.model), self.ripple),
+            RippleDynamics::new(
+                // The spread costs a kinematics pass per pose step: only where N1 uses it.
+                match self.spread {
+                    Some(s)
+                        if self
+                            .supervisor
+                            .lpob_envelope
+                            .spread
+                            .iter()
+                            .any(|u| *u > 0.0) =>
+                    {
+                        ChainDynamics::new(self.model).with_rest_spread(s)
+                    }
+                    _ => ChainDynamics::new(self.model),
+                },
+                self.ripple,
+            ),
             self.friction,
             l,
             b,

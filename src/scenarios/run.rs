@@ -120,6 +120,8 @@ pub struct Detector {
     pub friction: SmoothStribeck<f64, 6>,
     /// Thresholds and decision settings.
     pub options: observer_core::SupervisorOptions<f64, 6>,
+    /// What the calibration left unknown of the torque at rest (N1 grows with it).
+    pub spread: Option<robots::gravity_spread::RestTorqueSpread<f64, 6>>,
 }
 
 impl Detector {
@@ -133,7 +135,7 @@ impl Detector {
 
     /// The model, friction and period the detector runs on.
     pub fn setup(&self) -> CalibrationSetup<6> {
-        CalibrationSetup::new(self.model, self.friction, 1e-3)
+        CalibrationSetup::new(self.model, self.friction, 1e-3).with_spread(self.spread)
     }
 }
 
@@ -202,6 +204,7 @@ pub fn run_scenario_into(
         model: cal.model,
         friction,
         options: cal.calibration.supervisor_options(),
+        spread: cal.spread,
     };
     let run = sim(&scenario.forces, &mut rng)?;
     let mut k = 0;

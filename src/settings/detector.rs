@@ -82,6 +82,11 @@ pub struct DetectorFile {
     /// (`robots::ripple`; `calibrate --ripple-gear-ratio` identifies it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ripple: Option<robots::ripple::TorqueRipple<6>>,
+    /// What the calibration left unknown of the model's torque at rest, G(q) + the friction
+    /// offsets, as directions of its posterior covariance (`robots::gravity_spread`): N1 grows
+    /// with it at poses the calibration logs did not visit (absent: it does not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_spread: Option<robots::gravity_spread::RestTorqueSpread<f64, 6>>,
     /// Thresholds, distinction, episodes, joint states, isolation and reactions.
     pub supervisor: SupervisorOptions<f64, 6>,
     /// Eq. 34, if enabled.
@@ -196,6 +201,9 @@ impl DetectorFile {
         self.friction.validate().map_err(config("friction"))?;
         if let Some(r) = &self.ripple {
             r.validate().map_err(config("ripple"))?;
+        }
+        if let Some(s) = &self.model_spread {
+            s.validate().map_err(config("model_spread"))?;
         }
         if let Some(p) = &self.payload {
             p.validate().map_err(config("payload"))?;

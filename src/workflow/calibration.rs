@@ -6,6 +6,7 @@ use observer_core::{
     Motion, ObserverOptions, ObserverStart, RepeatTracker, SampleRole, StuckLimits,
 };
 use robots::friction::SmoothStribeck;
+use robots::gravity_spread::RestTorqueSpread;
 use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
 use robots::ripple::TorqueRipple;
 use robots::SerialChain;
@@ -124,6 +125,9 @@ pub struct Calibrated<const N: usize> {
     pub inertial: Option<InertialCorrection<N>>,
     /// The torque ripple the monitor should run: the setup's, plus the identified one.
     pub ripple: Option<TorqueRipple<N>>,
+    /// What the inertial fit left unknown of the model's torque at rest, which N1 grows with
+    /// (`[model_spread]`), if there was a fit.
+    pub spread: Option<RestTorqueSpread<f64, N>>,
     /// The thresholds, computed with the corrected model.
     pub calibration: Calibration<f64, N>,
     /// Per log and label, how far the push rose above the collision-free noise.
@@ -250,10 +254,16 @@ pub fn calibrate<const N: usize>(
         }),
         (given, found) => found.or(given),
     };
+    // At a pose no calibration log reached, the fitted model is only as good as the prior
+    // left it: N1 grows with that spread there (`observer_core::envelope`).
+    let spread = inertial
+        .as_ref()
+        .and_then(|g| RestTorqueSpread::from_covariance(&corrected, &g.rest_covariance));
     let corrected_setup = setup
         .with_model(corrected)
         .with_friction(friction)
-        .with_ripple(ripple);
+        .with_ripple(ripple)
+        .with_spread(spread);
     // The thresholds, and what each push shows against them, on the torques they correct.
     let scaled: Vec<(Vec<Sample<N>>, &[Label])> = match torque_gain {
         Some(k) => logs
@@ -289,6 +299,7 @@ pub fn calibrate<const N: usize>(
         torque_gain,
         inertial,
         ripple,
+        spread,
         calibration,
         pushes,
         stuck: stuck_limits(logs),
@@ -451,6 +462,7 @@ pub fn calibrate_thresholds<const N: usize>(
                     dynamic: &out.dynamic,
                     model: &out.model,
                     gravity: &out.gravity,
+                    spread: &out.spread,
                 };
                 cal.observe(s.t, &motion, &out.lpob, &out.impact, role);
             }

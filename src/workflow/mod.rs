@@ -32,6 +32,7 @@ use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor
 use nalgebra::SVector;
 use observer_core::{CalibrationError, ObserverOptions, SampleLimits, SupervisorOptions};
 use robots::friction::SmoothStribeck;
+use robots::gravity_spread::RestTorqueSpread;
 use robots::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
 
@@ -75,6 +76,9 @@ pub struct CalibrationSetup<const N: usize> {
     pub limits: SampleLimits<f64, N>,
     /// The torque channel's first-order low-pass time constant, s (0: none).
     pub torque_lowpass: f64,
+    /// What a calibration left unknown of the model's torque at rest, which N1 grows with
+    /// ([`robots::gravity_spread`]), if known.
+    pub spread: Option<RestTorqueSpread<f64, N>>,
 }
 
 /// Prior scale of an unmodelled payload's mass, kg.
@@ -95,6 +99,7 @@ impl<const N: usize> CalibrationSetup<N> {
             identify_ripple: None,
             limits: SampleLimits::default(),
             torque_lowpass: 0.0,
+            spread: None,
         }
     }
 
@@ -124,9 +129,19 @@ impl<const N: usize> CalibrationSetup<N> {
         Self { ripple, ..*self }
     }
 
+    /// The same setup with another rest torque spread.
+    pub fn with_spread(&self, spread: Option<RestTorqueSpread<f64, N>>) -> Self {
+        Self { spread, ..*self }
+    }
+
     /// The setup's arm model as the monitor runs it.
     pub fn dynamics(&self) -> ArmDynamics<N> {
-        RippleDynamics::new(ChainDynamics::new(self.model), self.ripple)
+        let chain = ChainDynamics::new(self.model);
+        let chain = match self.spread {
+            Some(s) => chain.with_rest_spread(s),
+            None => chain,
+        };
+        RippleDynamics::new(chain, self.ripple)
     }
 
     /// The same setup, looking for an unmodelled payload.

@@ -208,6 +208,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         }
         let mut m = setup
             .with_model(model)
+            .with_spread(calibrated.spread)
             .monitor(calibration.supervisor_options())
             .unwrap();
         let r = replay(&mut m, &log).unwrap();

@@ -35,6 +35,8 @@ pub(crate) struct EnvelopeSample {
     pub(crate) dynamic: f64,
     pub(crate) change: f64,
     pub(crate) gravity: f64,
+    /// The rest torque's spread σ (not fitted: its slope is set, see `SPREAD_SIGMAS`).
+    pub(crate) spread: f64,
     pub(crate) residual: f64,
 }
 
@@ -253,6 +255,7 @@ mod tests {
             dynamic,
             change: 0.0,
             gravity,
+            spread: 0.0,
             residual,
         }
     }

@@ -81,6 +81,12 @@ pub struct CalibrationOptions<T: Scalar> {
     /// 100 Hz, see `tauwatch::workflow::calibrate`), so that a motion starting faster than the
     /// calibration's still lifts N1 by its own change.
     pub envelope_change_floor: T,
+    /// u: N1 grows by this many standard deviations of the model's rest torque at the pose,
+    /// on the joints whose spread the calibration replay saw (a model that reports one); 0
+    /// (the default): not at all. [`crate::envelope::SPREAD_SIGMAS`] (4) for calibration logs
+    /// that do not cover the poses the arm works in: it trades sensitivity where the model is
+    /// uncertain for no false alarm there (see that constant).
+    pub envelope_spread: T,
 }
 
 impl<T: Scalar> Default for CalibrationOptions<T> {
@@ -96,6 +102,7 @@ impl<T: Scalar> Default for CalibrationOptions<T> {
             envelope_hold: ThresholdEnvelope::<T, 1>::default().hold,
             envelope_dynamic_floor: T::zero(),
             envelope_change_floor: T::zero(),
+            envelope_spread: T::zero(),
         }
     }
 }
@@ -124,6 +131,7 @@ impl<T: Scalar> CalibrationOptions<T> {
         non_negative("envelope_hold", self.envelope_hold)?;
         non_negative("envelope_dynamic_floor", self.envelope_dynamic_floor)?;
         non_negative("envelope_change_floor", self.envelope_change_floor)?;
+        non_negative("envelope_spread", self.envelope_spread)?;
         self.joint_states.validate()
     }
 }
@@ -310,6 +318,7 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
                                 dynamic: features.dynamic[i].as_f64(),
                                 change: features.change[i].as_f64(),
                                 gravity: features.gravity[i].as_f64(),
+                                spread: features.spread[i].as_f64(),
                                 residual: lpob[i].abs().as_f64(),
                             });
                         }
@@ -400,6 +409,13 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             env.dynamic[i] = of(e.dynamic);
             env.change[i] = of(e.change);
             env.gravity[i] = of(e.gravity);
+            let u = o.envelope_spread.as_f64();
+            let spread = if self.samples[i].iter().any(|s| s.spread > 0.0) {
+                u
+            } else {
+                0.0
+            };
+            env.spread[i] = T::of_f64(spread);
             let (mut rest, mut moving) = (f64::MAX, f64::MAX);
             for s in &self.samples[i] {
                 if s.residual > 0.0 {
@@ -408,7 +424,9 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
                     } else {
                         lpob.rest[i]
                     };
-                    let n1 = (margin * e.at(s)).max(floor).max(constant.as_f64());
+                    let n1 = (margin * e.at(s) + spread * s.spread)
+                        .max(floor)
+                        .max(constant.as_f64());
                     let m = if s.moving { &mut moving } else { &mut rest };
                     *m = m.min(n1 / s.residual);
                 }

@@ -198,13 +198,14 @@ where
                 if restarted {
                     supervisor.restarted(p.clock);
                 }
-                let (dynamic, model, gravity) = residuals.motion();
+                let [dynamic, model, gravity, spread] = residuals.motion();
                 // The velocities the observers took (a repeating one as predicted).
                 let m = Motion {
                     qd: residuals.held_qd(),
                     dynamic,
                     model,
                     gravity,
+                    spread,
                 };
                 supervisor.step(p.clock, &m, lpob, bpob, impact)
             }
@@ -214,12 +215,13 @@ where
                 // on it or while that decays. Detection re-arms the warm-up after the last
                 // rejected sample (issue 17: a rejected sample never opens an episode).
                 supervisor.rearm(p.clock);
-                let (dynamic, model, gravity) = residuals.motion();
+                let [dynamic, model, gravity, spread] = residuals.motion();
                 let m = Motion {
                     qd: residuals.held_qd(),
                     dynamic,
                     model,
                     gravity,
+                    spread,
                 };
                 supervisor.step(p.clock, &m, lpob, bpob, impact)
             }

@@ -42,6 +42,10 @@ pub struct ResidualOutput<T: Scalar, const N: usize> {
     /// The model's gravity torque G(q) of the sample (of the held one when bridged), N·m; zero
     /// unless the monitor was built [`with_dynamic_torque`](ResidualMonitor::with_dynamic_torque).
     pub gravity: SVector<T, N>,
+    /// The standard deviation of the model's torque at rest at the sample's pose
+    /// ([`ObserverDynamics::rest_torque_spread`]), N·m; zero unless the monitor was built
+    /// [`with_dynamic_torque`](ResidualMonitor::with_dynamic_torque).
+    pub spread: SVector<T, N>,
     /// Why this input sample was rejected, if it was.
     pub fault: Option<SampleFault>,
     /// The time without samples before this one, s, when this sample ends a gap in a log
@@ -49,6 +53,10 @@ pub struct ResidualOutput<T: Scalar, const N: usize> {
     /// the observers restart and the clock jumps to the sample's time.
     pub gap: Option<T>,
 }
+
+/// The LPOB's dynamic torque, the model's whole torque, the gravity torque and the rest
+/// torque's spread of a sample, N·m (what the thresholds' envelope scales with).
+pub(crate) type Motions<T, const N: usize> = [SVector<T, N>; 4];
 
 /// How a sample went through the observers, for what comes after them: small, so that it
 /// is handed on in registers; the residuals stay in the monitor ([`ResidualMonitor::last`]).
@@ -148,9 +156,9 @@ pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: us
     faults_in_row: u32,
     stopped: bool,
     last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
-    /// The LPOB's dynamic and whole model torques and the gravity torque of the last
-    /// filtered sample.
-    motion: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
+    /// The LPOB's dynamic and whole model torques, the gravity torque and the rest torque's
+    /// spread of the last filtered sample.
+    motion: Motions<T, N>,
     /// Samples stepped so far; time is k·dt from the start (no accumulated rounding).
     k: u64,
     /// The time of the first sample, s. The supervisor counts from 0 (so its timings keep
@@ -213,7 +221,7 @@ where
             faults_in_row: 0,
             stopped: false,
             last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
-            motion: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
+            motion: [SVector::zeros(); 4],
             k: 0,
             start: T::zero(),
         })
@@ -448,7 +456,7 @@ where
                 // The held sample stands in for a rejected one: its terms are recomputed.
                 let held = self.held;
                 let terms = self.dynamics.observer_terms(&held.q, &held.qd);
-                self.filter(&held.qd, &held.tau, &terms);
+                self.filter(&held.q, &held.qd, &held.tau, &terms);
                 Passed {
                     clock: t,
                     fault,
@@ -464,10 +472,10 @@ where
                 fault,
             } => {
                 match terms {
-                    Some(terms) => self.filter(qd, tau, terms),
+                    Some(terms) => self.filter(q, qd, tau, terms),
                     None => {
                         let terms = self.dynamics.observer_terms(q, qd);
-                        self.filter(qd, tau, &terms);
+                        self.filter(q, qd, tau, &terms);
                     }
                 }
                 Passed {
@@ -513,10 +521,10 @@ where
         &self.last
     }
 
-    /// The LPOB's dynamic and whole model torques and the gravity torque of the last
-    /// filtered sample.
+    /// The LPOB's dynamic and whole model torques, the gravity torque and the rest torque's
+    /// spread of the last filtered sample.
     #[inline(always)]
-    pub(crate) fn motion(&self) -> &(SVector<T, N>, SVector<T, N>, SVector<T, N>) {
+    pub(crate) fn motion(&self) -> &Motions<T, N> {
         &self.motion
     }
 
@@ -570,7 +578,13 @@ where
     /// The observers, the start-of-motion correction and the impact band on an admitted
     /// sample.
     #[inline(always)]
-    fn filter(&mut self, qd: &SVector<T, N>, tau: &SVector<T, N>, terms: &ObserverTerms<T, N>) {
+    fn filter(
+        &mut self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        terms: &ObserverTerms<T, N>,
+    ) {
         let friction = self.options.compensated_friction(&self.friction, qd);
         let mut lpob = self.lpob.step(terms, &friction, tau);
         let mut bpob = self.bpob.step(terms, &friction, tau);
@@ -582,11 +596,12 @@ where
         let impact = self.impact.step(&bpob);
         self.last = (lpob, bpob, impact);
         if self.lpob.keeps_dynamic_torque() {
-            self.motion = (
+            self.motion = [
                 *self.lpob.dynamic_torque(),
                 self.lpob.model_torque(),
                 terms.gravity,
-            );
+                self.dynamics.rest_torque_spread(q),
+            ];
         }
     }
 
@@ -597,9 +612,10 @@ where
             lpob: self.last.0,
             bpob: self.last.1,
             impact: self.last.2,
-            dynamic: self.motion.0,
-            model: self.motion.1,
-            gravity: self.motion.2,
+            dynamic: self.motion[0],
+            model: self.motion[1],
+            gravity: self.motion[2],
+            spread: self.motion[3],
             fault: p.fault,
             gap: p.gap.map(|g| g.1),
         }
@@ -621,7 +637,7 @@ where
         self.faults_in_row = 0;
         self.stopped = false;
         self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
-        self.motion = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+        self.motion = [SVector::zeros(); 4];
         self.k = 0;
     }
 

@@ -75,6 +75,9 @@ use normal::Normal;
 /// Parameters per body.
 pub const PER_BODY: usize = 10;
 
+/// The first columns of a body that G(q) depends on: m, h_x, h_y, h_z.
+pub const GRAVITY_COLUMNS: usize = 4;
+
 /// The widenings of the inertial prior the fit chooses among (× [`PRIOR_SCALE`]: the URDF
 /// within 10, 20, 50 or 100 %), by blocked cross-validation: a URDF 50–100 % off, or a
 /// payload it lacks, is corrected as far as the logs show, and a URDF that is right keeps the
@@ -309,6 +312,12 @@ pub struct InertialCorrection<const N: usize> {
     /// With ripple identification, the ripple the logs show (harmonics without evidence
     /// zero), to add to the model's.
     pub ripple: Option<TorqueRipple<N>>,
+    /// The posterior covariance of what sets the torque at rest, G(q) + F_o: per body its
+    /// mass and first moment about its frame's origin in its frame (m, h_x, h_y, h_z; kg,
+    /// kg·m), bodies in order, then per joint its friction offset F_o (N·m): (4N + N)². Both
+    /// are linear, so the rest torque's uncertainty at a pose is yᵀ Σ y with y the gravity
+    /// regressor ([`crate::gravity_spread`]) and the joint's offset unit.
+    pub rest_covariance: DMatrix<f64>,
 }
 
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {

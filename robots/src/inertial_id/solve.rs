@@ -44,6 +44,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let solution = &fit.solution;
         let excitation = excitation::excitation::<N>(&normal, &ridge, solution);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
+        let rest_covariance = self.rest_covariance(solution, &ridge, noise);
         // A ripple harmonic is kept where the logs show it: its amplitude against its
         // posterior standard deviation √(σ²/independent · [(A + Λ)⁻¹]_kk).
         let ripple = self.ripple.as_ref().map(|(_, gears)| {
@@ -117,6 +118,49 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             prior_widening: widening,
             excitation,
             ripple,
+            rest_covariance,
+        })
+    }
+
+    /// The posterior covariance of what sets the torque at rest: per body its mass and first
+    /// moment (m, h_x, h_y, h_z; kg, kg·m, bodies in order), then per joint its friction
+    /// offset (N·m; zero rows without friction identification or where the offset was not
+    /// fitted). σ²/independent · S (A + Λ)⁻¹ S on the fit's active columns (S their scales), the
+    /// prior's own variance on an inertial column the fit left out (a body held at the URDF's):
+    /// what the logs leave unknown of G(q) + F_o. The offset and the gravity parameters trade
+    /// against each other where the logs' poses barely change the gravity torque, so only
+    /// their joint covariance says what is known at another pose.
+    fn rest_covariance(
+        &self,
+        solution: &super::normal::Solution,
+        ridge: &[f64],
+        noise: f64,
+    ) -> nalgebra::DMatrix<f64> {
+        let g = super::GRAVITY_COLUMNS * N;
+        let column = |r: usize| -> Option<(usize, f64)> {
+            if r < g {
+                let (b, k) = (r / super::GRAVITY_COLUMNS, r % super::GRAVITY_COLUMNS);
+                Some((b * PER_BODY + k, self.column_scale(b, k)))
+            } else {
+                self.friction.as_ref()?;
+                let k = N * PER_BODY + friction::PER_JOINT * (r - g) + 2;
+                Some((k, friction::scale(2) / PRIOR_SCALE))
+            }
+        };
+        let per = noise / self.independent;
+        nalgebra::DMatrix::from_fn(g + N, g + N, |r, c| {
+            let (Some((kr, sr)), Some((kc, sc))) = (column(r), column(c)) else {
+                return 0.0;
+            };
+            let v = match (
+                solution.active.binary_search(&kr),
+                solution.active.binary_search(&kc),
+            ) {
+                (Ok(i), Ok(j)) => per * solution.inverse[(i, j)],
+                (Err(_), Err(_)) if kr == kc && r < g => per / ridge[kr],
+                _ => 0.0,
+            };
+            v * sr * sc
         })
     }
 

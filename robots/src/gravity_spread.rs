@@ -1,0 +1,315 @@
+//! What the logs leave unknown of the gravity torque G(q), pose by pose.
+//!
+//! G(q) is linear in each body's mass m_b and first moment h_b = m_b·c_b (in the body's frame,
+//! about its origin): with p_b and R_b the body frame's origin and rotation, and S_i = (s_a, s_l)
+//! joint i's motion subspace at the world origin,
+//!
+//! G_i(q) = −Σ_{b≥i} [ s_a·((m_b p_b + R_b h_b) × g) + m_b s_l·g ],
+//!
+//! so ∂G_i/∂m_b = −(p_b·w_i + s_l·g) and ∂G_i/∂h_b = −R_bᵀ w_i, with w_i = g × s_a. A fit of
+//! the inertial parameters leaves them a posterior covariance Σ; G_i's standard deviation at q
+//! is then √(y_i(q)ᵀ Σ y_i(q)), y_i the row of the regressor above. The logs pin it down at the
+//! poses they visited and leave the prior's width where they did not: a threshold that grows
+//! with it holds at poses no calibration motion reached.
+
+use nalgebra::{DMatrix, SVector, Vector3};
+use observer_core::{ConfigError, Scalar};
+
+use crate::chain::SerialChain;
+use crate::data::ChainData;
+use crate::kinematics::forward_kinematics;
+
+/// Parameters per body in the gravity regressor: m, h_x, h_y, h_z.
+pub const GRAVITY_PARAMETERS: usize = 4;
+
+/// The gravity regressor at the kinematics `data` holds (after [`forward_kinematics`]): entry
+/// `[i][b]` is ∂G_i/∂(m_b, h_b) (zero for b < i).
+pub fn gravity_regressor_at<T: Scalar, const N: usize>(
+    model: &SerialChain<T, N>,
+    data: &ChainData<T, N>,
+) -> [[[T; GRAVITY_PARAMETERS]; N]; N] {
+    let g = model.gravity;
+    core::array::from_fn(|i| {
+        let w: Vector3<T> = g.cross(&data.s_angular[i]);
+        let sg = data.s_linear[i].dot(&g);
+        core::array::from_fn(|b| {
+            if b < i {
+                return [T::zero(); GRAVITY_PARAMETERS];
+            }
+            let h = data.rotation[b].transpose() * w;
+            [-(data.position[b].dot(&w) + sg), -h[0], -h[1], -h[2]]
+        })
+    })
+}
+
+/// The gravity regressor at q (see [`gravity_regressor_at`]).
+pub fn gravity_regressor<T: Scalar, const N: usize>(
+    model: &SerialChain<T, N>,
+    data: &mut ChainData<T, N>,
+    q: &SVector<T, N>,
+) -> [[[T; GRAVITY_PARAMETERS]; N]; N] {
+    forward_kinematics(model, data, q);
+    gravity_regressor_at(model, data)
+}
+
+/// Directions kept of the rest torque's uncertainty ([`RestTorqueSpread`]): a 6-joint arm's
+/// gravity has about ten identifiable combinations of its bodies' parameters and each joint
+/// one offset, of which the UR5's top twelve carry all but 1 % of the spread.
+pub const SPREAD_RANK: usize = 12;
+
+/// The rest torque's uncertainty is taken anew once a joint has moved this far since, rad: G
+/// and its uncertainty are sums of sines and cosines of q, which change by under 1 % of
+/// their amplitude over it.
+pub const SPREAD_POSE_STEP: f64 = 0.01;
+
+/// Sampled poses over which [`RestTorqueSpread::from_covariance`] keeps the directions that
+/// matter most.
+const SPREAD_POSES: usize = 300;
+
+/// One direction of the rest torque's uncertainty: a change of every body's mass and first
+/// moment and of every joint's friction offset; the torque it gives at q is one term of σ(q).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
+pub struct SpreadDirection<T: Scalar, const N: usize> {
+    /// δm per body, kg.
+    #[cfg_attr(feature = "serde", serde(with = "observer_core::serde_array::vector"))]
+    pub mass: SVector<T, N>,
+    /// δh_x per body (its frame), kg·m.
+    #[cfg_attr(feature = "serde", serde(with = "observer_core::serde_array::vector"))]
+    pub moment_x: SVector<T, N>,
+    /// δh_y per body, kg·m.
+    #[cfg_attr(feature = "serde", serde(with = "observer_core::serde_array::vector"))]
+    pub moment_y: SVector<T, N>,
+    /// δh_z per body, kg·m.
+    #[cfg_attr(feature = "serde", serde(with = "observer_core::serde_array::vector"))]
+    pub moment_z: SVector<T, N>,
+    /// δF_o per joint, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "observer_core::serde_array::vector"))]
+    pub offset: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> SpreadDirection<T, N> {
+    /// No change.
+    pub fn zero() -> Self {
+        Self {
+            mass: SVector::zeros(),
+            moment_x: SVector::zeros(),
+            moment_y: SVector::zeros(),
+            moment_z: SVector::zeros(),
+            offset: SVector::zeros(),
+        }
+    }
+}
+
+/// What a calibration left unknown of the torque at rest, G(q) + F_o: its posterior
+/// covariance Σ as `SPREAD_RANK` directions v_k (Σ ≈ Σ_k v_k v_kᵀ where it acts on torques),
+/// so that joint i's standard deviation at q is σ_i(q) = √(Σ_k (y_i(q)·v_k)²), y_i the
+/// regressor of the module documentation and the joint's offset. Small at the poses the
+/// calibration logs visited, the prior's width where they did not.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
+pub struct RestTorqueSpread<T: Scalar, const N: usize> {
+    /// The directions, largest first (unused ones zero).
+    pub directions: [SpreadDirection<T, N>; SPREAD_RANK],
+}
+
+impl<const N: usize> RestTorqueSpread<f64, N> {
+    /// The directions of `covariance` ((4N + N)², ordered as
+    /// [`InertialCorrection::rest_covariance`](crate::inertial_id::InertialCorrection::rest_covariance))
+    /// that move the torque most over poses spread across every joint's turn: the right
+    /// singular vectors of Y·L over sampled poses (Y the stacked regressor, Σ = L Lᵀ), which
+    /// give the best rank-`SPREAD_RANK` match of the torques' covariance there. `None` for a
+    /// covariance of another size or not finite.
+    pub fn from_covariance(model: &SerialChain<f64, N>, covariance: &DMatrix<f64>) -> Option<Self> {
+        let p = (GRAVITY_PARAMETERS + 1) * N;
+        if covariance.shape() != (p, p) || covariance.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let eig = covariance.clone().symmetric_eigen();
+        let l = DMatrix::from_fn(p, p, |r, c| {
+            eig.eigenvectors[(r, c)] * eig.eigenvalues[c].max(0.0).sqrt()
+        });
+        let mut data = ChainData::new();
+        let mut seed = 0x5eed_u64;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut y = DMatrix::zeros(SPREAD_POSES * N, p);
+        for s in 0..SPREAD_POSES {
+            let q =
+                SVector::<f64, N>::from_fn(|_, _| (2.0 * uniform() - 1.0) * core::f64::consts::PI);
+            let reg = gravity_regressor(model, &mut data, &q);
+            for i in 0..N {
+                let r = s * N + i;
+                for b in 0..N {
+                    for k in 0..GRAVITY_PARAMETERS {
+                        y[(r, b * GRAVITY_PARAMETERS + k)] = reg[i][b][k];
+                    }
+                }
+                y[(r, GRAVITY_PARAMETERS * N + i)] = 1.0;
+            }
+        }
+        let svd = (&y * &l).svd(false, true);
+        let vt = svd.v_t?;
+        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
+        let mut directions = [SpreadDirection::zero(); SPREAD_RANK];
+        for (d, &k) in directions.iter_mut().zip(&order) {
+            let v = &l * vt.row(k).transpose();
+            for b in 0..N {
+                let at = |j: usize| v[b * GRAVITY_PARAMETERS + j];
+                (d.mass[b], d.moment_x[b], d.moment_y[b], d.moment_z[b]) =
+                    (at(0), at(1), at(2), at(3));
+                d.offset[b] = v[GRAVITY_PARAMETERS * N + b];
+            }
+        }
+        Some(Self { directions })
+    }
+}
+
+impl<T: Scalar, const N: usize> RestTorqueSpread<T, N> {
+    /// σ(q) at the kinematics `data` holds (after [`forward_kinematics`]), N·m per joint.
+    pub fn sigma_at(&self, model: &SerialChain<T, N>, data: &ChainData<T, N>) -> SVector<T, N> {
+        let y = gravity_regressor_at(model, data);
+        SVector::from_fn(|i, _| {
+            let mut sum = T::zero();
+            for d in &self.directions {
+                let mut t = d.offset[i];
+                for (b, yb) in y[i].iter().enumerate().skip(i) {
+                    t += yb[0] * d.mass[b]
+                        + yb[1] * d.moment_x[b]
+                        + yb[2] * d.moment_y[b]
+                        + yb[3] * d.moment_z[b];
+                }
+                sum += t * t;
+            }
+            sum.sqrt()
+        })
+    }
+
+    /// σ(q), N·m per joint.
+    pub fn sigma(
+        &self,
+        model: &SerialChain<T, N>,
+        data: &mut ChainData<T, N>,
+        q: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        forward_kinematics(model, data, q);
+        self.sigma_at(model, data)
+    }
+
+    /// Checks every entry is finite.
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming `model_spread.directions`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for d in &self.directions {
+            for v in [&d.mass, &d.moment_x, &d.moment_y, &d.moment_z, &d.offset] {
+                if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                    return Err(ConfigError::OutOfRange {
+                        field: "model_spread.directions",
+                        value: x.as_f64(),
+                        expected: "finite numbers",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtin;
+    use crate::observer_terms::gravity;
+
+    /// G is linear in (m_b, h_b): the regressor times a change of one body's mass and first
+    /// moment is exactly the change of G between the two models (to 1e-12 N·m, rounding), at
+    /// three poses of the UR5, for every body.
+    #[test]
+    fn regressor_times_a_change_is_the_change_of_gravity() {
+        let base = builtin::UR5;
+        let mut data = ChainData::new();
+        let poses = [
+            SVector::<f64, 6>::from([0.3, -1.1, 0.7, -0.4, 1.2, -0.5]),
+            SVector::<f64, 6>::from([-1.0, -2.0, 1.6, -2.1, -0.3, 0.9]),
+            SVector::<f64, 6>::zeros(),
+        ];
+        for q in &poses {
+            let y = gravity_regressor(&base, &mut data, q);
+            let g0 = gravity(&base, &mut data, q);
+            for b in 0..6 {
+                let (dm, dh) = (0.37, Vector3::new(0.021, -0.013, 0.034));
+                let mut changed = base;
+                let j = &mut changed.joints[b];
+                let h = j.com * j.mass + dh;
+                j.mass += dm;
+                j.com = h / j.mass;
+                let g1 = gravity(&changed, &mut data, q);
+                for i in 0..6 {
+                    let [ym, yx, yy, yz] = y[i][b];
+                    let predicted = ym * dm + yx * dh[0] + yy * dh[1] + yz * dh[2];
+                    let err = (g1[i] - g0[i] - predicted).abs();
+                    assert!(err < 1e-12, "joint {i} body {b}: error {err}");
+                }
+            }
+        }
+    }
+    /// A covariance of rank 5 (< SPREAD_RANK) is represented exactly: σ from the directions
+    /// equals √(yᵀΣy) with the full regressor row and offset unit, to 1e-9 relative, at poses
+    /// other than the sampled ones; and a covariance of the wrong size is refused.
+    #[test]
+    fn directions_reproduce_a_low_rank_covariance() {
+        let model = builtin::UR5;
+        let p = 5 * 6;
+        let a = DMatrix::from_fn(p, 5, |r, c| ((r * 7 + c * 3) % 11) as f64 * 0.01 - 0.04);
+        let cov = &a * a.transpose();
+        let spread = RestTorqueSpread::from_covariance(&model, &cov).unwrap();
+        assert!(RestTorqueSpread::from_covariance(&model, &DMatrix::zeros(4, 4)).is_none());
+        let mut data = ChainData::new();
+        for q in [
+            SVector::<f64, 6>::from([0.1, -0.7, 1.3, 0.2, -1.9, 0.4]),
+            SVector::<f64, 6>::from([2.0, -2.5, -0.6, 1.1, 0.3, -2.2]),
+        ] {
+            let y = gravity_regressor(&model, &mut data, &q);
+            let sigma = spread.sigma(&model, &mut data, &q);
+            for i in 0..6 {
+                let v = nalgebra::DVector::from_fn(p, |c, _| {
+                    if c < 24 {
+                        y[i][c / 4][c % 4]
+                    } else if c - 24 == i {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                });
+                let full = (v.transpose() * &cov * &v)[0].sqrt();
+                assert!(
+                    sigma[i].is_finite() && (sigma[i] - full).abs() <= 1e-9 * full.max(1e-3),
+                    "joint {i}: {} vs {full}",
+                    sigma[i]
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! N1 grown by the model's rest-torque spread (`robots::gravity_spread`,
+//! `CalibrationOptions::envelope_spread`) holds at poses the calibration logs never reached.
+//!
+//! Data: `tests/fixtures/reallike_current_gains` (the reallike `current_gains` session: a UR5
+//! whose logged torque is the motor current times a wrong constant, joint 3's sign flipped).
+//! Its 20 s `calib_free` keeps the elbow (q3) within −1.33…−0.88 rad; `test_02`, `test_04`,
+//! `test_06` and `test_07` start and work with q3 at +0.6…+1.85 rad, where the model fitted
+//! on that log is 0.58–0.68 N·m off on joint 3 at rest, against a rest N1 of 0.32.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::pipeline::log_path;
+use common::scoring::{read_truth, Score};
+use observer_core::CalibrationOptions;
+use robots::builtin;
+use tauwatch::log::read_log;
+use tauwatch::workflow::{calibrate, no_friction, replay, with_torque_gain, CalibrationSetup};
+
+const TESTS: [&str; 4] = ["test_02", "test_04", "test_06", "test_07"];
+
+/// Calibrates from `calib_free` alone (friction and torque gains identified, as `calibrate
+/// --identify-torque-gain` does) with `u` standard deviations of spread, and scores the tests.
+fn run(u: f64) -> (Score, [f64; 6]) {
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/reallike_current_gains");
+    let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let setup = CalibrationSetup::new(builtin::UR5, no_friction(), free[1].t - free[0].t)
+        .with_limits(tauwatch::settings::BuiltinArm::Ur5.limits())
+        .identifying_friction()
+        .identifying_torque_gain();
+    let options = CalibrationOptions {
+        envelope_spread: u,
+        ..CalibrationOptions::default()
+    };
+    let cal = calibrate(&setup, &[(&free, &[])], options).unwrap();
+    let spread = cal.spread.expect("an inertial fit leaves a spread");
+    let monitored = setup
+        .with_model(cal.model)
+        .with_friction(cal.friction)
+        .with_spread(Some(spread));
+    let mut score = Score::default();
+    for name in TESTS {
+        let mut log = read_log::<6>(&log_path(&dir, name)).unwrap();
+        if let Some(k) = &cal.torque_gain {
+            log = with_torque_gain(&log, k);
+        }
+        let mut m = monitored
+            .monitor(cal.calibration.supervisor_options())
+            .unwrap();
+        let r = replay(&mut m, &log).unwrap();
+        score.add(
+            name,
+            &read_truth(&dir.join(format!("{name}.json"))),
+            &r.episodes,
+        );
+    }
+    let slopes = core::array::from_fn(|i| cal.calibration.lpob_envelope.spread[i]);
+    (score, slopes)
+}
+
+/// With 4 σ of spread (`SPREAD_SIGMAS`), every event of the four logs is found with the right
+/// kind and link and none is a false alarm; without it, the same calibration raises false
+/// contacts on joint 3 at those poses (measured: 4, one of which swallows a contact), so the
+/// spread is what holds there. Every joint's slope is exactly u.
+#[test]
+fn thresholds_hold_at_poses_the_calibration_never_reached() {
+    let (with, slopes) = run(observer_core::envelope::SPREAD_SIGMAS);
+    println!(
+        "with spread: {}",
+        with.row("current_gains, 20 s calib_free")
+    );
+    for p in &with.problems {
+        println!("  {p}");
+    }
+    assert_eq!(slopes, [observer_core::envelope::SPREAD_SIGMAS; 6]);
+    assert_eq!(
+        (with.found, with.false_alarms),
+        (with.events, 0),
+        "{:?}",
+        with.problems
+    );
+    assert_eq!((with.kind_right, with.link_right), (with.found, with.found));
+    let (without, slopes) = run(0.0);
+    println!("without: {}", without.row("current_gains, 20 s calib_free"));
+    assert_eq!(slopes, [0.0; 6]);
+    assert!(without.false_alarms >= 2, "{:?}", without.problems);
+}
