@@ -204,7 +204,13 @@ pub fn run_scenario_into(
         model: cal.model,
         friction,
         options: cal.calibration.supervisor_options(),
-        spread: cal.spread,
+        spread: cal.spread.filter(|_| {
+            cal.calibration
+                .lpob_envelope
+                .spread
+                .iter()
+                .any(|u| *u > 0.0)
+        }),
     };
     let run = sim(&scenario.forces, &mut rng)?;
     let mut k = 0;

@@ -263,7 +263,8 @@ pub fn calibrate<const N: usize>(
         .with_model(corrected)
         .with_friction(friction)
         .with_ripple(ripple)
-        .with_spread(spread);
+        // σ costs a kinematics pass per pose step: replayed only where N1 grows with it.
+        .with_spread(spread.filter(|_| options.envelope_spread > 0.0));
     // The thresholds, and what each push shows against them, on the torques they correct.
     let scaled: Vec<(Vec<Sample<N>>, &[Label])> = match torque_gain {
         Some(k) => logs

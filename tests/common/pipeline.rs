@@ -208,7 +208,11 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         }
         let mut m = setup
             .with_model(model)
-            .with_spread(calibrated.spread)
+            .with_spread(
+                calibrated
+                    .spread
+                    .filter(|_| calibration.lpob_envelope.spread.iter().any(|u| *u > 0.0)),
+            )
             .monitor(calibration.supervisor_options())
             .unwrap();
         let r = replay(&mut m, &log).unwrap();
