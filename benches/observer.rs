@@ -11,6 +11,7 @@ use filters::paper::paper_monitor;
 use nalgebra::SVector;
 use observer_core::{ObserverOptions, Scalar, SupervisorOptions};
 use robots::friction::PaperFriction;
+use robots::gravity_spread::RestTorqueSpread;
 use robots::{builtin, ChainDynamics};
 use std::hint::black_box;
 
@@ -165,8 +166,48 @@ fn stuck_check(c: &mut Criterion) {
     );
 }
 
+/// One step with N1's envelope in the arm's state, without and with the rest torque's spread
+/// (`robots::gravity_spread`): the states are 1024 independent poses, so every step takes σ
+/// anew (its worst case; a real motion moves under 0.01 rad per step and reuses it).
+fn spread(c: &mut Criterion) {
+    let states = states::states(1024);
+    let mut sup = SupervisorOptions::new(SVector::repeat(1e9), SVector::repeat(1e9));
+    sup.lpob_envelope.gravity = SVector::repeat(1e-3);
+    let p = 30;
+    let a = nalgebra::DMatrix::from_fn(p, 12, |r, c| ((r * 7 + c * 3) % 11) as f64 * 0.01 - 0.04);
+    let cov = &a * a.transpose();
+    let s = RestTorqueSpread::from_covariance(&builtin::UR5, &cov).unwrap();
+    for (name, with) in [
+        ("lpob_bpob_supervisor_envelope_step_f64", false),
+        ("lpob_bpob_supervisor_envelope_spread_step_f64", true),
+    ] {
+        let dynamics = if with {
+            sup.lpob_envelope.spread = SVector::repeat(4.0);
+            ChainDynamics::new(builtin::UR5).with_rest_spread(s)
+        } else {
+            ChainDynamics::new(builtin::UR5)
+        };
+        let mut m = paper_monitor(
+            dynamics,
+            PaperFriction::<f64, 6>::table1(),
+            ObserverOptions::new(1e-3),
+            sup,
+        )
+        .unwrap();
+        let mut i = 0usize;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let (q, qd, tau) = &states[i & 1023];
+                i += 1;
+                black_box(m.step(q, qd, tau))
+            })
+        });
+    }
+}
+
 fn monitors(c: &mut Criterion) {
     terms(c);
+    spread(c);
     batches(c);
     stuck_check(c);
     monitor::<f64>(c, "lpob_bpob_supervisor_step_f64");

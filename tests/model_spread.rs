@@ -87,3 +87,28 @@ fn thresholds_hold_at_poses_the_calibration_never_reached() {
     assert_eq!(slopes, [0.0; 6]);
     assert!(without.false_alarms >= 2, "{:?}", without.problems);
 }
+
+/// `calibrate`'s coverage report: on `current_gains`' 20 s `calib_free`, joint 3's rest
+/// torque is known to under 0.02 N·m (1σ) at the log's own poses, and to no better than 0.1 N·m
+/// at 90 % of the poses across the joints' turns (measured 0.01 and 0.16–0.19 at the test
+/// logs' poses): the log does not cover the work space, which the report says.
+#[test]
+fn the_coverage_report_tells_the_logs_poses_from_the_rest() {
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/reallike_current_gains");
+    let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
+    let setup = CalibrationSetup::new(builtin::UR5, no_friction(), free[1].t - free[0].t)
+        .identifying_friction()
+        .identifying_torque_gain();
+    let cal = calibrate(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
+    let spread = cal.spread.unwrap();
+    let c = tauwatch::workflow::spread_coverage(&spread, &cal.model, &[&free]);
+    println!("{c:?}");
+    assert!(c
+        .at_logs
+        .iter()
+        .chain(&c.elsewhere)
+        .all(|x| x.is_finite() && *x >= 0.0));
+    assert!(c.at_logs[2] < 0.02, "{c:?}");
+    assert!(c.elsewhere[2] > 0.1, "{c:?}");
+}

@@ -62,9 +62,24 @@ pub const SPREAD_RANK: usize = 12;
 /// their amplitude over it.
 pub const SPREAD_POSE_STEP: f64 = 0.01;
 
-/// Sampled poses over which [`RestTorqueSpread::from_covariance`] keeps the directions that
-/// matter most.
-const SPREAD_POSES: usize = 300;
+/// Poses [`spread_poses`] draws.
+pub const SPREAD_POSES: usize = 300;
+
+/// [`SPREAD_POSES`] poses drawn uniformly over every joint's whole turn (−π…π), always the same
+/// ones (a fixed seed): where [`RestTorqueSpread::from_covariance`] keeps the directions that
+/// matter most, and where `calibrate` reports how far the spread grows away from the logs.
+pub fn spread_poses<const N: usize>() -> impl Iterator<Item = SVector<f64, N>> {
+    let mut seed = 0x5eed_u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..SPREAD_POSES).map(move |_| {
+        SVector::<f64, N>::from_fn(|_, _| (2.0 * uniform() - 1.0) * core::f64::consts::PI)
+    })
+}
 
 /// One direction of the rest torque's uncertainty: a change of every body's mass and first
 /// moment and of every joint's friction offset; the torque it gives at q is one term of σ(q).
@@ -146,17 +161,8 @@ impl<const N: usize> RestTorqueSpread<f64, N> {
             eig.eigenvectors[(r, c)] * eig.eigenvalues[c].max(0.0).sqrt()
         });
         let mut data = ChainData::new();
-        let mut seed = 0x5eed_u64;
-        let mut uniform = || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
         let mut y = DMatrix::zeros(SPREAD_POSES * N, p);
-        for s in 0..SPREAD_POSES {
-            let q =
-                SVector::<f64, N>::from_fn(|_, _| (2.0 * uniform() - 1.0) * core::f64::consts::PI);
+        for (s, q) in spread_poses::<N>().enumerate() {
             let reg = gravity_regressor(model, &mut data, &q);
             for i in 0..N {
                 let r = s * N + i;
@@ -311,5 +317,33 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// `ChainDynamics::rest_torque_spread` is σ at the pose, and keeps it while no joint has
+    /// moved more than `SPREAD_POSE_STEP` since (exactly the cached value), then takes it anew.
+    #[test]
+    fn dynamics_report_the_spread_and_reuse_it_within_a_pose_step() {
+        use crate::ChainDynamics;
+        use observer_core::ObserverDynamics;
+        let model = builtin::UR5;
+        let a = DMatrix::from_fn(30, 3, |r, c| ((r * 5 + c) % 7) as f64 * 0.02 - 0.05);
+        let spread = RestTorqueSpread::from_covariance(&model, &(&a * a.transpose())).unwrap();
+        let mut dynamics = ChainDynamics::new(model).with_rest_spread(spread);
+        assert_eq!(
+            ChainDynamics::new(model).rest_torque_spread(&SVector::<f64, 6>::zeros()),
+            SVector::<f64, 6>::zeros()
+        );
+        let mut data = ChainData::new();
+        let q = SVector::<f64, 6>::from([0.3, -1.2, 0.9, -0.5, 1.1, 0.2]);
+        let first = dynamics.rest_torque_spread(&q);
+        assert_eq!(first, spread.sigma(&model, &mut data, &q));
+        assert!(first.iter().all(|x| x.is_finite()) && first.norm() > 0.0);
+        let near = q + SVector::repeat(0.5 * SPREAD_POSE_STEP);
+        assert_eq!(dynamics.rest_torque_spread(&near), first);
+        let far = q + SVector::repeat(2.0 * SPREAD_POSE_STEP);
+        assert_eq!(
+            dynamics.rest_torque_spread(&far),
+            spread.sigma(&model, &mut data, &far)
+        );
     }
 }

@@ -12,6 +12,7 @@ use crate::workflow::{
     CalibrationSetup, JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
 };
 use clap::Args as ClapArgs;
+use observer_core::envelope::SPREAD_SIGMAS;
 use observer_core::CalibrationOptions;
 use robots::friction::SmoothStribeck;
 use robots::inertial::InertialParameters;
@@ -636,6 +637,10 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             );
         }
     }
+    if let Some(s) = &cal.spread {
+        let logs: Vec<&[Sample<6>]> = logs.iter().map(|(s, _, _)| s.as_slice()).collect();
+        spread_sentence(s, &cal.model, &cal.calibration, &logs, args.spread_sigmas);
+    }
     if let Some(s) = &startup {
         say!(
             "Eq. 34 from {} onsets: a = {:.3}, b = {:.4} rad/s²",
@@ -668,6 +673,58 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         say!("wrote {}", args.output.display());
     }
     Ok(())
+}
+
+/// Where the logs leave the model's rest torque uncertain: per joint, its spread σ at the logs'
+/// poses and elsewhere, and the joints where U σ elsewhere ([`SPREAD_SIGMAS`] when not asked
+/// for) would exceed the rest N1, which a motion to those poses may then cross.
+fn spread_sentence(
+    spread: &robots::gravity_spread::RestTorqueSpread<f64, 6>,
+    model: &robots::SerialChain<f64, 6>,
+    c: &observer_core::Calibration<f64, 6>,
+    logs: &[&[Sample<6>]],
+    sigmas: f64,
+) {
+    let cov = crate::workflow::spread_coverage(spread, model, logs);
+    let u = if sigmas > 0.0 { sigmas } else { SPREAD_SIGMAS };
+    let fmt = |v: &[f64; 6]| {
+        v.iter()
+            .map(|x| format!("{x:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    say!(
+        "the model's torque at rest is uncertain by (1σ, N·m per joint) [{}] at the logs' poses and up to [{}] at {:.0} % of poses across the joints' turns",
+        fmt(&cov.at_logs),
+        fmt(&cov.elsewhere),
+        100.0 * crate::workflow::COVERAGE_QUANTILE
+    );
+    let rest = |i: usize| c.lpob.rest[i].max(c.lpob_envelope.rest[i]);
+    let short: Vec<String> = (0..6)
+        .filter(|&i| u * cov.elsewhere[i] > rest(i))
+        .map(|i| {
+            format!(
+                "joint {} ({:.2} against N1 {:.2} N·m)",
+                i + 1,
+                u * cov.elsewhere[i],
+                rest(i)
+            )
+        })
+        .collect();
+    if short.is_empty() {
+        return;
+    }
+    if sigmas > 0.0 {
+        say!(
+            "N1 grows by {sigmas} σ of it where the arm leaves the logs' poses: most on {}",
+            short.join(", ")
+        );
+    } else {
+        say!(
+            "the logs do not cover the poses where {u} σ of it exceeds the rest N1: {}; a motion there may raise false alarms: record calibration motions there, or calibrate with --spread-sigmas {u} (N1 then grows by as much there)",
+            short.join(", ")
+        );
+    }
 }
 
 /// The smallest external torque each joint can detect (N1 moving and at rest), and the

@@ -9,6 +9,7 @@
 
 mod budget;
 mod calibration;
+mod coverage;
 mod diagnosis;
 mod friction;
 mod push_check;
@@ -21,6 +22,7 @@ pub use calibration::{
     calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
     PUSH_GUARD_S,
 };
+pub use coverage::{spread_coverage, SpreadCoverage, COVERAGE_QUANTILE};
 pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
