@@ -16,25 +16,24 @@ use common::scoring::{read_truth, Score};
 use observer_core::CalibrationOptions;
 use robots::builtin;
 use tauwatch::log::read_log;
-use tauwatch::workflow::{calibrate, no_friction, replay, with_torque_gain, CalibrationSetup};
+use tauwatch::workflow::{
+    calibrate, no_friction, replay, with_torque_gain, CalibrationSetup, SpreadSigmas,
+};
 
 const TESTS: [&str; 4] = ["test_02", "test_04", "test_06", "test_07"];
 
 /// Calibrates from `calib_free` alone (friction and torque gains identified, as `calibrate
 /// --identify-torque-gain` does) with `u` standard deviations of spread, and scores the tests.
-fn run(u: f64) -> (Score, [f64; 6]) {
+fn run(u: SpreadSigmas) -> (Score, [f64; 6]) {
     let dir =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/reallike_current_gains");
     let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), free[1].t - free[0].t)
         .with_limits(tauwatch::settings::BuiltinArm::Ur5.limits())
         .identifying_friction()
-        .identifying_torque_gain();
-    let options = CalibrationOptions {
-        envelope_spread: u,
-        ..CalibrationOptions::default()
-    };
-    let cal = calibrate(&setup, &[(&free, &[])], options).unwrap();
+        .identifying_torque_gain()
+        .with_spread_sigmas(u);
+    let cal = calibrate(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
     let spread = cal.spread.expect("an inertial fit leaves a spread");
     let monitored = setup
         .with_model(cal.model)
@@ -60,13 +59,15 @@ fn run(u: f64) -> (Score, [f64; 6]) {
     (score, slopes)
 }
 
-/// With 4 σ of spread (`SPREAD_SIGMAS`), every event of the four logs is found with the right
-/// kind and link and none is a false alarm; without it, the same calibration raises false
-/// contacts on joint 3 at those poses (measured: 4, one of which swallows a contact), so the
-/// spread is what holds there. Every joint's slope is exactly u.
+/// `Auto` grows N1 by 4 σ (`SPREAD_SIGMAS`) on joints 2 and 3 only, where 4 σ away from the
+/// log's poses exceed the joint's smallest N1 (1.06 against 0.66 N·m and 0.76 against 0.32 in
+/// `calibrate`'s report), and every event of the four logs is then found with the right kind
+/// and link and none is a false alarm; without it, the same calibration raises false contacts
+/// on joint 3 at those poses (measured: 4, one of which swallows a contact), so the spread is
+/// what holds there.
 #[test]
 fn thresholds_hold_at_poses_the_calibration_never_reached() {
-    let (with, slopes) = run(observer_core::envelope::SPREAD_SIGMAS);
+    let (with, slopes) = run(SpreadSigmas::Auto);
     println!(
         "with spread: {}",
         with.row("current_gains, 20 s calib_free")
@@ -74,7 +75,8 @@ fn thresholds_hold_at_poses_the_calibration_never_reached() {
     for p in &with.problems {
         println!("  {p}");
     }
-    assert_eq!(slopes, [observer_core::envelope::SPREAD_SIGMAS; 6]);
+    let u = observer_core::envelope::SPREAD_SIGMAS;
+    assert_eq!(slopes, [0.0, u, u, 0.0, 0.0, 0.0]);
     assert_eq!(
         (with.found, with.false_alarms),
         (with.events, 0),
@@ -82,7 +84,7 @@ fn thresholds_hold_at_poses_the_calibration_never_reached() {
         with.problems
     );
     assert_eq!((with.kind_right, with.link_right), (with.found, with.found));
-    let (without, slopes) = run(0.0);
+    let (without, slopes) = run(SpreadSigmas::Fixed(0.0));
     println!("without: {}", without.row("current_gains, 20 s calib_free"));
     assert_eq!(slopes, [0.0; 6]);
     assert!(without.false_alarms >= 2, "{:?}", without.problems);
@@ -99,7 +101,8 @@ fn the_coverage_report_tells_the_logs_poses_from_the_rest() {
     let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), free[1].t - free[0].t)
         .identifying_friction()
-        .identifying_torque_gain();
+        .identifying_torque_gain()
+        .with_spread_sigmas(SpreadSigmas::Fixed(0.0));
     let cal = calibrate(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
     let spread = cal.spread.unwrap();
     let c = tauwatch::workflow::spread_coverage(&spread, &cal.model, &[&free]);
@@ -111,4 +114,7 @@ fn the_coverage_report_tells_the_logs_poses_from_the_rest() {
         .all(|x| x.is_finite() && *x >= 0.0));
     assert!(c.at_logs[2] < 0.02, "{c:?}");
     assert!(c.elsewhere[2] > 0.1, "{c:?}");
+    let matters = tauwatch::workflow::spread_matters(&c, &cal.calibration, 4.0);
+    assert!(matters[2], "{matters:?}");
+    assert!(!matters[0], "joint 1 carries no gravity: {matters:?}");
 }

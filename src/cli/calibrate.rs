@@ -9,7 +9,7 @@ use crate::settings::{
 };
 use crate::workflow::{
     calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_torque_delay,
-    CalibrationSetup, JointBudget, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+    CalibrationSetup, JointBudget, SpreadSigmas, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
 };
 use clap::Args as ClapArgs;
 use observer_core::envelope::SPREAD_SIGMAS;
@@ -67,10 +67,11 @@ pub struct Args {
     pub identify_payload: bool,
     /// Grow N1 by this many standard deviations of the model's torque at rest at each pose
     /// (`[model_spread]`: what the logs left unknown of gravity and the offsets), so that N1
-    /// holds at poses the logs did not visit; 0: not at all. 4 for logs that do not cover the
-    /// poses the arm works in (one short collision-free log).
-    #[arg(long, default_value_t = 0.0, value_name = "SIGMAS")]
-    pub spread_sigmas: f64,
+    /// holds at poses the logs did not visit; 0 (the default): not at all. `auto`: 4 on the
+    /// joints where 4 of them away from the logs' poses exceed the joint's smallest N1 (what
+    /// `calibrate` recommends when the logs do not cover the work space).
+    #[arg(long, default_value = "0", value_name = "SIGMAS|auto", value_parser = spread_sigmas)]
+    pub spread_sigmas: SpreadSigmas,
     /// Identify each joint's rotor inertia (armature: gear ratio² × the motor's rotor inertia,
     /// which a URDF lacks), report it, and write it in `[model] armature`.
     #[arg(long)]
@@ -221,7 +222,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     for line in &sentences {
         say!("  {line}");
     }
-    let mut setup = CalibrationSetup::new(base, friction, dt).with_limits(arm.limits);
+    let mut setup = CalibrationSetup::new(base, friction, dt)
+        .with_limits(arm.limits)
+        .with_spread_sigmas(args.spread_sigmas);
     if args.friction.is_none() {
         setup = setup.identifying_friction();
     }
@@ -254,10 +257,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             }
         }
     }
-    let options = CalibrationOptions {
-        envelope_spread: args.spread_sigmas,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default();
     let first = calibrate(&setup, &refs, options)?;
     // The delay against the URDF's model: a model corrected on the late torque would absorb
     // the lag (as would friction fitted on it).
@@ -639,7 +639,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     }
     if let Some(s) = &cal.spread {
         let logs: Vec<&[Sample<6>]> = logs.iter().map(|(s, _, _)| s.as_slice()).collect();
-        spread_sentence(s, &cal.model, &cal.calibration, &logs, args.spread_sigmas);
+        spread_sentence(s, &cal.model, &cal.calibration, &logs);
     }
     if let Some(s) = &startup {
         say!(
@@ -675,17 +675,28 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     Ok(())
 }
 
+/// `--spread-sigmas`: `auto` or a number ≥ 0.
+fn spread_sigmas(s: &str) -> Result<SpreadSigmas, String> {
+    if s == "auto" {
+        return Ok(SpreadSigmas::Auto);
+    }
+    match s.parse::<f64>() {
+        Ok(u) if u.is_finite() && u >= 0.0 => Ok(SpreadSigmas::Fixed(u)),
+        _ => Err(format!("{s}: expected `auto` or a number ≥ 0")),
+    }
+}
+
 /// Where the logs leave the model's rest torque uncertain: per joint, its spread σ at the logs'
-/// poses and elsewhere, and the joints where U σ elsewhere ([`SPREAD_SIGMAS`] when not asked
-/// for) would exceed the rest N1, which a motion to those poses may then cross.
+/// poses and elsewhere, and the joints where U σ elsewhere (the U N1 grows by, else
+/// [`SPREAD_SIGMAS`]) exceeds the smallest N1, which a motion to those poses may then cross.
 fn spread_sentence(
     spread: &robots::gravity_spread::RestTorqueSpread<f64, 6>,
     model: &robots::SerialChain<f64, 6>,
     c: &observer_core::Calibration<f64, 6>,
     logs: &[&[Sample<6>]],
-    sigmas: f64,
 ) {
     let cov = crate::workflow::spread_coverage(spread, model, logs);
+    let sigmas = c.lpob_envelope.spread.max();
     let u = if sigmas > 0.0 { sigmas } else { SPREAD_SIGMAS };
     let fmt = |v: &[f64; 6]| {
         v.iter()
@@ -699,29 +710,37 @@ fn spread_sentence(
         fmt(&cov.elsewhere),
         100.0 * crate::workflow::COVERAGE_QUANTILE
     );
-    let rest = |i: usize| c.lpob.rest[i].max(c.lpob_envelope.rest[i]);
+    let rest = |i: usize| crate::workflow::smallest_n1(c, i);
+    let matters = crate::workflow::spread_matters(&cov, c, u);
     let short: Vec<String> = (0..6)
-        .filter(|&i| u * cov.elsewhere[i] > rest(i))
+        .filter(|&i| matters[i])
         .map(|i| {
             format!(
-                "joint {} ({:.2} against N1 {:.2} N·m)",
+                "joint {} ({:.2} against its smallest N1 {:.2} N·m)",
                 i + 1,
                 u * cov.elsewhere[i],
                 rest(i)
             )
         })
         .collect();
-    if short.is_empty() {
-        return;
-    }
     if sigmas > 0.0 {
+        let most = if short.is_empty() {
+            String::new()
+        } else {
+            format!(": most on {}", short.join(", "))
+        };
+        let on: Vec<String> = (0..6)
+            .filter(|&i| c.lpob_envelope.spread[i] > 0.0)
+            .map(|i| (i + 1).to_string())
+            .collect();
+        let joints = if on.len() == 1 { "joint" } else { "joints" };
         say!(
-            "N1 grows by {sigmas} σ of it where the arm leaves the logs' poses: most on {}",
-            short.join(", ")
+            "N1 grows by {sigmas} σ of it on {joints} {} where the arm leaves the logs' poses{most}",
+            on.join(", ")
         );
-    } else {
+    } else if !short.is_empty() {
         say!(
-            "the logs do not cover the poses where {u} σ of it exceeds the rest N1: {}; a motion there may raise false alarms: record calibration motions there, or calibrate with --spread-sigmas {u} (N1 then grows by as much there)",
+            "the logs do not cover the poses where {u} σ of it exceeds the smallest N1: {}; a motion there may raise false alarms: record calibration motions there, or calibrate with --spread-sigmas auto (N1 then grows by {u} σ of it on those joints)",
             short.join(", ")
         );
     }

@@ -11,10 +11,12 @@ use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
 use robots::ripple::TorqueRipple;
 use robots::SerialChain;
 
+use super::coverage::{spread_coverage, spread_matters};
 use super::push_check::{push_strengths, PushStrength};
-use super::{CalibrationSetup, WorkflowError};
+use super::{CalibrationSetup, SpreadSigmas, WorkflowError};
 use crate::log::{Label, Sample};
 use filters::paper::ObserverError;
+use observer_core::envelope::SPREAD_SIGMAS;
 
 /// How long after a labelled push its samples are ignored by calibration, s: the LPOB decays in
 /// 8 ms and the BPOB in 35 ms, so 0.3 s leaves nothing of the push.
@@ -262,9 +264,7 @@ pub fn calibrate<const N: usize>(
     let corrected_setup = setup
         .with_model(corrected)
         .with_friction(friction)
-        .with_ripple(ripple)
-        // σ costs a kinematics pass per pose step: replayed only where N1 grows with it.
-        .with_spread(spread.filter(|_| options.envelope_spread > 0.0));
+        .with_ripple(ripple);
     // The thresholds, and what each push shows against them, on the torques they correct.
     let scaled: Vec<(Vec<Sample<N>>, &[Label])> = match torque_gain {
         Some(k) => logs
@@ -292,8 +292,33 @@ pub fn calibrate<const N: usize>(
         },
         ..options
     };
-    let calibration = calibrate_thresholds(&corrected_setup, &refs, options)?;
-    let pushes = push_strengths(&corrected_setup, &refs, &calibration, options.joint_states)?;
+    // N1 grows with the spread as the setup asks; `Auto` only where the logs leave the model
+    // uncertain enough elsewhere to cross N1 (`workflow::coverage`). σ costs a kinematics pass
+    // per pose step, so the replay carries the spread only where N1 grows with it.
+    let with_spread = |u: f64, joints: [bool; N]| {
+        let replayed = corrected_setup.with_spread(spread.filter(|_| u > 0.0));
+        let options = CalibrationOptions {
+            envelope_spread: u,
+            ..options
+        };
+        thresholds_on(&replayed, &refs, options, joints).map(|c| (replayed, c))
+    };
+    let (replayed, calibration) = match (setup.spread_sigmas, &spread) {
+        (SpreadSigmas::Fixed(u), _) => with_spread(u, [true; N])?,
+        (SpreadSigmas::Auto, None) => with_spread(0.0, [true; N])?,
+        (SpreadSigmas::Auto, Some(s)) => {
+            let first = with_spread(0.0, [true; N])?;
+            let samples: Vec<&[Sample<N>]> = refs.iter().map(|(l, _)| *l).collect();
+            let cov = spread_coverage(s, &corrected, &samples);
+            let matters = spread_matters(&cov, &first.1, SPREAD_SIGMAS);
+            if matters.contains(&true) {
+                with_spread(SPREAD_SIGMAS, matters)?
+            } else {
+                first
+            }
+        }
+    };
+    let pushes = push_strengths(&replayed, &refs, &calibration, options.joint_states)?;
     Ok(Calibrated {
         model: corrected,
         friction,
@@ -451,7 +476,20 @@ pub fn calibrate_thresholds<const N: usize>(
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
 ) -> Result<Calibration<f64, N>, WorkflowError> {
-    let mut cal = Calibrator::<f64, N>::new(options).map_err(CalibrationError::from)?;
+    thresholds_on(setup, logs, options, [true; N])
+}
+
+/// [`calibrate_thresholds`] with N1 growing with the rest torque's spread on the joints
+/// `spread_joints` marks only ([`Calibrator::with_spread_joints`]).
+fn thresholds_on<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    options: CalibrationOptions<f64>,
+    spread_joints: [bool; N],
+) -> Result<Calibration<f64, N>, WorkflowError> {
+    let mut cal = Calibrator::<f64, N>::new(options)
+        .map_err(CalibrationError::from)?
+        .with_spread_joints(spread_joints);
     for (log, labels) in logs {
         let mut m = setup.residuals()?;
         cal.start_log();

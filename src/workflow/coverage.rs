@@ -3,6 +3,7 @@
 //! across every joint's turn. Where the second is many times the first, a test motion there
 //! meets a model the logs never checked.
 
+use observer_core::Calibration;
 use robots::gravity_spread::{spread_poses, RestTorqueSpread};
 use robots::{ChainData, SerialChain};
 
@@ -23,6 +24,25 @@ pub struct SpreadCoverage<const N: usize> {
     /// The [`COVERAGE_QUANTILE`] quantile of σ over poses drawn across every joint's turn
     /// ([`spread_poses`]).
     pub elsewhere: [f64; N],
+}
+
+/// Per joint, whether `u` standard deviations of the spread away from the logs' poses exceed
+/// the joint's smallest N1 of `calibration` (at rest or moving: the larger of the peak rule and
+/// the envelope's constant): where the model's uncertainty alone could cross a threshold at a
+/// pose the logs did not visit, and the spread matters.
+pub fn spread_matters<const N: usize>(
+    coverage: &SpreadCoverage<N>,
+    calibration: &Calibration<f64, N>,
+    u: f64,
+) -> [bool; N] {
+    core::array::from_fn(|i| u * coverage.elsewhere[i] > smallest_n1(calibration, i))
+}
+
+/// Joint i's smallest N1 of `calibration`, N·m: at rest or moving, the larger of the peak
+/// rule and the envelope's constant.
+pub fn smallest_n1<const N: usize>(calibration: &Calibration<f64, N>, i: usize) -> f64 {
+    let (c, e) = (&calibration.lpob, &calibration.lpob_envelope);
+    c.rest[i].max(e.rest[i]).min(c.moving[i].max(e.moving[i]))
 }
 
 /// [`SpreadCoverage`] of `spread` on `model` for these logs.

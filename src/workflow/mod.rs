@@ -22,7 +22,9 @@ pub use calibration::{
     calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
     PUSH_GUARD_S,
 };
-pub use coverage::{spread_coverage, SpreadCoverage, COVERAGE_QUANTILE};
+pub use coverage::{
+    smallest_n1, spread_coverage, spread_matters, SpreadCoverage, COVERAGE_QUANTILE,
+};
 pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
@@ -81,6 +83,25 @@ pub struct CalibrationSetup<const N: usize> {
     /// What a calibration left unknown of the model's torque at rest, which N1 grows with
     /// ([`robots::gravity_spread`]), if known.
     pub spread: Option<RestTorqueSpread<f64, N>>,
+    /// How many of its standard deviations N1 grows by ([`calibrate`] sets
+    /// `CalibrationOptions::envelope_spread` from it; none by default).
+    pub spread_sigmas: SpreadSigmas,
+}
+
+/// How many standard deviations of the model's rest-torque spread N1 grows by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpreadSigmas {
+    /// [`SPREAD_SIGMAS`](observer_core::envelope::SPREAD_SIGMAS) on the joints where the logs
+    /// leave the model uncertain enough, away from their poses, to cross that joint's smallest
+    /// N1 ([`spread_matters`]), none on the others: a short log that stays in one part of the
+    /// work space gets thresholds that hold beyond it, and a joint whose N1 already covers the
+    /// model's uncertainty (heavy friction) keeps its sensitivity. Not the default: on
+    /// `simulate --suite 900`, whose calibrations are one short free motion each, it raises
+    /// distal joints' N1 enough to cost isolation (490/492 → 483/492 links) with no false alarm
+    /// to remove.
+    Auto,
+    /// This many (0: none).
+    Fixed(f64),
 }
 
 /// Prior scale of an unmodelled payload's mass, kg.
@@ -102,6 +123,7 @@ impl<const N: usize> CalibrationSetup<N> {
             limits: SampleLimits::default(),
             torque_lowpass: 0.0,
             spread: None,
+            spread_sigmas: SpreadSigmas::Fixed(0.0),
         }
     }
 
@@ -129,6 +151,14 @@ impl<const N: usize> CalibrationSetup<N> {
     /// The same setup with another torque ripple.
     pub fn with_ripple(&self, ripple: Option<TorqueRipple<N>>) -> Self {
         Self { ripple, ..*self }
+    }
+
+    /// The same setup, growing N1 by `sigmas` standard deviations of the rest torque's spread.
+    pub fn with_spread_sigmas(self, sigmas: SpreadSigmas) -> Self {
+        Self {
+            spread_sigmas: sigmas,
+            ..self
+        }
     }
 
     /// The same setup with another rest torque spread.

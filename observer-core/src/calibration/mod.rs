@@ -85,7 +85,8 @@ pub struct CalibrationOptions<T: Scalar> {
     /// on the joints whose spread the calibration replay saw (a model that reports one); 0
     /// (the default): not at all. [`crate::envelope::SPREAD_SIGMAS`] (4) for calibration logs
     /// that do not cover the poses the arm works in: it trades sensitivity where the model is
-    /// uncertain for no false alarm there (see that constant).
+    /// uncertain for no false alarm there (see that constant). `tauwatch::workflow::calibrate`
+    /// sets it from its setup's `spread_sigmas` (by default, 4 only where the spread matters).
     pub envelope_spread: T,
 }
 
@@ -251,6 +252,8 @@ pub struct Calibrator<T: Scalar, const N: usize> {
     push_impact: StatePeaks<T, N>,
     broken: Option<(f64, usize)>,
     log_start: Option<T>,
+    /// The joints whose N1 grows with the rest torque's spread (all by default).
+    spread_joints: [bool; N],
 }
 
 impl<T: Scalar, const N: usize> Calibrator<T, N> {
@@ -272,7 +275,18 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             push_impact: StatePeaks::new(),
             broken: None,
             log_start: None,
+            spread_joints: [true; N],
         })
+    }
+
+    /// The same calibrator, growing N1 with the rest torque's spread
+    /// ([`CalibrationOptions::envelope_spread`]) on the joints `joints` marks only: where the
+    /// model's uncertainty matters against that joint's own thresholds. A joint's N1 raised
+    /// without need hides the share of a collision it sees, which isolation, scanning from the
+    /// tip, depends on.
+    pub fn with_spread_joints(mut self, joints: [bool; N]) -> Self {
+        self.spread_joints = joints;
+        self
     }
 
     /// Call before each log: the joint states restart at rest.
@@ -410,7 +424,8 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
             env.change[i] = of(e.change);
             env.gravity[i] = of(e.gravity);
             let u = o.envelope_spread.as_f64();
-            let spread = if self.samples[i].iter().any(|s| s.spread > 0.0) {
+            let spread = if self.spread_joints[i] && self.samples[i].iter().any(|s| s.spread > 0.0)
+            {
                 u
             } else {
                 0.0
