@@ -118,3 +118,57 @@ fn the_coverage_report_tells_the_logs_poses_from_the_rest() {
     assert!(matters[2], "{matters:?}");
     assert!(!matters[0], "joint 1 carries no gravity: {matters:?}");
 }
+
+/// A contact's isolation compares with N1 without the spread, detection with it. Constant N1
+/// 0.5 N·m, the envelope's A 0.5, and 4 σ of a spread σ = 0.5 N·m on joints 2 and 3: detection's
+/// N1 there is 2.5, isolation's 0.5. A step contact of 3.0 N·m on joint 2 and 1.5 on joint 3
+/// (below detection's N1 on joint 3, above isolation's) is detected through joint 2 and isolated
+/// to link 3, the most distal joint that carries it (with detection's N1, link 2); the same
+/// residuals without the spread are link 3 too. Where the spread has no joint, N1 is unchanged.
+#[test]
+fn a_contact_is_isolated_against_n1_without_the_spread() {
+    use nalgebra::SVector;
+    use observer_core::{EventKind, Motion, Supervisor, SupervisorOptions};
+    type V6 = SVector<f64, 6>;
+    let contact = |spread: f64| {
+        let mut o = SupervisorOptions::new(V6::repeat(0.5), V6::repeat(5.0));
+        o.lpob_envelope.rest = V6::repeat(0.5);
+        o.lpob_envelope.moving = V6::repeat(0.5);
+        o.lpob_envelope.spread = V6::from([0.0, spread, spread, 0.0, 0.0, 0.0]);
+        o.lpob_envelope.gravity = V6::repeat(1e-6);
+        let mut sup = Supervisor::new(o).unwrap();
+        let (zero, sigma) = (V6::zeros(), V6::from([0.0, 0.5, 0.5, 0.0, 0.0, 0.0]));
+        let m = Motion {
+            qd: &zero,
+            dynamic: &zero,
+            model: &zero,
+            gravity: &zero,
+            spread: &sigma,
+        };
+        let mut start = None;
+        let mut n1 = V6::zeros();
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let lpob = if t >= 1.0 {
+                V6::from([0.0, 3.0, 1.5, 0.0, 0.0, 0.0])
+            } else {
+                zero
+            };
+            let out = sup.step(t, &m, &lpob, &lpob, &zero);
+            n1 = sup.lpob_thresholds();
+            if let Some(e) = out.event.filter(|e| e.kind == EventKind::ContactPause) {
+                start = start.or(Some(e.link));
+            }
+        }
+        (start.flatten(), n1)
+    };
+    let (link, n1) = contact(observer_core::envelope::SPREAD_SIGMAS);
+    assert!(
+        (n1[2] - 2.5).abs() < 1e-6 && (n1[0] - 0.5).abs() < 1e-6,
+        "{n1:?}"
+    );
+    assert_eq!(link, Some(3));
+    let (link, n1) = contact(0.0);
+    assert!((n1[2] - 0.5).abs() < 1e-6, "{n1:?}");
+    assert_eq!(link, Some(3));
+}

@@ -35,7 +35,7 @@
 //!   the logs went; σ is what says how wrong the model may be where they did not (a pose no
 //!   calibration motion reached: an elbow on its other side). u is not fitted — the logs
 //!   cannot show it — but a number of standard deviations the calibration is asked for
-//!   ([`SPREAD_SIGMAS`] recommended, 0 by default).
+//!   ([`SPREAD_SIGMAS`] on the joints where it matters, by default).
 //!
 //! # Why these features and not the acceleration
 //! Every feature that a collision moves lifts the threshold just when the collision should
@@ -63,8 +63,9 @@ pub const MAX_DYNAMIC_SLOPE: f64 = 0.5;
 /// a wrong form (a torque constant left slightly off, friction the model lacks) hides in it:
 /// on the reallike `current_gains` arm calibrated from its 20 s `calib_free` alone, the rest
 /// residual at poses the log never reached was 3.3–3.8 σ. So 4, not the 3 of a Gaussian
-/// bound. Not the default: where the posterior is wide because the logs are noisy (heavy
-/// friction at 100 Hz), 4 σ hides contacts the calibrated N1 finds.
+/// bound. Not on every joint: where the posterior is wide because the logs are noisy (heavy
+/// friction at 100 Hz) and N1 already covers it, 4 σ hides contacts the calibrated N1 finds
+/// (`tauwatch::workflow::SpreadSigmas::Auto` chooses the joints).
 pub const SPREAD_SIGMAS: f64 = 4.0;
 
 /// The slopes of N1 in the arm's state (the module documentation's b, c, d), per joint; zero

@@ -67,10 +67,10 @@ pub struct Args {
     pub identify_payload: bool,
     /// Grow N1 by this many standard deviations of the model's torque at rest at each pose
     /// (`[model_spread]`: what the logs left unknown of gravity and the offsets), so that N1
-    /// holds at poses the logs did not visit; 0 (the default): not at all. `auto`: 4 on the
-    /// joints where 4 of them away from the logs' poses exceed the joint's smallest N1 (what
-    /// `calibrate` recommends when the logs do not cover the work space).
-    #[arg(long, default_value = "0", value_name = "SIGMAS|auto", value_parser = spread_sigmas)]
+    /// holds at poses the logs did not visit; 0: not at all. `auto` (the default): 4 on the
+    /// joints where 4 of them away from the logs' poses exceed the joint's smallest N1, none on
+    /// the others.
+    #[arg(long, default_value = "auto", value_name = "SIGMAS|auto", value_parser = spread_sigmas)]
     pub spread_sigmas: SpreadSigmas,
     /// Identify each joint's rotor inertia (armature: gear ratio² × the motor's rotor inertia,
     /// which a URDF lacks), report it, and write it in `[model] armature`.

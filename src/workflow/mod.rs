@@ -84,7 +84,7 @@ pub struct CalibrationSetup<const N: usize> {
     /// ([`robots::gravity_spread`]), if known.
     pub spread: Option<RestTorqueSpread<f64, N>>,
     /// How many of its standard deviations N1 grows by ([`calibrate`] sets
-    /// `CalibrationOptions::envelope_spread` from it; none by default).
+    /// `CalibrationOptions::envelope_spread` from it; [`SpreadSigmas::Auto`] by default).
     pub spread_sigmas: SpreadSigmas,
 }
 
@@ -95,10 +95,7 @@ pub enum SpreadSigmas {
     /// leave the model uncertain enough, away from their poses, to cross that joint's smallest
     /// N1 ([`spread_matters`]), none on the others: a short log that stays in one part of the
     /// work space gets thresholds that hold beyond it, and a joint whose N1 already covers the
-    /// model's uncertainty (heavy friction) keeps its sensitivity. Not the default: on
-    /// `simulate --suite 900`, whose calibrations are one short free motion each, it raises
-    /// distal joints' N1 enough to cost isolation (490/492 → 483/492 links) with no false alarm
-    /// to remove.
+    /// model's uncertainty (heavy friction) keeps its sensitivity.
     Auto,
     /// This many (0: none).
     Fixed(f64),
@@ -123,7 +120,7 @@ impl<const N: usize> CalibrationSetup<N> {
             limits: SampleLimits::default(),
             torque_lowpass: 0.0,
             spread: None,
-            spread_sigmas: SpreadSigmas::Fixed(0.0),
+            spread_sigmas: SpreadSigmas::Auto,
         }
     }
 

@@ -86,7 +86,8 @@ pub struct CalibrationOptions<T: Scalar> {
     /// (the default): not at all. [`crate::envelope::SPREAD_SIGMAS`] (4) for calibration logs
     /// that do not cover the poses the arm works in: it trades sensitivity where the model is
     /// uncertain for no false alarm there (see that constant). `tauwatch::workflow::calibrate`
-    /// sets it from its setup's `spread_sigmas` (by default, 4 only where the spread matters).
+    /// sets it from its setup's `spread_sigmas` (by default, 4 on the joints where the spread
+    /// matters).
     pub envelope_spread: T,
 }
 

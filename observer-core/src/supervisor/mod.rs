@@ -123,6 +123,14 @@ pub struct Supervisor<T: Scalar, const N: usize> {
     /// dynamic torque of the deceleration it causes). A contact, slow, moves it little, and its
     /// isolation compares with the whole N1, which covers the model's error on the way.
     n1_constant: SVector<T, N>,
+    /// N1 without the rest torque's spread (`ThresholdEnvelope::spread`): what a contact's
+    /// isolation compares with. The spread bounds the model's error at poses the calibration
+    /// did not visit by several standard deviations, to keep detection from false alarms
+    /// there; once a contact is detected, a joint's residual above the fitted envelope is more
+    /// likely the contact's share than that error, and isolation, scanning from the tip, needs
+    /// the distal joints' shares (on `simulate --suite 900` with the spread in N1, 7 more of
+    /// 492 contacts were named a link too proximal).
+    n1_contact: SVector<T, N>,
 }
 
 fn track_peak<T: Scalar, const N: usize>(peak: &mut SVector<T, N>, x: &SVector<T, N>) {
@@ -145,6 +153,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             options,
             n1: options.lpob_thresholds.select(&states),
             n1_constant: options.lpob_thresholds.select(&states),
+            n1_contact: options.lpob_thresholds.select(&states),
             states,
             motion: MotionTracker::new(options.lpob_envelope.hold),
             enveloped: !options.lpob_envelope.is_constant()
@@ -191,6 +200,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.armed_from = None;
         self.n1 = self.options.lpob_thresholds.select(&self.states);
         self.n1_constant = self.n1;
+        self.n1_contact = self.n1;
     }
 
     /// Disarms detection for the warm-up from `t` on (after a held sample).
@@ -213,6 +223,7 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.motion.reset();
         self.n1 = self.options.lpob_thresholds.select(&self.states);
         self.n1_constant = self.n1;
+        self.n1_contact = self.n1;
         self.lpob_onset = [None; N];
         self.impact_onset = None;
         self.close(t)
@@ -350,10 +361,14 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         let moving = self.states.settled();
         self.n1 = self.options.lpob_thresholds.select_settled(&moving);
         self.n1_constant = self.n1;
+        self.n1_contact = self.n1;
         if self.enveloped {
             let features = self.motion.step(t, motion);
-            let envelope = self.options.lpob_envelope.evaluate(&moving, features);
+            let e = &self.options.lpob_envelope;
+            let envelope = e.evaluate(&moving, features);
             self.n1 = self.n1.sup(&envelope);
+            let unspread = envelope - e.spread.component_mul(&features.spread);
+            self.n1_contact = self.n1_constant.sup(&unspread);
         }
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
         if !reached(t, armed_from) {
@@ -387,8 +402,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             self.options.onset_fraction,
         );
         let mut s = Scan {
-            n1,
             isolation_n1: self.n1_constant,
+            contact_isolation_n1: self.n1_contact,
             above: false,
             below_release: true,
             onset: None,
@@ -450,8 +465,14 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         if s.impact_hit {
             out.event = Some(self.open_collision(t, r.lpob, r.bpob, &s.isolation_n1, None));
         } else if s.above {
-            out.event =
-                Some(self.open_contact(t, s.onset.unwrap_or(t), r.lpob, r.bpob, &s.n1, false));
+            out.event = Some(self.open_contact(
+                t,
+                s.onset.unwrap_or(t),
+                r.lpob,
+                r.bpob,
+                &s.contact_isolation_n1,
+                false,
+            ));
         }
         out
     }
@@ -484,11 +505,12 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             self.active = Some(a);
             out.closed = self.close(t);
             let onset = s.onset.unwrap_or(t);
-            out.event = Some(self.open_contact(t, onset, r.lpob, r.bpob, &s.n1, true));
+            out.event =
+                Some(self.open_contact(t, onset, r.lpob, r.bpob, &s.contact_isolation_n1, true));
             return out;
         }
         a.track(r);
-        a.isolator.update(r.lpob, &s.n1);
+        a.isolator.update(r.lpob, &s.contact_isolation_n1);
         let (link, direction) = a.isolator.decide(&o.isolation, EpisodeKind::Contact);
         a.episode.link = link;
         a.episode.direction = direction;
@@ -586,10 +608,10 @@ struct Residuals<'a, T: Scalar, const N: usize> {
 
 /// What one sample's residuals say against the thresholds in force.
 struct Scan<T: Scalar, const N: usize> {
-    /// N1 in force.
-    n1: SVector<T, N>,
     /// The constant N1 in force (without the envelope), for a collision's isolation.
     isolation_n1: SVector<T, N>,
+    /// N1 in force without the rest torque's spread, for a contact's isolation.
+    contact_isolation_n1: SVector<T, N>,
     /// Some joint's LPOB exceeds N1.
     above: bool,
     /// Every joint's LPOB is below the release level.
