@@ -82,15 +82,22 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
     let model = builtin::UR5;
     let mut data = ChainData::new();
     let mut dynamics = ChainDynamics::new(model);
-    // The f64 monitor with thresholds that grow with the arm's state (its features' update and
-    // the dynamic torque's bank on the step path); the f32 one with constant thresholds.
+    // The f64 monitor with thresholds that grow with the arm's state (its features' update, the
+    // dynamic torque's bank and the rest torque's spread on the step path); the f32 one with
+    // constant thresholds.
     let mut sup = SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(5.0));
     sup.lpob_envelope.speed = SVector::repeat(0.1);
     sup.lpob_envelope.dynamic = SVector::repeat(0.1);
     sup.lpob_envelope.change = SVector::repeat(0.1);
     sup.lpob_envelope.gravity = SVector::repeat(0.01);
+    // And the rest torque's spread, taken anew as the poses below move (built before counting).
+    sup.lpob_envelope.spread = SVector::repeat(4.0);
+    let a = nalgebra::DMatrix::from_fn(30, 4, |r, c| ((r * 3 + c) % 5) as f64 * 0.01 - 0.02);
+    let spread =
+        robots::gravity_spread::RestTorqueSpread::from_covariance(&model, &(&a * a.transpose()))
+            .unwrap();
     let mut monitor = paper_monitor(
-        ChainDynamics::new(model),
+        ChainDynamics::new(model).with_rest_spread(spread),
         NoFriction,
         ObserverOptions::new(1e-3),
         sup,
