@@ -510,3 +510,26 @@ fn bad_friction_files_are_refused() {
         }
     }
 }
+
+/// A spread slope without `[model_spread]` would be ignored in silence, and a direction that is
+/// not finite would give a NaN N1: both are refused, naming the key.
+#[test]
+fn a_spread_slope_needs_its_spread_and_the_spread_is_finite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut d = full_detector();
+    d.model_spread = None;
+    d.supervisor.lpob_envelope.spread = SVector::repeat(4.0);
+    let p = write(tmp.path(), "slope.toml", &d.to_toml().unwrap());
+    let e = DetectorFile::read(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("supervisor.lpob_envelope.spread") && e.contains('4'),
+        "{e}"
+    );
+    let mut d = full_detector();
+    if let Some(s) = d.model_spread.as_mut() {
+        s.directions[0].offset[2] = f64::NAN;
+    }
+    let p = write(tmp.path(), "nan.toml", &d.to_toml().unwrap());
+    let e = DetectorFile::read(&p).unwrap_err().to_string();
+    assert!(e.contains("model_spread"), "{e}");
+}

@@ -205,6 +205,17 @@ impl DetectorFile {
         if let Some(s) = &self.model_spread {
             s.validate().map_err(config("model_spread"))?;
         }
+        // A slope on the spread without the spread itself would be ignored in silence.
+        let slope = self.supervisor.lpob_envelope.spread;
+        if self.model_spread.is_none() && slope.iter().any(|u| *u != 0.0) {
+            return Err(invalid(
+                "supervisor.lpob_envelope.spread",
+                format!(
+                    "{}: expected 0 on every joint without a [model_spread] section (N1 grows with a spread the file does not give)",
+                    slope.max()
+                ),
+            ));
+        }
         if let Some(p) = &self.payload {
             p.validate().map_err(config("payload"))?;
         }
