@@ -93,6 +93,9 @@ fn main() {
                     println!("  {log}: {e}");
                 }
             }
+            for (log, ratio, joint, t) in &r.margins {
+                println!("  {log}: away from events, |LPOB| / N1 peaks at {ratio:.2} (joint {joint}, {t:.3} s)");
+            }
             for p in &r.score.problems {
                 println!("  ! {p}");
             }

@@ -117,6 +117,24 @@ fn the_coverage_report_tells_the_logs_poses_from_the_rest() {
     let matters = tauwatch::workflow::spread_matters(&c, &cal.calibration, 4.0);
     assert!(matters[2], "{matters:?}");
     assert!(!matters[0], "joint 1 carries no gravity: {matters:?}");
+    // The gains were identified here, and they are known no better than the masses that set
+    // their scale: the directions carry their relative errors (1σ measured 0.5–1.0 % per
+    // joint; a gain fitted against a URDF a few % off is biased by that much, which no
+    // posterior carries: from this session's cut `calib_push` the elbow's came out 5 % off).
+    let sd: Vec<f64> = (0..6)
+        .map(|j| {
+            spread
+                .directions
+                .iter()
+                .map(|d| d.gain[j].powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    println!("gains' relative 1σ {sd:?}");
+    assert!(cal.torque_gain.is_some());
+    assert!(sd.iter().all(|x| x.is_finite()), "{sd:?}");
+    assert!(sd[2] > 1e-5 && sd[2] < 0.05, "{sd:?}");
 }
 
 /// A contact's isolation compares with N1 without the spread, detection with it. Constant N1

@@ -11,6 +11,13 @@
 //! is then √(y_i(q)ᵀ Σ y_i(q)), y_i the row of the regressor above. The logs pin it down at the
 //! poses they visited and leave the prior's width where they did not: a threshold that grows
 //! with it holds at poses no calibration motion reached.
+//!
+//! A torque channel whose gain κ_j was identified (a wrong current constant) adds one more
+//! parameter per joint, its relative error ε_j = δκ_j/κ_j: the residual at rest moves by
+//! ε_j·G_j(q) against the masses' ∂G·δθ, so its row is −G_j(q). The logs fix the gain only
+//! together with the masses (a scale error of both is invisible: ε = s, δθ = s·θ gives zero
+//! at every pose), and only the poses they visited tell the two apart; elsewhere the trade
+//! between them is what the threshold must cover.
 
 use nalgebra::{DMatrix, SVector, Vector3};
 use observer_core::{ConfigError, Scalar};
@@ -109,6 +116,16 @@ pub struct SpreadDirection<T: Scalar, const N: usize> {
     /// δF_o per joint, N·m.
     #[cfg_attr(feature = "serde", serde(with = "observer_core::serde_array::vector"))]
     pub offset: SVector<T, N>,
+    /// ε_j = δκ_j/κ_j per joint: the relative error of the torque channel's identified gain
+    /// (zero where none was identified; absent in a file: zero).
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            with = "observer_core::serde_array::vector",
+            default = "SVector::zeros"
+        )
+    )]
+    pub gain: SVector<T, N>,
 }
 
 impl<T: Scalar, const N: usize> SpreadDirection<T, N> {
@@ -120,6 +137,7 @@ impl<T: Scalar, const N: usize> SpreadDirection<T, N> {
             moment_y: SVector::zeros(),
             moment_z: SVector::zeros(),
             offset: SVector::zeros(),
+            gain: SVector::zeros(),
         }
     }
 }
@@ -145,15 +163,20 @@ pub struct RestTorqueSpread<T: Scalar, const N: usize> {
 }
 
 impl<const N: usize> RestTorqueSpread<f64, N> {
-    /// The directions of `covariance` ((4N + N)², ordered as
+    /// The directions of `covariance` ((4N + N)², or (4N + 2N)² with the gains' relative
+    /// errors last; ordered as
     /// [`InertialCorrection::rest_covariance`](crate::inertial_id::InertialCorrection::rest_covariance))
     /// that move the torque most over poses spread across every joint's turn: the right
     /// singular vectors of Y·L over sampled poses (Y the stacked regressor, Σ = L Lᵀ), which
     /// give the best rank-`SPREAD_RANK` match of the torques' covariance there. `None` for a
     /// covariance of another size or not finite.
     pub fn from_covariance(model: &SerialChain<f64, N>, covariance: &DMatrix<f64>) -> Option<Self> {
-        let p = (GRAVITY_PARAMETERS + 1) * N;
-        if covariance.shape() != (p, p) || covariance.iter().any(|x| !x.is_finite()) {
+        let without_gain = (GRAVITY_PARAMETERS + 1) * N;
+        let p = covariance.nrows();
+        if !(p == without_gain || p == without_gain + N)
+            || covariance.ncols() != p
+            || covariance.iter().any(|x| !x.is_finite())
+        {
             return None;
         }
         let eig = covariance.clone().symmetric_eigen();
@@ -164,6 +187,7 @@ impl<const N: usize> RestTorqueSpread<f64, N> {
         let mut y = DMatrix::zeros(SPREAD_POSES * N, p);
         for (s, q) in spread_poses::<N>().enumerate() {
             let reg = gravity_regressor(model, &mut data, &q);
+            let g = gravity_of(model, &reg);
             for i in 0..N {
                 let r = s * N + i;
                 for b in 0..N {
@@ -172,6 +196,9 @@ impl<const N: usize> RestTorqueSpread<f64, N> {
                     }
                 }
                 y[(r, GRAVITY_PARAMETERS * N + i)] = 1.0;
+                if p > without_gain {
+                    y[(r, without_gain + i)] = -g[i];
+                }
             }
         }
         let svd = (&y * &l).svd(false, true);
@@ -186,20 +213,41 @@ impl<const N: usize> RestTorqueSpread<f64, N> {
                 (d.mass[b], d.moment_x[b], d.moment_y[b], d.moment_z[b]) =
                     (at(0), at(1), at(2), at(3));
                 d.offset[b] = v[GRAVITY_PARAMETERS * N + b];
+                if p > without_gain {
+                    d.gain[b] = v[without_gain + b];
+                }
             }
         }
         Some(Self { directions })
     }
 }
 
+/// The model's own gravity torque from its regressor: G is linear in (m_b, h_b), so
+/// G_i(q) = Σ_b y_ib·(m_b, m_b·c_b).
+fn gravity_of<T: Scalar, const N: usize>(
+    model: &SerialChain<T, N>,
+    y: &[[[T; GRAVITY_PARAMETERS]; N]; N],
+) -> [T; N] {
+    core::array::from_fn(|i| {
+        let mut g = T::zero();
+        for (b, yb) in y[i].iter().enumerate().skip(i) {
+            let body = &model.joints[b];
+            let h = body.com * body.mass;
+            g += yb[0] * body.mass + yb[1] * h[0] + yb[2] * h[1] + yb[3] * h[2];
+        }
+        g
+    })
+}
+
 impl<T: Scalar, const N: usize> RestTorqueSpread<T, N> {
     /// σ(q) at the kinematics `data` holds (after [`forward_kinematics`]), N·m per joint.
     pub fn sigma_at(&self, model: &SerialChain<T, N>, data: &ChainData<T, N>) -> SVector<T, N> {
         let y = gravity_regressor_at(model, data);
+        let g = gravity_of(model, &y);
         SVector::from_fn(|i, _| {
             let mut sum = T::zero();
             for d in &self.directions {
-                let mut t = d.offset[i];
+                let mut t = d.offset[i] - g[i] * d.gain[i];
                 for (b, yb) in y[i].iter().enumerate().skip(i) {
                     t += yb[0] * d.mass[b]
                         + yb[1] * d.moment_x[b]
@@ -229,7 +277,14 @@ impl<T: Scalar, const N: usize> RestTorqueSpread<T, N> {
     /// [`ConfigError::OutOfRange`] naming `model_spread.directions`.
     pub fn validate(&self) -> Result<(), ConfigError> {
         for d in &self.directions {
-            for v in [&d.mass, &d.moment_x, &d.moment_y, &d.moment_z, &d.offset] {
+            for v in [
+                &d.mass,
+                &d.moment_x,
+                &d.moment_y,
+                &d.moment_z,
+                &d.offset,
+                &d.gain,
+            ] {
                 if let Some(x) = v.iter().find(|x| !x.is_finite()) {
                     return Err(ConfigError::OutOfRange {
                         field: "model_spread.directions",
@@ -314,6 +369,75 @@ mod tests {
                     sigma[i].is_finite() && (sigma[i] - full).abs() <= 1e-9 * full.max(1e-3),
                     "joint {i}: {} vs {full}",
                     sigma[i]
+                );
+            }
+        }
+    }
+
+    /// With the gains' relative errors (a (4N + 2N)² covariance), σ from the directions is
+    /// √(yᵀΣy) with the gain's row −G_i(q) (G from `observer_terms::gravity`), to 1e-9
+    /// relative; and the one change no log can see, every mass, first moment and gain scaled
+    /// by the same s (ε = s, δθ = s·θ), moves no joint's rest torque: σ below 1e-6 N·m (the
+    /// eigen-decomposition's rounding, 3e-8 measured) at two poses, where the masses' part of
+    /// it alone moves the shoulder and the elbow by more than 1e-3 N·m (0.006–2.3 measured at
+    /// s = 5 %).
+    #[test]
+    fn a_common_scale_of_masses_and_gains_is_invisible() {
+        let model = builtin::UR5;
+        let p = 6 * 6;
+        let a = DMatrix::from_fn(p, 5, |r, c| ((r * 7 + c * 3) % 11) as f64 * 0.01 - 0.04);
+        let cov = &a * a.transpose();
+        let spread = RestTorqueSpread::from_covariance(&model, &cov).unwrap();
+        let s = 0.05;
+        let mut v = nalgebra::DVector::zeros(p);
+        for (b, j) in model.joints.iter().enumerate() {
+            let h = j.com * j.mass;
+            (v[4 * b], v[4 * b + 1], v[4 * b + 2], v[4 * b + 3]) =
+                (s * j.mass, s * h[0], s * h[1], s * h[2]);
+            v[30 + b] = s;
+        }
+        let scale = RestTorqueSpread::from_covariance(&model, &(&v * v.transpose())).unwrap();
+        let mut masses_only = v.clone();
+        masses_only.rows_mut(30, 6).fill(0.0);
+        let masses =
+            RestTorqueSpread::from_covariance(&model, &(&masses_only * masses_only.transpose()))
+                .unwrap();
+        let mut data = ChainData::new();
+        for q in [
+            SVector::<f64, 6>::from([0.1, -0.7, 1.3, 0.2, -1.9, 0.4]),
+            SVector::<f64, 6>::from([2.0, -2.5, -0.6, 1.1, 0.3, -2.2]),
+        ] {
+            let y = gravity_regressor(&model, &mut data, &q);
+            let g = gravity(&model, &mut data, &q);
+            let sigma = spread.sigma(&model, &mut data, &q);
+            for i in 0..6 {
+                let row = nalgebra::DVector::from_fn(p, |c, _| match c {
+                    c if c < 24 => y[i][c / 4][c % 4],
+                    c if c - 24 == i => 1.0,
+                    c if c >= 30 && c - 30 == i => -g[i],
+                    _ => 0.0,
+                });
+                let full = (row.transpose() * &cov * &row)[0].sqrt();
+                assert!(
+                    sigma[i].is_finite() && (sigma[i] - full).abs() <= 1e-9 * full.max(1e-3),
+                    "joint {i}: {} vs {full}",
+                    sigma[i]
+                );
+            }
+            let invisible = scale.sigma(&model, &mut data, &q);
+            let seen = masses.sigma(&model, &mut data, &q);
+            for i in 0..6 {
+                assert!(
+                    invisible[i].is_finite() && invisible[i] < 1e-6,
+                    "joint {i}: {}",
+                    invisible[i]
+                );
+            }
+            for i in [1, 2] {
+                assert!(
+                    seen[i] > 1e-3,
+                    "joint {i}: the masses alone move it ({})",
+                    seen[i]
                 );
             }
         }

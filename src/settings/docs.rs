@@ -49,6 +49,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("model_spread.directions.moment_y", "δh_y per body, kg·m"),
     ("model_spread.directions.moment_z", "δh_z per body, kg·m"),
     ("model_spread.directions.offset", "δF_o per joint, N·m"),
+    ("model_spread.directions.gain", "optional: δκ/κ per joint, the relative error of the identified torque gain (its torque at q is −G_j(q) times it); default 0"),
     ("model.armature", "optional: each joint's rotor inertia as seen at the joint (gear ratio² × rotor inertia), kg·m² (≥ 0; default none)"),
     ("ripple", "optional: the drives' torque ripple R_j = s1·sin θ + c1·cos θ + s2·sin 2θ + c2·cos 2θ, θ = gear_ratio·q_j, added to the model (robots::ripple)"),
     ("ripple.gear_ratio", "motor revolutions per joint revolution"),

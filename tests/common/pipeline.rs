@@ -10,7 +10,7 @@ use observer_core::{Calibration, CalibrationOptions, Episode};
 use robots::builtin;
 use tauwatch::log::{read_labels, read_log};
 use tauwatch::workflow::{
-    calibrate, friction_model, identify_joint, no_friction, replay, CalibrationSetup,
+    calibrate, friction_model, identify_joint, no_friction, replay_into, CalibrationSetup,
 };
 
 use super::scoring::{read_truth, Score};
@@ -38,6 +38,10 @@ pub struct SessionResult {
     /// The torque channel's low-pass time constant found with it, s (0: none).
     pub torque_lowpass: f64,
     pub episodes: Vec<(String, Vec<Episode<f64, 6>>)>,
+    /// Per test log, how near it came to a false alarm: the largest |LPOB| / N1 in force away
+    /// from the true events (from 50 ms before each to 1 s after it) and after the warm-up, with
+    /// its joint (1…6) and time.
+    pub margins: Vec<(String, f64, usize, f64)>,
 }
 
 /// How a session is calibrated.
@@ -198,6 +202,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         .with_limits(setup.limits.with_stuck(calibrated.stuck));
     let mut score = Score::default();
     let mut episodes = Vec::new();
+    let mut margins = Vec::new();
     for name in tests {
         let mut log = sensed(read_log::<6>(&log_path(dir, name)).unwrap());
         if let Some((d, dt)) = delay {
@@ -215,8 +220,42 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
             )
             .monitor(calibration.supervisor_options())
             .unwrap();
-        let r = replay(&mut m, &log).unwrap();
         let truth = read_truth(&dir.join(format!("{name}.json")));
+        let mut worst = (0.0f64, 0usize, f64::NAN);
+        // Detection is armed only after the warm-up at the log's start and after each gap.
+        let warmup = calibration.supervisor_options().warmup;
+        let mut armed_from = f64::NEG_INFINITY;
+        let mut first = true;
+        let r = replay_into(&mut m, &log, |s, o| {
+            if first || o.gap.is_some() {
+                armed_from = s.t + warmup;
+                first = false;
+            }
+            if s.t < armed_from
+                || truth
+                    .iter()
+                    .any(|e| s.t >= e.t_start - 0.05 && s.t <= e.t_end + 1.0)
+            {
+                return;
+            }
+            for j in 0..6 {
+                let ratio = o.lpob[j].abs() / o.lpob_thresholds[j];
+                // NaN counts as the worst (a comparison that drops NaN would hide it).
+                if !(ratio <= worst.0) {
+                    worst = (
+                        if ratio.is_finite() {
+                            ratio
+                        } else {
+                            f64::INFINITY
+                        },
+                        j + 1,
+                        s.t,
+                    );
+                }
+            }
+        })
+        .unwrap();
+        margins.push((name.to_string(), worst.0, worst.1, worst.2));
         score.add(name, &truth, &r.episodes);
         episodes.push((name.to_string(), r.episodes));
     }
@@ -233,5 +272,6 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
             calibrated.friction.joints.map(|j| j.viscous),
         )),
         episodes,
+        margins,
     }
 }

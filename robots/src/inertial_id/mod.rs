@@ -314,9 +314,11 @@ pub struct InertialCorrection<const N: usize> {
     pub ripple: Option<TorqueRipple<N>>,
     /// The posterior covariance of what sets the torque at rest, G(q) + F_o: per body its
     /// mass and first moment about its frame's origin in its frame (m, h_x, h_y, h_z; kg,
-    /// kg·m), bodies in order, then per joint its friction offset F_o (N·m): (4N + N)². Both
-    /// are linear, so the rest torque's uncertainty at a pose is yᵀ Σ y with y the gravity
-    /// regressor ([`crate::gravity_spread`]) and the joint's offset unit.
+    /// kg·m), bodies in order, then per joint its friction offset F_o (N·m), then per joint
+    /// the relative error δκ_j/κ_j of its identified torque gain (zero without gain
+    /// identification): (4N + 2N)². All are linear, so the rest torque's uncertainty at a
+    /// pose is yᵀ Σ y with y the gravity regressor ([`crate::gravity_spread`]), the joint's
+    /// offset unit and −G_j(q) for its gain.
     pub rest_covariance: DMatrix<f64>,
 }
 

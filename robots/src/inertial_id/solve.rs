@@ -44,7 +44,8 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let solution = &fit.solution;
         let excitation = excitation::excitation::<N>(&normal, &ridge, solution);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
-        let rest_covariance = self.rest_covariance(solution, &ridge, noise);
+        let rest_covariance =
+            self.rest_covariance(solution, &ridge, noise, &total, gains.as_ref(), lambda);
         // A ripple harmonic is kept where the logs show it: its amplitude against its
         // posterior standard deviation √(σ²/independent · [(A + Λ)⁻¹]_kk).
         let ripple = self.ripple.as_ref().map(|(_, gears)| {
@@ -125,39 +126,79 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// The posterior covariance of what sets the torque at rest: per body its mass and first
     /// moment (m, h_x, h_y, h_z; kg, kg·m, bodies in order), then per joint its friction
     /// offset (N·m; zero rows without friction identification or where the offset was not
-    /// fitted). σ²/independent · S (A + Λ)⁻¹ S on the fit's active columns (S their scales), the
-    /// prior's own variance on an inertial column the fit left out (a body held at the URDF's):
-    /// what the logs leave unknown of G(q) + F_o. The offset and the gravity parameters trade
-    /// against each other where the logs' poses barely change the gravity torque, so only
-    /// their joint covariance says what is known at another pose.
+    /// fitted), then per joint the relative error δκ_j/κ_j of its identified torque gain (zero
+    /// rows without gain identification). σ²/independent · S (A + Λ)⁻¹ S on the fit's active
+    /// columns (S their scales), the prior's own variance on an inertial column the fit left
+    /// out (a body held at the URDF's): what the logs leave unknown of G(q) + F_o. The offset
+    /// and the gravity parameters trade against each other where the logs' poses barely
+    /// change the gravity torque, and so do a joint's gain and the masses, so only their joint
+    /// covariance says what is known at another pose. The gains are fixed before the other
+    /// parameters are fitted (`gains`), but they are no better known than the URDF's masses
+    /// that set their scale: their covariance is that of the joint problem, the gain columns
+    /// `total` holds beside the active ones under their prior `lambda`.
     fn rest_covariance(
         &self,
         solution: &super::normal::Solution,
         ridge: &[f64],
         noise: f64,
+        total: &Normal,
+        gains: Option<&DVector<f64>>,
+        lambda: f64,
     ) -> nalgebra::DMatrix<f64> {
         let g = super::GRAVITY_COLUMNS * N;
-        let column = |r: usize| -> Option<(usize, f64)> {
+        let act = &solution.active;
+        let na = act.len();
+        let g0 = self.gain_column();
+        let unit = GAIN_PRIOR / PRIOR_SCALE;
+        // The posterior over the active columns, and the gains after them where fitted.
+        let joint = gains.and_then(|xg| {
+            let p = na + N;
+            let m = nalgebra::DMatrix::from_fn(p, p, |r, c| {
+                let at = |k: usize| if k < na { act[k] } else { g0 + k - na };
+                let v = total.a[(at(r), at(c))];
+                match (r == c, r < na) {
+                    (true, true) => v + ridge[act[r]],
+                    (true, false) => v + lambda,
+                    _ => v,
+                }
+            });
+            let inverse = m.cholesky()?.inverse();
+            let kappa: Vec<f64> = xg.iter().map(|x| 1.0 + x * unit).collect();
+            Some((inverse, kappa))
+        });
+        let inverse = joint.as_ref().map_or(&solution.inverse, |(i, _)| i);
+        // Row r of the result: its index in `inverse`, or the full column the fit held at the
+        // URDF's (its prior's variance), and its scale to physical units.
+        enum Source {
+            Fitted(usize),
+            Held(usize),
+        }
+        let column = |r: usize| -> Option<(Source, f64)> {
+            let fitted = |k: usize| match act.binary_search(&k) {
+                Ok(i) => Source::Fitted(i),
+                Err(_) => Source::Held(k),
+            };
             if r < g {
                 let (b, k) = (r / super::GRAVITY_COLUMNS, r % super::GRAVITY_COLUMNS);
-                Some((b * PER_BODY + k, self.column_scale(b, k)))
-            } else {
+                Some((fitted(b * PER_BODY + k), self.column_scale(b, k)))
+            } else if r < g + N {
                 self.friction.as_ref()?;
                 let k = N * PER_BODY + friction::PER_JOINT * (r - g) + 2;
-                Some((k, friction::scale(2) / PRIOR_SCALE))
+                Some((fitted(k), friction::scale(2) / PRIOR_SCALE))
+            } else {
+                let (_, kappa) = joint.as_ref()?;
+                let j = r - g - N;
+                Some((Source::Fitted(na + j), unit / kappa[j]))
             }
         };
         let per = noise / self.independent;
-        nalgebra::DMatrix::from_fn(g + N, g + N, |r, c| {
+        nalgebra::DMatrix::from_fn(g + 2 * N, g + 2 * N, |r, c| {
             let (Some((kr, sr)), Some((kc, sc))) = (column(r), column(c)) else {
                 return 0.0;
             };
-            let v = match (
-                solution.active.binary_search(&kr),
-                solution.active.binary_search(&kc),
-            ) {
-                (Ok(i), Ok(j)) => per * solution.inverse[(i, j)],
-                (Err(_), Err(_)) if kr == kc && r < g => per / ridge[kr],
+            let v = match (kr, kc) {
+                (Source::Fitted(i), Source::Fitted(j)) => per * inverse[(i, j)],
+                (Source::Held(a), Source::Held(b)) if a == b && r < g => per / ridge[a],
                 _ => 0.0,
             };
             v * sr * sc
