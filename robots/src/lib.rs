@@ -13,6 +13,7 @@
 pub mod builtin;
 pub mod chain;
 pub mod chain_dynamics;
+pub mod com_plausibility;
 pub mod coriolis;
 pub mod crba;
 pub mod data;

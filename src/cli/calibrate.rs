@@ -155,7 +155,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         .robot
         .arm()?
         .ok_or_else(|| CliError("calibrate needs --robot or --urdf".into()))?;
-    let base = arm.model;
+    // A centre of mass its link cannot carry (inertial origins written in another frame) is
+    // moved to the link's midpoint before anything fits against the model.
+    let (base, doubts) = robots::com_plausibility::recentred(&arm.model);
     if args.push.len() != args.labels.len() {
         return Err(CliError(format!(
             "{} --push logs but {} --labels files: give one labels file per push log",
@@ -205,6 +207,12 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     say!("logs ({} samples per second):", (1.0 / dt).round());
     for (p, faults, n) in &repairs {
         say!("  {}: {n} samples, {faults}", p.display());
+    }
+    for d in &doubts {
+        say!(
+            "  body {}: the URDF puts its centre of mass {:.3} m from its link (the segment from joint {} to the next joint; at most {:.3} m expected): its inertial origin is probably not in the link's frame; the model correction starts it at the link's midpoint ({:.3}, {:.3}, {:.3}) m",
+            d.body, d.distance, d.body, d.limit, d.midpoint[0], d.midpoint[1], d.midpoint[2]
+        );
     }
     let states = CalibrationOptions::default().joint_states;
     let refs: Vec<(&[Sample<6>], &[Label])> = logs
@@ -380,10 +388,9 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         dt,
         filters: FilterSection::default(),
         friction: cal.friction,
-        model: cal
-            .inertial
-            .as_ref()
-            .map(|_| InertialParameters::of_chain(&cal.model)),
+        // The corrected model, or the recentred one where nothing corrected it.
+        model: (cal.inertial.is_some() || !doubts.is_empty())
+            .then(|| InertialParameters::of_chain(&cal.model)),
         payload: None,
         ripple: cal.ripple,
         model_spread: cal.spread,
