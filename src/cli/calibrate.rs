@@ -209,9 +209,14 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         say!("  {}: {n} samples, {faults}", p.display());
     }
     for d in &doubts {
+        let link = if d.body < base.joints.len() {
+            format!("the segment from joint {} to joint {}", d.body, d.body + 1)
+        } else {
+            format!("the origin of joint {}'s frame", d.body)
+        };
         say!(
-            "  body {}: the URDF puts its centre of mass {:.3} m from its link (the segment from joint {} to the next joint; at most {:.3} m expected): its inertial origin is probably not in the link's frame; the model correction starts it at the link's midpoint ({:.3}, {:.3}, {:.3}) m",
-            d.body, d.distance, d.body, d.limit, d.midpoint[0], d.midpoint[1], d.midpoint[2]
+            "  body {}: the URDF puts its centre of mass {:.3} m from its link ({link}; at most {:.3} m expected): its inertial origin is probably not in the link's frame; the model correction starts it at the link's midpoint ({:.3}, {:.3}, {:.3}) m",
+            d.body, d.distance, d.limit, d.midpoint[0], d.midpoint[1], d.midpoint[2]
         );
     }
     let states = CalibrationOptions::default().joint_states;
