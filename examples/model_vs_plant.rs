@@ -72,7 +72,7 @@ fn main() {
     if let Some(g) = &cal.inertial {
         println!(
             "model correction: residual RMS {:.3} -> {:.3} N·m, prior ±{:.0} %, bodies held at the URDF's {:?}",
-            g.rms_before, g.rms_after, 10.0 * g.prior_widening, g.kept_urdf
+            g.rms_before, g.rms_after, 100.0 * robots::inertial_id::PRIOR_SCALE * g.prior_widening, g.kept_urdf
         );
     }
     let c = &cal.calibration;
