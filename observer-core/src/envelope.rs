@@ -15,10 +15,10 @@
 //! ever raises N1, so a detector with an envelope is never more sensitive, nor more prone to
 //! false alarms, than one without it where the arm moves as it did in calibration), A_i the
 //! envelope's own constant per joint state, and
-//! * D_i the **held dynamic torque**: the peak of |f * (Mq̈ + Cq̇)_i| (the model's own motion
-//!   torque through the LPOB filter,
-//!   [`ResidualFilter::dynamic_torque`](crate::ResidualFilter::dynamic_torque)) decaying with
-//!   time constant `hold`: what an inertial error scales with;
+//! * D_i the **held dynamic torque**: the peak of |d_i| decaying with time constant `hold`,
+//!   d = f * (Mq̈ + Cq̇) the model's own motion torque through the LPOB filter
+//!   ([`ResidualFilter::dynamic_torque`](crate::ResidualFilter::dynamic_torque)): what an
+//!   inertial error scales with;
 //! * Δ_i the **recent change of the model torque**: the peak of |τ̂_i − LP_hold(τ̂_i)|, the
 //!   model's whole torque τ̂ = f * (Mq̈ + Cq̇ + G + F) less its own low-pass at `hold`,
 //!   decaying with time constant `hold` as D does. A torque channel that is smoothed or late
@@ -28,6 +28,8 @@
 //!   while the model's error of the motion before is still in the residual. Unheld, N1 of
 //!   joint 4 dipped from 16 N·m to 0.29 N·m 0.14 s after a 337 N·m impact on the simulated
 //!   suite's run 764, under the rebound's −0.24 N·m: a false contact.
+//!
+//!   Both are capped by the motors' reading while a collision is under way (below);
 //! * σ_i the **spread of the model's torque at rest** at the pose,
 //!   [`ObserverDynamics::rest_torque_spread`](crate::ObserverDynamics::rest_torque_spread):
 //!   the posterior standard deviation of G_i(q) + F_o,i that the calibration's fit left. The
@@ -41,11 +43,36 @@
 //! Every feature that a collision moves lifts the threshold just when the collision should
 //! cross it. A collision's torque τ_ext accelerates the arm: q̈ = M⁻¹τ_ext, which on a wrist
 //! (M ≈ 0.01 kg·m²) is a hundred times τ_ext, so a term c·‖q̈‖ would hide every wrist impact.
-//! The model's torques see the collision as τ_ext itself, one to one (a high-pass of a step is
-//! at most the step): with (c + e)·margin < 1 the threshold rises by at most (c + e)·margin·|r|,
-//! and a collision of external torque τ is still found once (1 − (c + e)·margin)·τ exceeds the
-//! rest of the threshold. The calibration keeps (c + e)·margin ≤ [`MAX_DYNAMIC_SLOPE`] for
-//! that reason. Speed and gravity do not move within the milliseconds of a detection at all.
+//! Speed and gravity do not move within the milliseconds of a detection at all.
+//!
+//! # A collision does not lift them
+//! The model's torques see a collision's torque one to one: an impact accelerates the arm,
+//! so d and τ̂ take f * τ_ext on top of the motion's torque, and so does the residual r,
+//! while the motors' torque τ = τ̂ − r = f * τ_m does not move with it (the controller
+//! answers only over its own loop). With the model's readings alone, N1 rose by
+//! (c + e)·margin of the collision's own residual, 0.4–0.5 where the calibration asked for
+//! the largest slopes: at 100 Hz an impact's whole residual falls in one row, and N1 of a
+//! simulated M0609's joint 1 went from 7.6 to 11.9 N·m under its 9.1 N·m LPOB (README,
+//! *Rehearsing a real arm*). So at run time, where over the last [`CONTACT_WINDOW`] the
+//! residual rose by at least half of the constant N1 and the motors made less than
+//! [`MOTORS_FOLLOW`] of the model's rise, the residual is taken for a contact's until it falls
+//! below half of N1 again, and meanwhile each feature takes the smaller of the model's and the
+//! motors' reading: min(|d|, |d − r|) and min(|τ̂ − LP(τ̂)|, |τ − LP(τ)|), the low-pass of τ̂
+//! following τ so that the change after the contact does not remember it. With a contact x
+//! on top, min(|d₀ + x|, |d₀ − ε|) ≤ |d₀| + |ε| (d₀ the motion's torque, ε the model's error
+//! in r) whatever x is.
+//!
+//! Why a gate and not the minimum everywhere: free of contact the two readings differ by the
+//! model's error and the sample's noise, and at 1 kHz the motors' per-sample step is mostly
+//! noise (on the reallike `payload_fast` arm, 55–82 % of the moving samples would have
+//! counted as "not followed"), so an ungated minimum fed the calibration's fit readings that
+//! change at random. Noise never moves the residual by half of N1 within 10 ms (N1 is at
+//! least twice the calibration's peak), and a collision N1 can find always does. A slow push
+//! needs nothing: the controller holds the motion, so the model's readings do not see it.
+//! What is left is a late torque channel: its onset looks as a collision does (only τ̂
+//! moves) and lifts N1 by the model's readings, as before, so `check` finds the delay and
+//! `[input] torque_delay` takes it out first. The calibration's logs are collision-free: it
+//! reads the model alone. It keeps (c + e)·margin ≤ [`MAX_DYNAMIC_SLOPE`].
 
 use nalgebra::SVector;
 
@@ -53,9 +80,22 @@ use crate::elapsed::reached;
 use crate::scalar::Scalar;
 use crate::validate::{non_negative, ConfigError};
 
-/// The largest sum of the torque slopes (c + e)·margin the calibration sets: a collision
-/// raises the threshold by at most this fraction of its own residual.
+/// The largest sum of the torque slopes (c + e)·margin the calibration sets: N1 grows by at
+/// most this fraction of the torques it reads, and a collision the gate misses (a late
+/// channel's onset looks the same) raises it by at most this fraction of its own residual.
 pub const MAX_DYNAMIC_SLOPE: f64 = 0.5;
+
+/// The span over which a rise of the residual counts as a collision's, s: one 100 Hz row, and
+/// about the 19.5 Hz LPOB's own time constant (8.2 ms), over which a collision's residual rises.
+pub const CONTACT_WINDOW: f64 = 0.01;
+
+/// The least share of the model torque's rise over [`CONTACT_WINDOW`] that the motors' torque
+/// must make for the rise to count as the arm's own motion (see the module documentation, *A
+/// collision does not lift them*). A collision's rise the motors do not make at all (0); at
+/// 100 Hz the row in which a fast motion starts carries a logged torque that stands for the
+/// whole row, and the motors made 44 % of the model's rise there on the reallike
+/// `payload_fast` arm rehearsed as a controller's log (the rest is the row's hold).
+pub const MOTORS_FOLLOW: f64 = 0.25;
 
 /// u: the standard deviations of the rest torque's spread a calibration that asks for it
 /// ([`CalibrationOptions::envelope_spread`](crate::CalibrationOptions::envelope_spread))
@@ -202,9 +242,10 @@ fn zero_vector<T: Scalar, const N: usize>() -> SVector<T, N> {
 pub struct MotionFeatures<T: Scalar, const N: usize> {
     /// |q̇_i|, rad/s.
     pub speed: SVector<T, N>,
-    /// The held |f * (Mq̈ + Cq̇)_i|, N·m.
+    /// The held |f * (Mq̈ + Cq̇)_i| (through a contact, the motors' reading caps it), N·m.
     pub dynamic: SVector<T, N>,
-    /// The peak of |τ̂_i − LP_hold(τ̂_i)| decaying with `hold`: the model torque's recent change, N·m.
+    /// The peak of |τ̂_i − LP_hold(τ̂_i)| decaying with `hold` (through a contact, the
+    /// motors' reading caps it): the model torque's recent change, N·m.
     pub change: SVector<T, N>,
     /// |G_i(q)|, N·m.
     pub gravity: SVector<T, N>,
@@ -241,6 +282,16 @@ pub struct Motion<'a, T: Scalar, const N: usize> {
     pub spread: &'a SVector<T, N>,
 }
 
+/// A run-time sample's LPOB residual and the constant N1 (the peak rule's, without the
+/// envelope) it is held against, for [`MotionTracker::step`].
+#[derive(Clone, Copy, Debug)]
+pub struct ContactGate<'a, T: Scalar, const N: usize> {
+    /// r, N·m.
+    pub residual: &'a SVector<T, N>,
+    /// N1 per joint, N·m.
+    pub threshold: &'a SVector<T, N>,
+}
+
 /// Turns each sample's [`Motion`] into [`MotionFeatures`] (the hold of the dynamic torque);
 /// allocation-free.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -249,9 +300,17 @@ pub struct MotionTracker<T: Scalar, const N: usize> {
     features: MotionFeatures<T, N>,
     /// LP_hold(τ̂).
     model_lowpass: SVector<T, N>,
+    /// LP_hold(τ̂ − r).
+    motor_lowpass: SVector<T, N>,
+    /// LP_window(τ̂) and LP_window(τ̂ − r), [`CONTACT_WINDOW`].
+    fast_model: SVector<T, N>,
+    fast_motor: SVector<T, N>,
+    /// Per joint: the residual is a contact's (it rose as the motors did not).
+    contact: [bool; N],
     last_t: Option<T>,
-    /// The last step's period and its decay factor (the period rarely changes: one `exp`).
-    decay: (T, T),
+    /// The last step's period and its decay factors over `hold` and [`CONTACT_WINDOW`] (the
+    /// period rarely changes).
+    decay: (T, T, T),
     /// After the observers restarted, until this time the low-pass follows τ̂ (no change).
     settling_until: Option<T>,
 }
@@ -263,8 +322,12 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             hold,
             features: MotionFeatures::zero(),
             model_lowpass: SVector::zeros(),
+            motor_lowpass: SVector::zeros(),
+            fast_model: SVector::zeros(),
+            fast_motor: SVector::zeros(),
+            contact: [false; N],
             last_t: None,
-            decay: (T::zero(), T::one()),
+            decay: (T::zero(), T::one(), T::one()),
             settling_until: None,
         }
     }
@@ -281,22 +344,35 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
         self.settling_until = Some(until);
     }
 
-    /// The sample at time `t`. A non-finite dynamic or model torque leaves its feature as it
-    /// was; a non-finite speed or gravity gives a non-finite feature (and threshold, which no
-    /// residual exceeds).
+    /// The sample at time `t`. `gate`, at run time, is the sample's LPOB residual and the
+    /// constant N1 it is held against: where the residual rose quickly in a way the motors'
+    /// torque did not, the motors' reading caps the features (the module documentation, *A
+    /// collision does not lift them*). A calibration passes `None`: its logs are collision-free
+    /// by construction and its features the model's alone. A non-finite dynamic or model
+    /// torque leaves its feature as it was; a non-finite speed or gravity gives a non-finite
+    /// feature (and threshold, which no residual exceeds).
     #[inline]
-    pub fn step(&mut self, t: T, m: &Motion<'_, T, N>) -> &MotionFeatures<T, N> {
+    pub fn step(
+        &mut self,
+        t: T,
+        m: &Motion<'_, T, N>,
+        gate: Option<&ContactGate<'_, T, N>>,
+    ) -> &MotionFeatures<T, N> {
         let first = self.last_t.is_none();
-        let decay = match self.last_t {
+        let (decay, fast) = match self.last_t {
             Some(last) if self.hold > T::zero() => {
                 let dt = (t - last).max(T::zero());
-                // The clock's steps differ in their last bits: one `exp` per change of period.
+                // The clock's steps differ in their last bits: two `exp` per change of period.
                 if (dt - self.decay.0).abs() > self.decay.0 * T::of_f64(1e-6) {
-                    self.decay = (dt, (-dt / self.hold).exp());
+                    self.decay = (
+                        dt,
+                        (-dt / self.hold).exp(),
+                        (-dt / T::of_f64(CONTACT_WINDOW)).exp(),
+                    );
                 }
-                self.decay.1
+                (self.decay.1, self.decay.2)
             }
-            _ => T::zero(),
+            _ => (T::zero(), T::zero()),
         };
         self.last_t = Some(t);
         let settling = match self.settling_until {
@@ -307,6 +383,8 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             }
             None => false,
         };
+        // The low-passes start at the first torque: a log begins at rest, no change.
+        let restart = first || settling;
         let f = &mut self.features;
         for i in 0..N {
             // |NaN| stays NaN in speed and gravity (a NaN threshold is never exceeded; the
@@ -314,19 +392,66 @@ impl<T: Scalar, const N: usize> MotionTracker<T, N> {
             f.speed[i] = m.qd[i].abs();
             f.gravity[i] = m.gravity[i].abs();
             f.spread[i] = m.spread[i].abs();
-            let d = m.dynamic[i].abs();
+            let tau = m.model[i];
+            let residual = gate.map(|g| (g.residual[i], g.threshold[i]));
+            let motor = residual.map(|(r, _)| tau - r);
+            // The last CONTACT_WINDOW's rise of τ̂ and of the motors' τ = τ̂ − r, against
+            // their low-passes before this sample.
+            let mut contact = false;
+            if let Some((motor, (r, n1))) = motor.zip(residual) {
+                if tau.is_finite() && motor.is_finite() && r.is_finite() {
+                    let (model_rise, motor_rise) = if restart {
+                        (T::zero(), T::zero())
+                    } else {
+                        (tau - self.fast_model[i], motor - self.fast_motor[i])
+                    };
+                    let residual_rise = model_rise - motor_rise;
+                    // Once risen so, the residual stays a contact's while it stays above half
+                    // of N1.
+                    let half = T::of_f64(0.5) * n1;
+                    let rose = residual_rise.abs() >= half
+                        && motor_rise * model_rise
+                            < T::of_f64(MOTORS_FOLLOW) * model_rise * model_rise;
+                    self.contact[i] = !restart && (rose || (self.contact[i] && r.abs() >= half));
+                    contact = self.contact[i];
+                    for (lp, x) in [
+                        (&mut self.fast_model[i], tau),
+                        (&mut self.fast_motor[i], motor),
+                    ] {
+                        *lp = if restart { x } else { x + (*lp - x) * fast };
+                    }
+                }
+            }
+            let reading = |model: T, motors: Option<T>| match motors {
+                Some(motors) if contact && motors.is_finite() => model.min(motors),
+                _ => model,
+            };
+            let d = reading(
+                m.dynamic[i].abs(),
+                residual.map(|(r, _)| (m.dynamic[i] - r).abs()),
+            );
             let held = f.dynamic[i] * decay;
             f.dynamic[i] = if d > held { d } else { held };
-            let tau = m.model[i];
+            let mut change = None;
             if tau.is_finite() {
-                // The low-pass starts at the first torque: a log begins at rest, no change.
-                let lp = &mut self.model_lowpass[i];
-                *lp = if first || settling {
-                    tau
-                } else {
-                    tau + (*lp - tau) * decay
+                // Through a contact the low-pass takes the motors' torque: τ̂ carries the
+                // contact's, which the change after it must not remember.
+                let x = match motor {
+                    Some(motor) if contact && motor.is_finite() => motor,
+                    _ => tau,
                 };
-                let c = (tau - *lp).abs();
+                let lp = &mut self.model_lowpass[i];
+                *lp = if restart { x } else { x + (*lp - x) * decay };
+                change = Some((tau - *lp).abs());
+            }
+            let mut motor_change = None;
+            if let Some(x) = motor.filter(|x| x.is_finite()) {
+                let lp = &mut self.motor_lowpass[i];
+                *lp = if restart { x } else { x + (*lp - x) * decay };
+                motor_change = Some((x - *lp).abs());
+            }
+            if let Some(model) = change {
+                let c = reading(model, motor_change);
                 let held = f.change[i] * decay;
                 f.change[i] = if c > held { c } else { held };
             }
@@ -375,6 +500,7 @@ mod tests {
                     gravity: &g,
                     spread: &V1::zeros(),
                 },
+                None,
             );
             if k == 100 {
                 assert!((last.change[0] - 4.0 * (-dt / hold).exp()).abs() < 1e-12);
@@ -413,6 +539,7 @@ mod tests {
                     gravity: &g,
                     spread: &V1::zeros(),
                 },
+                None,
             );
             lp = if k == 0 { tau } else { tau + (lp - tau) * a };
             let raw = (tau - lp).abs();
@@ -429,5 +556,67 @@ mod tests {
         }
         // The raw change did pass near zero, so the hold was exercised.
         assert!(dipped > 10, "{dipped}");
+    }
+
+    /// An impact (its torque x in d, τ̂ and r alike: it accelerates the arm) and a push (x in
+    /// r alone: the controller holds the motion) lift neither feature, at any sample during or
+    /// after them, by more than the model's error ε in r, max |ε| = 0.5 N·m here, while the
+    /// model's readings alone take the impact's 20 N·m (the same test fails without the gate).
+    /// Synthetic 1 kHz signals: d₀ = 5 sin 2πt, τ̂₀ = d₀ + 3, r = ε + contact, ε = 0.1·d₀,
+    /// the constant N1 2 N·m.
+    #[test]
+    fn a_contact_lifts_neither_feature_beyond_the_models_error() {
+        let hold = 0.1;
+        let run = |impact: bool, push: bool| {
+            let mut tr = MotionTracker::<f64, 1>::new(hold);
+            let (qd, g) = (V1::new(0.3), V1::new(3.0));
+            let mut out = Vec::new();
+            for k in 0..=1000 {
+                let t = k as f64 * 1e-3;
+                let d0 = 5.0 * (2.0 * std::f64::consts::PI * t).sin();
+                let x_impact = if impact && (0.5..0.52).contains(&t) {
+                    20.0
+                } else {
+                    0.0
+                };
+                let x_push = if push && (0.3..0.8).contains(&t) {
+                    20.0
+                } else {
+                    0.0
+                };
+                let d = V1::new(d0 + x_impact);
+                let m = V1::new(d0 + 3.0 + x_impact);
+                let r = V1::new(0.1 * d0 + x_impact + x_push);
+                let f = *tr.step(
+                    t,
+                    &Motion {
+                        qd: &qd,
+                        dynamic: &d,
+                        model: &m,
+                        gravity: &g,
+                        spread: &V1::zeros(),
+                    },
+                    Some(&ContactGate {
+                        residual: &r,
+                        threshold: &V1::new(2.0),
+                    }),
+                );
+                out.push(f);
+            }
+            out
+        };
+        let free = run(false, false);
+        for (impact, push) in [(true, false), (false, true)] {
+            let hit = run(impact, push);
+            for (k, (a, b)) in free.iter().zip(&hit).enumerate() {
+                for (x, y) in [(a.dynamic[0], b.dynamic[0]), (a.change[0], b.change[0])] {
+                    assert!(x.is_finite() && y.is_finite());
+                    assert!(
+                        y <= x + 0.5 + 1e-12,
+                        "sample {k}: {y} against {x} free of contact"
+                    );
+                }
+            }
+        }
     }
 }

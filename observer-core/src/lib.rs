@@ -52,7 +52,9 @@ pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics,
     ObserverTerms, TERMS_BATCH,
 };
-pub use envelope::{Motion, MotionFeatures, MotionTracker, ThresholdEnvelope, MAX_DYNAMIC_SLOPE};
+pub use envelope::{
+    ContactGate, Motion, MotionFeatures, MotionTracker, ThresholdEnvelope, MAX_DYNAMIC_SLOPE,
+};
 pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};

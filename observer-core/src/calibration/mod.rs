@@ -309,7 +309,7 @@ impl<T: Scalar, const N: usize> Calibrator<T, N> {
     ) {
         self.states.step(t, motion.qd);
         #[cfg_attr(not(feature = "std"), allow(unused_variables))]
-        let features = *self.motion.step(t, motion);
+        let features = *self.motion.step(t, motion, None);
         let start = *self.log_start.get_or_insert(t);
         if role == SampleRole::Ignore || t - start < self.options.warmup {
             return;

@@ -63,7 +63,7 @@ pub use options::{CollisionReaction, IsolationOptions, SupervisorOptions};
 use nalgebra::SVector;
 
 use crate::elapsed::{reached, within};
-use crate::envelope::{Motion, MotionTracker};
+use crate::envelope::{ContactGate, Motion, MotionTracker};
 use crate::episode::{Episode, EpisodeKind, Reaction};
 use crate::scalar::Scalar;
 use crate::thresholds::JointStates;
@@ -363,7 +363,11 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.n1_constant = self.n1;
         self.n1_contact = self.n1;
         if self.enveloped {
-            let features = self.motion.step(t, motion);
+            let gate = ContactGate {
+                residual: lpob,
+                threshold: &self.n1_constant,
+            };
+            let features = self.motion.step(t, motion, Some(&gate));
             let e = &self.options.lpob_envelope;
             let envelope = e.evaluate(&moving, features);
             self.n1 = self.n1.sup(&envelope);
