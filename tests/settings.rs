@@ -93,6 +93,10 @@ fn full_detector() -> DetectorFile {
             standstill_speed: 0.01,
         }),
         input: Some(input),
+        limits: Some(observer_core::JointLimits {
+            max_velocity: SVector::from([9.45, 9.45, 9.45, 9.6, 9.6, 9.6]),
+            max_torque: SVector::from([450.0, 198.4, 450.0, 84.0, 84.0, 84.0]),
+        }),
         stuck: Some(observer_core::StuckLimits {
             position: [6; 6],
             velocity: [7, 8, 8, 8, 8, 8],

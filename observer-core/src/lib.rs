@@ -59,8 +59,9 @@ pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
 pub use monitor::{
-    CollisionMonitor, FaultReason, MonitorOutput, RepeatTracker, ResidualMonitor, ResidualOutput,
-    SampleFault, SampleLimits, Signal, StuckLimits, IMPACT_BAND_HZ,
+    CollisionMonitor, FaultReason, JointLimits, MonitorOutput, RepeatTracker, ResidualMonitor,
+    ResidualOutput, SampleFault, SampleLimits, Signal, StuckLimits, IMPACT_BAND_HZ,
+    JOINT_LIMIT_FACTOR,
 };
 pub use motor::MotorModel;
 pub use observer::{ConvolutionObserver, ObserverOptions, ObserverStart, ResidualFilter};

@@ -224,10 +224,15 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         .iter()
         .map(|(s, l, _)| (s.as_slice(), l.as_slice()))
         .collect();
+    let samples: Vec<&[Sample<6>]> = refs.iter().map(|(s, _)| *s).collect();
+    let (limits, raised) = crate::workflow::covering_logs(&arm.limits, &samples, None);
+    for line in raised.sentences() {
+        say!("  {line}");
+    }
     // The torque channel against the URDF's model: a constant or sign shows here, before a
     // model correction could absorb part of it.
     let before = diagnose(
-        &CalibrationSetup::new(base, friction, dt).with_limits(arm.limits),
+        &CalibrationSetup::new(base, friction, dt).with_limits(limits),
         &refs,
         states,
     )?;
@@ -236,7 +241,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         say!("  {line}");
     }
     let mut setup = CalibrationSetup::new(base, friction, dt)
-        .with_limits(arm.limits)
+        .with_limits(limits)
         .with_spread_sigmas(args.spread_sigmas);
     if args.friction.is_none() {
         setup = setup.identifying_friction();
@@ -426,6 +431,13 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 || section.q_offset.is_some())
             .then_some(section)
         },
+        // On the torques the identified gain corrects, as observe will check them.
+        limits: (!raised.is_empty()).then(|| {
+            let samples: Vec<&[Sample<6>]> = refs.iter().map(|(s, _)| *s).collect();
+            crate::workflow::covering_logs(&arm.limits, &samples, cal.torque_gain.as_ref())
+                .0
+                .joint_limits()
+        }),
         stuck: Some(cal.stuck),
         calibration: Some(CalibrationSection {
             logs: logs

@@ -152,7 +152,11 @@ impl Detector {
         map.bag.joints.clone_from(&arm.joint_names);
         Ok(Self {
             model,
-            limits: arm.limits.with_stuck(cfg.stuck.unwrap_or_default()),
+            limits: match &cfg.limits {
+                Some(l) => arm.limits.with_joint_limits(l),
+                None => arm.limits,
+            }
+            .with_stuck(cfg.stuck.unwrap_or_default()),
             ripple: cfg.ripple,
             spread: cfg.model_spread,
             friction: overrides.friction.unwrap_or(cfg.friction),

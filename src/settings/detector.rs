@@ -95,6 +95,11 @@ pub struct DetectorFile {
     /// Log layout.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<InputSection>,
+    /// The joints' velocity and torque limits beyond which a sample is a fault
+    /// (`observer_core::JointLimits`), where the calibration logs went beyond the arm's
+    /// description's (absent: the description's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<observer_core::JointLimits<f64, 6>>,
     /// The stuck-channel limits (`observer_core::StuckLimits`; absent: no check).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stuck: Option<observer_core::StuckLimits<6>>,
@@ -230,6 +235,9 @@ impl DetectorFile {
             i.column_map()
                 .map_err(|m| invalid("input", m))
                 .map(|_| ())?;
+        }
+        if let Some(l) = &self.limits {
+            l.validate().map_err(config("limits"))?;
         }
         if let Some(s) = &self.stuck {
             s.validate().map_err(config("stuck"))?;

@@ -12,6 +12,7 @@ mod calibration;
 mod coverage;
 mod diagnosis;
 mod friction;
+mod limits;
 mod push_check;
 mod replay;
 mod startup;
@@ -27,6 +28,7 @@ pub use coverage::{
 };
 pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
+pub use limits::{covering_logs, LimitFindings, RaisedLimit};
 pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;

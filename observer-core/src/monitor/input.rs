@@ -99,6 +99,39 @@ impl<T: Scalar, const N: usize> Default for SampleLimits<T, N> {
     }
 }
 
+/// The largest credible |q̇_i| and |τ_i| per joint (`[limits]` in detector.toml): the
+/// [`SampleLimits`] an arm's description gives, raised where its calibration logs showed the
+/// arm moving beyond them ([`SampleLimits::covering`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>"
+    ))
+)]
+pub struct JointLimits<T: Scalar, const N: usize> {
+    /// Largest credible |q̇_i|, rad/s.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub max_velocity: SVector<T, N>,
+    /// Largest credible |τ_i|, N·m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::vector"))]
+    pub max_torque: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> JointLimits<T, N> {
+    /// Checks every limit is finite and > 0.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the limit.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive_vector("max_velocity", &self.max_velocity)?;
+        positive_vector("max_torque", &self.max_torque)
+    }
+}
+
 /// How far beyond an arm's rated limit a logged value is still taken as physical: a drive's
 /// peak torque is commonly 1.5–2× its rated one, a torque sensor sees the impact torque on top,
 /// and a published current constant may be off by 60 % before its gain is identified
@@ -140,6 +173,44 @@ impl<T: Scalar, const N: usize> SampleLimits<T, N> {
     /// The same limits with these stuck-channel limits.
     pub fn with_stuck(self, stuck: StuckLimits<N>) -> Self {
         Self { stuck, ..self }
+    }
+
+    /// The per-joint velocity and torque limits.
+    pub fn joint_limits(&self) -> JointLimits<T, N> {
+        JointLimits {
+            max_velocity: self.max_velocity,
+            max_torque: self.max_torque,
+        }
+    }
+
+    /// The same limits with these per-joint velocity and torque limits.
+    pub fn with_joint_limits(self, l: &JointLimits<T, N>) -> Self {
+        Self {
+            max_velocity: l.max_velocity,
+            max_torque: l.max_torque,
+            ..self
+        }
+    }
+
+    /// The same limits raised, per joint, to at least [`JOINT_LIMIT_FACTOR`] × the peak |q̇|
+    /// and |τ| an arm's collision-free logs showed: values an arm reached in ordinary motion
+    /// are its own, whatever its description rates it at (the M0609's ROS 1 description gives
+    /// every joint 30 N·m, and its shoulder carries 85 N·m in free motion: a collision on top
+    /// was rejected as a fault, and missed). Never lowered. A non-finite peak leaves its joint.
+    pub fn covering(self, velocity_peak: &SVector<T, N>, torque_peak: &SVector<T, N>) -> Self {
+        let factor = T::of_f64(JOINT_LIMIT_FACTOR);
+        let raise = |max: T, peak: T| {
+            if peak.is_finite() && factor * peak > max {
+                factor * peak
+            } else {
+                max
+            }
+        };
+        Self {
+            max_velocity: self.max_velocity.zip_map(velocity_peak, raise),
+            max_torque: self.max_torque.zip_map(torque_peak, raise),
+            ..self
+        }
     }
 
     /// The first joint whose position moved from the last valid sample (`q0`, `qd0`, `elapsed`

@@ -20,7 +20,7 @@ mod input;
 mod residuals;
 mod stuck;
 
-pub use input::{FaultReason, SampleFault, SampleLimits, Signal};
+pub use input::{FaultReason, JointLimits, SampleFault, SampleLimits, Signal, JOINT_LIMIT_FACTOR};
 pub use residuals::{ResidualMonitor, ResidualOutput, IMPACT_BAND_HZ};
 pub use stuck::{
     RepeatTracker, StuckChannels, StuckLimits, PREDICTED_UP_TO, REPAIR_FROM, STUCK_ALLOWANCE,

@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix1, SMatrix, SVector};
 
-use super::input::{FaultReason, SampleFault, SampleLimits};
+use super::input::{FaultReason, SampleFault, SampleLimits, Signal};
 use super::stuck::StuckChannels;
 use crate::discretize::{nyquist_hz, Discretization};
 use crate::dynamics::{JointFriction, ObserverDynamics, ObserverTerms, TERMS_BATCH};
@@ -154,6 +154,9 @@ pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: us
     has_valid: bool,
     held: Held<T, N>,
     faults_in_row: u32,
+    /// q and q̇ of the last sample, when it was rejected for a velocity or torque beyond the
+    /// limits (its position plausible): the next may follow from it.
+    after_limit: Option<(SVector<T, N>, SVector<T, N>)>,
     stopped: bool,
     last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
     /// The LPOB's dynamic and whole model torques, the gravity torque and the rest torque's
@@ -219,6 +222,7 @@ where
                 tau: SVector::zeros(),
             },
             faults_in_row: 0,
+            after_limit: None,
             stopped: false,
             last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
             motion: [SVector::zeros(); 4],
@@ -340,7 +344,30 @@ where
             fault = self
                 .limits
                 .check_step(q, qd, &self.held.q, &self.held.qd, elapsed);
+            // A sample rejected for its speed or torque alone (a collision's spike beyond
+            // limits set too low) moved the arm as its velocity said; against the last valid
+            // sample the next one then looks like a position glitch, and every one after it,
+            // until the observers stop. It follows from that sample: it is none.
+            if let (Some(_), Some((q0, qd0))) = (fault, self.after_limit.as_ref()) {
+                if self
+                    .limits
+                    .check_step(q, qd, q0, qd0, self.options.dt)
+                    .is_none()
+                {
+                    fault = None;
+                }
+            }
         }
+        self.after_limit = match fault {
+            Some(f)
+                if f.reason == FaultReason::Limit
+                    && f.signal != Signal::Position
+                    && q.iter().chain(qd.iter()).all(|x| x.is_finite()) =>
+            {
+                Some((*q, *qd))
+            }
+            _ => None,
+        };
         let mut restarted = false;
         let bridged = match fault.as_mut() {
             None => {
@@ -635,6 +662,7 @@ where
         }
         self.has_valid = false;
         self.faults_in_row = 0;
+        self.after_limit = None;
         self.stopped = false;
         self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
         self.motion = [SVector::zeros(); 4];
