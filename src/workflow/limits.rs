@@ -36,7 +36,7 @@ impl RaisedLimit {
             _ => ("torque", "N·m", "effort"),
         };
         format!(
-            "joint {}: the logs reach a {what} of {:.3} {unit}, above the arm's rated {:.3} {unit} (the description's <limit {key}>): that is not this arm's rating; a sample is now a fault beyond {JOINT_LIMIT_FACTOR} × {:.3} = {:.3} {unit}, not {:.3} {unit} (written as [limits])",
+            "joint {}: the logs reach a {what} of {:.3} {unit}, above the arm's rated {:.3} {unit} (the description's <limit {key}>): that is not this arm's rating; a sample is now a fault beyond {JOINT_LIMIT_FACTOR} × {:.3} = {:.3} {unit}, not {:.3} {unit} (calibrate writes it as [limits])",
             self.joint,
             self.peak,
             self.before / JOINT_LIMIT_FACTOR,
@@ -66,7 +66,7 @@ impl LimitFindings {
     /// The plain sentences `check` and `calibrate` print.
     pub fn sentences(&self) -> Vec<String> {
         let mut out: Vec<String> = self.placeholder.iter().map(|(v, t)| format!(
-            "the description rates every joint alike ({v:.3} rad/s, {t:.3} N·m) and the logs go beyond it: these are placeholders, not this arm's ratings, so a sample is a fault only beyond the defaults ({:.0} rad/s, {:.0} N·m; written as [limits])",
+            "the description rates every joint alike ({v:.3} rad/s, {t:.3} N·m) and the logs go beyond it: these are placeholders, not this arm's ratings, so a sample is a fault only beyond the defaults ({:.0} rad/s, {:.0} N·m; calibrate writes them as [limits])",
             SampleLimits::<f64, 1>::default().max_velocity[0],
             SampleLimits::<f64, 1>::default().max_torque[0],
         )).collect();
