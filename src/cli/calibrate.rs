@@ -382,6 +382,20 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         );
     }
     let c = &cal.calibration;
+    // On the torques the identified gain corrects, as observe will check them: a constant
+    // found 60 % low lifts them by 1.6, past a limit the logs as read did not reach.
+    let samples: Vec<&[Sample<6>]> = refs.iter().map(|(s, _)| *s).collect();
+    let (limits, after_gain) =
+        crate::workflow::covering_logs(&arm.limits, &samples, cal.torque_gain.as_ref());
+    for r in &after_gain.raised {
+        if !raised
+            .raised
+            .iter()
+            .any(|b| (b.joint, b.signal) == (r.joint, r.signal))
+        {
+            say!("  with the identified torque gain, {}", r.sentence());
+        }
+    }
     let margins = c.margins();
     let finite =
         |v: nalgebra::SVector<f64, 6>| v.map(|x| if x.is_finite() && x < 1e9 { x } else { 1e9 });
@@ -431,13 +445,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
                 || section.q_offset.is_some())
             .then_some(section)
         },
-        // On the torques the identified gain corrects, as observe will check them.
-        limits: (!raised.is_empty()).then(|| {
-            let samples: Vec<&[Sample<6>]> = refs.iter().map(|(s, _)| *s).collect();
-            crate::workflow::covering_logs(&arm.limits, &samples, cal.torque_gain.as_ref())
-                .0
-                .joint_limits()
-        }),
+        limits: (!raised.is_empty() || !after_gain.is_empty()).then(|| limits.joint_limits()),
         stuck: Some(cal.stuck),
         calibration: Some(CalibrationSection {
             logs: logs
