@@ -39,7 +39,7 @@ fn simulate(
     seed: u64,
 ) -> (Vec<Sample<6>>, Vec<Simulated<6>>) {
     let mut plant_friction = joint_friction(COULOMB, VISCOUS);
-    plant_friction.epsilon = FRICTION_SIGN_SCALE;
+    plant_friction.epsilon = nalgebra::SVector::repeat(FRICTION_SIGN_SCALE);
     simulate_with(
         plant_model(),
         plant_friction,

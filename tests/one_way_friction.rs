@@ -34,7 +34,7 @@ const POSES: [[f64; 6]; 4] = [
 
 fn simulate(trajectory: PointToPoint<6>, seconds: f64, seed: u64) -> Vec<Sample<6>> {
     let mut friction = joint_friction(COULOMB, VISCOUS);
-    friction.epsilon = FRICTION_SIGN_SCALE;
+    friction.epsilon = nalgebra::SVector::repeat(FRICTION_SIGN_SCALE);
     simulate_with(plant_model(), friction, trajectory, &[], seconds, seed).0
 }
 

@@ -36,7 +36,7 @@ fn stribeck_plant() -> SmoothStribeck<f64, 6> {
     f.joints[1].shape = 2.0;
     // The compensation's sign smoothing: `plant_friction`'s 0.02 rad/s would leave, below
     // 0.05 rad/s, a friction lower than the compensation's that the fit would have to explain.
-    f.epsilon = FRICTION_SIGN_SCALE;
+    f.epsilon = nalgebra::SVector::repeat(FRICTION_SIGN_SCALE);
     f
 }
 
@@ -160,7 +160,7 @@ fn line_through(s: &[f64], y: &[f64]) -> (f64, f64) {
 fn no_excess_is_found_where_the_plant_has_none() {
     for epsilon in [FRICTION_SIGN_SCALE, 0.02] {
         let mut plant = plant_friction();
-        plant.epsilon = epsilon;
+        plant.epsilon = nalgebra::SVector::repeat(epsilon);
         let (_, cal, _) = calibrated(plant);
         for (j, e) in excesses(&cal).iter().enumerate() {
             println!("ε {epsilon}, joint {}: {e:?}", j + 1);

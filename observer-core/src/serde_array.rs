@@ -147,3 +147,75 @@ pub mod vector {
         }
     }
 }
+
+/// `SVector<T, N>` fields that are most often the same on every joint: read from one number
+/// (every joint alike) or exactly `N`, written as one number where every entry is the same
+/// (so a file written before the field was per joint reads back as it was written).
+pub mod scalar_or_vector {
+    use core::fmt;
+    use core::marker::PhantomData;
+
+    use nalgebra::SVector;
+    use serde::de::{SeqAccess, Visitor};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::scalar::Scalar;
+
+    /// One number where every entry is the same, else a tuple of `N`.
+    ///
+    /// # Errors
+    /// Whatever the serializer returns.
+    pub fn serialize<S: Serializer, T: Scalar + Serialize, const N: usize>(
+        v: &SVector<T, N>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match v.iter().next() {
+            Some(first) if v.iter().all(|x| x == first) => first.serialize(s),
+            _ => super::vector::serialize(v, s),
+        }
+    }
+
+    /// One number, or exactly `N`.
+    ///
+    /// # Errors
+    /// An `invalid_length` error naming the length given; an `invalid_type` error for
+    /// anything else.
+    pub fn deserialize<'de, D, T, const N: usize>(d: D) -> Result<SVector<T, N>, D::Error>
+    where
+        D: Deserializer<'de>,
+        T: Scalar + Deserialize<'de>,
+    {
+        struct Either<T, const N: usize>(PhantomData<T>);
+        impl<'de, T: Scalar + Deserialize<'de>, const N: usize> Visitor<'de> for Either<T, N> {
+            type Value = SVector<T, N>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "a number or an array of {N} numbers")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(SVector::repeat(T::of_f64(v)))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = SVector::<T, N>::zeros();
+                let mut n = 0;
+                while let Some(x) = seq.next_element::<T>()? {
+                    if n < N {
+                        out[n] = x;
+                    }
+                    n += 1;
+                }
+                if n == N {
+                    Ok(out)
+                } else {
+                    Err(serde::de::Error::invalid_length(n, &self))
+                }
+            }
+        }
+        d.deserialize_any(Either::<T, N>(PhantomData))
+    }
+}

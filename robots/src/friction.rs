@@ -175,17 +175,28 @@ pub struct SmoothStribeck<T, const N: usize> {
         )
     )]
     pub joints: [StribeckParams<T>; N],
-    /// Velocity scale ε of the tanh, rad/s (e.g. 1e-3).
-    pub epsilon: T,
+    /// Velocity scale ε_i of each joint's tanh, rad/s (e.g. 1e-3): how broad the joint's
+    /// friction turns from one direction to the other. A file may give one number for every
+    /// joint.
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "observer_core::serde_array::scalar_or_vector")
+    )]
+    pub epsilon: SVector<T, N>,
 }
 
 impl<T: Scalar, const N: usize> SmoothStribeck<T, N> {
-    /// No friction on any joint, with the sign smoothed over `epsilon`.
+    /// No friction on any joint, with every joint's sign smoothed over `epsilon`.
     pub fn none(epsilon: T) -> Self {
         Self {
             joints: [StribeckParams::zero(); N],
-            epsilon,
+            epsilon: SVector::repeat(epsilon),
         }
+    }
+
+    /// These parameters on every joint, the sign scales kept.
+    pub fn with_joints(self, joints: [StribeckParams<T>; N]) -> Self {
+        Self { joints, ..self }
     }
 
     /// Checks every joint's parameters ([`StribeckParams::validate`]) and ε finite and > 0
@@ -197,14 +208,18 @@ impl<T: Scalar, const N: usize> SmoothStribeck<T, N> {
         for (i, j) in self.joints.iter().enumerate() {
             j.validate(i + 1)?;
         }
-        if self.epsilon.is_finite() && self.epsilon > T::zero() {
-            Ok(())
-        } else {
-            Err(ConfigError::OutOfRange {
+        match self
+            .epsilon
+            .iter()
+            .position(|e| !(e.is_finite() && *e > T::zero()))
+        {
+            None => Ok(()),
+            Some(i) => Err(ConfigError::JointOutOfRange {
                 field: "epsilon",
-                value: self.epsilon.as_f64(),
+                joint: i + 1,
+                value: self.epsilon[i].as_f64(),
                 expected: "a finite velocity scale > 0 (rad/s)",
-            })
+            }),
         }
     }
 }
@@ -216,7 +231,7 @@ impl<T: Scalar, const N: usize> JointFriction<T, N> for SmoothStribeck<T, N> {
             if p.coulomb == T::zero() && p.stribeck == T::zero() {
                 return p.offset + p.viscous * qd[i];
             }
-            p.eval(qd[i], smooth_sign(qd[i] / self.epsilon))
+            p.eval(qd[i], smooth_sign(qd[i] / self.epsilon[i]))
         })
     }
 }

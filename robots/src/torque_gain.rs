@@ -99,7 +99,7 @@ impl JointGain {
 pub struct GainFit<F, const O: usize, const N: usize> {
     /// Per joint, its friction columns' unit observers (Coulomb, viscous, offset).
     filters: Vec<ResidualFilter<f64, F, O, N>>,
-    epsilon: f64,
+    epsilon: SVector<f64, N>,
     /// Share of samples independent after the observer's filter (ω_f·dt/2).
     independent: f64,
     xx: [Matrix4<f64>; N],
@@ -112,7 +112,7 @@ pub struct GainFit<F, const O: usize, const N: usize> {
 
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFit<F, O, N> {
     /// An empty fit with the observer's filter, period and discretization; `epsilon` is the
-    /// friction compensation's sign smoothing, rad/s.
+    /// friction compensation's sign smoothing of each joint, rad/s.
     ///
     /// # Errors
     /// [`ConfigError`] for an unstable filter, a bad period or smoothing.
@@ -120,12 +120,13 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
         filter: F,
         dt: f64,
         method: Discretization<f64>,
-        epsilon: f64,
+        epsilon: SVector<f64, N>,
     ) -> Result<Self, ConfigError> {
-        if !(epsilon.is_finite() && epsilon > 0.0) {
-            return Err(ConfigError::OutOfRange {
+        if let Some(i) = epsilon.iter().position(|e| !(e.is_finite() && *e > 0.0)) {
+            return Err(ConfigError::JointOutOfRange {
                 field: "epsilon",
-                value: epsilon,
+                joint: i + 1,
+                value: epsilon[i],
                 expected: "a sign smoothing > 0 (rad/s)",
             });
         }
@@ -185,7 +186,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> GainFi
                 0.0
             };
             let mut unit = zero;
-            unit[joint] = friction_unit(kind, v, self.epsilon);
+            unit[joint] = friction_unit(kind, v, self.epsilon[joint]);
             // The observer of a friction alone gives +f*F: the torque the drive adds for it.
             columns[joint][kind] = f.step(&none, &unit, &zero)[joint];
         }

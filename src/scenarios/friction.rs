@@ -59,7 +59,7 @@ pub fn friction_experiment(
     let table = PaperFriction::<f64, 6>::table1();
     let plant_friction = SmoothStribeck {
         joints: table.joints.map(|p| p.to_stribeck()),
-        epsilon: 1e-3,
+        epsilon: nalgebra::SVector::repeat(1e-3),
     };
     let ct = Controller::ComputedTorque(PdGains {
         kp: SVector::repeat(2500.0),

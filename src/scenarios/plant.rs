@@ -103,7 +103,7 @@ pub(super) fn plant_friction(level: f64) -> SmoothStribeck<f64, 6> {
     }
     SmoothStribeck {
         joints,
-        epsilon: 0.02,
+        epsilon: SVector::repeat(0.02),
     }
 }
 

@@ -70,9 +70,9 @@ pub fn each_free_moving<const N: usize>(
     if let Some(first) = log.first() {
         m.set_start_time(first.t).map_err(ObserverError::from)?;
     }
-    let fit_speed = FIT_SPEED_IN_EPSILON * setup.friction.epsilon;
+    let fit_speed = setup.friction.epsilon * FIT_SPEED_IN_EPSILON;
     let mut js = JointStates::<f64, N>::new(JointStateOptions {
-        standstill_speed: states.standstill_speed.max(fit_speed),
+        standstill_speed: states.standstill_speed.max(fit_speed.min()),
         ..states
     });
     // A rejected sample (a logger's `nan`) reaches the fits as the last valid one, as the
@@ -106,7 +106,8 @@ pub fn each_free_moving<const N: usize>(
         js.step(s.t, &s.qd);
         let free =
             out.fault.is_none() && role_at(s.t, labels, PUSH_GUARD_S) == SampleRole::CollisionFree;
-        let rows: [bool; N] = core::array::from_fn(|i| free && js.settled_moving(i));
+        let rows: [bool; N] =
+            core::array::from_fn(|i| free && js.settled_moving(i) && s.qd[i].abs() >= fit_speed[i]);
         f(s, &out.lpob, &rows, segment_start);
     });
     Ok(())
@@ -448,12 +449,17 @@ pub fn with_torque_gain<const N: usize>(
 /// Coulomb and viscous ones kept non-negative (friction dissipates; a negative fit is noise on
 /// a joint that barely moved); the offset has either sign. A Stribeck excess the logs show is
 /// added (Eq. 36, σ = 1) on a joint whose given compensation has none; one the sweeps
-/// measured is kept as it is.
+/// measured is kept as it is. A broader sign scale the logs show becomes the joint's ε.
 fn identified_friction<const N: usize>(
     given: &SmoothStribeck<f64, N>,
     delta: &[FrictionDelta; N],
 ) -> SmoothStribeck<f64, N> {
     let mut f = *given;
+    for (e, d) in f.epsilon.iter_mut().zip(delta) {
+        if let Some(scale) = d.sign_scale {
+            *e = scale;
+        }
+    }
     for (j, d) in f.joints.iter_mut().zip(delta) {
         j.coulomb = (j.coulomb + d.coulomb).max(0.0);
         j.viscous = (j.viscous + d.viscous).max(0.0);

@@ -24,7 +24,7 @@ pub fn friction_model<const N: usize>(
     }
     SmoothStribeck {
         joints,
-        epsilon: FRICTION_SIGN_SCALE,
+        epsilon: nalgebra::SVector::repeat(FRICTION_SIGN_SCALE),
     }
 }
 

@@ -62,7 +62,7 @@ pub fn joint_friction(coulomb: [f64; 6], viscous: [f64; 6]) -> SmoothStribeck<f6
     }
     SmoothStribeck {
         joints,
-        epsilon: 0.02,
+        epsilon: nalgebra::SVector::repeat(0.02),
     }
 }
 

@@ -98,6 +98,6 @@ pub fn heavy_joint_friction(stribeck: f64) -> SmoothStribeck<f64, 6> {
     let z = StribeckParams::zero();
     SmoothStribeck {
         joints: [p, p, p, z, z, z],
-        epsilon: 0.02,
+        epsilon: nalgebra::SVector::repeat(0.02),
     }
 }

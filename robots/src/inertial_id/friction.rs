@@ -44,11 +44,35 @@ pub const STRIBECK_EVIDENCE: f64 = 5.0;
 /// torque constant leaves one) that the candidate happens to follow.
 pub const STRIBECK_MAX_RATIO: f64 = 3.0;
 
+/// The candidate sign scales ε of a joint's Coulomb friction, rad/s, beside the
+/// compensation's own (the program's 0.005): how broad a drive's friction turns from one
+/// direction to the other. A harmonic drive's friction does not jump at q̇ = 0: below a few
+/// hundredths of a rad/s it is pre-sliding, an elastic torque that grows with the motion, and
+/// a compensation that jumps to the full Coulomb level at 0.01 rad/s reads the difference as
+/// external torque at every start and stop. On a simulated M0609 whose joints turn over
+/// 0.02 rad/s, the 0.005 compensation left 3.6 N·m at each motion's onset, N1 of the shoulder
+/// 7.2 N·m, and two 3.9 N·m pushes unseen; fitted at 0.02, N1 was 0.75 N·m and every push
+/// found. A factor of 2 apart, up to 8 × the compensation's scale.
+pub const SIGN_SCALES: [f64; 3] = [0.01, 0.02, 0.04];
+
+/// A broader sign scale replaces the compensation's where it lowers the fit's residual sum of
+/// squares by at least this many standard deviations squared, σ² per independent row. Fewer
+/// than [`STRIBECK_EVIDENCE`]: a Stribeck excess adds a parameter that can follow noise at
+/// low speed, a sign scale only swaps one Coulomb column for another. On the simulated M0609
+/// whose joints all turn over 0.02 rad/s (torque channel), 0.02 lowered it by 3.7–4.2 σ on
+/// the wrists (5σ would have kept them at 0.005) and by 10–11 σ on joints 1–3; on the
+/// reallike logs of MuJoCo's stiff Coulomb friction every broader scale raised it.
+pub const SIGN_SCALE_EVIDENCE: f64 = 3.0;
+
 /// Coulomb, viscous, offset: the columns every joint has.
 pub(super) const LINEAR_COLUMNS: usize = 3;
 
-/// Friction columns per joint: the linear ones, then one per Stribeck candidate.
-pub(super) const PER_JOINT: usize = LINEAR_COLUMNS + STRIBECK_VELOCITIES.len();
+/// The first sign-scale candidate's column of a joint.
+pub(super) const FIRST_SIGN_SCALE: usize = LINEAR_COLUMNS + STRIBECK_VELOCITIES.len();
+
+/// Friction columns per joint: the linear ones, one per Stribeck candidate, then one per
+/// sign-scale candidate (a Coulomb level smoothed over that scale instead).
+pub(super) const PER_JOINT: usize = FIRST_SIGN_SCALE + SIGN_SCALES.len();
 
 /// The change of one joint's friction compensation that a fit asks for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,6 +85,10 @@ pub struct FrictionDelta {
     pub offset: f64,
     /// The Stribeck excess the logs show, if they show one.
     pub stribeck: Option<StribeckExcess>,
+    /// The sign scale ε the logs show for this joint's Coulomb friction (one of
+    /// [`SIGN_SCALES`]), where it is broader than the compensation's: `coulomb` is then the
+    /// level smoothed over it.
+    pub sign_scale: Option<f64>,
     /// The joint moved one way only in the logs (less than
     /// [`MIN_DIRECTION_TIME`](super::MIN_DIRECTION_TIME) the other way): its friction is taken
     /// as symmetric, the offset not fitted (0) and the Coulomb level the one direction's.
@@ -81,9 +109,9 @@ pub struct StribeckExcess {
 /// The prior scale of friction column `kind` of a joint (see [`PER_JOINT`]).
 pub(super) fn scale(kind: usize) -> f64 {
     match kind {
-        0 | 1 => FRICTION_PRIOR,
         2 => OFFSET_PRIOR,
-        _ => STRIBECK_PRIOR,
+        k if is_stribeck(k) => STRIBECK_PRIOR,
+        _ => FRICTION_PRIOR,
     }
 }
 
@@ -96,17 +124,32 @@ pub(crate) fn unit(kind: usize, qd: f64, epsilon: f64) -> f64 {
         0 => joints[0].coulomb = 1.0,
         1 => return qd,
         2 => return 1.0,
-        _ => {
+        k if is_stribeck(k) => {
             joints[0].stribeck = 1.0;
             joints[0].stribeck_velocity = STRIBECK_VELOCITIES[kind - LINEAR_COLUMNS];
         }
+        _ => {
+            joints[0].coulomb = 1.0;
+            let scale = SIGN_SCALES[kind - FIRST_SIGN_SCALE];
+            return SmoothStribeck::<f64, 1>::none(scale)
+                .with_joints(joints)
+                .friction(&SVector::<f64, 1>::new(qd))[0];
+        }
     }
-    SmoothStribeck { joints, epsilon }.friction(&SVector::<f64, 1>::new(qd))[0]
+    SmoothStribeck::<f64, 1>::none(epsilon)
+        .with_joints(joints)
+        .friction(&SVector::<f64, 1>::new(qd))[0]
 }
 
 /// Whether column `kind` of a joint is a Stribeck candidate.
 pub(super) fn is_stribeck(kind: usize) -> bool {
-    kind >= LINEAR_COLUMNS
+    (LINEAR_COLUMNS..FIRST_SIGN_SCALE).contains(&kind)
+}
+
+/// The sign scale of column `kind` of a joint, if it is a sign-scale candidate.
+pub(super) fn sign_scale(kind: usize) -> Option<f64> {
+    kind.checked_sub(FIRST_SIGN_SCALE)
+        .and_then(|c| SIGN_SCALES.get(c).copied())
 }
 
 #[cfg(test)]

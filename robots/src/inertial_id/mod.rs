@@ -54,8 +54,8 @@ mod solve;
 
 pub use excitation::{BodyExcitation, Excitation};
 pub use friction::{
-    FrictionDelta, StribeckExcess, FRICTION_PRIOR, OFFSET_PRIOR, STRIBECK_EVIDENCE,
-    STRIBECK_MAX_RATIO, STRIBECK_PRIOR, STRIBECK_VELOCITIES,
+    FrictionDelta, StribeckExcess, FRICTION_PRIOR, OFFSET_PRIOR, SIGN_SCALES, SIGN_SCALE_EVIDENCE,
+    STRIBECK_EVIDENCE, STRIBECK_MAX_RATIO, STRIBECK_PRIOR, STRIBECK_VELOCITIES,
 };
 
 use nalgebra::{DMatrix, Matrix3, SVector, Vector3};
@@ -240,8 +240,8 @@ pub fn unit_observers<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const
 struct FrictionColumns<F, const O: usize, const N: usize> {
     /// Per joint, the unit observers of its columns ([`friction::PER_JOINT`] each).
     filters: Vec<ResidualFilter<f64, F, O, N>>,
-    /// The compensation's sign smoothing ε, rad/s.
-    epsilon: f64,
+    /// The compensation's sign smoothing ε of each joint, rad/s.
+    epsilon: SVector<f64, N>,
     /// The Coulomb level of the compensation the logs are replayed with, N·m.
     coulomb: [f64; N],
     /// Per joint, the rows used with q̇ > 0 and with q̇ < 0.
@@ -395,7 +395,10 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// Coulomb level is what the other direction needs. Each joint also gets a Stribeck excess
     /// (Eq. 36) where the logs show one: one candidate column per velocity of
     /// [`STRIBECK_VELOCITIES`], of which the solve keeps at most one (see
-    /// [`FrictionDelta::stribeck`]).
+    /// [`FrictionDelta::stribeck`]); and a joint that `given` compensates for no Coulomb
+    /// friction may instead have its Coulomb level smoothed over a broader sign scale, one
+    /// candidate column per scale of [`SIGN_SCALES`] above the joint's own ε (see
+    /// [`FrictionDelta::sign_scale`]).
     ///
     /// # Errors
     /// [`ConfigError`] for an unstable filter, a bad period or a `given` that does not
@@ -423,7 +426,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// current constant): the logged torque, filtered as the observer does, against the
     /// torque the URDF model explains and the joint's friction ([`crate::torque_gain`]). The
     /// URDF's masses fix the scale; the other parameters are then fitted on the corrected
-    /// torques. `epsilon` is the friction compensation's sign smoothing, rad/s.
+    /// torques. `epsilon` is the friction compensation's sign smoothing per joint, rad/s.
     ///
     /// # Errors
     /// [`ConfigError`] for an unstable filter, a bad period or smoothing.
@@ -432,7 +435,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         filter: F,
         dt: f64,
         method: Discretization<f64>,
-        epsilon: f64,
+        epsilon: SVector<f64, N>,
     ) -> Result<Self, ConfigError> {
         self.gain = Some((
             TorqueFit::new(filter, dt, method, 0.0)?,
@@ -628,7 +631,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             for (k, f) in filters.iter_mut().enumerate() {
                 let (joint, kind) = (k / friction::PER_JOINT, k % friction::PER_JOINT);
                 let mut unit = zero;
-                unit[joint] = friction::unit(kind, qd[joint], *epsilon);
+                unit[joint] = friction::unit(kind, qd[joint], epsilon[joint]);
                 let out = f.step(&none, &unit, &zero);
                 let col = N * PER_BODY + k;
                 for row in 0..N {

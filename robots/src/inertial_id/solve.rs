@@ -5,7 +5,9 @@ use nalgebra::DVector;
 use observer_core::ConvolutionFilter;
 
 use super::bodies::PhysicalFit;
-use super::friction::{self, FrictionDelta, StribeckExcess, STRIBECK_EVIDENCE, STRIBECK_MAX_RATIO};
+use super::friction::{
+    self, FrictionDelta, StribeckExcess, SIGN_SCALE_EVIDENCE, STRIBECK_EVIDENCE, STRIBECK_MAX_RATIO,
+};
 use super::normal::Normal;
 use super::{
     excitation, InertialCorrection, InertialFit, ARMATURE_PRIOR, CV_BLOCK, GAIN_PRIOR,
@@ -13,6 +15,17 @@ use super::{
     RIPPLE_EVIDENCE, RIPPLE_PRIOR,
 };
 use crate::ripple::RIPPLE_HARMONICS;
+
+/// What a joint's friction candidate column is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Candidate {
+    /// A Stribeck excess at the velocity of this index.
+    Stribeck(usize),
+    /// The Coulomb level smoothed over this sign scale (the column's kind and the scale).
+    SignScale(usize, f64),
+    /// A sign scale the joint is not offered.
+    NotOffered,
+}
 
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {
     /// Solves the regularized fit (see the module documentation) and builds the corrected
@@ -30,7 +43,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             (self.friction.is_some() && joint < N && kind == 2).then_some(joint)
         };
         let base: Vec<usize> = (0..normal.a.nrows())
-            .filter(|k| self.stribeck_candidate(*k).is_none())
+            .filter(|k| self.candidate(*k).is_none())
             .filter(|k| offset(*k).is_none_or(|j| !one_way[j]))
             .collect();
         // First pass, barely regularized: what the model leaves unexplained is the noise level.
@@ -40,7 +53,7 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
         let widening = self.prior_widening(&normal, gains.as_ref(), &base, lambda);
         let ridge = self.ridge(normal.a.nrows(), lambda, widening);
-        let (fit, stribeck) = self.with_stribeck(&normal, base, &ridge, noise)?;
+        let (fit, stribeck, sign_scale) = self.with_candidates(&normal, base, &ridge, noise)?;
         let solution = &fit.solution;
         let excitation = excitation::excitation::<N>(&normal, &ridge, solution);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
@@ -93,11 +106,15 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 let at = |k: usize| {
                     x[N * PER_BODY + friction::PER_JOINT * j + k] * friction::scale(k) / PRIOR_SCALE
                 };
+                // A joint fitted over a broader sign scale has its Coulomb level in that
+                // candidate's column and none in the compensation's own.
+                let broad = sign_scale[j].map_or(0.0, |(kind, _)| at(kind));
                 FrictionDelta {
-                    coulomb: at(0),
+                    coulomb: at(0) + broad,
                     viscous: at(1),
                     offset: at(2),
                     stribeck: stribeck[j],
+                    sign_scale: sign_scale[j].map(|(_, scale)| scale),
                     one_way: one_way[j],
                 }
             })
@@ -215,41 +232,85 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         }
     }
 
-    /// The joint and candidate (index into
-    /// [`STRIBECK_VELOCITIES`](super::STRIBECK_VELOCITIES)) of column `k`, if it is a Stribeck
-    /// candidate.
-    fn stribeck_candidate(&self, k: usize) -> Option<(usize, usize)> {
-        let first = N * PER_BODY;
-        let k = k.checked_sub(first)?;
+    /// The joint and kind of column `k`, if it is one of a joint's friction candidates, of
+    /// which the solve keeps at most one per joint. Every column of a kind that can be one
+    /// is: a sign scale not offered to the joint (its Coulomb level is given, or the scale is
+    /// not broader than its own) is a candidate never chosen, so that it is in no fit either.
+    fn candidate(&self, k: usize) -> Option<(usize, Candidate)> {
+        let c = self.friction.as_ref()?;
+        let k = k.checked_sub(N * PER_BODY)?;
         let (joint, kind) = (k / friction::PER_JOINT, k % friction::PER_JOINT);
-        if self.friction.is_some() && joint < N && friction::is_stribeck(kind) {
-            Some((joint, kind - friction::LINEAR_COLUMNS))
-        } else {
-            None
+        if joint >= N {
+            return None;
         }
+        if friction::is_stribeck(kind) {
+            return Some((joint, Candidate::Stribeck(kind - friction::LINEAR_COLUMNS)));
+        }
+        let scale = friction::sign_scale(kind)?;
+        let offered = c.coulomb[joint] == 0.0 && scale > c.epsilon[joint];
+        Some((
+            joint,
+            if offered {
+                Candidate::SignScale(kind, scale)
+            } else {
+                Candidate::NotOffered
+            },
+        ))
     }
 
-    /// The physical fit on `base` plus, per joint, the Stribeck candidate that lowers the
-    /// residual most, kept only while its level is positive, at most [`STRIBECK_MAX_RATIO`] ×
-    /// the joint's Coulomb level and at least [`STRIBECK_EVIDENCE`] posterior standard
-    /// deviations (a joint failing it is dropped and the rest refitted, until all that stay
-    /// pass). Without friction columns, the physical fit on `base`.
-    fn with_stribeck(
+    /// The physical fit on `base` plus, per joint, the candidate (a Stribeck excess, or a
+    /// broader sign scale of its Coulomb level) that lowers the residual most. A Stribeck
+    /// excess is kept only while its level is positive, at most [`STRIBECK_MAX_RATIO`] × the
+    /// joint's Coulomb level and at least [`STRIBECK_EVIDENCE`] posterior standard deviations;
+    /// a sign scale takes the joint's Coulomb column's place (the same number of parameters),
+    /// must lower the residual sum of squares by at least [`SIGN_SCALE_EVIDENCE`]² σ² per
+    /// independent row (a likelihood-ratio test at that many standard deviations: the
+    /// compensation's own scale stands unless the logs show otherwise), and keeps a positive
+    /// level. A joint failing its test is dropped and the rest refitted, until all that stay
+    /// pass. Without friction columns, the physical fit on `base`.
+    #[allow(clippy::type_complexity)]
+    fn with_candidates(
         &self,
         normal: &Normal,
         base: Vec<usize>,
         ridge: &[f64],
         noise: f64,
-    ) -> Option<(PhysicalFit<N>, [Option<StribeckExcess>; N])> {
-        let candidates: Vec<usize> = (0..normal.a.nrows())
-            .filter(|k| self.stribeck_candidate(*k).is_some())
+    ) -> Option<(
+        PhysicalFit<N>,
+        [Option<StribeckExcess>; N],
+        [Option<(usize, f64)>; N],
+    )> {
+        let candidates: Vec<(usize, usize, Candidate)> = (0..normal.a.nrows())
+            .filter_map(|k| self.candidate(k).map(|(j, c)| (k, j, c)))
+            .filter(|(_, _, c)| !matches!(c, Candidate::NotOffered))
             .collect();
-        let with = |chosen: &[Option<usize>; N], j: usize, k: Option<usize>| {
-            let mut active = base.clone();
-            active.extend((0..N).filter_map(|i| if i == j { k } else { chosen[i] }));
+        let coulomb_column = |j: usize| N * PER_BODY + friction::PER_JOINT * j;
+        let active = |chosen: &[Option<usize>; N]| {
+            let replaced: Vec<usize> = (0..N)
+                .filter(|&i| {
+                    chosen[i].is_some_and(|k| {
+                        matches!(self.candidate(k), Some((_, Candidate::SignScale(..))))
+                    })
+                })
+                .map(coulomb_column)
+                .collect();
+            let mut active: Vec<usize> = base
+                .iter()
+                .copied()
+                .filter(|k| !replaced.contains(k))
+                .collect();
+            active.extend(chosen.iter().flatten());
             active.sort_unstable();
             active
         };
+        let with = |chosen: &[Option<usize>; N], j: usize, k: Option<usize>| {
+            let mut c = *chosen;
+            c[j] = k;
+            active(&c)
+        };
+        // A sign scale replaces a column rather than adding one, so its test is on the
+        // residual alone: the drop an effect of that many σ leaves, σ² per independent row.
+        let sign_margin = SIGN_SCALE_EVIDENCE * SIGN_SCALE_EVIDENCE * noise / self.independent;
         // Each joint's candidate given the others' (two sweeps): one joint's excess, left out,
         // would pull another's choice through the inertial parameters they share.
         let mut chosen: [Option<usize>; N] = [None; N];
@@ -257,13 +318,14 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
             for _ in 0..2 {
                 for j in 0..N {
                     let mut best = (normal.solve(&with(&chosen, j, None), ridge)?.after, None);
-                    for &k in candidates
-                        .iter()
-                        .filter(|k| self.stribeck_candidate(**k).is_some_and(|(i, _)| i == j))
-                    {
+                    for &(k, _, c) in candidates.iter().filter(|(_, i, _)| *i == j) {
                         if let Some(s) = normal.solve(&with(&chosen, j, Some(k)), ridge) {
-                            if s.after < best.0 {
-                                best = (s.after, Some(k));
+                            let cost = match c {
+                                Candidate::SignScale(..) => s.after + sign_margin,
+                                _ => s.after,
+                            };
+                            if cost < best.0 {
+                                best = (cost, Some(k));
                             }
                         }
                     }
@@ -274,39 +336,49 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let unit = friction::STRIBECK_PRIOR / PRIOR_SCALE;
         let given = self.friction.as_ref().map_or([0.0; N], |c| c.coulomb);
         loop {
-            let mut active = base.clone();
-            active.extend(chosen.iter().flatten());
-            active.sort_unstable();
-            let fit = self.fit_physical(normal, &active, ridge)?;
+            let fit = self.fit_physical(normal, &active(&chosen), ridge)?;
             let s = &fit.solution;
             let mut excess = [None; N];
+            let mut scales = [None; N];
             let mut dropped = false;
             for (j, c) in chosen.iter_mut().enumerate() {
                 let Some(k) = *c else { continue };
-                let level = s.x[k] * unit;
-                let sd = (noise / self.independent * s.inverse_diagonal(k)).sqrt() * unit;
-                let evidence = level / sd;
-                let coulomb = given[j]
-                    + s.x[N * PER_BODY + friction::PER_JOINT * j] * friction::scale(0)
-                        / PRIOR_SCALE;
-                if level > 0.0
-                    && level <= STRIBECK_MAX_RATIO * coulomb
-                    && evidence.is_finite()
-                    && evidence >= STRIBECK_EVIDENCE
-                {
-                    let (_, candidate) = self.stribeck_candidate(k)?;
-                    excess[j] = Some(StribeckExcess {
-                        level,
-                        velocity: friction::STRIBECK_VELOCITIES[candidate],
-                        evidence,
-                    });
-                } else {
+                let keep = match self.candidate(k)? {
+                    (_, Candidate::Stribeck(candidate)) => {
+                        let level = s.x[k] * unit;
+                        let sd = (noise / self.independent * s.inverse_diagonal(k)).sqrt() * unit;
+                        let evidence = level / sd;
+                        let coulomb =
+                            given[j] + s.x[coulomb_column(j)] * friction::scale(0) / PRIOR_SCALE;
+                        let shown = level > 0.0
+                            && level <= STRIBECK_MAX_RATIO * coulomb
+                            && evidence.is_finite()
+                            && evidence >= STRIBECK_EVIDENCE;
+                        if shown {
+                            excess[j] = Some(StribeckExcess {
+                                level,
+                                velocity: friction::STRIBECK_VELOCITIES[candidate],
+                                evidence,
+                            });
+                        }
+                        shown
+                    }
+                    (_, Candidate::SignScale(kind, scale)) => {
+                        let shown = s.x[k] * friction::scale(kind) > 0.0;
+                        if shown {
+                            scales[j] = Some((kind, scale));
+                        }
+                        shown
+                    }
+                    (_, Candidate::NotOffered) => false,
+                };
+                if !keep {
                     *c = None;
                     dropped = true;
                 }
             }
             if !dropped {
-                return Some((fit, excess));
+                return Some((fit, excess, scales));
             }
         }
     }

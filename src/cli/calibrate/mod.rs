@@ -1,6 +1,8 @@
 //! `tauwatch calibrate`: the library's calibration over the user's logs, written as
 //! `detector.toml` for `tauwatch observe`.
 
+mod friction_report;
+
 use std::path::{Path, PathBuf};
 
 use crate::log::{check_labels, read_labels, Label, Sample};
@@ -537,60 +539,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         }
     }
     if setup.identify_friction {
-        let list = |f: fn(&robots::friction::StribeckParams<f64>) -> f64| -> String {
-            let v: Vec<String> = cal
-                .friction
-                .joints
-                .iter()
-                .map(|j| format!("{:.3}", f(j)))
-                .collect();
-            v.join(", ")
-        };
-        say!(
-            "friction identified from the collision-free motion: Coulomb [{}] N·m, viscous [{}] N·m·s/rad, offset [{}] N·m",
-            list(|j| j.coulomb),
-            list(|j| j.viscous),
-            list(|j| j.offset)
-        );
-        let excess = cal
-            .inertial
-            .as_ref()
-            .and_then(|g| g.friction_delta)
-            .map(|d| d.map(|d| d.stribeck));
-        match excess.filter(|e| e.iter().any(Option::is_some)) {
-            Some(e) => {
-                for (j, s) in e.iter().enumerate() {
-                    if let Some(s) = s {
-                        say!(
-                            "joint {}: a Stribeck excess of {:.3} N·m decaying over {} rad/s ({:.0} standard deviations), compensated",
-                            j + 1,
-                            s.level,
-                            s.velocity,
-                            s.evidence
-                        );
-                    }
-                }
-            }
-            None => say!("no Stribeck excess shown by the logs on any joint (Coulomb + viscous)"),
-        }
-        let one_way: Vec<String> = cal
-            .inertial
-            .as_ref()
-            .and_then(|g| g.friction_delta)
-            .map(|d| {
-                (0..6)
-                    .filter(|&j| d[j].one_way)
-                    .map(|j| format!("joint {}", j + 1))
-                    .collect()
-            })
-            .unwrap_or_default();
-        if !one_way.is_empty() {
-            say!(
-                "  {} moved one way only in these logs (under {} s the other way): the friction's Coulomb level and offset cannot be told apart, so it is taken as symmetric (offset 0); a motion the other way shows any asymmetry as external torque (calibrate on motions both ways)",
-                one_way.join(", "),
-                robots::inertial_id::MIN_DIRECTION_TIME
-            );
-        }
+        friction_report::report(&cal);
     }
     let row = |name: &str, v: &[f64]| {
         let cells: Vec<String> = v.iter().map(|x| format!("{x:8.3}")).collect();
