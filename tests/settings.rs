@@ -204,6 +204,34 @@ fn written_files_read_back_equal() {
     assert_eq!(m.joints[2], robots::friction::StribeckParams::zero());
 }
 
+/// The friction's sign scale ε is per joint: a file written with one ε per joint reads back
+/// as written, and the one number of a file written before (or by hand) is every joint's.
+#[test]
+fn the_sign_scale_reads_per_joint_or_as_one_number() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut d = full_detector();
+    d.friction.epsilon = nalgebra::SVector::from([0.02, 0.02, 0.02, 0.005, 0.005, 0.005]);
+    let text = d.to_toml().unwrap();
+    assert!(
+        text.contains("epsilon = [0.02, 0.02, 0.02, 0.005, 0.005, 0.005]"),
+        "{text}"
+    );
+    let p = write(tmp.path(), "per_joint.toml", &text);
+    assert_eq!(DetectorFile::read(&p).unwrap(), d);
+    let one = full_detector().to_toml().unwrap();
+    assert!(one.contains("epsilon = 0.005 "), "{one}");
+    let p = write(
+        tmp.path(),
+        "one.toml",
+        &one.replace("epsilon = 0.005", "epsilon = 0.01"),
+    );
+    let back = DetectorFile::read(&p).unwrap();
+    assert_eq!(
+        back.friction.epsilon,
+        nalgebra::SVector::<f64, 6>::repeat(0.01)
+    );
+}
+
 /// Each edit of a good file, and the words its one-line error must contain (file, key, value).
 #[test]
 fn bad_detector_values_are_refused_naming_file_key_and_value() {
@@ -221,6 +249,24 @@ fn bad_detector_values_are_refused_naming_file_key_and_value() {
             "epsilon = nan",
             "nan_eps",
             &["[friction]", "epsilon", "NaN"],
+        ),
+        (
+            "epsilon = 0.005",
+            "epsilon = [0.005, 0.0, 0.005, 0.005, 0.005, 0.005]",
+            "zero_joint_eps",
+            &["[friction]", "epsilon[2]", "0"],
+        ),
+        (
+            "epsilon = 0.005",
+            "epsilon = [0.005, 0.02]",
+            "short_eps",
+            &["epsilon", "invalid length 2"],
+        ),
+        (
+            "epsilon = 0.005",
+            "epsilon = \"broad\"",
+            "text_eps",
+            &["epsilon", "a number or an array of 6 numbers"],
         ),
         (
             "coulomb = 1.5",

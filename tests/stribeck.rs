@@ -4,7 +4,8 @@
 //! (`common::mismatched`) whose joints 1 and 2 carry an excess over their Coulomb level at low
 //! speed: joint 1 of Eq. 36's exponential form at one of the candidate velocities, joint 2 of the
 //! Gaussian form (σ = 2, Armstrong's) at a velocity between candidates, so the fitted form is
-//! not the plant's. The truth is the plant's friction.
+//! not the plant's. The truth is the plant's friction. Also how broadly the friction turns
+//! from one direction to the other (its sign scale ε), identified alongside.
 
 mod common;
 
@@ -20,7 +21,8 @@ use robots::friction::SmoothStribeck;
 use robots::inertial_id::StribeckExcess;
 use tauwatch::log::Sample;
 use tauwatch::workflow::{
-    calibrate, no_friction, replay, Calibrated, CalibrationSetup, FRICTION_SIGN_SCALE,
+    calibrate, calibrate_thresholds, no_friction, replay, Calibrated, CalibrationSetup,
+    FRICTION_SIGN_SCALE,
 };
 
 /// The plant's friction: `common::mismatched`'s Coulomb + viscous (its sign smoothed as the
@@ -156,16 +158,62 @@ fn line_through(s: &[f64], y: &[f64]) -> (f64, f64) {
 /// noise or the model mismatch, with the plant's sign smoothed as the compensation's or over
 /// 0.02 rad/s (which leaves a friction below the compensation's at low speed, fitted as a
 /// negative excess of 0.2–1.4 N·m with strong evidence: no static excess, so not kept).
+///
+/// And the sign scale: where the plant's friction turns as sharply as the compensation's, every
+/// joint keeps 0.005 rad/s; where it turns over 0.02 rad/s, joints 1–3 (Coulomb 1.2–2.0 N·m)
+/// get 0.02 and no joint gets a scale the plant does not have (the wrists' 0.3–0.4 N·m may
+/// keep 0.005: measured, they do). With it the moving N1 of joints 1–3 is at most half the one
+/// the same coefficients give at 0.005 (measured 0.70, 0.70, 0.38 N·m against 2.40, 2.18,
+/// 1.53): a sharp step reads its difference at every start and stop as external torque.
 #[test]
-fn no_excess_is_found_where_the_plant_has_none() {
+fn no_excess_is_found_where_the_plant_has_none_and_its_sign_scale_is() {
     for epsilon in [FRICTION_SIGN_SCALE, 0.02] {
         let mut plant = plant_friction();
         plant.epsilon = nalgebra::SVector::repeat(epsilon);
-        let (_, cal, _) = calibrated(plant);
+        let (run, cal, logs) = calibrated(plant);
         for (j, e) in excesses(&cal).iter().enumerate() {
             println!("ε {epsilon}, joint {}: {e:?}", j + 1);
             assert!(e.is_none(), "ε {epsilon}, joint {}", j + 1);
             assert_eq!(cal.friction.joints[j].stribeck, 0.0);
+        }
+        let found = cal.friction.epsilon;
+        println!("ε {epsilon}: identified {found:?}");
+        for (j, e) in found.iter().enumerate() {
+            let sharp = epsilon == FRICTION_SIGN_SCALE || j >= 3;
+            if sharp {
+                assert!(
+                    *e == FRICTION_SIGN_SCALE || *e == epsilon,
+                    "joint {}: {e}",
+                    j + 1
+                );
+            } else {
+                assert_eq!(*e, epsilon, "joint {}", j + 1);
+            }
+        }
+        if epsilon == FRICTION_SIGN_SCALE {
+            assert_eq!(
+                found,
+                nalgebra::SVector::<f64, 6>::repeat(FRICTION_SIGN_SCALE)
+            );
+            continue;
+        }
+        let mut step = cal.friction;
+        step.epsilon = nalgebra::SVector::repeat(FRICTION_SIGN_SCALE);
+        let refs: Vec<_> = logs.iter().map(|l| (l.as_slice(), &[][..])).collect();
+        let sharp = calibrate_thresholds(
+            &run.clone().with_friction(step),
+            &refs,
+            CalibrationOptions::default(),
+        )
+        .unwrap();
+        let (broad, sharp) = (cal.calibration.lpob.moving, sharp.lpob.moving);
+        println!("N1 moving at the identified scale {broad:.3?}, at 0.005 {sharp:.3?}");
+        for j in 0..3 {
+            assert!(
+                broad[j].is_finite() && broad[j] <= 0.5 * sharp[j],
+                "joint {}",
+                j + 1
+            );
         }
     }
 }
@@ -207,6 +255,43 @@ fn detection_holds_with_the_excess_compensated() {
     assert_push_and_impact_found("stribeck", &sim, &r.episodes);
 }
 
+/// `calibrate` (no `--friction`) on `logs` written as CSV into `dir`: its report and the
+/// `detector.toml` it wrote.
+fn calibrate_cli(logs: &[Vec<Sample<6>>], dir: &std::path::Path) -> (String, std::path::PathBuf) {
+    let mut args = vec![
+        "calibrate".to_string(),
+        "--robot".into(),
+        "ur5".into(),
+        "--free".into(),
+    ];
+    for (k, log) in logs.iter().enumerate() {
+        let p = dir.join(format!("free_{k}.csv"));
+        write_csv(&p, log);
+        args.push(s(&p).to_string());
+    }
+    let detector = dir.join("detector.toml");
+    args.extend(["-o".into(), s(&detector).to_string()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = run(&refs);
+    println!("{out}{err}");
+    assert_eq!(code, 0, "{err}");
+    (out, detector)
+}
+
+/// `observe` with `detector` runs the first test move, twice as fast as the calibration's, on
+/// the plant with `friction` without an episode.
+fn observe_runs_a_fast_move(friction: SmoothStribeck<f64, 6>, detector: &std::path::Path) {
+    let (from, to) = TEST_MOVES[0];
+    let m = motion(from, to, 0.5, 1.25);
+    let (test, _) = simulate_with(plant_model(), friction, m, &[], 2.5, 50);
+    let dir = detector.parent().unwrap();
+    let test_path = dir.join("test.csv");
+    write_csv(&test_path, &test);
+    let (code, out, err) = run(&["observe", "--config", s(detector), "--json", s(&test_path)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(episodes(&out).is_empty(), "{out}");
+}
+
 /// The command line end to end: `calibrate` on the seven moves written as CSV (no `--friction`)
 /// names joints 1 and 2's excess and no other joint's, `detector.toml`'s `[friction]` carries
 /// them, and `observe` with that file runs a test move twice as fast without an episode.
@@ -215,22 +300,7 @@ fn calibrate_names_the_excess_and_observe_runs_it() {
     let truth = stribeck_plant();
     let (_, _, logs) = calibrated(truth);
     let tmp = tempfile::tempdir().unwrap();
-    let paths: Vec<std::path::PathBuf> = logs
-        .iter()
-        .enumerate()
-        .map(|(k, log)| {
-            let p = tmp.path().join(format!("free_{k}.csv"));
-            write_csv(&p, log);
-            p
-        })
-        .collect();
-    let detector = tmp.path().join("detector.toml");
-    let mut args = vec!["calibrate", "--robot", "ur5", "--free"];
-    args.extend(paths.iter().map(|p| s(p)));
-    args.extend(["-o", s(&detector)]);
-    let (code, out, err) = run(&args);
-    println!("{out}{err}");
-    assert_eq!(code, 0, "{err}");
+    let (out, detector) = calibrate_cli(&logs, tmp.path());
     for j in 1..=6 {
         let line = format!("joint {j}: a Stribeck excess of");
         assert_eq!(out.contains(&line), j <= 2, "joint {j}: {out}");
@@ -239,18 +309,28 @@ fn calibrate_names_the_excess_and_observe_runs_it() {
     for (j, p) in cfg.friction.joints.iter().enumerate() {
         assert_eq!(p.stribeck > 0.0, j < 2, "joint {}: {p:?}", j + 1);
     }
-    let (from, to) = TEST_MOVES[0];
-    let (test, _) = simulate_with(
-        plant_model(),
-        truth,
-        motion(from, to, 0.5, 1.25),
-        &[],
-        2.5,
-        50,
-    );
-    let test_path = tmp.path().join("test.csv");
-    write_csv(&test_path, &test);
-    let (code, out, err) = run(&["observe", "--config", s(&detector), "--json", s(&test_path)]);
-    assert_eq!(code, 0, "{err}");
-    assert!(episodes(&out).is_empty(), "{out}");
+    observe_runs_a_fast_move(truth, &detector);
+}
+
+/// The command line on a plant whose friction turns over 0.02 rad/s (`common::mismatched`'s,
+/// no excess): `calibrate` names joints 1–3 with 0.02 rad/s in a sentence, `detector.toml`
+/// carries the per-joint ε, and `observe` runs a test move twice as fast without an episode.
+#[test]
+fn calibrate_names_a_broad_sign_scale_and_observe_runs_it() {
+    let plant = plant_friction();
+    let (_, _, logs) = calibrated(plant);
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, detector) = calibrate_cli(&logs, tmp.path());
+    let line = out
+        .lines()
+        .find(|l| l.contains("over a broader speed than the compensation's sign scale"))
+        .unwrap_or_else(|| panic!("no sign-scale sentence: {out}"));
+    for j in 1..=3 {
+        assert!(line.contains(&format!("joint {j} (0.02 rad/s)")), "{line}");
+    }
+    let cfg = tauwatch::settings::DetectorFile::read(&detector).unwrap();
+    for j in 0..3 {
+        assert_eq!(cfg.friction.epsilon[j], 0.02, "joint {}", j + 1);
+    }
+    observe_runs_a_fast_move(plant, &detector);
 }

@@ -156,6 +156,28 @@ pub(super) fn sign_scale(kind: usize) -> Option<f64> {
 mod tests {
     use super::*;
 
+    /// A sign-scale column is a unit Coulomb level smoothed over its own scale, whatever the
+    /// compensation's: tanh(q̇/ε_c) to 1e-15, and no column is both a Stribeck and a sign-scale
+    /// candidate.
+    #[test]
+    fn a_sign_scale_column_is_a_coulomb_level_over_its_scale() {
+        for (c, scale) in SIGN_SCALES.iter().enumerate() {
+            let kind = FIRST_SIGN_SCALE + c;
+            assert_eq!(sign_scale(kind), Some(*scale));
+            assert!(!is_stribeck(kind));
+            for qd in [-0.5, -0.03, 0.0, 0.01, 0.2, 1.5] {
+                let got = unit(kind, qd, 0.005);
+                let want = (qd / scale).tanh();
+                assert!(
+                    got.is_finite() && (got - want).abs() < 1e-15,
+                    "{qd} {scale}"
+                );
+            }
+        }
+        assert!((0..FIRST_SIGN_SCALE).all(|k| sign_scale(k).is_none()));
+        assert_eq!(sign_scale(PER_JOINT), None);
+    }
+
     /// The Stribeck unit is Eq. 36's e^{−|q̇|/q̇_s} times the compensation's smoothed sign, to
     /// 1e-15 against the closed form tanh(q̇/ε)·e^{−|q̇|/q̇_s}.
     #[test]
