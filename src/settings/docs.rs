@@ -25,7 +25,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("filters.bpob_high_hz", "BPOB upper edge K1/2π, Hz"),
     ("filters.impact_band_hz", "corner of the impact band's extra high-pass on the BPOB, Hz"),
     ("friction", "compensation F = sgn(q̇)(F_c + F_v|q̇| + F_s e^(−|q̇/q̇_s|^σ)), sgn smoothed as tanh(q̇/ε)"),
-    ("friction.epsilon", "ε: velocity over which sgn(q̇) is smoothed, rad/s"),
+    ("friction.epsilon", "ε: velocity over which sgn(q̇) is smoothed, rad/s: one number, or one per joint (calibrate identifies it per joint)"),
     ("friction.joints", "joint"),
     ("friction.joints.coulomb", "F_c, N·m"),
     ("friction.joints.offset", "optional: a constant torque F_o the joint's channel carries whatever the motion (a sensor's bias), N·m; default 0"),
