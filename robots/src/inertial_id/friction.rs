@@ -1,6 +1,7 @@
 //! The friction columns of the fit (paper Sect. 4.2, identified from ordinary motion instead of
 //! the sweeps of Eq. 40): per joint a Coulomb level, a viscous coefficient and a constant offset,
-//! and a Stribeck excess where the logs show one.
+//! and, where the logs show one, a Stribeck excess or a broader turn from one direction to the
+//! other (a sign scale).
 //!
 //! The Stribeck excess F_s·e^{−|q̇|/q̇_s}·sgn(q̇) (Eq. 36's λ₃e^{−λ₄|q̇|}, σ = 1) is linear in F_s
 //! but not in q̇_s, so each joint gets one column per candidate velocity of
@@ -12,6 +13,13 @@
 //! keeps Coulomb + viscous: the excess lives below a few tenths of a rad/s, where an arm in
 //! ordinary motion spends little time, and a level fitted to noise there would move the
 //! compensation at every reversal.
+//!
+//! The Coulomb level's sign scale ε (tanh(q̇/ε) for sgn q̇) is not linear either, so a joint
+//! whose given compensation has no Coulomb level also gets one Coulomb column per scale of
+//! [`SIGN_SCALES`]. A candidate takes the place of the joint's own Coulomb column, not a place
+//! beside it (two Coulomb levels over two scales would be a friction the compensation cannot
+//! run), and the excess and the scale exclude each other on a joint: the logs choose the one
+//! that explains them (see [`SIGN_SCALE_EVIDENCE`]).
 
 use nalgebra::SVector;
 use observer_core::JointFriction as _;
