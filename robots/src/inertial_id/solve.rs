@@ -27,6 +27,15 @@ enum Candidate {
     NotOffered,
 }
 
+/// The physical fit with each joint's friction candidate chosen.
+struct Chosen<const N: usize> {
+    fit: PhysicalFit<N>,
+    /// Per joint, the Stribeck excess kept.
+    stribeck: [Option<StribeckExcess>; N],
+    /// Per joint, the sign scale kept: its column's kind and the scale.
+    sign_scale: [Option<(usize, f64)>; N],
+}
+
 impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> InertialFit<F, O, N> {
     /// Solves the regularized fit (see the module documentation) and builds the corrected
     /// model; `None` without data.
@@ -53,7 +62,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
         let lambda = noise / (self.independent * PRIOR_SCALE * PRIOR_SCALE);
         let widening = self.prior_widening(&normal, gains.as_ref(), &base, lambda);
         let ridge = self.ridge(normal.a.nrows(), lambda, widening);
-        let (fit, stribeck, sign_scale) = self.with_candidates(&normal, base, &ridge, noise)?;
+        let Chosen {
+            fit,
+            stribeck,
+            sign_scale,
+        } = self.with_candidates(&normal, base, &ridge, noise)?;
         let solution = &fit.solution;
         let excitation = excitation::excitation::<N>(&normal, &ridge, solution);
         let sd = |k: usize| (noise / self.independent * solution.inverse_diagonal(k)).sqrt();
@@ -268,18 +281,13 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
     /// compensation's own scale stands unless the logs show otherwise), and keeps a positive
     /// level. A joint failing its test is dropped and the rest refitted, until all that stay
     /// pass. Without friction columns, the physical fit on `base`.
-    #[allow(clippy::type_complexity)]
     fn with_candidates(
         &self,
         normal: &Normal,
         base: Vec<usize>,
         ridge: &[f64],
         noise: f64,
-    ) -> Option<(
-        PhysicalFit<N>,
-        [Option<StribeckExcess>; N],
-        [Option<(usize, f64)>; N],
-    )> {
+    ) -> Option<Chosen<N>> {
         let candidates: Vec<(usize, usize, Candidate)> = (0..normal.a.nrows())
             .filter_map(|k| self.candidate(k).map(|(j, c)| (k, j, c)))
             .filter(|(_, _, c)| !matches!(c, Candidate::NotOffered))
@@ -378,7 +386,11 @@ impl<F: ConvolutionFilter<f64, O> + Copy, const O: usize, const N: usize> Inerti
                 }
             }
             if !dropped {
-                return Some((fit, excess, scales));
+                return Some(Chosen {
+                    fit,
+                    stribeck: excess,
+                    sign_scale: scales,
+                });
             }
         }
     }
