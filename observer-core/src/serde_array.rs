@@ -49,23 +49,37 @@ where
         fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
             write!(f, "an array of {N} values")
         }
-        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[T; N], A::Error> {
-            let mut out = [self.0; N];
-            let mut n = 0;
-            while let Some(x) = seq.next_element::<T>()? {
-                if n < N {
-                    out[n] = x;
-                }
-                n += 1;
-            }
-            if n == N {
-                Ok(out)
-            } else {
-                Err(A::Error::invalid_length(n, &self))
-            }
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<[T; N], A::Error> {
+            exact_seq(seq, self.0, &self)
         }
     }
     d.deserialize_tuple(N, Exact::<T, N>(fill, PhantomData))
+}
+
+/// Reads exactly `N` elements of `seq` into an array first filled with `fill`; a sequence
+/// shorter or longer is an `invalid_length` error naming its length and `expected`.
+fn exact_seq<'de, A, T, const N: usize>(
+    mut seq: A,
+    fill: T,
+    expected: &dyn serde::de::Expected,
+) -> Result<[T; N], A::Error>
+where
+    A: SeqAccess<'de>,
+    T: Deserialize<'de> + Copy,
+{
+    let mut out = [fill; N];
+    let mut n = 0;
+    while let Some(x) = seq.next_element::<T>()? {
+        if n < N {
+            out[n] = x;
+        }
+        n += 1;
+    }
+    if n == N {
+        Ok(out)
+    } else {
+        Err(A::Error::invalid_length(n, expected))
+    }
 }
 
 /// `SVector<T, N>` fields through [`serialize`] and [`deserialize`]: nalgebra's own impl
@@ -200,20 +214,8 @@ pub mod scalar_or_vector {
             fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
                 self.visit_f64(v as f64)
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-                let mut out = SVector::<T, N>::zeros();
-                let mut n = 0;
-                while let Some(x) = seq.next_element::<T>()? {
-                    if n < N {
-                        out[n] = x;
-                    }
-                    n += 1;
-                }
-                if n == N {
-                    Ok(out)
-                } else {
-                    Err(serde::de::Error::invalid_length(n, &self))
-                }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                super::exact_seq(seq, T::zero(), &self).map(SVector::from)
             }
         }
         d.deserialize_any(Either::<T, N>(PhantomData))

@@ -69,7 +69,8 @@ pub const SIGN_SCALES: [f64; 3] = [0.01, 0.02, 0.04];
 /// low speed, a sign scale only swaps one Coulomb column for another. On the simulated M0609
 /// whose joints all turn over 0.02 rad/s (torque channel), 0.02 lowered it by 3.7–4.2 σ on
 /// the wrists (5σ would have kept them at 0.005) and by 10–11 σ on joints 1–3; on the
-/// reallike logs of MuJoCo's stiff Coulomb friction every broader scale raised it.
+/// reallike logs of MuJoCo's stiff Coulomb friction no broader scale lowered it by more than
+/// 0.001 (N·m)², and on `heavy_friction_100hz` each raised it by at least 10.7.
 pub const SIGN_SCALE_EVIDENCE: f64 = 3.0;
 
 /// Coulomb, viscous, offset: the columns every joint has.
