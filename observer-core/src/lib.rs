@@ -64,7 +64,9 @@ pub use monitor::{
     JOINT_LIMIT_FACTOR,
 };
 pub use motor::MotorModel;
-pub use observer::{ConvolutionObserver, ObserverOptions, ObserverStart, ResidualFilter};
+pub use observer::{
+    ConvolutionObserver, HoldGains, ObserverOptions, ObserverStart, ResidualFilter,
+};
 pub use sample::Sample;
 pub use scalar::Scalar;
 pub use series::Series;
@@ -72,7 +74,7 @@ pub use startup::{StartupCorrection, StartupFit, StartupFitter, StartupOptions};
 pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransferFunction};
 pub use supervisor::{
     detect, CollisionReaction, Detection, Event, EventKind, IsolationOptions, Priority, Supervisor,
-    SupervisorOptions, SupervisorOutput,
+    SupervisorOptions, SupervisorOutput, WARMUP_OVERRIDE,
 };
 pub use thresholds::{JointStateOptions, JointStates, JointThresholds};
 pub use transfer::{ConvolutionFilter, TransferFunction};

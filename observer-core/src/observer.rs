@@ -148,6 +148,25 @@ pub struct ResidualFilter<T: Scalar, F, const ORDER: usize, const N: usize> {
     /// A torque channel that reaches the log through a first-order low-pass (a joint-torque
     /// sensor): the same low-pass on the model's side.
     sensor: Option<SensorLowPass<T, N>>,
+    /// What a one-sample error in each input can leave in the residual afterwards.
+    hold_gains: HoldGains<T>,
+}
+
+/// How far a one-sample error in each input of the residual can move it at any later sample:
+/// the peak of each path's discrete impulse response after the pulse
+/// ([`DiscreteStateSpace::impulse_tail_peak`](crate::DiscreteStateSpace::impulse_tail_peak)).
+/// A held sample (the last valid one standing in for a rejected one) is such an error in
+/// every input, of the size of what the inputs moved meanwhile, so these gains bound what the
+/// hold leaves in the residual once samples return ([`crate::monitor`]). The f(0⁺)·P term
+/// acts at its own sample only and is not part of the momentum's tail.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HoldGains<T> {
+    /// From the momentum P, through ḟ, 1/s.
+    pub momentum: T,
+    /// From the model terms G + F − Cᵀq̇, through f (first-order hold by default).
+    pub model: T,
+    /// From the motor torque, through f with the torque's hold.
+    pub torque: T,
 }
 
 impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usize>
@@ -186,7 +205,13 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         let fd = f_ss.discretize(dt, method)?;
         let ft = f_ss.discretize(dt, torque_hold)?;
         let gd = filter.derivative().state_space().discretize(dt, method)?;
+        let hold_gains = HoldGains {
+            momentum: gd.impulse_tail_peak(),
+            model: fd.impulse_tail_peak(),
+            torque: ft.impulse_tail_peak(),
+        };
         Ok(Self {
+            hold_gains,
             f0: filter.initial_value(),
             filter,
             f_bank: FilterBank::new(fd),
@@ -323,6 +348,11 @@ impl<T: Scalar, F: ConvolutionFilter<T, ORDER>, const ORDER: usize, const N: usi
         } else {
             gf - ctq
         }
+    }
+
+    /// What a one-sample error in each input can leave in the residual afterwards.
+    pub fn hold_gains(&self) -> &HoldGains<T> {
+        &self.hold_gains
     }
 
     /// Has [`start`](Self::start) been called since the last reset?

@@ -43,6 +43,10 @@ impl<T: Scalar, const N: usize> ContinuousStateSpace<T, N> {
     }
 }
 
+/// How many samples [`DiscreteStateSpace::impulse_tail_peak`] follows at most (a filter at
+/// 1 kHz with a pole at 0.05 Hz has decayed to 4 % by then).
+pub const TAIL_SAMPLES: usize = 100_000;
+
 /// A discrete SISO system `x[k+1] = A x[k] + B u[k]`, `y[k] = C x[k] + D u[k]` at sample period `dt`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiscreteStateSpace<T: Scalar, const N: usize> {
@@ -103,6 +107,30 @@ impl<T: Scalar, const N: usize> DiscreteStateSpace<T, N> {
         let m = SMatrix::<T, N, N>::identity() - self.a;
         let g = m.try_inverse()? * self.b;
         g.iter().all(|v| v.is_finite()).then_some(g)
+    }
+
+    /// The largest |h\[m\]| of the impulse response after the sample of the pulse itself,
+    /// m ≥ 1 (h\[m\] = C A^(m−1) B): how much a one-sample error in the input can move the
+    /// output at any later sample. The response is followed until its state has decayed
+    /// below 1e-12 of the peak, or for at most [`TAIL_SAMPLES`] samples; NaN for a design
+    /// with a non-finite entry.
+    pub fn impulse_tail_peak(&self) -> T {
+        let mut x = self.b;
+        let mut peak = T::zero();
+        let c_size = self.c.iter().fold(T::zero(), |s, v| s + v.abs());
+        for m in 0..TAIL_SAMPLES {
+            let h = (self.c * x)[0];
+            if !h.is_finite() {
+                return T::zero() / T::zero();
+            }
+            peak = peak.max(h.abs());
+            let size = x.iter().fold(T::zero(), |s, v| s + v.abs()) * c_size;
+            if m > 4 * N && size <= T::of_f64(1e-12) * peak {
+                break;
+            }
+            x = self.a * x;
+        }
+        peak
     }
 
     /// Converts the matrices to another scalar type (e.g. designed in f64, run in f32).

@@ -55,6 +55,14 @@ pub struct SampleFault {
     pub reason: FaultReason,
 }
 
+impl SampleFault {
+    /// A finite torque reading beyond its limit: a channel at (or past) its rating, which an
+    /// impact drives it to, rather than a value no sensor can give.
+    pub fn is_saturation(&self) -> bool {
+        self.signal == Signal::Torque && self.reason == FaultReason::Limit && self.value.is_finite()
+    }
+}
+
 /// Plausibility limits of an input sample, per joint where the arm's limits differ per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -12,16 +12,18 @@
 //! value bit for bit for longer than its calibrated [`StuckLimits`] is stuck: the observers stop
 //! at once and restart when it changes (a frozen velocity reads as a force at once). The
 //! monitor keeps detecting afterwards, and a NaN never becomes a 0 in the output: while samples are rejected the output
-//! holds the last valid residuals and says so. No episode opens on a bridged sample nor within
-//! the supervisor's warm-up after one: holding the inputs for a sample disturbs the residuals
-//! itself, and that is no external force.
+//! holds the last valid residuals and says so. No episode opens on a bridged sample, and
+//! within the supervisor's warm-up after one only an LPOB beyond what the hold can have left
+//! opens one ([`crate::supervisor`] derives the bound): holding the inputs for a sample
+//! disturbs the residuals itself, and that is no external force, but a force far beyond it
+//! is (issue 37: a torque channel saturated for one row at an impact hid the impact).
 
 mod input;
 mod residuals;
 mod stuck;
 
 pub use input::{FaultReason, JointLimits, SampleFault, SampleLimits, Signal, JOINT_LIMIT_FACTOR};
-pub use residuals::{ResidualMonitor, ResidualOutput, IMPACT_BAND_HZ};
+pub use residuals::{ResidualMonitor, ResidualOutput, HOLD_MARGIN, IMPACT_BAND_HZ};
 pub use stuck::{
     RepeatTracker, StuckChannels, StuckLimits, PREDICTED_UP_TO, REPAIR_FROM, STUCK_ALLOWANCE,
     STUCK_FACTOR,
@@ -194,9 +196,15 @@ where
         };
         let mut out = match p.run {
             Run::Stopped => SupervisorOutput::NOTHING,
-            Run::Fresh { restarted } => {
+            Run::Fresh {
+                restarted,
+                after_hold,
+            } => {
                 if restarted {
                     supervisor.restarted(p.clock);
+                }
+                if after_hold {
+                    supervisor.hold_ended(residuals.hold_transient());
                 }
                 let [dynamic, model, gravity, spread] = residuals.motion();
                 // The velocities the observers took (a repeating one as predicted).
@@ -215,6 +223,9 @@ where
                 // on it or while that decays. Detection re-arms the warm-up after the last
                 // rejected sample (issue 17: a rejected sample never opens an episode).
                 supervisor.rearm(p.clock);
+                if p.fault.is_some_and(|f| f.is_saturation()) {
+                    supervisor.saturated();
+                }
                 let [dynamic, model, gravity, spread] = residuals.motion();
                 let m = Motion {
                     qd: residuals.held_qd(),

@@ -81,6 +81,9 @@ pub(crate) enum Run {
     Fresh {
         /// The observers restarted at this sample.
         restarted: bool,
+        /// This is the first sample after a hold: [`ResidualMonitor::hold_transient`] bounds
+        /// what the hold left in the LPOB.
+        after_hold: bool,
     },
     /// They ran on the held sample, which stood in for a rejected one.
     Bridged,
@@ -105,6 +108,20 @@ struct Held<T: Scalar, const N: usize> {
     q: SVector<T, N>,
     qd: SVector<T, N>,
     tau: SVector<T, N>,
+}
+
+/// How many times the bound of what a hold leaves in the LPOB the warm-up's override adds:
+/// the bound extrapolates the inputs' change over the period before the hold, which noise
+/// and the motion's own curvature can exceed.
+pub const HOLD_MARGIN: f64 = 2.0;
+
+/// A hold in progress: how many samples it has bridged, and per joint Σ over the LPOB's
+/// inputs (P, G + F − Cᵀq̇, τ) of its path's gain after the pulse × the input's change over
+/// the period before the hold, N·m.
+#[derive(Clone, Copy, Debug)]
+struct Hold<T: Scalar, const N: usize> {
+    samples: u32,
+    rate: SVector<T, N>,
 }
 
 /// The impact band's high-pass section s/(s + ω_h), bilinear (it filters a sampled sequence).
@@ -152,12 +169,23 @@ pub struct ResidualMonitor<T: Scalar, D, Fr, L, B, const OL: usize, const OB: us
     stuck: Option<StuckChannels<T, N>>,
     /// Whether `held` holds a valid sample yet.
     has_valid: bool,
-    held: Held<T, N>,
+    /// The last two valid samples, `newest` the index of the last: it stands in for a
+    /// rejected sample, and the one before says how fast the inputs were changing.
+    held: [Held<T, N>; 2],
+    newest: usize,
+    /// Valid samples since the observers last (re)started, up to 2: whether the two held
+    /// ones are consecutive samples of one segment.
+    run_valid: u8,
     faults_in_row: u32,
     /// q and q̇ of the last sample, when it was rejected for a velocity or torque beyond the
     /// limits (its position plausible): the next may follow from it.
     after_limit: Option<(SVector<T, N>, SVector<T, N>)>,
     stopped: bool,
+    /// The hold in progress, if samples are being bridged.
+    hold: Option<Hold<T, N>>,
+    /// What the last hold can have left in the LPOB, N·m per joint ([`HOLD_MARGIN`] times
+    /// the bound, [`hold_transient`](Self::hold_transient)).
+    hold_transient: SVector<T, N>,
     last: (SVector<T, N>, SVector<T, N>, SVector<T, N>),
     /// The LPOB's dynamic and whole model torques, the gravity torque and the rest torque's
     /// spread of the last filtered sample.
@@ -216,14 +244,18 @@ where
             limits: SampleLimits::default(),
             stuck: None,
             has_valid: false,
-            held: Held {
+            held: [Held {
                 q: SVector::zeros(),
                 qd: SVector::zeros(),
                 tau: SVector::zeros(),
-            },
+            }; 2],
+            newest: 0,
+            run_valid: 0,
             faults_in_row: 0,
             after_limit: None,
             stopped: false,
+            hold: None,
+            hold_transient: SVector::zeros(),
             last: (SVector::zeros(), SVector::zeros(), SVector::zeros()),
             motion: [SVector::zeros(); 4],
             k: 0,
@@ -343,7 +375,7 @@ where
             let elapsed = self.options.dt * T::of_f64(f64::from(self.faults_in_row + 1));
             fault = self
                 .limits
-                .check_step(q, qd, &self.held.q, &self.held.qd, elapsed);
+                .check_step(q, qd, &self.held().q, &self.held().qd, elapsed);
             // A sample rejected for its speed or torque alone (a collision's spike beyond
             // limits set too low) moved the arm as its velocity said; against the last valid
             // sample the next one then looks like a position glitch, and every one after it,
@@ -378,15 +410,20 @@ where
                     // detection re-arms after the warm-up either way.
                     self.stopped = false;
                     restarted = true;
+                    self.run_valid = 0;
                     let start = ObserverStart::restart(qd, self.options.start);
                     self.lpob.reset_with(start);
                     self.bpob.reset_with(start);
                     self.impact.reset();
                 }
-                // Field by field: three small copies the compiler inlines.
-                self.held.q = *q;
-                self.held.qd = *qd;
-                self.held.tau = *tau_motor;
+                // Field by field: three small copies the compiler inlines, into the older
+                // slot.
+                self.newest ^= 1;
+                let h = &mut self.held[self.newest];
+                h.q = *q;
+                h.qd = *qd;
+                h.tau = *tau_motor;
+                self.run_valid = (self.run_valid + 1).min(2);
                 self.has_valid = true;
                 false
             }
@@ -408,6 +445,7 @@ where
                 // when the channel moves again clears it.
                 f.bridged = false;
                 self.stopped = true;
+                self.hold = None;
                 return Admitted::Stopped { t, fault: *f };
             }
         };
@@ -431,6 +469,7 @@ where
         let k = ((t - self.start) / dt).round().as_f64();
         self.k = self.k.max(k as u64);
         self.stopped = true;
+        self.hold = None;
         self.faults_in_row = 0;
         if let Some(s) = self.stuck.as_mut() {
             s.restart();
@@ -481,9 +520,10 @@ where
                 ..
             } => {
                 // The held sample stands in for a rejected one: its terms are recomputed.
-                let held = self.held;
+                let held = *self.held();
                 let terms = self.dynamics.observer_terms(&held.q, &held.qd);
                 self.filter(&held.q, &held.qd, &held.tau, &terms);
+                self.hold_sample(&held, &terms);
                 Passed {
                     clock: t,
                     fault,
@@ -505,14 +545,84 @@ where
                         self.filter(q, qd, tau, &terms);
                     }
                 }
+                let after_hold = self.end_hold();
                 Passed {
                     clock: t,
                     fault,
                     gap,
-                    run: Run::Fresh { restarted },
+                    run: Run::Fresh {
+                        restarted,
+                        after_hold,
+                    },
                 }
             }
         }
+    }
+
+    /// The LPOB's inputs other than the momentum: G + F − Cᵀq̇, N·m.
+    #[inline(always)]
+    fn model_input(&self, qd: &SVector<T, N>, terms: &ObserverTerms<T, N>) -> SVector<T, N> {
+        terms.gravity + self.options.compensated_friction(&self.friction, qd)
+            - terms.coriolis_transpose
+    }
+
+    /// The last valid sample.
+    #[inline(always)]
+    fn held(&self) -> &Held<T, N> {
+        &self.held[self.newest]
+    }
+
+    /// A held sample went through the observers (`terms` its own): the hold begins at it,
+    /// or lasts one more.
+    #[inline(never)]
+    fn hold_sample(&mut self, held: &Held<T, N>, terms: &ObserverTerms<T, N>) {
+        if let Some(h) = self.hold.as_mut() {
+            h.samples += 1;
+            return;
+        }
+        // How fast the inputs were changing: from the valid sample before the held one (none
+        // at a segment's first sample, where the warm-up of its start is in force anyway).
+        let rate = if self.run_valid >= 2 {
+            let before = self.held[self.newest ^ 1];
+            let t0 = self.dynamics.observer_terms(&before.q, &before.qd);
+            let (m0, m1) = (
+                self.model_input(&before.qd, &t0),
+                self.model_input(&held.qd, terms),
+            );
+            let g = self.lpob.hold_gains();
+            SVector::from_fn(|i, _| {
+                g.momentum * (terms.momentum[i] - t0.momentum[i]).abs()
+                    + g.model * (m1[i] - m0[i]).abs()
+                    + g.torque * (held.tau[i] - before.tau[i]).abs()
+            })
+        } else {
+            SVector::zeros()
+        };
+        self.hold = Some(Hold { samples: 1, rate });
+    }
+
+    /// At a fresh sample: if it ends a hold of n samples, sets
+    /// [`hold_transient`](Self::hold_transient) and says so. The inputs at the m-th held
+    /// sample were off by about m × their change per period before the hold, so the hold left
+    /// at most Σ_m m = n(n + 1)/2 times that change through each path's gain, times
+    /// [`HOLD_MARGIN`]. The change across the hold itself is not used: it holds whatever force
+    /// began meanwhile, which must be seen, not discounted.
+    #[inline(always)]
+    fn end_hold(&mut self) -> bool {
+        match self.hold.take() {
+            None => false,
+            Some(h) => {
+                let n = f64::from(h.samples);
+                self.hold_transient = h.rate * T::of_f64(HOLD_MARGIN * n * (n + 1.0) / 2.0);
+                true
+            }
+        }
+    }
+
+    /// What the last hold can have left in the LPOB, N·m per joint: [`HOLD_MARGIN`] × its
+    /// bound (see [`crate::supervisor`]), set at the first valid sample after it.
+    pub fn hold_transient(&self) -> &SVector<T, N> {
+        &self.hold_transient
     }
 
     /// Steps every sample of `samples` in order and hands each to `f` with the monitor as it
@@ -559,7 +669,7 @@ where
     /// bridged sample used).
     #[inline(always)]
     pub(crate) fn held_qd(&self) -> &SVector<T, N> {
-        &self.held.qd
+        &self.held().qd
     }
 
     /// One sample with motor torques; time advances by `dt` per call, from the start time.
@@ -661,9 +771,12 @@ where
             s.restart();
         }
         self.has_valid = false;
+        self.run_valid = 0;
         self.faults_in_row = 0;
         self.after_limit = None;
         self.stopped = false;
+        self.hold = None;
+        self.hold_transient = SVector::zeros();
         self.last = (SVector::zeros(), SVector::zeros(), SVector::zeros());
         self.motion = [SVector::zeros(); 4];
         self.k = 0;

@@ -52,6 +52,29 @@
 //! most distal one whose joint does see it. The direction is the sign of each carrying joint's
 //! peak (Eq. 33).
 
+//!
+//! # A warm-up never hides a force
+//! Detection is disarmed for `warmup` (0.05 s) after the first sample, after a restart of the
+//! observers (a gap, an outage) and after a held sample, because each can leave a transient
+//! in the residuals that is no external force. It suppresses only what those transients can
+//! produce: a joint whose |LPOB| exceeds [`WARMUP_OVERRIDE`] × N1 plus what holds left
+//! (below) arms detection at that sample, and the episode is decided as ever.
+//! * **Start and restart.** An arm at rest starts in the steady state of its first sample,
+//!   which takes that sample's noise as the constant past: a transient of at most the noise's
+//!   peak, under N1 by construction. An arm in motion starts the convolutions at the sample
+//!   with the −f·P(0) term of Eq. 11, which is exact for its momentum: the restarted LPOB is
+//!   the uninterrupted one less the filter's free response from the state it had then, which
+//!   for the first-order LPOB is e^(−Kt) times the residual at the restart, under N1 unless a
+//!   force was acting. The two together stay under 2·N1; 3·N1 leaves a margin.
+//! * **A hold** (n ≤ `max_bridged` rejected samples replaced by the last valid one) is an
+//!   error in every input for n samples. Once samples return, what it left in the LPOB is at
+//!   most n × Σ over the inputs (P, G + F − Cᵀq̇, τ) of the path's impulse-response peak after
+//!   the pulse ([`HoldGains`](crate::HoldGains)) × the input's change across the hold. The
+//!   monitor adds twice that bound (the change across the hold stands for the change at each
+//!   held sample, which noise can exceed) to the override level of each joint.
+//! * **A saturated torque** (a finite reading beyond its limit) is evidence of a force, not
+//!   noise: after one the override level is N1 itself plus the hold's bound.
+
 mod event;
 pub mod isolation;
 mod options;
@@ -69,6 +92,10 @@ use crate::scalar::Scalar;
 use crate::thresholds::JointStates;
 use crate::validate::ConfigError;
 use isolation::Isolator;
+
+/// During a warm-up, an LPOB beyond this multiple of N1 (plus what holds left) arms
+/// detection at once: a start or restart leaves under 2·N1 (module docs).
+pub const WARMUP_OVERRIDE: f64 = 3.0;
 
 #[derive(Clone, Copy, Debug)]
 struct Active<T: Scalar, const N: usize> {
@@ -123,6 +150,16 @@ pub struct Supervisor<T: Scalar, const N: usize> {
     /// dynamic torque of the deceleration it causes). A contact, slow, moves it little, and its
     /// isolation compares with the whole N1, which covers the model's error on the way.
     n1_constant: SVector<T, N>,
+    /// While detection is disarmed (a warm-up), the multiple of N1 a joint's LPOB must exceed
+    /// to arm it at once ([`WARMUP_OVERRIDE`], or 1 after a torque reading beyond its limit).
+    warmup_ratio: T,
+    /// … plus this per joint, N·m: what the holds within the warm-up can have left in the
+    /// LPOB ([`hold_ended`](Self::hold_ended)).
+    warmup_allowance: SVector<T, N>,
+    /// The warm-up's override is in force (reset when detection arms).
+    warming: bool,
+    /// This sample is a held one standing in for a rejected one: no episode opens on it.
+    holding: bool,
     /// N1 without the rest torque's spread (`ThresholdEnvelope::spread`): what a contact's
     /// isolation compares with. The spread bounds the model's error at poses the calibration
     /// did not visit by several standard deviations, to keep detection from false alarms
@@ -164,6 +201,10 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             lpob_onset: [None; N],
             impact_onset: None,
             armed_from: None,
+            warmup_ratio: T::of_f64(WARMUP_OVERRIDE),
+            warmup_allowance: SVector::zeros(),
+            warming: true,
+            holding: false,
         })
     }
 
@@ -198,22 +239,59 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
         self.lpob_onset = [None; N];
         self.impact_onset = None;
         self.armed_from = None;
+        self.end_warmup();
+        self.warming = true;
         self.n1 = self.options.lpob_thresholds.select(&self.states);
         self.n1_constant = self.n1;
         self.n1_contact = self.n1;
     }
 
-    /// Disarms detection for the warm-up from `t` on (after a held sample).
+    /// Disarms detection for the warm-up from `t` on, at a held sample (one standing in for a
+    /// rejected one): no episode opens on this sample, and until the warm-up ends only an LPOB
+    /// beyond [`WARMUP_OVERRIDE`] × N1 plus what the hold can leave
+    /// ([`hold_ended`](Self::hold_ended)) arms detection at once.
     pub fn rearm(&mut self, t: T) {
         self.armed_from = Some(t + self.options.warmup);
+        self.warming = true;
+        self.holding = true;
+    }
+
+    /// The held sample stood in for a torque reading beyond its limit (finite): a channel at
+    /// its rating is evidence of a force, so until the warm-up ends an LPOB beyond N1 itself
+    /// plus what the hold can leave arms detection.
+    pub fn saturated(&mut self) {
+        self.warmup_ratio = T::one();
+    }
+
+    /// Samples are back after a hold: `transient` bounds, per joint, what it can have left in
+    /// the LPOB, N·m ([`crate::monitor`] derives it from the filter). It is added to the
+    /// warm-up's override level until detection arms.
+    pub fn hold_ended(&mut self, transient: &SVector<T, N>) {
+        self.warmup_allowance += transient;
     }
 
     /// The observers restarted at `t` (after a gap or an outage): detection is disarmed for
     /// the warm-up, and the envelope's model-torque change ignores the filters' start over it
-    /// ([`MotionTracker::restarted`]).
+    /// ([`MotionTracker::restarted`]). A restart leaves no hold in the filters: until the
+    /// warm-up ends, an LPOB beyond [`WARMUP_OVERRIDE`] × N1 arms detection at once.
     pub fn restarted(&mut self, t: T) {
-        self.rearm(t);
+        self.armed_from = Some(t + self.options.warmup);
+        self.end_warmup();
+        self.warming = true;
         self.motion.restarted(t + self.options.warmup);
+    }
+
+    /// The warm-up's override back to its rest: [`WARMUP_OVERRIDE`] × N1, no allowance.
+    fn end_warmup(&mut self) {
+        self.warming = false;
+        self.holding = false;
+        self.warmup_ratio = T::of_f64(WARMUP_OVERRIDE);
+        self.warmup_allowance = SVector::zeros();
+    }
+
+    /// Whether some joint's LPOB is beyond what a warm-up may suppress. NaN never is.
+    fn overrides_warmup(&self, lpob: &SVector<T, N>) -> bool {
+        (0..N).any(|i| lpob[i].abs() > self.warmup_ratio * self.n1[i] + self.warmup_allowance[i])
     }
 
     /// A gap in the samples after `t`: the episode in progress is closed at `t` (nothing is
@@ -375,8 +453,17 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
             self.n1_contact = self.n1_constant.sup(&unspread);
         }
         let armed_from = *self.armed_from.get_or_insert(t + self.options.warmup);
+        let held = core::mem::replace(&mut self.holding, false);
         if !reached(t, armed_from) {
-            return SupervisorOutput::NOTHING;
+            // The warm-up suppresses what a start, a restart or a hold can produce, never a
+            // force beyond it (issue 37: a saturated row at an impact hid the impact).
+            if held || !self.overrides_warmup(lpob) {
+                return SupervisorOutput::NOTHING;
+            }
+            self.armed_from = Some(t);
+        }
+        if self.warming {
+            self.end_warmup();
         }
         let s = self.scan(t, lpob, bpob, impact);
         let r = Residuals { lpob, bpob };
