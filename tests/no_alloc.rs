@@ -110,11 +110,17 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
         SupervisorOptions::new(SVector::repeat(5.0f32), SVector::repeat(5.0f32)),
     )
     .unwrap();
-    // The same samples as the loop below, for `step_block` (built before the counting).
+    // The loop's samples below, for `step_block` (built before the counting), with
+    // a 0.1 s gap after every 300 samples: the gap path too, which closes the episode then
+    // in progress (the arm's motion here is no physical one, so its residual stays over N1).
     let block: Vec<Sample<f64, 6>> = (0..2000)
         .map(|k| {
-            let t = k as f64 * 1e-3;
-            let mut tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
+            let t = k as f64 * 1e-3 + (k / 300) as f64 * 0.1;
+            let mut tau = SVector::<f64, 6>::repeat(if (100..150).contains(&(k % 500)) {
+                80.0
+            } else {
+                0.0
+            });
             if k % 333 == 0 {
                 tau[1] = f64::NAN;
             }
@@ -148,7 +154,11 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
             let q = SVector::<f64, 6>::from_fn(|i, _| (t + i as f64).sin());
             let qd = SVector::<f64, 6>::from_fn(|i, _| (2.0 * t + i as f64).cos());
             // Large torques on some samples so that the supervisor takes its event paths too.
-            let mut tau = SVector::<f64, 6>::repeat(if k % 500 < 50 { 80.0 } else { 0.0 });
+            let mut tau = SVector::<f64, 6>::repeat(if (100..150).contains(&(k % 500)) {
+                80.0
+            } else {
+                0.0
+            });
             let tau_fd = tau;
             if k % 333 == 0 {
                 tau[1] = f64::NAN; // the fault path too

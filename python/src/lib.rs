@@ -69,7 +69,10 @@ fn run_cli(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
     let argv: Vec<String> = std::iter::once("tauwatch".to_string())
         .chain(args)
         .collect();
-    py.detach(|| tauwatch::cli::run(argv)).map_err(error)
+    match py.detach(|| tauwatch::cli::run(argv)).map_err(error)? {
+        tauwatch::cli::Completion::Done => Ok(()),
+        tauwatch::cli::Completion::Unmonitored(why) => Err(error(why)),
+    }
 }
 
 /// The module.

@@ -2,7 +2,8 @@
 //! struct and a `run`. It lives in the library so that other front ends run the very same
 //! workflow: the program (`main.rs`) and the Python package's `calibrate` both call [`run`].
 //!
-//! Exit codes: 0 success; 2 bad input (a log, a settings file, a URDF, an argument).
+//! Exit codes: 0 success; 2 bad input (a log, a settings file, a URDF, an argument); 3 a run
+//! that went to its end but watched less than half of a log's samples ([`Completion`]).
 // The subcommands' arguments are documented by their clap help; helpers are internal.
 #![allow(missing_docs)]
 
@@ -62,21 +63,33 @@ enum Command {
     Simulate(simulate::Args),
 }
 
+/// How a command that ran to its end went.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Completion {
+    /// It did all it was asked.
+    Done,
+    /// It reported on every log, but watched less than half of some log's samples: the
+    /// sentence says which, and how much (exit code 3).
+    Unmonitored(String),
+}
+
 /// Runs a parsed command line.
 ///
 /// # Errors
 /// The command's one-line error (already naming the file, line and column).
-pub fn run_parsed(cli: &Cli) -> error::CliResult<()> {
+pub fn run_parsed(cli: &Cli) -> error::CliResult<Completion> {
     let result = match &cli.command {
-        Command::IdentifyFriction(a) => identify_friction::run(a),
-        Command::Calibrate(a) => calibrate::run(a),
-        Command::Check(a) => calibrate::run_as(a, calibrate::Mode::Check),
+        Command::IdentifyFriction(a) => identify_friction::run(a).map(|()| Completion::Done),
+        Command::Calibrate(a) => calibrate::run(a).map(|()| Completion::Done),
+        Command::Check(a) => {
+            calibrate::run_as(a, calibrate::Mode::Check).map(|()| Completion::Done)
+        }
         Command::Observe(a) => observe::run(a),
-        Command::Simulate(a) => simulate::run(a),
+        Command::Simulate(a) => simulate::run(a).map(|()| Completion::Done),
     };
-    result.and_then(|()| match stdout::failure() {
+    result.and_then(|c| match stdout::failure() {
         Some(e) => Err(error::CliError(e)),
-        None => Ok(()),
+        None => Ok(c),
     })
 }
 
@@ -84,7 +97,7 @@ pub fn run_parsed(cli: &Cli) -> error::CliResult<()> {
 ///
 /// # Errors
 /// A usage error (clap's message, first line) or the command's one-line error.
-pub fn run<I, T>(args: I) -> error::CliResult<()>
+pub fn run<I, T>(args: I) -> error::CliResult<Completion>
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
@@ -114,7 +127,11 @@ pub fn main() -> ExitCode {
         }
     };
     match run_parsed(&cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Completion::Done) => ExitCode::SUCCESS,
+        Ok(Completion::Unmonitored(why)) => {
+            eprintln!("tauwatch: {why}");
+            ExitCode::from(3)
+        }
         Err(e) => {
             eprintln!("tauwatch: {e}");
             ExitCode::from(2)

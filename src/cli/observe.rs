@@ -175,8 +175,68 @@ fn replay_log(
     Ok(Outcome { name, replay })
 }
 
+/// What the logs' faults say of the run, once every log is reported: an error when more than
+/// [`MAX_BEYOND_LIMITS`] of a log's samples were beyond the joint limits (the limits are below
+/// what the arm reaches, and the run says nothing of it), else whether some log was watched
+/// for less than half its samples.
+///
+/// # Errors
+/// [`CliError`] naming the log, the count and the first such value.
+fn verdict(all: &[Outcome]) -> CliResult<super::Completion> {
+    for o in all {
+        let r = &o.replay.rejected;
+        if r.beyond_limits as f64 > MAX_BEYOND_LIMITS * o.replay.samples as f64 {
+            let first = r
+                .first
+                .iter()
+                .find(|f| {
+                    f.fault.reason == observer_core::FaultReason::Limit
+                        && f.fault.signal != observer_core::Signal::Position
+                        && f.fault.value.is_finite()
+                })
+                .map_or(String::new(), |f| {
+                    format!(
+                        " (the first: joint {}'s {:?} {:.6} at {:.3} s)",
+                        f.fault.joint, f.fault.signal, f.fault.value, f.t
+                    )
+                    .to_lowercase()
+                });
+            return Err(CliError(format!(
+                "{}: {} of {} samples are beyond the joint limits{first}: more than {} % means the limits ([limits] in the settings, or 3 × the arm's rating) are below what this arm reaches; raise them, or calibrate on this arm's logs",
+                o.name,
+                r.beyond_limits,
+                o.replay.samples,
+                100.0 * MAX_BEYOND_LIMITS
+            )));
+        }
+    }
+    let short: Vec<String> = all
+        .iter()
+        .filter(|o| 2 * o.replay.rejected.count > o.replay.samples)
+        .map(|o| {
+            format!(
+                "{} watched {} of {} samples",
+                o.name,
+                o.replay.samples - o.replay.rejected.count,
+                o.replay.samples
+            )
+        })
+        .collect();
+    Ok(if short.is_empty() {
+        super::Completion::Done
+    } else {
+        super::Completion::Unmonitored(format!(
+            "less than half of a log was watched: {} (the rest was rejected; the summary says why)",
+            short.join(", ")
+        ))
+    })
+}
+
+/// More than this fraction of a log's samples beyond the joint limits is an error.
+pub const MAX_BEYOND_LIMITS: f64 = 0.01;
+
 /// Runs the command.
-pub fn run(args: &Args) -> CliResult<()> {
+pub fn run(args: &Args) -> CliResult<super::Completion> {
     let s = setup(args)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| csv_error(dir, e))?;
@@ -230,7 +290,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             .iter()
             .map(|o| (Some(o.name.as_str()), &o.replay.rejected));
         say_raw!("{}", events_document(logs, repairs, rejected));
-        return Ok(());
+        return verdict(&all);
     }
     say!("\nsummary");
     let (mut contacts, mut collisions, mut faults) = (0, 0, 0);
@@ -261,10 +321,26 @@ pub fn run(args: &Args) -> CliResult<()> {
                 );
             }
         }
+        for w in &o.rejected.unwatched {
+            say!(
+                "    not watched from {:.3} s to {:.3} s ({} sample(s) rejected with the observers stopped; they restarted at the next valid sample)",
+                w.from,
+                w.to,
+                w.samples
+            );
+        }
+        let listed: usize = o.rejected.unwatched.iter().map(|w| w.samples).sum();
+        if o.rejected.unwatched_samples() > listed {
+            say!(
+                "    not watched: {} more sample(s) in windows after the first {}",
+                o.rejected.unwatched_samples() - listed,
+                o.rejected.unwatched.len()
+            );
+        }
         contacts += c;
         collisions += k;
         faults += o.rejected.count;
     }
     say!("  total: {} log(s), {contacts} contact(s), {collisions} collision(s), {faults} rejected sample(s)", all.len());
-    Ok(())
+    verdict(&all)
 }

@@ -37,6 +37,18 @@ pub enum DetectorError {
         /// Its fingerprint.
         this_fingerprint: String,
     },
+    /// A setting is finite but outside its physical range on this arm.
+    #[error("{file}: {key} = {}: expected {expected}", observer_core::validate::Shown(*.value))]
+    Implausible {
+        /// The settings file.
+        file: PathBuf,
+        /// The key (or the flag that set it).
+        key: String,
+        /// Its value.
+        value: f64,
+        /// The range.
+        expected: String,
+    },
     /// A payload is not physical.
     #[error("--payload: {0}")]
     Payload(observer_core::ConfigError),

@@ -7,10 +7,12 @@
 
 mod channels;
 mod error;
+mod plausible;
 mod replay;
 
 pub use channels::{ChannelCorrection, LiveRealigner};
 pub use error::DetectorError;
+pub use plausible::{MAX_SIGN_SCALE, PAYLOAD_FACTOR};
 pub use replay::LogReplay;
 
 use std::path::{Path, PathBuf};
@@ -150,7 +152,16 @@ impl Detector {
                 .map_err(DetectorError::Input)?,
         };
         map.bag.joints.clone_from(&arm.joint_names);
-        Ok(Self {
+        let sources = plausible::Sources {
+            file: &file,
+            builtin: cfg.robot.builtin.filter(|_| !given),
+            lpob_flag: overrides.lpob_threshold.is_some(),
+            impact_flag: overrides.impact_threshold.is_some(),
+            payload_flag: overrides.payload.is_some(),
+            file_limits: cfg.limits.is_some(),
+        };
+        let payload = overrides.payload.or(cfg.payload).map(|p| p.mass);
+        let d = Self {
             model,
             limits: match &cfg.limits {
                 Some(l) => arm.limits.with_joint_limits(l),
@@ -166,7 +177,9 @@ impl Detector {
             startup: cfg.startup,
             map,
             file: Some(cfg),
-        })
+        };
+        d.check_plausible(&sources, payload)?;
+        Ok(d)
     }
 
     /// A detector without a settings file: the arm, uniform thresholds N1 and N2 (N·m), the

@@ -28,9 +28,7 @@ pub struct LogReplay {
 impl LogReplay {
     fn push(&mut self, o: &MonitorOutput<f64, 6>) {
         self.samples += 1;
-        if let Some(f) = o.fault {
-            self.rejected.push(o.t, f);
-        }
+        self.rejected.record(o.t, o.fault);
         if let Some(e) = o.closed {
             self.episodes.push(e);
         }

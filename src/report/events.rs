@@ -124,6 +124,31 @@ pub struct Rejected {
     pub bridged: usize,
     /// The first ones, in time order.
     pub first: Vec<RejectedSample>,
+    /// Of them, values beyond the joint limits (a finite velocity or torque past its limit):
+    /// more than 1 % of a log's samples says the limits are below what the arm reaches.
+    #[serde(default)]
+    pub beyond_limits: usize,
+    /// The windows the monitor could not watch: runs of samples rejected while the observers
+    /// were stopped (more than `max_bridged` in a row, or a stuck channel), the first
+    /// [`REJECTED_LISTED`] of them. A gap in the log is the reader's (`repairs`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unwatched: Vec<Unwatched>,
+    /// Whether the last sample recorded was in an unwatched window.
+    #[serde(skip)]
+    open: bool,
+}
+
+/// A window of samples the monitor could not watch: the observers were stopped from the
+/// first sample to the last (they restart at the next valid one, and detection with them).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Unwatched {
+    /// The first sample's time, s.
+    pub from: f64,
+    /// The last sample's time, s.
+    pub to: f64,
+    /// Samples in it.
+    pub samples: usize,
 }
 
 /// How many rejected samples a log's entry lists (the count has them all): a log of NaN rows
@@ -131,13 +156,49 @@ pub struct Rejected {
 pub const REJECTED_LISTED: usize = 20;
 
 impl Rejected {
+    /// Records the monitor's verdict on the sample at `t`: its fault, if it was rejected.
+    pub fn record(&mut self, t: f64, fault: Option<observer_core::SampleFault>) {
+        match fault {
+            Some(f) => self.push(t, f),
+            None => self.open = false,
+        }
+    }
+
     /// Counts one rejected sample at `t`.
     pub fn push(&mut self, t: f64, fault: observer_core::SampleFault) {
+        use observer_core::{FaultReason, Signal};
         self.count += 1;
         self.bridged += usize::from(fault.bridged);
+        self.beyond_limits += usize::from(
+            fault.reason == FaultReason::Limit
+                && fault.signal != Signal::Position
+                && fault.value.is_finite(),
+        );
         if self.first.len() < REJECTED_LISTED {
             self.first.push(RejectedSample { t, fault });
         }
+        if fault.bridged {
+            self.open = false;
+        } else if self.open {
+            if let Some(w) = self.unwatched.last_mut() {
+                w.to = t;
+                w.samples += 1;
+            }
+        } else {
+            self.open = self.unwatched.len() < REJECTED_LISTED;
+            if self.open {
+                self.unwatched.push(Unwatched {
+                    from: t,
+                    to: t,
+                    samples: 1,
+                });
+            }
+        }
+    }
+
+    /// Samples rejected while the observers were stopped (not bridged).
+    pub fn unwatched_samples(&self) -> usize {
+        self.count - self.bridged
     }
 }
 

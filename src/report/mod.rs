@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 pub use events::{
     events_document, events_json, events_json_with_repairs, LogEpisode, LogRepairs, Rejected,
-    RejectedSample, REJECTED_LISTED,
+    RejectedSample, Unwatched, REJECTED_LISTED,
 };
 pub use residuals::ResidualCsv;
 pub use traces::Traces;

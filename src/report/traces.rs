@@ -49,9 +49,7 @@ impl Traces {
     ) -> Result<(), ReportError> {
         self.samples += 1;
         self.faults += usize::from(o.fault.is_some());
-        if let Some(f) = o.fault {
-            self.rejected.push(o.t, f);
-        }
+        self.rejected.record(o.t, o.fault);
         if let Some(e) = o.closed {
             self.episodes.push(e);
         }

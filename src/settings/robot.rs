@@ -29,6 +29,16 @@ impl BuiltinArm {
         }
     }
 
+    /// The arm's rated payload, kg (its maker's data sheet: UR5 5 kg, UR10 10 kg; PUMA 560
+    /// 2.5 kg, Unimation's).
+    pub fn rated_payload(self) -> f64 {
+        match self {
+            BuiltinArm::Ur5 => 5.0,
+            BuiltinArm::Ur10 => 10.0,
+            BuiltinArm::Puma560 => 2.5,
+        }
+    }
+
     /// The arm's model.
     pub fn model(self) -> SerialChain<f64, 6> {
         match self {

@@ -44,6 +44,26 @@ pub enum UrdfError {
         /// The missing link.
         link: String,
     },
+    /// Links in a cycle of joints, not hanging from the root.
+    #[error("link `{link}` and {} other link(s) form a cycle of joints that does not hang from the root link `{root}`: not a tree", count - 1)]
+    Cycle {
+        /// One link of the cycle.
+        link: String,
+        /// How many links are not reached from the root.
+        count: usize,
+        /// The root link.
+        root: String,
+    },
+    /// A link's mass beyond any arm's.
+    #[error("link `{link}` has <mass value=\"{mass:e}\">: expected at most {max:e} kg")]
+    MassOutOfRange {
+        /// The link.
+        link: String,
+        /// Its mass, kg.
+        mass: f64,
+        /// The largest accepted, kg.
+        max: f64,
+    },
     /// A link is the child of two joints.
     #[error("link `{link}` is the child of two joints (`{first}`, `{second}`): not a tree")]
     TwoParents {

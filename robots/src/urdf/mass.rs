@@ -169,6 +169,10 @@ impl MassProps {
     }
 }
 
+/// The largest link mass a URDF may give, kg: the heaviest industrial arms weigh a few
+/// tonnes in all (a 1e308 kg body is a typo, and its torques overflow).
+pub const MAX_LINK_MASS: f64 = 1e4;
+
 pub(super) fn link_mass_props(link: &urdf_rs::Link) -> Result<MassProps, UrdfError> {
     let i = &link.inertial;
     let inertia_raw = [
@@ -187,6 +191,13 @@ pub(super) fn link_mass_props(link: &urdf_rs::Link) -> Result<MassProps, UrdfErr
         return Err(UrdfError::NegativeMass {
             link: link.name.clone(),
             mass: i.mass.value,
+        });
+    }
+    if i.mass.value > MAX_LINK_MASS {
+        return Err(UrdfError::MassOutOfRange {
+            link: link.name.clone(),
+            mass: i.mass.value,
+            max: MAX_LINK_MASS,
         });
     }
     if i.mass.value == 0.0 {

@@ -13,7 +13,7 @@ mod spec;
 mod xml;
 
 pub use error::UrdfError;
-pub use mass::{check_inertia, rpy_to_matrix, symmetric_eigenvalues};
+pub use mass::{check_inertia, rpy_to_matrix, symmetric_eigenvalues, MAX_LINK_MASS};
 pub use spec::{BodySpec, ChainSpec, JointSpec, Mat3};
 pub use xml::MAX_XML_DEPTH;
 
@@ -92,6 +92,30 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot) -> Result<ChainSpec, UrdfError> {
     if roots.len() != 1 {
         return Err(UrdfError::Root {
             roots: roots.join(", "),
+        });
+    }
+    // One root and one parent per link still admit a cycle beside the tree (a → b → a):
+    // every link must hang from the root.
+    let mut reached = std::collections::HashSet::from([roots[0]]);
+    let mut stack = vec![roots[0]];
+    while let Some(l) = stack.pop() {
+        for j in children.get(l).into_iter().flatten() {
+            if reached.insert(j.child.link.as_str()) {
+                stack.push(j.child.link.as_str());
+            }
+        }
+    }
+    let unreached: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !reached.contains(l))
+        .collect();
+    if let Some(first) = unreached.first() {
+        return Err(UrdfError::Cycle {
+            link: (*first).to_string(),
+            count: unreached.len(),
+            root: roots[0].to_string(),
         });
     }
 
