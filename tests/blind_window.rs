@@ -261,53 +261,13 @@ fn the_clean_run_is_quiet_and_the_torque_alone_is_found() {
 /// a 21 ms contact 24 ms late for the 26 ms case.
 #[test]
 fn the_friction_sessions_impact_survives_a_saturated_row_or_a_gap() {
-    use common::cli::{episodes, run, s, session};
+    use common::cli::{calibrate_friction_session, csv_rows, episodes, run, s, session};
     use observer_core::{EpisodeKind, Reaction};
     let tmp = tempfile::tempdir().unwrap();
-    let dir = session("friction");
-    let friction = tmp.path().join("friction.toml");
-    let detector = tmp.path().join("detector.toml");
-    let sweeps: Vec<String> = (1..=6)
-        .map(|j| s(&dir.join(format!("sweep_j{j}.csv.gz"))).to_string())
-        .collect();
-    let mut args = vec!["identify-friction", "--robot", "ur5"];
-    args.extend(sweeps.iter().map(String::as_str));
-    args.extend(["-o", s(&friction)]);
-    let (code, _, err) = run(&args);
-    assert_eq!(code, 0, "{err}");
-    let (free, push, labels) = (
-        dir.join("calib_free.csv.gz"),
-        dir.join("calib_push.csv.gz"),
-        dir.join("calib_push.labels.csv"),
-    );
-    let (code, _, err) = run(&[
-        "calibrate",
-        "--robot",
-        "ur5",
-        "--free",
-        s(&free),
-        "--push",
-        s(&push),
-        "--labels",
-        s(&labels),
-        "--friction",
-        s(&friction),
-        "-o",
-        s(&detector),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let text = tauwatch::log::read_log::<6>(&dir.join("test_02.csv.gz")).unwrap();
+    let detector = calibrate_friction_session(tmp.path());
+    let text = tauwatch::log::read_log::<6>(&session("friction").join("test_02.csv.gz")).unwrap();
     let header = "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6";
-    let lines: Vec<String> = text
-        .iter()
-        .map(|smp| {
-            let mut row = vec![format!("{}", smp.t)];
-            for v in [&smp.q, &smp.qd, &smp.tau] {
-                row.extend(v.iter().map(|x| format!("{x}")));
-            }
-            row.join(",")
-        })
-        .collect();
+    let lines = csv_rows(&text);
     let at = |t: f64| {
         text.iter()
             .position(|smp| (smp.t - t).abs() < 1e-6)

@@ -9,11 +9,12 @@
 //!   q, q̇ (optional) and τ or current, with `{j}` for the 1-based and `{i}` for the 0-based
 //!   joint index.
 //!
-//! A log without q̇ gets it by central differences, q̇_k = (q_{k+1} − q_{k−1})/(2·dt) (one sample
-//! of look-ahead; the first and last samples use one-sided differences). That costs noise: a
-//! position noise σ_q becomes σ_q/(√2·dt) of velocity noise — 7e-3 rad/s for σ_q = 1e-5 rad at
-//! 1 kHz, 35× the velocity noise of the UR5 sessions — and the observer's f(0⁺)·P term passes it
-//! at gain K, so thresholds calibrated on such logs come out higher.
+//! A log without q̇ gets it as the least-squares slope of q over ±10 ms
+//! ([`SLOPE_HALF_WIDTH`]; one-sided at a segment's ends). A central difference would turn a
+//! position noise σ_q into σ_q/(√2·dt) of velocity noise (7e-3 rad/s for σ_q = 1e-5 rad at
+//! 1 kHz), which the observer's f(0⁺)·P term passes at gain K: several N·m on a shoulder, and
+//! the whole log one event. The slope's noise is 20 times less at 1 kHz; the price is 10 ms of
+//! look-ahead (a sample is given once the row 10 ms after it is read).
 //!
 //! Logs as real loggers write them: rows written out of time order (within a window) are put
 //! back, repeated rows dropped, rows off the sample grid dropped, short gaps filled by
@@ -48,6 +49,7 @@ pub use layout::{
 };
 pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
+pub use velocity::SLOPE_HALF_WIDTH;
 
 /// One logged sample: the library's sample type, in f64.
 pub type Sample<const N: usize> = observer_core::Sample<f64, N>;

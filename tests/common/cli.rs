@@ -113,6 +113,58 @@ pub fn calibrate_ur5(session_name: &str, output: &Path) -> String {
     std::fs::read_to_string(output).unwrap()
 }
 
+/// The README's three commands on the vendored friction session, into `dir`:
+/// `identify-friction` on its sweeps, then `calibrate` on its free and labelled push logs with
+/// that friction; both must succeed. Returns the `detector.toml` written.
+pub fn calibrate_friction_session(dir: &Path) -> PathBuf {
+    let session = session("friction");
+    let friction = dir.join("friction.toml");
+    let detector = dir.join("detector.toml");
+    let sweeps: Vec<String> = (1..=6)
+        .map(|j| s(&session.join(format!("sweep_j{j}.csv.gz"))).to_string())
+        .collect();
+    let mut args = vec!["identify-friction", "--robot", "ur5"];
+    args.extend(sweeps.iter().map(String::as_str));
+    args.extend(["-o", s(&friction)]);
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 0, "{err}");
+    let (free, push, labels) = (
+        session.join("calib_free.csv.gz"),
+        session.join("calib_push.csv.gz"),
+        session.join("calib_push.labels.csv"),
+    );
+    let (code, _, err) = run(&[
+        "calibrate",
+        "--robot",
+        "ur5",
+        "--free",
+        s(&free),
+        "--push",
+        s(&push),
+        "--labels",
+        s(&labels),
+        "--friction",
+        s(&friction),
+        "-o",
+        s(&detector),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    detector
+}
+
+/// A log's samples as CSV rows `t,q1..q6,qd1..qd6,tau1..tau6`, each cell as read.
+pub fn csv_rows(log: &[tauwatch::log::Sample<6>]) -> Vec<String> {
+    log.iter()
+        .map(|smp| {
+            let mut row = vec![format!("{}", smp.t)];
+            for v in [&smp.q, &smp.qd, &smp.tau] {
+                row.extend(v.iter().map(|x| format!("{x}")));
+            }
+            row.join(",")
+        })
+        .collect()
+}
+
 pub fn fails_with(args: &[&str], needles: &[&str]) {
     let (code, out, err) = run(args);
     assert_eq!(code, 2, "exit code for {args:?}: stdout {out} stderr {err}");
