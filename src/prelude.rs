@@ -19,7 +19,11 @@
 //!     SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(1.0)),
 //! )
 //! .unwrap();
-//! let out = monitor.step(&SVector::zeros(), &SVector::zeros(), &SVector::zeros());
+//! // An arm at rest whose motors carry its weight: no external torque.
+//! use observer_core::ObserverDynamics;
+//! let q = SVector::zeros();
+//! let weight = ChainDynamics::new(builtin::UR5).observer_terms(&q, &q).gravity;
+//! let out = monitor.step(&q, &q, &weight);
 //! assert!(out.event.is_none());
 //! ```
 

@@ -318,7 +318,12 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
     );
     calibrate_fails(
         &["--push", s(&push), "--labels", s(&labels)],
-        &["labels.csv", "line 3", "t_end", "not after"],
+        &[
+            "labels.csv",
+            "line 3",
+            "t_end",
+            "expected a time after t_start",
+        ],
     );
     let labels = write(
         "link.csv",
@@ -346,17 +351,22 @@ fn bad_labels_friction_and_motor_model_are_one_line_errors() {
         (
             "link99.csv",
             "push,kind,link,t_start,t_end\n1,contact,99,6.2,7.6\n",
-            &["link99.csv", "line 2", "link", "links 1…6"][..],
+            &["link99.csv", "line 2", "link", "a link of the arm, 1…6"][..],
+        ),
+        (
+            "link0.csv",
+            "push,kind,link,t_start,t_end\n1,contact,0,6.2,7.6\n",
+            &["link0.csv", "line 2", "`0`: expected a link's number"][..],
         ),
         (
             "late.csv",
             "push,kind,link,t_start,t_end\n1,contact,1,6.2,7.6\n2,contact,2,100,300\n",
-            &["late.csv", "line 3", "outside its log"][..],
+            &["late.csv", "line 3", "within its log, which spans"][..],
         ),
         (
             "negative.csv",
             "push,kind,link,t_start,t_end\n1,contact,1,-5,-1\n",
-            &["negative.csv", "line 2", "outside its log"][..],
+            &["negative.csv", "line 2", "within its log, which spans"][..],
         ),
         // The session's three pushes, and a fourth label where nothing pushed.
         (
@@ -506,7 +516,8 @@ fn names_sizes_and_counts_are_handled() {
     let (code, _, err) = run(&["observe", "--config", s(&toml), s(&wide)]);
     assert_eq!(code, 2, "{}", &err[..err.len().min(500)]);
     assert!(err.len() < 2000, "the error echoes {} bytes", err.len());
-    assert!(err.contains("bytes in all"), "{err}");
+    // The header's bound stops the reader after 64 KiB of it (issue 37).
+    assert!(err.contains("a header longer than 64 KiB"), "{err}");
     let blank = d.join("blank.csv");
     std::fs::write(&blank, "   \n0,1\n").unwrap();
     let (code, _, err) = run(&["observe", "--config", s(&toml), s(&blank)]);
@@ -781,21 +792,11 @@ fn a_bad_input_layout_file_is_a_clear_error() {
         (&other, "robot"),
         (&unreadable, "tau"),
     ] {
-        for command in ["calibrate", "check"] {
-            fails_with(
-                &[
-                    command,
-                    "--robot",
-                    "ur5",
-                    "--input",
-                    s(file),
-                    "--free",
-                    s(&free),
-                    "-o",
-                    s(&out),
-                ],
-                &[s(file), needle],
-            );
+        // `check` writes no file, so takes no -o (issue 37).
+        for args in [vec!["calibrate", "-o", s(&out)], vec!["check"]] {
+            let mut args = args;
+            args.extend(["--robot", "ur5", "--input", s(file), "--free", s(&free)]);
+            fails_with(&args, &[s(file), needle]);
         }
     }
     assert!(!out.exists(), "nothing written");

@@ -87,9 +87,9 @@ fn read_ahead_gives_the_plain_readers_samples_and_errors() {
         }
         match bad {
             Some(k) => {
-                // The reader looks one row ahead (for the time check), so the row before the bad
-                // one is not returned: k − 1 samples, then the error.
-                assert_eq!(a.len(), k, "{name}: samples, then the error");
+                // A log with its velocities needs no look-ahead: every row before the bad one
+                // is returned (k samples), then the error.
+                assert_eq!(a.len(), k + 1, "{name}: samples, then the error");
                 let e = a.last().unwrap().as_ref().unwrap_err();
                 assert!(e.contains("line 3502") && e.contains("qd2"), "{e}");
             }

@@ -176,7 +176,8 @@ fn replay_log(
 }
 
 /// What the logs' faults say of the run, once every log is reported: an error when more than
-/// [`MAX_BEYOND_LIMITS`] of a log's samples were beyond the joint limits (the limits are below
+/// [`MAX_BEYOND_LIMITS`] of a log's samples, and more than [`MIN_BEYOND_LIMITS`], were beyond
+/// the joint limits (the limits are below
 /// what the arm reaches, and the run says nothing of it), else whether some log was watched
 /// for less than half its samples.
 ///
@@ -185,7 +186,8 @@ fn replay_log(
 fn verdict(all: &[Outcome]) -> CliResult<super::Completion> {
     for o in all {
         let r = &o.replay.rejected;
-        if r.beyond_limits as f64 > MAX_BEYOND_LIMITS * o.replay.samples as f64 {
+        let allowed = (MAX_BEYOND_LIMITS * o.replay.samples as f64).max(MIN_BEYOND_LIMITS as f64);
+        if r.beyond_limits as f64 > allowed {
             let first = r
                 .first
                 .iter()
@@ -232,8 +234,13 @@ fn verdict(all: &[Outcome]) -> CliResult<super::Completion> {
     })
 }
 
-/// More than this fraction of a log's samples beyond the joint limits is an error.
+/// More than this fraction of a log's samples beyond the joint limits is an error …
 pub const MAX_BEYOND_LIMITS: f64 = 0.01;
+
+/// … and more than this many: a collision that drives a channel past its limit, or a few
+/// bus errors, give tens of such samples in a short log, limits below the arm's own range
+/// give most of its samples.
+pub const MIN_BEYOND_LIMITS: usize = 50;
 
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<super::Completion> {

@@ -182,9 +182,10 @@ pub fn run(args: &Args) -> CliResult<()> {
         (None, Some(u)) => u.display().to_string(),
         (None, None) => BuiltinArm::Ur5.name().to_string(),
     };
+    // Every flag is checked before the folder is made.
+    let s = settings(args, args.seed)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("{}: {e}", args.out.display())))?;
-    let s = settings(args, args.seed)?;
     say!(
         "{} on a simulated arm: torque noise {} N·m, mass/COM mismatch {} %, joint friction {} N·m; seed {}\n",
         arm,

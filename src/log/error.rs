@@ -3,6 +3,18 @@
 
 use std::path::PathBuf;
 
+/// What a log of too few samples says of its rows that repeat a time (every row stamped
+/// alike: a time column in the wrong unit, `time_scale = 0`, or a bag whose stamps are 0).
+fn repeated_times(duplicates: u64) -> String {
+    if duplicates == 0 {
+        String::new()
+    } else {
+        format!(
+            " after {duplicates} row(s) that repeat a time were dropped (are the times all alike? check the time column, its time_scale, or a bag's --time)"
+        )
+    }
+}
+
 /// Text from a file as an error quotes it: at most [`ECHO_LIMIT`] characters (a 20 MB cell or
 /// column name is not printed whole), with how much was cut.
 pub fn clip(text: &str) -> String {
@@ -97,6 +109,24 @@ pub enum LogError {
         /// The arm's DOF.
         dof: usize,
     },
+    /// A cell is a value, but not one the column admits.
+    #[error(
+        "{file}: line {line}: column `{}`: `{}`: expected {expected}",
+        clip(column),
+        clip(value)
+    )]
+    OutOfRange {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell's text.
+        value: String,
+        /// What the column admits.
+        expected: String,
+    },
     /// A cell is not a finite number.
     #[error(
         "{file}: line {line}: column `{}`: `{}` is not a finite number",
@@ -151,6 +181,12 @@ pub enum LogError {
         /// The relative tolerance.
         tolerance: f64,
     },
+    /// A bag's topic or time was given for a log that is not a bag.
+    #[error("{file}: not a ROS 2 bag (MCAP), but a topic or a bag time was given (--topic, --time, or [input] topic/bag_time): they apply to bags only; drop them for this log")]
+    BagOnly {
+        /// The file.
+        file: PathBuf,
+    },
     /// A resampling period that is not finite and positive.
     #[error("{file}: resampling period {period} s: expected a finite value > 0")]
     ResamplePeriod {
@@ -160,7 +196,7 @@ pub enum LogError {
         period: f64,
     },
     /// The log has too few samples.
-    #[error("{file}: {found} samples; a log needs at least {needed}")]
+    #[error("{file}: {found} sample(s){}; a log needs at least {needed}", repeated_times(*.duplicates))]
     TooShort {
         /// The file.
         file: PathBuf,
@@ -168,6 +204,8 @@ pub enum LogError {
         found: usize,
         /// Samples needed.
         needed: usize,
+        /// Rows dropped because they repeat another row's time.
+        duplicates: u64,
     },
     /// The motor model that turns the log's currents into torques is invalid.
     #[error("{file}: {message}")]

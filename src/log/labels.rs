@@ -73,29 +73,32 @@ pub fn read_labels(path: &Path) -> Result<Vec<Label>, LogError> {
         };
         let link = num(cl)?;
         if !(link >= 1.0) || link.fract() != 0.0 {
-            return Err(LogError::BadValue {
+            return Err(LogError::OutOfRange {
                 file: file(),
                 line,
                 column: "link".into(),
                 value: rec.get(cl).unwrap_or("").to_string(),
+                expected: "a link's number, 1 for the first".into(),
             });
         }
         let (t_start, t_end) = (num(cs)?, num(ce)?);
         if !(t_end > t_start) {
-            return Err(LogError::BadValue {
+            return Err(LogError::OutOfRange {
                 file: file(),
                 line,
                 column: "t_end".into(),
-                value: format!("{t_end} (not after t_start = {t_start})"),
+                value: rec.get(ce).unwrap_or("").to_string(),
+                expected: format!("a time after t_start = {t_start} s"),
             });
         }
         let kind = rec.get(ck).unwrap_or("");
         if kind != "contact" && kind != "collision" {
-            return Err(LogError::BadValue {
+            return Err(LogError::OutOfRange {
                 file: file(),
                 line,
                 column: "kind".into(),
-                value: format!("{kind} (expected contact or collision)"),
+                value: kind.to_string(),
+                expected: "contact or collision".into(),
             });
         }
         out.push(Label {
@@ -120,7 +123,7 @@ pub fn read_labels(path: &Path) -> Result<Vec<Label>, LogError> {
 /// force raising N1) or a label would name a link the arm does not have.
 ///
 /// # Errors
-/// [`LogError::BadValue`] naming the labels file, the label's number (1-based, as its line
+/// [`LogError::OutOfRange`] naming the labels file, the label's number (1-based, as its line
 /// less the header) and what is wrong.
 pub fn check_labels(
     path: &Path,
@@ -131,22 +134,21 @@ pub fn check_labels(
     for (k, l) in labels.iter().enumerate() {
         let line = k as u64 + 2;
         if l.link > joints {
-            return Err(LogError::BadValue {
+            return Err(LogError::OutOfRange {
                 file: path.to_path_buf(),
                 line,
                 column: "link".into(),
-                value: format!("{} (the arm has links 1…{joints})", l.link),
+                value: l.link.to_string(),
+                expected: format!("a link of the arm, 1…{joints}"),
             });
         }
         if !(l.t_end > span.0 && l.t_start < span.1) {
-            return Err(LogError::BadValue {
+            return Err(LogError::OutOfRange {
                 file: path.to_path_buf(),
                 line,
                 column: "t_start".into(),
-                value: format!(
-                    "{}…{} s (outside its log, which spans {}…{} s)",
-                    l.t_start, l.t_end, span.0, span.1
-                ),
+                value: format!("{}…{} s", l.t_start, l.t_end),
+                expected: format!("a push within its log, which spans {}…{} s", span.0, span.1),
             });
         }
     }

@@ -102,6 +102,9 @@ pub struct BagLayout {
     /// The arm's joint names, in the model's order (its URDF's): a message's joints are
     /// matched to them by name, whatever their order in the message. Set from the arm.
     pub joints: Vec<String>,
+    /// The topic or the time was given (`--topic`, `--time`, `[input] topic`, `bag_time`):
+    /// a log that is not a bag is then refused, not read as if they applied.
+    pub given: bool,
 }
 
 impl Default for BagLayout {
@@ -110,6 +113,7 @@ impl Default for BagLayout {
             topic: DEFAULT_TOPIC.into(),
             time: BagTime::Header,
             joints: Vec::new(),
+            given: false,
         }
     }
 }

@@ -40,7 +40,7 @@ mod velocity;
 
 pub use bag::joint_state::{self, JointState};
 pub use bag::{JOINT_STATE, MCAP_MAGIC};
-pub use error::{clip, LogError};
+pub use error::{clip, LogError, ECHO_LIMIT};
 pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
 pub use labels::{check_labels, read_labels, Label};
 pub use layout::{
@@ -49,6 +49,7 @@ pub use layout::{
 };
 pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
+pub use source::{MAX_HEADER_BYTES, MAX_LINE_BYTES};
 pub use velocity::SLOPE_HALF_WIDTH;
 
 /// One logged sample: the library's sample type, in f64.

@@ -156,6 +156,7 @@ impl<const N: usize> Iterator for LogReader<N> {
                         file: self.rows.file.clone(),
                         found: self.count,
                         needed: 2,
+                        duplicates: self.faults.duplicates,
                     })
                 })
             }

@@ -8,7 +8,7 @@ use nalgebra::SVector;
 use super::bag::{BagRows, MCAP_MAGIC};
 use super::error::LogError;
 use super::layout::{column_name, ColumnMap, Effort};
-use super::source::{line_at, open, open_blank_separated, written_number};
+use super::source::{line_at, open, open_blank_separated, written_number, LineBound};
 
 /// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
 #[derive(Clone, Copy)]
@@ -93,11 +93,15 @@ impl<const N: usize> Rows<N> {
             });
         }
         drop(source);
+        if map.bag.given {
+            return Err(LogError::BagOnly { file });
+        }
         let (source, delimiter) = if map.blank_separated {
             (open_blank_separated(path)?, b',')
         } else {
             (open(path)?, map.delimiter)
         };
+        let source: Box<dyn Read + Send> = Box::new(LineBound::new(source));
         let mut rdr = simd_csv::ZeroCopyReaderBuilder::new()
             .has_headers(true)
             .delimiter(delimiter)
@@ -122,13 +126,29 @@ impl<const N: usize> Rows<N> {
             numbered.iter().map(Vec::as_slice).collect()
         };
         let mut header = Vec::with_capacity(names.len());
+        let count = names.len();
         for (c, h) in names.into_iter().enumerate() {
             let name = std::str::from_utf8(h.trim_ascii()).map_err(|_| LogError::Malformed {
                 file: file.clone(),
                 line: 1,
                 message: format!("column {} of the header is not UTF-8 text", c + 1),
             })?;
-            header.push(name.to_string());
+            // A quoted name is its text (`"q1"` is q1, `""` inside one is a quote).
+            let name = match name.strip_prefix('"').and_then(|n| n.strip_suffix('"')) {
+                Some(inner) => inner.replace("\"\"", "\""),
+                None => name.to_string(),
+            };
+            if map.header && count == 1 && name.as_bytes().contains(&delimiter) {
+                return Err(LogError::Malformed {
+                    file: file.clone(),
+                    line: 1,
+                    message: format!(
+                        "the header is one column `{}`: its names are quoted together; quote each name apart, or none",
+                        super::clip(&name)
+                    ),
+                });
+            }
+            header.push(name);
         }
         let mut seen = std::collections::HashSet::new();
         for h in header.iter() {

@@ -133,3 +133,96 @@ pub(super) fn line_at(path: &Path, offset: u64) -> u64 {
         }
     }
 }
+
+/// The longest line a text log may have, bytes: a row of 6 joints is about 200 bytes, and
+/// a 1 MiB line is no log's (a gzip of zeros is one endless line).
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// The longest header a text log may have, bytes.
+pub const MAX_HEADER_BYTES: usize = 64 << 10;
+
+/// A text log's bytes with every line bounded: a read fails once a line (the first, the
+/// header: [`MAX_HEADER_BYTES`]; any other: [`MAX_LINE_BYTES`]) has grown past its bound, so
+/// no reader buffers more than that of one line.
+pub(super) struct LineBound<R> {
+    inner: R,
+    /// Bytes of the line in progress so far.
+    line: usize,
+    /// Whether the line in progress is the first.
+    first: bool,
+}
+
+impl<R> LineBound<R> {
+    pub(super) fn new(inner: R) -> Self {
+        Self {
+            inner,
+            line: 0,
+            first: true,
+        }
+    }
+}
+
+/// Why [`LineBound`] stopped a read (in the `io::Error` it returns).
+#[derive(Debug)]
+pub(super) struct LineTooLong {
+    /// The bound, bytes.
+    pub(super) limit: usize,
+    /// Whether it is the header's.
+    pub(super) header: bool,
+}
+
+impl std::fmt::Display for LineTooLong {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} longer than {} KiB: no log's (a row of 6 joints is about 200 bytes)",
+            if self.header { "a header" } else { "a line" },
+            self.limit >> 10
+        )
+    }
+}
+
+impl std::error::Error for LineTooLong {}
+
+impl<R: Read> Read for LineBound<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        let chunk = &buf[..n];
+        if self.first {
+            match chunk.iter().position(|&b| b == b'\n') {
+                Some(p) => {
+                    self.first = false;
+                    self.line += p;
+                }
+                None => self.line += n,
+            }
+            if self.line > MAX_HEADER_BYTES {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    LineTooLong {
+                        limit: MAX_HEADER_BYTES,
+                        header: true,
+                    },
+                ));
+            }
+            if self.first {
+                return Ok(n);
+            }
+        }
+        // Lines inside one read are shorter than the read; the one left open at its end goes on.
+        match chunk.iter().rposition(|&b| b == b'\n') {
+            Some(p) => self.line = n - p - 1,
+            None => self.line += n,
+        }
+        if self.line > MAX_LINE_BYTES {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                LineTooLong {
+                    limit: MAX_LINE_BYTES,
+                    header: false,
+                },
+            ));
+        }
+        Ok(n)
+    }
+}

@@ -17,6 +17,52 @@ use tempfile::NamedTempFile;
 /// # Errors
 /// The I/O error of its creation.
 pub fn temporary_in(dir: &Path, name: &str, ext: &str) -> io::Result<NamedTempFile> {
+    remove_abandoned(dir, name);
+    let f = create_temporary(dir, name, ext)?;
+    // Locked while this run writes it: a later run tells an abandoned one by its free lock.
+    // Where the file system has no locks the file is written all the same.
+    let _ = f.as_file().try_lock();
+    Ok(f)
+}
+
+/// How old an unlocked `.partial` file must be before a run takes it for a killed run's
+/// leftover, s: a run locks its file at once, so this only covers the instant between.
+pub const ABANDONED_AFTER: u64 = 60;
+
+/// Removes the `.NAME.XXXXXX.partial*` files in `dir` that no run holds (their lock is free:
+/// the run that made them was killed before it could rename or remove them) and that are
+/// older than [`ABANDONED_AFTER`]. A file that cannot be read or locked is left.
+fn remove_abandoned(dir: &Path, name: &str) {
+    let prefix = format!(".{name}.");
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let file = file.to_string_lossy();
+        if !(file.starts_with(&prefix) && file.contains(".partial")) {
+            continue;
+        }
+        let old = e
+            .metadata()
+            .ok()
+            .filter(std::fs::Metadata::is_file)
+            .and_then(|m| m.modified().ok())
+            .and_then(|m| m.elapsed().ok())
+            .is_some_and(|age| age.as_secs() >= ABANDONED_AFTER);
+        if !old {
+            continue;
+        }
+        if let Ok(f) = std::fs::File::open(e.path()) {
+            if f.try_lock().is_ok() {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+/// The temporary file itself.
+fn create_temporary(dir: &Path, name: &str, ext: &str) -> io::Result<NamedTempFile> {
     let prefix = format!(".{name}.");
     let suffix = format!(".partial{ext}");
     let mut b = tempfile::Builder::new();

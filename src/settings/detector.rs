@@ -127,7 +127,7 @@ impl DetectorFile {
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SettingsError> {
         let d = toml::from_str(text).map_err(|e| SettingsError::Parse {
             file: path.to_path_buf(),
-            message: e.to_string().trim_end().replace('\n', " "),
+            message: super::parse_message(text, &e),
         })?;
         Self::resolved(d, path)
     }

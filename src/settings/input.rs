@@ -192,12 +192,19 @@ impl InputSection {
                         ))
                     }
                 };
+                let time_scale = self.time_scale.unwrap_or(1.0);
+                if !(time_scale > 0.0 && time_scale.is_finite()) {
+                    return Err(format!(
+                        "time_scale = {}: expected seconds per unit of the time column, > 0",
+                        observer_core::validate::Shown(time_scale)
+                    ));
+                }
                 ColumnMap {
                     delimiter: d,
                     blank_separated,
                     header: self.header.unwrap_or(true),
                     time: need(&self.time, "time")?,
-                    time_scale: self.time_scale.unwrap_or(1.0),
+                    time_scale,
                     q: need(&self.q, "q")?,
                     qd: self.qd.clone(),
                     effort,
@@ -302,9 +309,11 @@ impl InputSection {
                 return Err("topic = \"\": expected a ROS 2 topic such as /joint_states".into());
             }
             map.bag.topic = t.clone();
+            map.bag.given = true;
         }
         if let Some(b) = self.bag_time {
             map.bag.time = b;
+            map.bag.given = true;
         }
         Ok(map)
     }

@@ -44,6 +44,22 @@ pub(crate) fn read_toml<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, 
     })?;
     toml::from_str(&text).map_err(|e| SettingsError::Parse {
         file: path.to_path_buf(),
-        message: e.to_string().trim_end().replace('\n', " "),
+        message: parse_message(&text, &e),
     })
+}
+
+/// What `toml` reported, as one short line: the line and column of the offending span and
+/// the message, without the source line `toml` quotes (a 1 MB array would be echoed whole),
+/// clipped to [`crate::log::ECHO_LIMIT`] characters.
+pub(crate) fn parse_message(text: &str, e: &toml::de::Error) -> String {
+    let message = crate::log::clip(&e.message().trim_end().replace('\n', " "));
+    match e.span() {
+        Some(span) => {
+            let before = &text.as_bytes()[..span.start.min(text.len())];
+            let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+            let column = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
 }

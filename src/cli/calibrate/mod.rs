@@ -86,9 +86,18 @@ pub struct Args {
     /// sample (the default is about 610 MB).
     #[arg(long, default_value_t = MAX_CALIBRATION_SAMPLES, value_name = "N")]
     pub max_samples: usize,
-    /// Output file.
-    #[arg(short, long, default_value = "detector.toml")]
-    pub output: PathBuf,
+    /// Output file (`calibrate` only: `check` writes nothing; detector.toml by default).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+impl Args {
+    /// The file `calibrate` writes.
+    pub fn output(&self) -> PathBuf {
+        self.output
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("detector.toml"))
+    }
 }
 
 /// Samples `calibrate` holds at most, over all its logs. It keeps them in memory (the fits
@@ -140,6 +149,15 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             "calibrate needs --robot ur5|ur10|puma560 or --urdf FILE".into(),
         ));
     }
+    if mode == Mode::Check {
+        if let Some(o) = &args.output {
+            return Err(CliError(format!(
+                "-o {}: check writes no file (it reports on the logs); -o applies to calibrate",
+                o.display()
+            )));
+        }
+    }
+    let output = args.output();
     if mode == Mode::Write {
         // Checked before any work: the output is never one of the inputs, nor a device.
         let inputs = args
@@ -151,7 +169,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             .chain(args.friction.iter().map(|p| ("--friction", p.as_path())))
             .chain(args.layout.iter().map(|p| ("--input", p.as_path())))
             .chain(args.robot.urdf.iter().map(|p| ("--urdf", p.as_path())));
-        check_output(&args.output, inputs)?;
+        check_output(&output, inputs)?;
     }
     let arm = args
         .robot
@@ -461,13 +479,13 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         }),
     };
     // Checked before anything is written: an invalid result never replaces a good file.
-    file.validate(&args.output)?;
+    file.validate(&output)?;
     if mode == Mode::Write {
         let text = file
             .to_toml()
-            .map_err(|e| CliError(format!("{}: {e}", args.output.display())))?;
-        write_atomic(&args.output, text.as_bytes())?;
-        DetectorFile::read(&args.output)?; // and the text parses back as observe will read it
+            .map_err(|e| CliError(format!("{}: {e}", output.display())))?;
+        write_atomic(&output, text.as_bytes())?;
+        DetectorFile::read(&output)?; // and the text parses back as observe will read it
     }
     say!(
         "calibrated on {} logs ({} collision-free, {} with pushes; samples within {PUSH_GUARD_S} s after a push ignored)",
@@ -651,7 +669,7 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         list(&st.torque)
     );
     if mode == Mode::Write {
-        say!("wrote {}", args.output.display());
+        say!("wrote {}", output.display());
     }
     Ok(())
 }

@@ -234,6 +234,13 @@ impl<const N: usize> BagRows<N> {
                             super::clip(&js.name.join(", "))
                         ))
                     })?;
+                    if js.name.iter().filter(|m| *m == joint).count() > 1 {
+                        return Err(self.error(format!(
+                            "message {k} on `{}` names joint `{}` twice: which of its values is the arm's is ambiguous",
+                            self.topic,
+                            super::clip(joint)
+                        )));
+                    }
                 }
                 self.order = Some((js.name.clone(), order));
                 order
