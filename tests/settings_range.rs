@@ -89,7 +89,10 @@ fn absurd_settings_are_refused_by_key_value_and_range() {
         (
             "viscous",
             set(&f.detector, "viscous", "1e12"),
-            vec!["friction.joints[1].viscous = 1e12", "150 N·m per rad/s"],
+            vec![
+                "friction.joints[1].viscous = 1000000000000",
+                "150 N·m per rad/s",
+            ],
         ),
         (
             "payload",

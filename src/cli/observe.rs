@@ -153,7 +153,7 @@ fn replay_log(
     let mut seen = 0usize;
     let replay = s.replay_file(path, read_ahead, |smp, o| {
         seen += 1;
-        if seen % 65_536 == 0 {
+        if seen.is_multiple_of(65_536) {
             progress.inc(65_536);
         }
         traces.push(smp, o, None).map_err(CliError::from)

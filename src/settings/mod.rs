@@ -55,10 +55,21 @@ pub(crate) fn parse_message(text: &str, e: &toml::de::Error) -> String {
     let message = crate::log::clip(&e.message().trim_end().replace('\n', " "));
     match e.span() {
         Some(span) => {
-            let before = &text.as_bytes()[..span.start.min(text.len())];
+            let at = span.start.min(text.len());
+            let before = &text.as_bytes()[..at];
             let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
             let column = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
-            format!("line {line}, column {column}: {message}")
+            // The key of the line, where it has one (`key = value`).
+            let start = at - (column - 1);
+            let rest = &text[start..];
+            let line_text = rest.split('\n').next().unwrap_or("");
+            match line_text.split_once('=') {
+                Some((key, _)) if !key.trim().is_empty() && !key.contains('[') => format!(
+                    "line {line}, column {column} (`{}`): {message}",
+                    crate::log::clip(key.trim())
+                ),
+                _ => format!("line {line}, column {column}: {message}"),
+            }
         }
         None => message,
     }

@@ -11,6 +11,7 @@ use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
 use robots::ripple::TorqueRipple;
 use robots::SerialChain;
 
+use super::contamination::{find_events, FoundEvent};
 use super::coverage::{spread_coverage, spread_matters};
 use super::push_check::{push_strengths, PushStrength};
 use super::{CalibrationSetup, SpreadSigmas, WorkflowError};
@@ -28,6 +29,14 @@ pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
     // A label's ends are included whatever the rounding of the log's time stamps.
     let slack = observer_core::elapsed::SLACK;
     for l in labels {
+        if l.kind == super::contamination::EXCLUDED {
+            // An event the calibration found where no push was labelled: neither free motion
+            // nor an example of a push.
+            if t >= l.t_start - slack && t <= l.t_end + guard + slack {
+                return SampleRole::Ignore;
+            }
+            continue;
+        }
         if t >= l.t_start - slack && t <= l.t_end + slack {
             return SampleRole::Push;
         }
@@ -135,6 +144,9 @@ pub struct Calibrated<const N: usize> {
     pub calibration: Calibration<f64, N>,
     /// Per log and label, how far the push rose above the collision-free noise.
     pub pushes: Vec<Vec<PushStrength>>,
+    /// The events found in logs said to be free of them, and excluded from every fit and
+    /// threshold ([`super::contamination`]).
+    pub excluded: Vec<FoundEvent<N>>,
     /// The stuck-channel limits for logs like these ([`stuck_limits`]).
     pub stuck: StuckLimits<N>,
 }
@@ -230,6 +242,76 @@ pub fn calibrate<const N: usize>(
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
 ) -> Result<Calibrated<N>, WorkflowError> {
+    let first = calibrate_once(setup, logs, options)?;
+    // Events in what the logs say is free motion, on the corrected model's residual: named,
+    // and the calibration run again without them.
+    let corrected = setup
+        .with_model(first.model)
+        .with_friction(first.friction)
+        .with_ripple(first.ripple);
+    let scaled: Vec<Vec<Sample<N>>> = match first.torque_gain {
+        Some(k) => logs.iter().map(|(l, _)| with_torque_gain(l, &k)).collect(),
+        None => Vec::new(),
+    };
+    let refs: Vec<(&[Sample<N>], &[Label])> = match first.torque_gain {
+        Some(_) => scaled
+            .iter()
+            .zip(logs)
+            .map(|(l, (_, b))| (l.as_slice(), *b))
+            .collect(),
+        None => logs.to_vec(),
+    };
+    let events = find_events(&corrected, &refs)?;
+    if events.is_empty() {
+        return Ok(first);
+    }
+    for (k, (log, _)) in logs.iter().enumerate() {
+        let span = match (log.first(), log.last()) {
+            (Some(a), Some(b)) => b.t - a.t,
+            _ => 0.0,
+        };
+        let mine: Vec<&FoundEvent<N>> = events.iter().filter(|e| e.log == k).collect();
+        let covered: f64 = mine.iter().map(|e| e.t_end - e.t_start).sum();
+        if covered > MAX_EXCLUDED_FRACTION * span {
+            return Err(WorkflowError::Contaminated {
+                log: k,
+                covered,
+                span,
+                events: mine.len(),
+            });
+        }
+    }
+    let labelled: Vec<Vec<Label>> = logs
+        .iter()
+        .enumerate()
+        .map(|(k, (_, labels))| {
+            labels
+                .iter()
+                .cloned()
+                .chain(events.iter().filter(|e| e.log == k).map(FoundEvent::label))
+                .collect()
+        })
+        .collect();
+    let again: Vec<(&[Sample<N>], &[Label])> = logs
+        .iter()
+        .zip(&labelled)
+        .map(|((l, _), b)| (*l, b.as_slice()))
+        .collect();
+    let mut second = calibrate_once(setup, &again, options)?;
+    second.excluded = events;
+    Ok(second)
+}
+
+/// A log whose events cover more than this fraction of it is refused rather than calibrated
+/// on: it is no log of free motion.
+pub const MAX_EXCLUDED_FRACTION: f64 = 0.25;
+
+/// One calibration on the logs as labelled.
+fn calibrate_once<const N: usize>(
+    setup: &CalibrationSetup<N>,
+    logs: &[(&[Sample<N>], &[Label])],
+    options: CalibrationOptions<f64>,
+) -> Result<Calibrated<N>, WorkflowError> {
     // The caller's options as given: the floors derived below take their maximum with them,
     // which would pass a NaN or negative one over in silence.
     options.validate().map_err(CalibrationError::from)?;
@@ -319,7 +401,22 @@ pub fn calibrate<const N: usize>(
             }
         }
     };
-    let pushes = push_strengths(&replayed, &refs, &calibration, options.joint_states)?;
+    // What each labelled push shows (the events excluded here are no pushes).
+    let user: Vec<Vec<Label>> = refs
+        .iter()
+        .map(|(_, b)| {
+            b.iter()
+                .filter(|l| l.kind != super::contamination::EXCLUDED)
+                .cloned()
+                .collect()
+        })
+        .collect();
+    let user_refs: Vec<(&[Sample<N>], &[Label])> = refs
+        .iter()
+        .zip(&user)
+        .map(|((l, _), b)| (*l, b.as_slice()))
+        .collect();
+    let pushes = push_strengths(&replayed, &user_refs, &calibration, options.joint_states)?;
     Ok(Calibrated {
         model: corrected,
         friction,
@@ -329,6 +426,7 @@ pub fn calibrate<const N: usize>(
         spread,
         calibration,
         pushes,
+        excluded: Vec::new(),
         stuck: stuck_limits(logs),
     })
 }

@@ -9,6 +9,7 @@
 
 mod budget;
 mod calibration;
+pub mod contamination;
 mod coverage;
 mod diagnosis;
 mod friction;
@@ -260,4 +261,16 @@ pub enum WorkflowError {
     /// The calibration rule could not be applied.
     #[error(transparent)]
     Calibration(#[from] CalibrationError),
+    /// A log given as free of forces has events over much of it.
+    #[error("calibration log {} (in the order given): {events} event(s) over {covered:.2} s of its {span:.2} s: it is no log of free motion (label its pushes, or calibrate on another log)", log + 1)]
+    Contaminated {
+        /// The log's index, 0-based.
+        log: usize,
+        /// Seconds its events cover.
+        covered: f64,
+        /// Its span, s.
+        span: f64,
+        /// How many events.
+        events: usize,
+    },
 }

@@ -350,6 +350,16 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
         Some(_) => calibrate(&setup, &refs, options)?,
         None => first,
     };
+    for e in &cal.excluded {
+        let (joint, peak) = e.strongest();
+        say!(
+            "{}: a force from {:.3} s to {:.3} s where none is labelled (joint {joint}: {peak:.2} N·m, the log's free motion stays within {:.2} N·m there): excluded from the fits and the thresholds; label it if it was a push",
+            logs[e.log].2.display(),
+            e.t_start,
+            e.t_end,
+            e.level[joint - 1]
+        );
+    }
     let startup = if args.startup {
         let free: Vec<&[Sample<6>]> = logs
             .iter()
