@@ -9,6 +9,8 @@ mod log_reader;
 mod scratch;
 #[path = "../fuzz/src/settings.rs"]
 mod settings;
+#[path = "../fuzz/src/supervisor.rs"]
+mod supervisor;
 #[path = "../fuzz/src/urdf.rs"]
 mod urdf;
 
@@ -47,6 +49,12 @@ fn log_reader_corpus() {
 fn settings_corpus() {
     let n = run_kept("settings", settings::check);
     assert!(n >= 4, "only {n} inputs kept for the settings");
+}
+
+#[test]
+fn supervisor_corpus() {
+    let n = run_kept("supervisor", supervisor::check);
+    assert!(n >= 8, "only {n} inputs kept for the supervisor");
 }
 
 #[test]

@@ -5,4 +5,5 @@
 pub mod log_reader;
 mod scratch;
 pub mod settings;
+pub mod supervisor;
 pub mod urdf;
