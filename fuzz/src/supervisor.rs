@@ -89,10 +89,7 @@ fn rows(data: &[u8], with_torque: bool) -> Option<(Vec<Sample<f64, 6>>, f64)> {
 }
 
 fn limits() -> SampleLimits<f64, 6> {
-    SampleLimits::from_joint_limits(
-        [None; 6],
-        [150.0, 150.0, 150.0, 28.0, 28.0, 28.0].map(Some),
-    )
+    SampleLimits::from_joint_limits([None; 6], [150.0, 150.0, 150.0, 28.0, 28.0, 28.0].map(Some))
 }
 
 /// The detection times of the episodes the monitor opens on `rows`.
@@ -129,5 +126,8 @@ pub fn check(data: &[u8]) {
         return;
     };
     let found = detections(&without);
-    assert!(found.is_empty(), "the faults alone opened episodes at {found:?}");
+    assert!(
+        found.is_empty(),
+        "the faults alone opened episodes at {found:?}"
+    );
 }
