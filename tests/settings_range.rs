@@ -100,7 +100,10 @@ fn absurd_settings_are_refused_by_key_value_and_range() {
                 "\n[supervisor]\n",
                 "\n[payload]\nmass = 1e6\ncom = [0.0, 0.0, 0.05]\n\n[supervisor]\n",
             ),
-            vec!["payload.mass = 1000000", "3 × the ur5's rated payload, 15 kg"],
+            vec![
+                "payload.mass = 1000000",
+                "3 × the ur5's rated payload, 15 kg",
+            ],
         ),
         (
             "spread",
