@@ -183,6 +183,11 @@ fn identify_friction_names_a_flipped_sign_and_takes_its_correction() {
             && err.contains("wrote nothing"),
         "{err}"
     );
+    // One line of at most 300 characters (issue 37, finding 7; 401 before, with two joints).
+    assert!(
+        err.trim_end().lines().count() == 1 && err.trim_end().chars().count() <= 300,
+        "{err}"
+    );
     assert!(!out.exists());
     // An input file holding another table is a one-line error naming it; nothing written.
     let bad = tmp.path().join("bad.toml");

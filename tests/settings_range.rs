@@ -148,11 +148,7 @@ fn limits_the_log_exceeds_are_an_error_and_a_half_watched_log_exits_3() {
     refused(
         code,
         &err,
-        &[
-            "samples are beyond the joint limits",
-            "more than 1 %",
-            "velocity",
-        ],
+        &["samples beyond the joint limits", "over 1 %", "velocity"],
     );
     // Rows 1000–4999 NaN: 4000 of 6255 samples rejected.
     let rows = csv_rows(&tauwatch::log::read_log::<6>(&f.log).unwrap());

@@ -134,13 +134,18 @@ fn inertial_origins_in_another_frame_are_recentred_before_the_fit() {
         let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
         (setup, cal)
     };
-    let (_, as_is) = fit_from(wrong);
+    // The URDF as it is: its fit alone (a whole calibration refuses it, its residual beyond
+    // the level over half a log: the model does not fit, or the log holds forces).
+    let as_is = tauwatch::workflow::fit_inertial(
+        &CalibrationSetup::new(wrong, no_friction(), DT),
+        &logs,
+        observer_core::CalibrationOptions::default().joint_states,
+    )
+    .unwrap()
+    .unwrap();
     let (recentred, doubts) = robots::com_plausibility::recentred(&wrong);
     let (setup, cal) = fit_from(recentred);
-    let (a, b) = (
-        as_is.inertial.as_ref().unwrap(),
-        cal.inertial.as_ref().unwrap(),
-    );
+    let (a, b) = (&as_is, cal.inertial.as_ref().unwrap());
     let n1 = cal.calibration.lpob.moving;
     println!(
         "kept {:?} {:?}; dm {:.3?}; recentred bodies {:?}; moving RMS as is {:.3} -> {:.3} N·m (prior widened {}), recentred {:.3} -> {:.3} (widened {}); N1 moving {:.3?}",

@@ -5,7 +5,9 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use tauwatch::detector::LogReplay;
+use tauwatch::detector::{LogReplay, Watched};
+
+use crate::error;
 use tauwatch::log::Sample;
 use tauwatch::observer_core::MonitorOutput;
 use tauwatch::report::events_document;
@@ -71,6 +73,9 @@ pub struct Replay {
     /// The sample period, s.
     #[pyo3(get)]
     dt: f64,
+    /// Samples the monitor watched (the others were rejected; `faults` says why).
+    #[pyo3(get)]
+    watched: usize,
     /// `observe --json`'s document for this log.
     document: String,
     episode_count: usize,
@@ -78,13 +83,32 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// The result of one replay, its arrays made from `traces`.
+    /// The result of one replay, its arrays made from `traces`, with the command line's
+    /// verdict on it ([`LogReplay::verdict`]): limits below what the arm reaches raise, a log
+    /// watched for less than half its samples warns (`RuntimeWarning`; the command line exits
+    /// with code 3).
+    ///
+    /// # Errors
+    /// `TauwatchError` for samples beyond the joint limits too often.
     pub fn new(
         py: Python<'_>,
         name: Option<String>,
         r: &LogReplay,
         traces: Option<Traces>,
     ) -> PyResult<Self> {
+        let shown = name.as_deref().unwrap_or("arrays");
+        if let Watched::LessThanHalf { watched, samples } = r.verdict(shown).map_err(error)? {
+            let message = std::ffi::CString::new(format!(
+                "{shown}: watched {watched} of {samples} samples, less than half (the rest was rejected; the replay's faults say why)"
+            ))
+            .unwrap_or_default();
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyRuntimeWarning>(),
+                &message,
+                1,
+            )?;
+        }
         let document = events_document(
             [(name.as_deref(), r.episodes.as_slice())],
             [(name.as_deref(), &r.repairs)],
@@ -104,6 +128,7 @@ impl Replay {
             name,
             samples: r.samples,
             dt: r.dt,
+            watched: r.samples - r.rejected.count,
             document,
             episode_count: r.episodes.len(),
             arrays,

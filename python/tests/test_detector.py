@@ -184,6 +184,33 @@ def test_a_nan_sample_is_a_reported_bridged_fault(detectors):
     assert [d["kind"] for d in res.to_dicts()] == [d["kind"] for d in clean.to_dicts()]
 
 
+def test_millirad_positions_raise_as_the_program_refuses_them(detectors):
+    """Issue 37, finding 2: integer positions and velocities in millirad (a logger's units, not
+    the settings') put almost every sample beyond the velocity limit. `observe` exits with 2
+    for more than 1 % of a log's samples (and more than 50) beyond the limits; the arrays raise
+    the same message, instead of returning a replay that watched nothing."""
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    t, q, qd, tau = load_csv(session_logs("clean")[0])
+    milli = lambda a: np.rint(1000 * a).astype(np.int64)
+    with pytest.raises(tauwatch.TauwatchError, match=r"samples beyond the joint limits"):
+        det.observe(t, milli(q), milli(qd), tau, name="milli")
+    # In rad, the same log is watched whole.
+    assert det.observe(t, q, qd, tau).watched == len(t)
+
+
+def test_a_log_watched_for_less_than_half_warns(detectors):
+    """Rows 1000–4999 NaN (4000 of the log's samples): the replay says how much it watched, and
+    warns as the program exits with code 3."""
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    t, q, qd, tau = load_csv(session_logs("clean")[0])
+    tau = tau.copy()
+    tau[1000:5000] = np.nan
+    with pytest.warns(RuntimeWarning, match=r"less than half"):
+        res = det.observe(t, q, qd, tau, traces=False)
+    assert res.watched == len(t) - res.faults["rejected"]["count"]
+    assert 2 * res.watched < len(t)
+
+
 def test_calibrate_writes_what_the_program_writes(program, tmp_path):
     """`tauwatch.calibrate` is the program's calibration: the same settings, key for key."""
     s = SESSIONS / "noise_mismatch"

@@ -193,16 +193,20 @@ pub fn run(args: &Args) -> CliResult<()> {
         .joint
         .iter()
         .filter(|j| j.coulomb < 0.0 && j.viscous <= 0.0)
-        .map(|j| {
-            format!(
-                "joint {} (F_c = {:.3} N·m, F_v = {:.3} N·m·s/rad)",
-                j.joint, j.coulomb, j.viscous
-            )
-        })
+        .map(|j| format!("joint {} (F_c = {:.3} N·m)", j.joint, j.coulomb))
         .collect();
     if !flipped.is_empty() {
+        // In one line of at most 300 characters: more than three joints by number only.
+        let flipped: Vec<String> = if flipped.len() > 3 {
+            flipped
+                .iter()
+                .map(|j| j.split(" (").next().unwrap_or(j).to_string())
+                .collect()
+        } else {
+            flipped
+        };
         return Err(CliError(format!(
-            "the friction identified pushes with the motion on {}: friction always opposes it, so the logged torque's sign is flipped there (a current constant of the wrong sign); wrote nothing. Give those joints -1 in [input] torque_gain of an input.toml (`tauwatch check` and `calibrate --identify-torque-gain` find the sign and the constant from ordinary motion) and run identify-friction --input input.toml again",
+            "the friction identified pushes with the motion on {}: the torque's sign is flipped there; wrote nothing. Set them to -1 in [input] torque_gain of an input.toml (`tauwatch check` finds signs) and rerun with --input input.toml",
             flipped.join(", ")
         )));
     }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::detector::{Detector, DetectorError, LogReplay, Overrides};
+use crate::detector::{Detector, DetectorError, LogReplay, Overrides, Watched};
 use crate::report::{events_document, ResidualCsv, Traces};
 use crate::settings::{Arm, DetectorFile, FrictionFile};
 use crate::workflow::FRICTION_SIGN_SCALE;
@@ -175,55 +175,27 @@ fn replay_log(
     Ok(Outcome { name, replay })
 }
 
-/// What the logs' faults say of the run, once every log is reported: an error when more than
-/// [`MAX_BEYOND_LIMITS`] of a log's samples, and more than [`MIN_BEYOND_LIMITS`], were beyond
-/// the joint limits (the limits are below
-/// what the arm reaches, and the run says nothing of it), else whether some log was watched
-/// for less than half its samples.
+/// What the logs' faults say of the run, once every log is reported
+/// ([`LogReplay::verdict`](crate::detector::LogReplay::verdict)): an error when a log's
+/// samples were beyond the joint limits too often, else whether some log was watched for less
+/// than half its samples.
 ///
 /// # Errors
 /// [`CliError`] naming the log, the count and the first such value.
 fn verdict(all: &[Outcome]) -> CliResult<super::Completion> {
+    let mut short = Vec::new();
     for o in all {
-        let r = &o.replay.rejected;
-        let allowed = (MAX_BEYOND_LIMITS * o.replay.samples as f64).max(MIN_BEYOND_LIMITS as f64);
-        if r.beyond_limits as f64 > allowed {
-            let first = r
-                .first
-                .iter()
-                .find(|f| {
-                    f.fault.reason == observer_core::FaultReason::Limit
-                        && f.fault.signal != observer_core::Signal::Position
-                        && f.fault.value.is_finite()
-                })
-                .map_or(String::new(), |f| {
-                    format!(
-                        " (the first: joint {}'s {:?} {:.6} at {:.3} s)",
-                        f.fault.joint, f.fault.signal, f.fault.value, f.t
-                    )
-                    .to_lowercase()
-                });
-            return Err(CliError(format!(
-                "{}: {} of {} samples are beyond the joint limits{first}: more than {} % means the limits ([limits] in the settings, or 3 × the arm's rating) are below what this arm reaches; raise them, or calibrate on this arm's logs",
-                o.name,
-                r.beyond_limits,
-                o.replay.samples,
-                100.0 * MAX_BEYOND_LIMITS
-            )));
+        match o
+            .replay
+            .verdict(&o.name)
+            .map_err(|e| CliError(e.to_string()))?
+        {
+            Watched::Mostly => {}
+            Watched::LessThanHalf { watched, samples } => {
+                short.push(format!("{} watched {watched} of {samples} samples", o.name));
+            }
         }
     }
-    let short: Vec<String> = all
-        .iter()
-        .filter(|o| 2 * o.replay.rejected.count > o.replay.samples)
-        .map(|o| {
-            format!(
-                "{} watched {} of {} samples",
-                o.name,
-                o.replay.samples - o.replay.rejected.count,
-                o.replay.samples
-            )
-        })
-        .collect();
     Ok(if short.is_empty() {
         super::Completion::Done
     } else {
@@ -233,14 +205,6 @@ fn verdict(all: &[Outcome]) -> CliResult<super::Completion> {
         ))
     })
 }
-
-/// More than this fraction of a log's samples beyond the joint limits is an error …
-pub const MAX_BEYOND_LIMITS: f64 = 0.01;
-
-/// … and more than this many: a collision that drives a channel past its limit, or a few
-/// bus errors, give tens of such samples in a short log, limits below the arm's own range
-/// give most of its samples.
-pub const MIN_BEYOND_LIMITS: usize = 50;
 
 /// Runs the command.
 pub fn run(args: &Args) -> CliResult<super::Completion> {

@@ -69,6 +69,19 @@ pub enum DetectorError {
     /// A log could not be read.
     #[error(transparent)]
     Log(#[from] crate::log::LogError),
+    /// More than [`super::MAX_BEYOND_LIMITS`] of a log's samples were beyond the joint limits:
+    /// the limits are below what this arm reaches (or the log's units are not the settings').
+    #[error("{log}: {beyond} of {samples} samples beyond the joint limits{first}: over {} %, the limits ([limits], or 3 × the arm's rating) are below this arm's range, or the log is not in rad, rad/s, N·m; raise them, or calibrate on this arm's logs", 100.0 * super::MAX_BEYOND_LIMITS)]
+    BeyondLimits {
+        /// The log's name.
+        log: String,
+        /// Samples beyond the limits.
+        beyond: usize,
+        /// Samples replayed.
+        samples: usize,
+        /// The first such value, as ` (the first: …)`, or empty.
+        first: String,
+    },
     /// A log has no samples.
     #[error("{file}: no samples")]
     NoSamples {

@@ -9,11 +9,13 @@ mod channels;
 mod error;
 mod plausible;
 mod replay;
+mod verdict;
 
 pub use channels::{ChannelCorrection, LiveRealigner};
 pub use error::DetectorError;
 pub use plausible::{MAX_SIGN_SCALE, PAYLOAD_FACTOR};
 pub use replay::LogReplay;
+pub use verdict::{Watched, MAX_BEYOND_LIMITS, MIN_BEYOND_LIMITS};
 
 use std::path::{Path, PathBuf};
 

@@ -124,8 +124,9 @@ pub struct Rejected {
     pub bridged: usize,
     /// The first ones, in time order.
     pub first: Vec<RejectedSample>,
-    /// Of them, values beyond the joint limits (a finite velocity or torque past its limit):
-    /// more than 1 % of a log's samples says the limits are below what the arm reaches.
+    /// Of them, values beyond the joint limits (a finite position, velocity or torque past its
+    /// limit): more than 1 % of a log's samples says the limits are below what the arm
+    /// reaches, or the log is not in the settings' units (positions in millirad, degrees).
     #[serde(default)]
     pub beyond_limits: usize,
     /// The windows the monitor could not watch: runs of samples rejected while the observers
@@ -166,14 +167,11 @@ impl Rejected {
 
     /// Counts one rejected sample at `t`.
     pub fn push(&mut self, t: f64, fault: observer_core::SampleFault) {
-        use observer_core::{FaultReason, Signal};
+        use observer_core::FaultReason;
         self.count += 1;
         self.bridged += usize::from(fault.bridged);
-        self.beyond_limits += usize::from(
-            fault.reason == FaultReason::Limit
-                && fault.signal != Signal::Position
-                && fault.value.is_finite(),
-        );
+        self.beyond_limits +=
+            usize::from(fault.reason == FaultReason::Limit && fault.value.is_finite());
         if self.first.len() < REJECTED_LISTED {
             self.first.push(RejectedSample { t, fault });
         }

@@ -11,7 +11,7 @@ use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
 use robots::ripple::TorqueRipple;
 use robots::SerialChain;
 
-use super::contamination::{find_events, FoundEvent};
+use super::contamination::FoundEvent;
 use super::coverage::{spread_coverage, spread_matters};
 use super::push_check::{push_strengths, PushStrength};
 use super::{CalibrationSetup, SpreadSigmas, WorkflowError};
@@ -231,123 +231,105 @@ fn fit_inertial_on<const N: usize>(
     Ok(fit.solve())
 }
 
-/// The whole calibration: the inertial correction from the collision-free samples, then the
-/// thresholds from every log replayed with the corrected model.
+/// The identification on the logs as labelled: the inertial correction, with the friction,
+/// gains, ripple and payload the setup asks for, on the collision-free moving rows.
 ///
 /// # Errors
-/// [`WorkflowError`]: invalid options (named), an invalid period, no collision-free samples, a
-/// non-finite residual.
-pub fn calibrate<const N: usize>(
+/// As [`fit_inertial`], and [`WorkflowError::Calibration`] for invalid options (named).
+pub(super) fn identify<const N: usize>(
     setup: &CalibrationSetup<N>,
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
-) -> Result<Calibrated<N>, WorkflowError> {
-    let first = calibrate_once(setup, logs, options)?;
-    // Events in what the logs say is free motion, on the corrected model's residual: named,
-    // and the calibration run again without them.
-    let corrected = setup
-        .with_model(first.model)
-        .with_friction(first.friction)
-        .with_ripple(first.ripple);
-    let scaled: Vec<Vec<Sample<N>>> = match first.torque_gain {
-        Some(k) => logs.iter().map(|(l, _)| with_torque_gain(l, &k)).collect(),
-        None => Vec::new(),
-    };
-    let refs: Vec<(&[Sample<N>], &[Label])> = match first.torque_gain {
-        Some(_) => scaled
-            .iter()
-            .zip(logs)
-            .map(|(l, (_, b))| (l.as_slice(), *b))
-            .collect(),
-        None => logs.to_vec(),
-    };
-    let events = find_events(&corrected, &refs)?;
-    if events.is_empty() {
-        return Ok(first);
+) -> Result<Option<InertialCorrection<N>>, WorkflowError> {
+    // The caller's options as given: the floors derived from them take their maximum with
+    // them, which would pass a NaN or negative one over in silence.
+    options.validate().map_err(CalibrationError::from)?;
+    if setup.identify_torque_gain && setup.identify_payload {
+        fit_gains_and_payload(setup, logs, options.joint_states)
+    } else {
+        fit_inertial(setup, logs, options.joint_states)
     }
-    for (k, (log, _)) in logs.iter().enumerate() {
-        let span = match (log.first(), log.last()) {
-            (Some(a), Some(b)) => b.t - a.t,
-            _ => 0.0,
-        };
-        let mine: Vec<&FoundEvent<N>> = events.iter().filter(|e| e.log == k).collect();
-        let covered: f64 = mine.iter().map(|e| e.t_end - e.t_start).sum();
-        if covered > MAX_EXCLUDED_FRACTION * span {
-            return Err(WorkflowError::Contaminated {
-                log: k,
-                covered,
-                span,
-                events: mine.len(),
-            });
-        }
-    }
-    let labelled: Vec<Vec<Label>> = logs
-        .iter()
-        .enumerate()
-        .map(|(k, (_, labels))| {
-            labels
-                .iter()
-                .cloned()
-                .chain(events.iter().filter(|e| e.log == k).map(FoundEvent::label))
-                .collect()
-        })
-        .collect();
-    let again: Vec<(&[Sample<N>], &[Label])> = logs
-        .iter()
-        .zip(&labelled)
-        .map(|((l, _), b)| (*l, b.as_slice()))
-        .collect();
-    let mut second = calibrate_once(setup, &again, options)?;
-    second.excluded = events;
-    Ok(second)
 }
 
-/// A log whose events cover more than this fraction of it is refused rather than calibrated
-/// on: it is no log of free motion.
-pub const MAX_EXCLUDED_FRACTION: f64 = 0.25;
+/// What an identification changes of the setup: the monitor's model, friction and ripple,
+/// and the torque gain its logs are to be corrected by.
+pub(super) struct Identified<const N: usize> {
+    /// The setup with the corrected model, friction and ripple.
+    pub setup: CalibrationSetup<N>,
+    /// The identified torque gain, if any.
+    pub torque_gain: Option<nalgebra::SVector<f64, N>>,
+}
 
-/// One calibration on the logs as labelled.
-fn calibrate_once<const N: usize>(
+impl<const N: usize> Identified<N> {
+    /// `setup` corrected by `inertial`.
+    pub fn new(setup: &CalibrationSetup<N>, inertial: Option<&InertialCorrection<N>>) -> Self {
+        let corrected = inertial.map_or(setup.model, |g| g.model);
+        let friction = match inertial.and_then(|g| g.friction_delta) {
+            Some(delta) => identified_friction(&setup.friction, &delta),
+            None => setup.friction,
+        };
+        let torque_gain = inertial
+            .and_then(|g| g.torque_gain)
+            .map(nalgebra::SVector::from);
+        let ripple = match (setup.ripple, inertial.and_then(|g| g.ripple)) {
+            (Some(given), Some(found)) => Some(TorqueRipple {
+                sin1: given.sin1 + found.sin1,
+                cos1: given.cos1 + found.cos1,
+                sin2: given.sin2 + found.sin2,
+                cos2: given.cos2 + found.cos2,
+                ..given
+            }),
+            (given, found) => found.or(given),
+        };
+        Self {
+            setup: setup
+                .with_model(corrected)
+                .with_friction(friction)
+                .with_ripple(ripple),
+            torque_gain,
+        }
+    }
+
+    /// The logs with their torques corrected by the identified gain (none: as given).
+    pub fn logs<'a>(
+        &self,
+        logs: &[(&'a [Sample<N>], &'a [Label])],
+    ) -> Vec<(std::borrow::Cow<'a, [Sample<N>]>, &'a [Label])> {
+        logs.iter()
+            .map(|(log, labels)| {
+                let log = match &self.torque_gain {
+                    Some(k) => std::borrow::Cow::Owned(with_torque_gain(log, k)),
+                    None => std::borrow::Cow::Borrowed(*log),
+                };
+                (log, *labels)
+            })
+            .collect()
+    }
+}
+
+/// The thresholds on the logs as labelled, with the model `inertial` corrects.
+///
+/// # Errors
+/// As [`super::calibrate`].
+pub(super) fn calibrate_with<const N: usize>(
     setup: &CalibrationSetup<N>,
+    inertial: Option<InertialCorrection<N>>,
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
 ) -> Result<Calibrated<N>, WorkflowError> {
-    // The caller's options as given: the floors derived below take their maximum with them,
-    // which would pass a NaN or negative one over in silence.
     options.validate().map_err(CalibrationError::from)?;
-    let inertial = if setup.identify_torque_gain && setup.identify_payload {
-        fit_gains_and_payload(setup, logs, options.joint_states)?
-    } else {
-        fit_inertial(setup, logs, options.joint_states)?
-    };
-    let corrected = inertial.as_ref().map_or(setup.model, |g| g.model);
-    let friction = match inertial.as_ref().and_then(|g| g.friction_delta) {
-        Some(delta) => identified_friction(&setup.friction, &delta),
-        None => setup.friction,
-    };
-    let torque_gain = inertial
-        .as_ref()
-        .and_then(|g| g.torque_gain)
-        .map(nalgebra::SVector::from);
-    let ripple = match (setup.ripple, inertial.as_ref().and_then(|g| g.ripple)) {
-        (Some(given), Some(found)) => Some(TorqueRipple {
-            sin1: given.sin1 + found.sin1,
-            cos1: given.cos1 + found.cos1,
-            sin2: given.sin2 + found.sin2,
-            cos2: given.cos2 + found.cos2,
-            ..given
-        }),
-        (given, found) => found.or(given),
-    };
+    let Identified {
+        setup: corrected_setup,
+        torque_gain,
+    } = Identified::new(setup, inertial.as_ref());
+    let corrected = corrected_setup.model;
+    let friction = corrected_setup.friction;
+    let ripple = corrected_setup.ripple;
     // At a pose no calibration log reached, the fitted model is only as good as the prior
     // left it: N1 grows with that spread there (`observer_core::envelope`).
     let spread = inertial
         .as_ref()
         .and_then(|g| RestTorqueSpread::from_covariance(&corrected, &g.rest_covariance));
-    let corrected_setup = setup
-        .with_model(corrected)
-        .with_friction(friction)
-        .with_ripple(ripple);
     // The thresholds, and what each push shows against them, on the torques they correct.
     let scaled: Vec<(Vec<Sample<N>>, &[Label])> = match torque_gain {
         Some(k) => logs

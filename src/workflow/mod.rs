@@ -18,11 +18,11 @@ mod push_check;
 mod replay;
 mod startup;
 mod stream;
+mod trimmed_fit;
 
 pub use budget::{residual_budget, JointBudget};
 pub use calibration::{
-    calibrate, calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated,
-    PUSH_GUARD_S,
+    calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated, PUSH_GUARD_S,
 };
 pub use coverage::{
     smallest_n1, spread_coverage, spread_matters, SpreadCoverage, COVERAGE_QUANTILE,
@@ -34,6 +34,7 @@ pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
 pub use stream::{stream_log, STEP_BLOCK};
+pub use trimmed_fit::{calibrate, with_found_events, MAX_EXCLUDED_FRACTION, MAX_TRIM_ROUNDS};
 
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
 use nalgebra::SVector;
@@ -261,8 +262,9 @@ pub enum WorkflowError {
     /// The calibration rule could not be applied.
     #[error(transparent)]
     Calibration(#[from] CalibrationError),
-    /// A log given as free of forces has events over much of it.
-    #[error("calibration log {} (in the order given): {events} event(s) over {covered:.2} s of its {span:.2} s: it is no log of free motion (label its pushes, or calibrate on another log)", log + 1)]
+    /// A log given as free of forces has events over much of it: it holds forces, or the model
+    /// does not fit it.
+    #[error("calibration log {} (in the order given): {events} event(s), beyond the level for {covered:.2} s of its {span:.2} s: it holds forces over much of it (label them), or the model does not fit it (check the URDF); or calibrate on another log", log + 1)]
     Contaminated {
         /// The log's index, 0-based.
         log: usize,

@@ -43,6 +43,10 @@ class Replay:
     """Samples replayed."""
     dt: float
     """The sample period, s."""
+    watched: int
+    """Samples the monitor watched (the others were rejected; `faults` says why). A replay
+    that watched less than half its samples warns (`RuntimeWarning`); one with more than 1 %
+    of its samples beyond the joint limits raises `TauwatchError` instead of returning."""
     @property
     def episodes(self) -> List[Episode]:
         """The episodes in time order."""

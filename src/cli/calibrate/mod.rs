@@ -10,8 +10,9 @@ use crate::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 use crate::workflow::{
-    calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_torque_delay,
-    CalibrationSetup, JointBudget, SpreadSigmas, FRICTION_SIGN_SCALE, PUSH_GUARD_S,
+    calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_found_events,
+    with_torque_delay, CalibrationSetup, JointBudget, SpreadSigmas, FRICTION_SIGN_SCALE,
+    PUSH_GUARD_S,
 };
 use clap::Args as ClapArgs;
 use observer_core::envelope::SPREAD_SIGMAS;
@@ -249,17 +250,6 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     for line in raised.sentences() {
         say!("  {line}");
     }
-    // The torque channel against the URDF's model: a constant or sign shows here, before a
-    // model correction could absorb part of it.
-    let before = diagnose(
-        &CalibrationSetup::new(base, friction, dt).with_limits(limits),
-        &refs,
-        states,
-    )?;
-    let sentences = before.torque_sentences();
-    for line in &sentences {
-        say!("  {line}");
-    }
     let mut setup = CalibrationSetup::new(base, friction, dt)
         .with_limits(limits)
         .with_spread_sigmas(args.spread_sigmas);
@@ -283,9 +273,25 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     if args.identify_armature {
         setup = setup.identifying_armature();
     }
+    let options = CalibrationOptions::default();
+    let first = calibrate(&setup, &refs, options)?;
+    // The torque channel against the URDF's model: a constant or sign shows here, before a
+    // model correction could absorb part of it; on the logs without the events the
+    // calibration found where none is labelled (a push would be blamed on a constant).
+    let found = with_found_events(&refs, &first.excluded);
+    let clean = relabelled(&refs, &found);
+    let before = diagnose(
+        &CalibrationSetup::new(base, friction, dt).with_limits(limits),
+        &clean,
+        states,
+    )?;
+    let sentences = before.torque_sentences();
+    for line in &sentences {
+        say!("  {line}");
+    }
     if before.payload_suspected() && !args.identify_payload {
         // Say how heavy the suspected payload is, so that the sentence has its number.
-        if let Some(i) = fit_inertial(&setup.identifying_payload(), &refs, states)? {
+        if let Some(i) = fit_inertial(&setup.identifying_payload(), &clean, states)? {
             match added_payload(&base, &i.model) {
                 Some((dm, c)) => say!(
                     "  a fit with a payload on body 6 finds {dm:.2} kg, centre of mass ({:.3}, {:.3}, {:.3}) m in its frame (model residual RMS {:.3} -> {:.3} N·m); calibrate --identify-payload uses it",
@@ -295,8 +301,6 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
             }
         }
     }
-    let options = CalibrationOptions::default();
-    let first = calibrate(&setup, &refs, options)?;
     // The delay against the URDF's model: a model corrected on the late torque would absorb
     // the lag (as would friction fitted on it).
     let delay_sentence = before.delay_sentence();
@@ -597,9 +601,11 @@ pub fn run_as(args: &Args, mode: Mode) -> CliResult<()> {
     row("margin N1 moving", finite(margins.lpob.moving).as_slice());
     // What the collision-free residual is made of, on the calibrated model.
     let corrected = setup.with_model(cal.model).with_friction(cal.friction);
+    let found = with_found_events(&refs, &cal.excluded);
+    let clean = relabelled(&refs, &found);
     let budget = residual_budget(
         &corrected,
-        &refs,
+        &clean,
         CalibrationOptions::default().joint_states,
     )?;
     say!("  residual budget, collision-free LPOB (N·m RMS):");
@@ -813,4 +819,15 @@ fn added_payload(
     let (before, after) = (&base.joints[5], &corrected.joints[5]);
     let dm = after.mass - before.mass;
     (dm > 0.5).then(|| (dm, (after.com * after.mass - before.com * before.mass) / dm))
+}
+
+/// The logs of `refs` with the labels `labels` (one list per log).
+fn relabelled<'a>(
+    refs: &[(&'a [Sample<6>], &[Label])],
+    labels: &'a [Vec<Label>],
+) -> Vec<(&'a [Sample<6>], &'a [Label])> {
+    refs.iter()
+        .zip(labels)
+        .map(|((s, _), l)| (*s, l.as_slice()))
+        .collect()
 }
