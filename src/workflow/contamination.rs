@@ -143,17 +143,20 @@ impl<const N: usize> FoundEvent<N> {
     }
 }
 
-/// The median of `v` (sorted in place); NaN for none.
+/// The median of `v` (reordered in place, in linear time); NaN for none.
 fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
+    let n = v.len();
+    if n == 0 {
         return f64::NAN;
     }
-    v.sort_unstable_by(f64::total_cmp);
-    let n = v.len();
+    let (below, upper, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    let upper = *upper;
     if n % 2 == 1 {
-        v[n / 2]
+        upper
     } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
+        // The largest of the lower half is the other middle value.
+        let lower = below.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (lower + upper)
     }
 }
 
