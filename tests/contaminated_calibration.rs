@@ -11,7 +11,7 @@
 //!   torque constant for them (at 7798144 it named joint 1's, 1.20 × the model's).
 //! - The README's push log with 1 of its 3 labels: the two others are named (13.989–15.421 s
 //!   and 17.311–18.142 s; labelled 13.725–15.474 and 17.092–18.181) and joint 2's N1 is that of
-//!   the fully labelled calibration (moving 0.805 against 0.805, at rest 4.29 against 3.75
+//!   the fully labelled calibration (moving 0.805 against 0.805, at rest 4.11 against 3.75
 //!   N·m); at 7798144 they were fitted as free motion, the model's residual RMS 0.05 → 0.72
 //!   N·m, and joint 2's moving N1 was 27.4 N·m (34×).
 
@@ -120,7 +120,7 @@ fn unlabelled_pushes_in_a_push_log_are_named_and_left_out() {
     );
     assert!(said[1].contains("a force from 17.3"), "{said:?}");
     // Joint 2's N1 as the fully labelled calibration's: moving within 5 % (measured equal to
-    // 3 digits), at rest within 25 % (measured +14 %: the pushes' first tenths of a second,
+    // 3 digits), at rest within 25 % (measured +10 %: the pushes' first tenths of a second,
     // under the noise, stay in).
     let (rest, moving) = n1(&out);
     let (rest_all, moving_all) = n1(&all);

@@ -83,8 +83,8 @@ pub struct Args {
     /// gears (motor revolutions per joint revolution, 6 values), and write it as `[ripple]`.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub ripple_gear_ratio: Option<Vec<f64>>,
-    /// The most samples read over all the logs: calibrate keeps them in memory, 152 bytes a
-    /// sample (the default is about 610 MB).
+    /// The most samples read over all the logs: calibrate keeps them in memory, about 480
+    /// bytes a sample at its peak with the envelope fit's (the default is about 1.9 GB).
     #[arg(long, default_value_t = MAX_CALIBRATION_SAMPLES, value_name = "N")]
     pub max_samples: usize,
     /// Output file (`calibrate` only: `check` writes nothing; detector.toml by default).
@@ -102,8 +102,10 @@ impl Args {
 }
 
 /// Samples `calibrate` holds at most, over all its logs. It keeps them in memory (the fits
-/// pass over them several times): 152 bytes a sample of 6 joints, so this bound is about
-/// 610 MB — 66 minutes at 1 kHz, 11 hours at 100 Hz, where a calibration needs a minute.
+/// pass over them several times): 152 bytes a sample of 6 joints, and the thresholds'
+/// envelope fit 6 × 56 more, about 480 at the peak (1.72 GB measured on a one-hour log at
+/// 1 kHz), so this bound is about 1.9 GB — 66 minutes at 1 kHz, 11 hours at 100 Hz, where a
+/// calibration needs a minute.
 pub const MAX_CALIBRATION_SAMPLES: usize = 4_000_000;
 
 /// A whole log, and what the reader repaired in it; `budget` is what is left of
@@ -119,7 +121,7 @@ fn read_all(
     for s in reader.by_ref() {
         if log.len() == *budget {
             return Err(CliError(format!(
-                "{}: the calibration logs hold more than {limit} samples, the most calibrate reads (--max-samples; it keeps them in memory, 152 bytes a sample); a few minutes of motion are enough: give shorter logs",
+                "{}: the calibration logs hold more than {limit} samples, the most calibrate reads (--max-samples; it keeps them in memory, about 480 bytes a sample); a few minutes of motion are enough: give shorter logs",
                 path.display()
             )));
         }
