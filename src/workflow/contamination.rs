@@ -2,15 +2,17 @@
 //! collision in a "collision-free" log, taken as free motion, raises N1 by its own size (one
 //! unlabelled push of three raised joint 2's moving N1 34×) and biases the model's fit.
 //!
-//! After a first fit, each log is replayed through the corrected model's observers. Outside
-//! its labelled pushes (and their decay), a joint's LPOB has a robust spread σ_j: 1.4826 × its
-//! median absolute deviation from the median over the log's samples. A run of samples where
-//! some joint's |LPOB − median| exceeds [`EVENT_SIGMAS`] × σ_j and [`EVENT_FLOOR`] N·m, lasting
-//! at least [`EVENT_MIN_S`] and reaching [`EVENT_EVIDENCE`] × the level on some joint, is an
-//! event: the free motion's own residual (model error, friction at a reversal, noise) has no
-//! run that far out, and a force of a few N·m has. Each
-//! event is named with its time and size, and excluded from the fits and the thresholds (the
-//! calibration runs again without it) as a push's samples are, with the same decay after it.
+//! After a fit, each log is replayed through the corrected model's observers. Outside its
+//! labelled pushes (and their decay), a joint's LPOB has a robust spread σ in each joint state
+//! (settled moving, or not): 1.4826 × its median absolute deviation from the median over the
+//! log's free samples, without the runs an earlier round trimmed ([`super::trimmed_fit`]). A
+//! run of samples where some joint's |LPOB − median| exceeds the [`Bar`]'s multiple of σ (12
+//! moving, [`EVENT_SIGMAS_AT_REST`] at rest) and [`EVENT_FLOOR`] N·m, lasting at least
+//! [`EVENT_MIN_S`] and reaching [`EVENT_EVIDENCE`] × the level on some joint, is an event: the
+//! free motion's own residual (model error, friction at a reversal, noise) has no run that far
+//! out, and a force of a few N·m has. Each event, widened to the whole force, is named with
+//! its time and size, and excluded from the fits and the thresholds as a push's samples are,
+//! with the same decay after it.
 
 use nalgebra::SVector;
 
@@ -197,17 +199,14 @@ impl Spread {
 /// One free sample: its time, LPOB and which joints were settled moving.
 type FreeSample<const N: usize> = (f64, SVector<f64, N>, [bool; N]);
 
-/// Per joint, its spread at rest and moving (`[rest, moving]`), on the free samples whose time
-/// `kept` keeps.
-fn spreads<const N: usize>(
-    free: &[FreeSample<N>],
-    bar: Bar,
-    kept: impl Fn(f64) -> bool,
-) -> [[Spread; 2]; N] {
+/// Per joint, its spread at rest and moving (`[rest, moving]`), on the free samples `kept`
+/// marks (one flag per sample of `free`).
+fn spreads<const N: usize>(free: &[FreeSample<N>], bar: Bar, kept: &[bool]) -> [[Spread; 2]; N] {
     let mut column: Vec<f64> = Vec::with_capacity(free.len());
+    let kept_samples = || free.iter().zip(kept).filter(|(_, k)| **k).map(|(s, _)| s);
     core::array::from_fn(|j| {
         column.clear();
-        column.extend(free.iter().filter(|s| kept(s.0)).map(|(_, r, _)| r[j]));
+        column.extend(kept_samples().map(|(_, r, _)| r[j]));
         let both = Spread::of(&mut column, bar.sigmas).unwrap_or(Spread {
             centre: 0.0,
             sigma: 0.0,
@@ -216,8 +215,8 @@ fn spreads<const N: usize>(
         core::array::from_fn(|state| {
             column.clear();
             column.extend(
-                free.iter()
-                    .filter(|(t, _, moving)| usize::from(moving[j]) == state && kept(*t))
+                kept_samples()
+                    .filter(|(_, _, moving)| usize::from(moving[j]) == state)
                     .map(|(_, r, _)| r[j]),
             );
             let sigmas = if state == 1 {
@@ -274,12 +273,15 @@ pub fn find_events<const N: usize>(
         // nobody labelled, at rest, are a third of a push log's resting samples on a
         // generated draw (seed 1000), and widened its spread there 1.65× over the free log's.
         let mine: Vec<&FoundEvent<N>> = trimmed.iter().filter(|e| e.log == index).collect();
-        let kept = |t: f64| {
-            !mine
-                .iter()
-                .any(|e| t >= e.t_start && t <= e.t_end + PUSH_GUARD_S)
-        };
-        let spread = spreads(&free, bar, kept);
+        let kept: Vec<bool> = free
+            .iter()
+            .map(|(t, _, _)| {
+                !mine
+                    .iter()
+                    .any(|e| *t >= e.t_start && *t <= e.t_end + PUSH_GUARD_S)
+            })
+            .collect();
+        let spread = spreads(&free, bar, &kept);
         // Runs beyond the level, merged across short dips, as index ranges of `free`.
         let mut runs: Vec<(usize, usize)> = Vec::new();
         for (k, (t, r, moving)) in free.iter().enumerate() {

@@ -34,7 +34,9 @@ pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
 pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
 pub use stream::{stream_log, STEP_BLOCK};
-pub use trimmed_fit::{calibrate, with_found_events, MAX_EXCLUDED_FRACTION, MAX_TRIM_ROUNDS};
+pub use trimmed_fit::{
+    calibrate, relabelled, with_found_events, MAX_EXCLUDED_FRACTION, MAX_TRIM_ROUNDS,
+};
 
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
 use nalgebra::SVector;

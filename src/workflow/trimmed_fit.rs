@@ -61,7 +61,7 @@ pub fn calibrate<const N: usize>(
         }
         trimmed = suspects;
         let labelled = with_found_events(logs, &trimmed);
-        inertial = identify(setup, &as_refs(logs, &labelled), options)?;
+        inertial = identify(setup, &relabelled(logs, &labelled), options)?;
     }
     // Every event is beyond the trimming bar too: no run trimmed, no event.
     let events = if trimmed.is_empty() {
@@ -78,7 +78,7 @@ pub fn calibrate<const N: usize>(
     };
     refuse_contaminated(logs, &events)?;
     let labelled = with_found_events(logs, &events);
-    let mut calibrated = calibrate_with(setup, inertial, &as_refs(logs, &labelled), options)?;
+    let mut calibrated = calibrate_with(setup, inertial, &relabelled(logs, &labelled), options)?;
     calibrated.excluded = events;
     Ok(calibrated)
 }
@@ -127,8 +127,9 @@ pub fn with_found_events<const N: usize>(
         .collect()
 }
 
-/// The logs with these labels.
-fn as_refs<'a, const N: usize>(
+/// The logs of `logs` with the labels `labels` (one list per log, as
+/// [`with_found_events`] gives them).
+pub fn relabelled<'a, const N: usize>(
     logs: &[(&'a [Sample<N>], &[Label])],
     labels: &'a [Vec<Label>],
 ) -> Vec<(&'a [Sample<N>], &'a [Label])> {

@@ -10,9 +10,9 @@ use crate::settings::{
     CalibrationSection, DetectorFile, FilterSection, FrictionFile, LogFormat, RobotSection,
 };
 use crate::workflow::{
-    calibrate, calibrate_startup, diagnose, fit_inertial, residual_budget, with_found_events,
-    with_torque_delay, CalibrationSetup, JointBudget, SpreadSigmas, FRICTION_SIGN_SCALE,
-    PUSH_GUARD_S,
+    calibrate, calibrate_startup, diagnose, fit_inertial, relabelled, residual_budget,
+    with_found_events, with_torque_delay, CalibrationSetup, JointBudget, SpreadSigmas,
+    FRICTION_SIGN_SCALE, PUSH_GUARD_S,
 };
 use clap::Args as ClapArgs;
 use observer_core::envelope::SPREAD_SIGMAS;
@@ -821,15 +821,4 @@ fn added_payload(
     let (before, after) = (&base.joints[5], &corrected.joints[5]);
     let dm = after.mass - before.mass;
     (dm > 0.5).then(|| (dm, (after.com * after.mass - before.com * before.mass) / dm))
-}
-
-/// The logs of `refs` with the labels `labels` (one list per log).
-fn relabelled<'a>(
-    refs: &[(&'a [Sample<6>], &[Label])],
-    labels: &'a [Vec<Label>],
-) -> Vec<(&'a [Sample<6>], &'a [Label])> {
-    refs.iter()
-        .zip(labels)
-        .map(|((s, _), l)| (*s, l.as_slice()))
-        .collect()
 }
