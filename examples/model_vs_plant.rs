@@ -15,7 +15,7 @@ use robots::simulation::PointToPoint;
 use robots::urdf::read_urdf_file;
 use robots::SerialChain;
 use tauwatch::scenarios::{simulate, Force, Noise, SimSettings};
-use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, no_friction, replay, CalibrationSetup};
 
 fn chain(path: &str) -> SerialChain<f64, 6> {
     let spec = read_urdf_file(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -68,7 +68,7 @@ fn main() {
         .collect();
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let setup = CalibrationSetup::new(model, no_friction(), 1e-3).identifying_friction();
-    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     if let Some(g) = &cal.inertial {
         println!(
             "model correction: residual RMS {:.3} -> {:.3} N·m, prior ±{:.0} %, bodies held at the URDF's {:?}",

@@ -7,8 +7,8 @@ pub use filters;
 pub use observer_core;
 pub use robots;
 
-pub mod cli;
 pub mod detector;
+pub mod estimate;
 pub mod log;
 pub mod plot;
 pub mod prelude;

@@ -5,8 +5,9 @@
 //! Renames in the root package, for code written against earlier versions: `replay` is
 //! [`crate::workflow`] (`ReplayError` → `WorkflowError`, `build_monitor` →
 //! `CalibrationSetup::monitor`, `each_output` → the monitor's `step_block`), `Monitor6` is
-//! [`ArmMonitor`], `commands/common.rs` is `commands/{args,error,output}.rs`, and the residual
-//! CSV of `simulate` has `observe`'s columns (`n1`, `priority`) before `tau_ext`.
+//! [`ArmMonitor`], `workflow::calibrate` over in-memory logs is `workflow::fit_detector` (the
+//! name `workflow::calibrate` is the whole calibration operation now), and the residual CSV of
+//! `simulate` has `observe`'s columns (`n1`, `priority`) before `tau_ext`.
 //!
 //! ```
 //! use tauwatch::prelude::*;

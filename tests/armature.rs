@@ -10,7 +10,7 @@ use common::free_motion::{episodes, tour, twice_as_fast};
 use common::pipeline::DT;
 use robots::builtin;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};
 
 /// The simulated drives' rotor inertia at the joint, kg·m² (UR5-sized harmonic drives:
 /// 101² × 4e-5 and 1e-5 kg·m² rotors).
@@ -36,8 +36,8 @@ fn the_drives_rotor_inertia_is_identified_from_ordinary_motion() {
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let options = observer_core::CalibrationOptions::default();
     let plain = CalibrationSetup::new(builtin::UR5, no_friction(), DT);
-    let with = calibrate(&plain.identifying_armature(), &logs, options).unwrap();
-    let without = calibrate(&plain, &logs, options).unwrap();
+    let with = fit_detector(&plain.identifying_armature(), &logs, options).unwrap();
+    let without = fit_detector(&plain, &logs, options).unwrap();
     let found = with.inertial.as_ref().and_then(|i| i.armature).unwrap();
     println!("armature found {found:.3?} for {ARMATURE:?}");
     println!(

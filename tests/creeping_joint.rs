@@ -23,7 +23,9 @@ use observer_core::{Calibration, CalibrationOptions, EpisodeKind, JointStateOpti
 use robots::builtin;
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated};
 use tauwatch::log::Sample;
-use tauwatch::workflow::{calibrate, replay, replay_into, CalibrationSetup, FRICTION_SIGN_SCALE};
+use tauwatch::workflow::{
+    fit_detector, replay, replay_into, CalibrationSetup, FRICTION_SIGN_SCALE,
+};
 
 const COULOMB: [f64; 6] = [8.0, 6.0, 1.0, 1.5, 1.5, 1.5];
 const VISCOUS: [f64; 6] = [10.0, 10.0, 2.0, 2.0, 2.0, 2.0];
@@ -73,7 +75,7 @@ fn calibrated(
         ..CalibrationOptions::default()
     };
     let s = setup();
-    let cal = calibrate(&s, &[(&free, &[]), (&push_log, &labels)], options).unwrap();
+    let cal = fit_detector(&s, &[(&free, &[]), (&push_log, &labels)], options).unwrap();
     (s.with_model(cal.model), cal.calibration)
 }
 

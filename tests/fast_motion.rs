@@ -18,7 +18,7 @@ use robots::inertial::Payload;
 use robots::simulation::{ExternalForce, ForceProfile};
 use robots::simulation::{PointToPoint, Simulated};
 use tauwatch::log::Sample;
-use tauwatch::workflow::{calibrate, replay, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, replay, CalibrationSetup};
 
 const A: [f64; 6] = [0.0, -1.2, 1.4, -0.5, 1.2, 0.0];
 const B: [f64; 6] = [0.6, -0.8, 1.0, -1.0, 1.5, 0.4];
@@ -61,7 +61,7 @@ fn calibrated(envelope: bool) -> (CalibrationSetup<6>, Calibration<f64, 6>) {
         ..CalibrationOptions::default()
     };
     let s = setup();
-    let cal = calibrate(&s, &[(&free, &[]), (&push_log, &labels)], options).unwrap();
+    let cal = fit_detector(&s, &[(&free, &[]), (&push_log, &labels)], options).unwrap();
     (s.with_model(cal.model), cal.calibration)
 }
 

@@ -25,7 +25,7 @@ use proptest::prelude::*;
 use robots::builtin;
 use tauwatch::log::{read_labels, read_log, Sample};
 use tauwatch::settings::BuiltinArm;
-use tauwatch::workflow::{calibrate, no_friction, replay, Calibrated, CalibrationSetup, Replay};
+use tauwatch::workflow::{fit_detector, no_friction, replay, Calibrated, CalibrationSetup, Replay};
 
 const HEADER: &str = "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6";
 const LOGS: [&str; 4] = ["test_00", "test_01", "test_02", "test_03"];
@@ -57,7 +57,7 @@ fn fixture() -> &'static Fixture {
         // The arm's limits, as `calibrate --robot ur5` and `observe` take them.
         let setup = CalibrationSetup::new(builtin::UR5, no_friction(), 1e-3)
             .with_limits(BuiltinArm::Ur5.limits());
-        let calibrated = calibrate(
+        let calibrated = fit_detector(
             &setup,
             &[(&free, &[]), (&push, &labels)],
             CalibrationOptions::default(),

@@ -13,7 +13,7 @@ use common::mismatched::{
 use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use observer_core::CalibrationOptions;
 use robots::builtin;
-use tauwatch::workflow::{calibrate, replay, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, replay, CalibrationSetup};
 
 /// The plant differs from the model in masses, centres of mass, friction and noise. The
 /// library's calibration (inertial correction, then the threshold rule) on a collision-free run
@@ -31,7 +31,7 @@ fn calibrated_detector_holds_on_a_plant_unlike_its_model() {
     // The observer knows the friction only to ±10 % (an identification's error).
     let friction = friction_known_to_10_percent(COULOMB, VISCOUS);
     let setup = CalibrationSetup::new(builtin::UR5, friction, DT);
-    let cal = calibrate(
+    let cal = fit_detector(
         &setup,
         &[(&free, &[]), (&push_log, &labels)],
         CalibrationOptions::default(),

@@ -17,7 +17,7 @@ use observer_core::CalibrationOptions;
 use robots::builtin;
 use tauwatch::log::read_log;
 use tauwatch::workflow::{
-    calibrate, no_friction, replay, with_torque_gain, CalibrationSetup, SpreadSigmas,
+    fit_detector, no_friction, replay, with_torque_gain, CalibrationSetup, SpreadSigmas,
 };
 
 const TESTS: [&str; 4] = ["test_02", "test_04", "test_06", "test_07"];
@@ -33,7 +33,7 @@ fn run(u: SpreadSigmas) -> (Score, [f64; 6]) {
         .identifying_friction()
         .identifying_torque_gain()
         .with_spread_sigmas(u);
-    let cal = calibrate(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
     let spread = cal.spread.expect("an inertial fit leaves a spread");
     let monitored = setup
         .with_model(cal.model)
@@ -103,7 +103,7 @@ fn the_coverage_report_tells_the_logs_poses_from_the_rest() {
         .identifying_friction()
         .identifying_torque_gain()
         .with_spread_sigmas(SpreadSigmas::Fixed(0.0));
-    let cal = calibrate(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &[(&free, &[])], CalibrationOptions::default()).unwrap();
     let spread = cal.spread.unwrap();
     let c = tauwatch::workflow::spread_coverage(&spread, &cal.model, &[&free]);
     println!("{c:?}");

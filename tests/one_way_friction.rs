@@ -18,7 +18,9 @@ use observer_core::CalibrationOptions;
 use robots::builtin;
 use robots::simulation::PointToPoint;
 use tauwatch::log::Sample;
-use tauwatch::workflow::{calibrate, no_friction, replay, CalibrationSetup, FRICTION_SIGN_SCALE};
+use tauwatch::workflow::{
+    fit_detector, no_friction, replay, CalibrationSetup, FRICTION_SIGN_SCALE,
+};
 
 const COULOMB: [f64; 6] = [5.0, 4.0, 3.0, 1.0, 1.0, 1.0];
 const VISCOUS: [f64; 6] = [6.0, 6.0, 4.0, 1.5, 1.5, 1.5];
@@ -50,7 +52,7 @@ fn a_joint_seen_moving_one_way_keeps_a_symmetric_friction() {
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT).identifying_friction();
     let logs: Vec<(&[Sample<6>], &[tauwatch::log::Label])> =
         there.iter().map(|l| (l.as_slice(), &[][..])).collect();
-    let cal = calibrate(&setup, &logs, CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, CalibrationOptions::default()).unwrap();
     let delta = cal
         .inertial
         .as_ref()

@@ -11,7 +11,7 @@ use nalgebra::Vector3;
 use robots::builtin;
 use robots::inertial::Payload;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, replay, with_torque_gain, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, no_friction, replay, with_torque_gain, CalibrationSetup};
 
 /// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'
 /// measurement noise) is calibrated collision-free without a tool; a 3 kg tool is then
@@ -35,7 +35,7 @@ fn a_declared_payload_needs_no_recalibration() {
         &mut rng,
     );
     let setup = CalibrationSetup::new(ur5, no_friction(), DT);
-    let cal = calibrate(
+    let cal = fit_detector(
         &setup,
         &[(&calib, &[])],
         observer_core::CalibrationOptions::default(),
@@ -105,7 +105,7 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
     let setup = CalibrationSetup::new(ur5, no_friction(), DT).identifying_payload();
     let calib = tour(&plant, 2.5, &mut rng);
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
-    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     let (fit, truth) = (cal.model.joints[5], plant.joints[5]);
     let mass = fit.mass - ur5.joints[5].mass;
     let wrist: f64 = (3..6)
@@ -140,7 +140,7 @@ fn an_identified_payload_holds_at_twice_the_calibrated_speed() {
 /// The gains-first fit gave the tool's torque to the constants (κ 0.62, 0.79, −0.44 on joints
 /// 1–3, a 1.62 kg tool, with joint 3 alone flipped); taking only signs found the tool but left
 /// joint 4 flipped (0.56 kg with both flipped). Now the tool is fitted on the joints whose
-/// channel the URDF's model establishes, and the gains against it (`workflow::calibrate`): every
+/// channel the URDF's model establishes, and the gains against it (`workflow::fit_detector`): every
 /// κ within 0.03 of the truth (measured 1.009, 1.000, −0.999, −0.997, 1.001, 1), the tool within
 /// 10 % (2.39 kg), and test motions twice as fast, read with the correction, raise no episode.
 #[test]
@@ -157,7 +157,7 @@ fn a_payload_and_a_flipped_constant_are_told_apart() {
         .identifying_payload()
         .identifying_torque_gain();
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
-    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     let kappa = cal.torque_gain.expect("gains identified");
     let mass = cal.model.joints[5].mass - ur5.joints[5].mass;
     println!("κ {kappa:?}, tool {mass:.3} kg (true 2.5)");

@@ -16,7 +16,7 @@ use robots::builtin;
 use robots::ripple::TorqueRipple;
 use robots::simulation::{ExternalForce, PointToPoint};
 use tauwatch::log::Sample;
-use tauwatch::workflow::{calibrate, replay, Calibrated, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, replay, Calibrated, CalibrationSetup};
 
 const A: [f64; 6] = [0.0, -1.2, 1.4, -0.5, 1.2, 0.0];
 const B: [f64; 6] = [0.6, -0.8, 1.0, -1.0, 1.5, 0.4];
@@ -69,7 +69,7 @@ fn calibrated(identify: bool) -> (CalibrationSetup<6>, Calibrated<6>) {
     if identify {
         s = s.identifying_ripple(true_ripple().gear_ratio);
     }
-    let cal = calibrate(
+    let cal = fit_detector(
         &s,
         &[(&free, &[]), (&free2, &[]), (&push_log, &labels)],
         CalibrationOptions::default(),

@@ -192,7 +192,7 @@ fn step_block_equals_step_one_by_one() {
 /// no noise, so the bridged samples' hold is all that differs).
 #[test]
 fn bad_samples_in_a_calibration_log_are_bridged() {
-    use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+    use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};
     let dir = common::cli::session("clean");
     let clean = tauwatch::log::read_log::<6>(&dir.join("calib_free.csv.gz")).unwrap();
     let mut bad = clean.clone();
@@ -201,10 +201,10 @@ fn bad_samples_in_a_calibration_log_are_bridged() {
     }
     let setup = CalibrationSetup::new(robots::builtin::UR5, no_friction(), 1e-3);
     let options = observer_core::CalibrationOptions::default();
-    let a = calibrate(&setup, &[(&clean, &[])], options)
+    let a = fit_detector(&setup, &[(&clean, &[])], options)
         .unwrap()
         .calibration;
-    let b = calibrate(&setup, &[(&bad, &[])], options)
+    let b = fit_detector(&setup, &[(&bad, &[])], options)
         .unwrap()
         .calibration;
     for (x, y) in [

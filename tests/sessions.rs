@@ -226,7 +226,7 @@ fn a_residual_offset_at_the_first_sample_gives_no_bandpass_transient() {
 #[test]
 fn startup_correction_is_calibrated_from_the_logs() {
     use tauwatch::workflow::{
-        calibrate, calibrate_startup, friction_model, identify_joint, replay, CalibrationSetup,
+        calibrate_startup, fit_detector, friction_model, identify_joint, replay, CalibrationSetup,
     };
     let dir = session("friction");
     let mut fc = [0.0; 6];
@@ -242,7 +242,7 @@ fn startup_correction_is_calibrated_from_the_logs() {
     let push = read_log::<6>(&log_path(&dir, "calib_push")).unwrap();
     let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, friction, DT);
-    let cal = calibrate(
+    let cal = fit_detector(
         &setup,
         &[(&free, &[]), (&push, &labels)],
         observer_core::CalibrationOptions::default(),
@@ -292,7 +292,7 @@ fn startup_correction_is_calibrated_from_the_logs() {
 /// so the link goal is not asserted here.
 #[test]
 fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
-    use tauwatch::workflow::{calibrate, replay, with_torque_gain, CalibrationSetup};
+    use tauwatch::workflow::{fit_detector, replay, with_torque_gain, CalibrationSetup};
     let dir = session("noise_mismatch");
     let wrong = nalgebra::SVector::<f64, 6>::from([1.17, 0.97, -0.86, 1.02, 1.08, 0.98]);
     let read =
@@ -301,7 +301,7 @@ fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
     let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT)
         .identifying_torque_gain();
-    let cal = calibrate(
+    let cal = fit_detector(
         &setup,
         &[(&free, &[]), (&push, &labels)],
         observer_core::CalibrationOptions::default(),
@@ -560,7 +560,7 @@ fn residual_budget_splits_noise_from_model_error() {
 /// 10th row (`tests/fixtures/reallike_payload_100hz`), calibrated with the payload identified.
 /// Its calibration excites no rotational inertia, and the envelope's fit alone gave joint 3 no
 /// dynamic-torque slope: 4 false contacts at the faster motions' onsets. With N1's dynamic
-/// slope at least the inertia's remaining prior uncertainty (`workflow::calibrate`), every
+/// slope at least the inertia's remaining prior uncertainty (`workflow::fit_detector`), every
 /// event is found with the right kind and link and no false alarm, the collisions within 25 ms
 /// (2.5 periods; measured 11.5).
 #[test]

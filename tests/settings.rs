@@ -108,6 +108,12 @@ fn full_detector() -> DetectorFile {
             lpob_margin_moving: SVector::repeat(2.0),
             impact_margin_rest: SVector::repeat(2.0),
             impact_margin_moving: SVector::repeat(3.0),
+            options: Some(tauwatch::settings::IdentificationOptions {
+                identify_torque_gain: true,
+                ripple_gear_ratio: Some(vec![101.0, 101.0, 101.0, 81.0, 81.0, -81.0]),
+                spread_sigmas: tauwatch::settings::SpreadSigmas::Fixed(2.5),
+                ..Default::default()
+            }),
         }),
     }
 }

@@ -21,7 +21,7 @@ use robots::friction::SmoothStribeck;
 use robots::inertial_id::StribeckExcess;
 use tauwatch::log::Sample;
 use tauwatch::workflow::{
-    calibrate, calibrate_thresholds, no_friction, replay, Calibrated, CalibrationSetup,
+    calibrate_thresholds, fit_detector, no_friction, replay, Calibrated, CalibrationSetup,
     FRICTION_SIGN_SCALE,
 };
 
@@ -58,7 +58,7 @@ fn calibrated(
         .collect();
     let refs: Vec<_> = logs.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT).identifying_friction();
-    let cal = calibrate(&setup, &refs, CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &refs, CalibrationOptions::default()).unwrap();
     let run = setup.with_model(cal.model).with_friction(cal.friction);
     (run, cal, logs)
 }

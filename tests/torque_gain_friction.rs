@@ -16,7 +16,7 @@ use observer_core::CalibrationOptions;
 use robots::builtin;
 use robots::friction::SmoothStribeck;
 use tauwatch::log::Sample;
-use tauwatch::workflow::{calibrate, diagnose, no_friction, CalibrationSetup};
+use tauwatch::workflow::{diagnose, fit_detector, no_friction, CalibrationSetup};
 
 /// The logged torque over the applied one, per joint.
 const LOGGED_OVER_TRUE: [f64; 6] = [1.0, 1.3, 1.0, -1.0, 1.6, 1.0];
@@ -65,7 +65,7 @@ fn identified(logs: &[Vec<Sample<6>>]) -> ([f64; 6], Vec<String>) {
         );
     }
     let sentences = d.torque_sentences();
-    let cal = calibrate(
+    let cal = fit_detector(
         &setup.identifying_torque_gain(),
         &refs,
         CalibrationOptions::default(),

@@ -12,7 +12,7 @@ use robots::builtin;
 use robots::friction::SmoothStribeck;
 use tauwatch::log::Sample;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};
 
 /// The offsets added to the logged torque, N·m.
 const OFFSET: [f64; 6] = [1.2, -0.8, 0.6, 0.4, -0.3, 0.25];
@@ -38,7 +38,7 @@ fn calibrated(offset: [f64; 6], identify: bool) -> (SmoothStribeck<f64, 6>, Cali
     if identify {
         setup = setup.identifying_friction();
     }
-    let cal = calibrate(&setup, &refs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &refs, observer_core::CalibrationOptions::default()).unwrap();
     (cal.friction, cal.calibration)
 }
 

@@ -21,7 +21,7 @@ use common::free_motion::{episodes, tour, twice_as_fast};
 use common::pipeline::DT;
 use robots::builtin;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};
 
 /// The moving residual RMS falls from 7.3 N·m to at most 0.1 (measured 0.064; the torque noise
 /// through the LPOB is about 0.06), the moving N1 stays at most 1.1 N·m on every joint
@@ -40,7 +40,7 @@ fn a_urdf_far_from_the_arm_is_corrected_where_the_logs_see_it() {
     let calib = tour(&plant, 2.5, &mut rng);
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let setup = CalibrationSetup::new(ur5, no_friction(), DT);
-    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     let fit = cal.inertial.as_ref().unwrap();
     let masses: Vec<f64> = cal.model.joints.iter().map(|j| j.mass).collect();
     let n1 = cal.calibration.lpob.moving;
@@ -69,7 +69,7 @@ fn a_urdf_close_to_the_arm_keeps_the_narrow_prior() {
     let calib = tour(&common::mismatched::plant_model(), 2.5, &mut rng);
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT);
-    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     let fit = cal.inertial.as_ref().unwrap();
     println!(
         "moving RMS {:.3} -> {:.3} N·m; prior widened {}",
@@ -92,7 +92,7 @@ fn a_body_the_fit_cannot_make_physical_is_held_at_the_urdf() {
     let calib = tour(&plant, 2.5, &mut rng);
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let setup = CalibrationSetup::new(ur5, no_friction(), DT);
-    let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+    let cal = fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
     let fit = cal.inertial.as_ref().unwrap();
     println!(
         "prior widened {}; kept {:?}; dm {:.3?}; RMS {:.3} -> {:.3} N·m",
@@ -131,7 +131,8 @@ fn inertial_origins_in_another_frame_are_recentred_before_the_fit() {
     let logs: Vec<_> = calib.iter().map(|l| (l.as_slice(), &[][..])).collect();
     let fit_from = |model| {
         let setup = CalibrationSetup::new(model, no_friction(), DT);
-        let cal = calibrate(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
+        let cal =
+            fit_detector(&setup, &logs, observer_core::CalibrationOptions::default()).unwrap();
         (setup, cal)
     };
     // The URDF as it is: its fit alone (a whole calibration refuses it, its residual beyond

@@ -184,7 +184,7 @@ fn simulator_arguments_are_validated() {
 #[test]
 fn calibration_floors_are_checked_and_a_zero_hold_calibrates() {
     use observer_core::CalibrationOptions;
-    use tauwatch::workflow::{calibrate, no_friction, CalibrationSetup};
+    use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};
     let log: Vec<tauwatch::log::Sample<6>> =
         tauwatch::log::read_log::<6>(&common::cli::session("clean").join("calib_free.csv.gz"))
             .unwrap()
@@ -192,7 +192,7 @@ fn calibration_floors_are_checked_and_a_zero_hold_calibrates() {
             .take(5000)
             .collect();
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), DT);
-    let run = |o: CalibrationOptions<f64>| calibrate(&setup, &[(&log, &[])], o);
+    let run = |o: CalibrationOptions<f64>| fit_detector(&setup, &[(&log, &[])], o);
     for bad in [-0.1, f64::NAN] {
         for field in ["envelope_change_floor", "envelope_dynamic_floor"] {
             let mut o = CalibrationOptions::default();

@@ -10,6 +10,7 @@ use tauwatch::detector::{self, Overrides};
 use tauwatch::prelude::ArmMonitor;
 use tauwatch::settings::{Arm, DetectorFile};
 
+use crate::calibrate::CalibrationReport;
 use crate::replay::{Replay, Traces};
 use crate::step::StepOutput;
 use crate::{arrays, error};
@@ -27,6 +28,9 @@ pub struct Detector {
     /// The live monitor of `step` and the realignment of its samples by the torque delay,
     /// built at the first sample.
     live: Option<(ArmMonitor, detector::LiveRealigner)>,
+    /// What the calibration that made it found (`tauwatch.calibrate`); `None` for a detector
+    /// read from a file.
+    pub(crate) report: Option<Py<CalibrationReport>>,
 }
 
 impl Detector {
@@ -67,6 +71,7 @@ impl Detector {
             toml,
             urdf,
             live: None,
+            report: None,
         })
     }
 
@@ -81,7 +86,7 @@ impl Detector {
         time: Option<tauwatch::log::BagTime>,
     ) -> PyResult<Replay> {
         // The name `observe` gives the log's events.
-        let name = tauwatch::cli::output::log_name(path);
+        let name = tauwatch::report::output::log_name(path);
         let overridden;
         let d = if topic.is_some() || time.is_some() {
             let mut d = self.detector.clone();
@@ -126,13 +131,21 @@ impl Detector {
     /// URDF (`None`: read the file it names). What unpickling runs.
     #[staticmethod]
     #[pyo3(signature = (text, urdf = None))]
-    fn from_toml_str(text: &str, urdf: Option<String>) -> PyResult<Self> {
+    pub(crate) fn from_toml_str(text: &str, urdf: Option<String>) -> PyResult<Self> {
         Self::resolve(text, Path::new("detector.toml"), urdf)
     }
 
     /// The settings as `detector.toml` text, a comment per key.
     fn to_toml(&self) -> &str {
         &self.toml
+    }
+
+    /// The report of the calibration that made this detector (`tauwatch.calibrate`): its
+    /// findings in order, `str()` the whole report as `tauwatch calibrate` prints it. None for
+    /// a detector read from `detector.toml` (the file keeps its results, not its report).
+    #[getter]
+    fn report(&self, py: Python<'_>) -> Option<Py<CalibrationReport>> {
+        self.report.as_ref().map(|r| r.clone_ref(py))
     }
 
     /// The calibration's sample period, s.

@@ -1,10 +1,11 @@
 //! `tauwatch._tauwatch`, the compiled half of the Python package `tauwatch`: a [`Detector`]
 //! that reads and writes `detector.toml`, replays numpy arrays or any log the command line
 //! reads (without the GIL), steps one sample at a time for live use, and pickles through its
-//! TOML; `calibrate` runs the command line's own calibration. The pure-Python half
+//! TOML; `calibrate` runs the library's calibration and returns its report as objects. The pure-Python half
 //! (`pysrc/tauwatch/__init__.py`) adds the episode dataclasses and the keyword API.
 
 mod arrays;
+mod calibrate;
 mod detector;
 mod replay;
 mod step;
@@ -61,20 +62,6 @@ fn observe_file(
     detector.observe_path(py, &path, traces, read_ahead, topic, time)
 }
 
-/// Runs the command line with `args` (without the program's name) and returns its standard
-/// output's fate to the caller: `None`, or a [`TauwatchError`] with the one-line message.
-/// The GIL is released while it runs.
-#[pyfunction]
-fn run_cli(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
-    let argv: Vec<String> = std::iter::once("tauwatch".to_string())
-        .chain(args)
-        .collect();
-    match py.detach(|| tauwatch::cli::run(argv)).map_err(error)? {
-        tauwatch::cli::Completion::Done => Ok(()),
-        tauwatch::cli::Completion::Unmonitored(why) => Err(error(why)),
-    }
-}
-
 /// The module.
 #[pymodule]
 fn _tauwatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -83,6 +70,8 @@ fn _tauwatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<StepOutput>()?;
     m.add("TauwatchError", m.py().get_type::<TauwatchError>())?;
     m.add_function(wrap_pyfunction!(observe_file, m)?)?;
-    m.add_function(wrap_pyfunction!(run_cli, m)?)?;
+    m.add_class::<calibrate::Finding>()?;
+    m.add_class::<calibrate::CalibrationReport>()?;
+    m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;
     Ok(())
 }

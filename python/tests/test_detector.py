@@ -227,6 +227,40 @@ def test_calibrate_writes_what_the_program_writes(program, tmp_path):
     assert "[supervisor" in det.to_toml()
 
 
+def test_calibrate_returns_the_report_the_program_prints(program, tmp_path):
+    """The report is the operation's own: the program prints its findings' sentences (then
+    "wrote …"), and Python gets the same findings as objects, with their numbers; the
+    options chosen are recorded in the file and marked on the findings they apply."""
+    s = SESSIONS / "friction"
+    out = tmp_path / "program.toml"
+    printed = subprocess.run(
+        [str(program), "calibrate", "--robot", "ur5", "--free", str(s / "calib_free.csv.gz"),
+         "--push", str(s / "calib_push.csv.gz"), "--labels", str(s / "calib_push.labels.csv"),
+         "--identify-torque-gain", "-o", str(out)],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    det = tauwatch.calibrate(free=[s / "calib_free.csv.gz"], push=[s / "calib_push.csv.gz"],
+                             labels=[s / "calib_push.labels.csv"], robot="ur5",
+                             identify_torque_gain=True)
+    report = det.report
+    assert printed == str(report) + f"wrote {out}\n"
+    assert "".join(f.text + "\n" for f in report.findings) == str(report)
+    kinds = [f.kind for f in report.findings]
+    assert kinds[0] == "logs" and "thresholds" in kinds and kinds[-1] == "stuck_channels"
+    # The thresholds' numbers are the written detector's N1, to the last digit.
+    thresholds = next(f for f in report.findings if f.kind == "thresholds")
+    assert thresholds.applied is True
+    written = tauwatch.Detector.from_toml(out).to_toml()
+    n1 = thresholds.values["lpob_rest"]
+    assert len(n1) == 6 and all(x > 0 for x in n1)
+    assert all(repr(x) in written for x in n1)
+    channel = next(f for f in report.findings if f.kind == "torque_channel")
+    assert channel.values["gain_applied"] is True
+    assert "identify_torque_gain = true" in det.to_toml()
+    # A detector read from a file has no report: the file keeps results, not the report.
+    assert tauwatch.Detector.from_toml(out).report is None
+
+
 def test_a_urdf_detector_pickles_with_its_urdf_so_a_worker_needs_no_file(tmp_path):
     """The pickle carries the URDF's text: unpickled where the file is gone, the detector is
     the same (and the arm check still holds it to the calibrated arm)."""

@@ -2,12 +2,12 @@
 
 use std::path::PathBuf;
 
-use crate::log::BagTime;
-use crate::log::ColumnMap;
-use crate::settings::{Arm, BuiltinArm, EffortKind, InputSection, LogFormat};
 use clap::Args;
 use observer_core::MotorModel;
 use robots::SerialChain;
+use tauwatch::log::BagTime;
+use tauwatch::log::ColumnMap;
+use tauwatch::settings::{Arm, BuiltinArm, EffortKind, InputSection, LogFormat};
 
 use super::error::{CliError, CliResult};
 
@@ -39,7 +39,7 @@ impl RobotArgs {
         }
         self.urdf
             .as_deref()
-            .map(|p| crate::detector::urdf_arm(p).map_err(CliError::from))
+            .map(|p| tauwatch::detector::urdf_arm(p).map_err(CliError::from))
             .transpose()
     }
 }
@@ -62,7 +62,7 @@ pub struct InputArgs {
     pub resample: Option<f64>,
     /// The unit of q and q̇ in the logs: rad (default) or deg.
     #[arg(long, value_name = "rad|deg", value_parser = parse_angle_unit)]
-    pub angle_unit: Option<crate::log::AngleUnit>,
+    pub angle_unit: Option<tauwatch::log::AngleUnit>,
     /// Per joint, 1 or -1: the log's joint direction against the model's, comma separated.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub q_sign: Option<Vec<f64>>,
@@ -82,10 +82,10 @@ pub struct InputArgs {
     pub time: Option<BagTime>,
 }
 
-fn parse_angle_unit(s: &str) -> Result<crate::log::AngleUnit, String> {
+fn parse_angle_unit(s: &str) -> Result<tauwatch::log::AngleUnit, String> {
     match s {
-        "rad" => Ok(crate::log::AngleUnit::Rad),
-        "deg" => Ok(crate::log::AngleUnit::Deg),
+        "rad" => Ok(tauwatch::log::AngleUnit::Rad),
+        "deg" => Ok(tauwatch::log::AngleUnit::Deg),
         _ => Err(format!("`{s}`: expected rad or deg")),
     }
 }

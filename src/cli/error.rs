@@ -20,11 +20,12 @@ macro_rules! from_error {
     )*};
 }
 from_error!(
-    crate::log::LogError,
-    crate::detector::DetectorError,
-    crate::settings::SettingsError,
-    crate::workflow::WorkflowError,
-    crate::report::ReportError,
+    tauwatch::log::LogError,
+    tauwatch::detector::DetectorError,
+    tauwatch::settings::SettingsError,
+    tauwatch::workflow::WorkflowError,
+    tauwatch::workflow::CalibrateError,
+    tauwatch::report::ReportError,
     filters::paper::ObserverError,
     observer_core::ConfigError,
     robots::friction_id::SweepError

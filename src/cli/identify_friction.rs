@@ -4,13 +4,13 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use crate::log::LogReader;
-use crate::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 use clap::Args as ClapArgs;
 use robots::friction_id::{
     fit_coulomb_viscous, fit_stribeck, friction_levels, prefer_stribeck, FrictionLevel,
     SweepOptions,
 };
+use tauwatch::log::LogReader;
+use tauwatch::settings::{FrictionFile, FrictionModelKind, JointFrictionFit};
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
@@ -54,7 +54,7 @@ pub fn run(args: &Args) -> CliResult<()> {
     let layout = args
         .layout
         .as_deref()
-        .map(crate::settings::read_input_file)
+        .map(tauwatch::settings::read_input_file)
         .transpose()?;
     let mut map = args.input.column_map(layout.as_ref())?;
     if let Some(arm) = &arm {

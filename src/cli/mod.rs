@@ -1,6 +1,7 @@
 //! The `tauwatch` command line: the parser and one module per subcommand, each a clap `Args`
-//! struct and a `run`. It lives in the library so that other front ends run the very same
-//! workflow: the program (`main.rs`) and the Python package's `calibrate` both call [`run`].
+//! struct and a `run` that calls the library's operation and prints its result. It is the
+//! program's, not the library's: the library prints nothing, and the Python package calls the
+//! same operations (`tauwatch::workflow::calibrate`) directly.
 //!
 //! Exit codes: 0 success; 2 bad input (a log, a settings file, a URDF, an argument); 3 a run
 //! that went to its end but watched less than half of a log's samples ([`Completion`]).
@@ -26,6 +27,7 @@ macro_rules! say_raw {
 
 pub mod args;
 pub mod calibrate;
+pub mod check;
 pub mod error;
 pub mod identify_friction;
 pub mod observe;
@@ -33,7 +35,6 @@ pub mod output;
 pub mod simulate;
 pub mod stdout;
 
-use std::ffi::OsString;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -81,9 +82,7 @@ pub fn run_parsed(cli: &Cli) -> error::CliResult<Completion> {
     let result = match &cli.command {
         Command::IdentifyFriction(a) => identify_friction::run(a).map(|()| Completion::Done),
         Command::Calibrate(a) => calibrate::run(a).map(|()| Completion::Done),
-        Command::Check(a) => {
-            calibrate::run_as(a, calibrate::Mode::Check).map(|()| Completion::Done)
-        }
+        Command::Check(a) => check::run(a).map(|()| Completion::Done),
         Command::Observe(a) => observe::run(a),
         Command::Simulate(a) => simulate::run(a).map(|()| Completion::Done),
     };
@@ -91,28 +90,6 @@ pub fn run_parsed(cli: &Cli) -> error::CliResult<Completion> {
         Some(e) => Err(error::CliError(e)),
         None => Ok(c),
     })
-}
-
-/// Runs the command line `args` (the program's name first), as the program does.
-///
-/// # Errors
-/// A usage error (clap's message, first line) or the command's one-line error.
-pub fn run<I, T>(args: I) -> error::CliResult<Completion>
-where
-    I: IntoIterator<Item = T>,
-    T: Into<OsString> + Clone,
-{
-    let cli = Cli::try_parse_from(args).map_err(|e| {
-        error::CliError(
-            e.to_string()
-                .lines()
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string(),
-        )
-    })?;
-    run_parsed(&cli)
 }
 
 /// The program: parses the process's arguments, runs the command, reports an error once on

@@ -3,12 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::detector::{Detector, DetectorError, LogReplay, Overrides, Watched};
-use crate::report::{events_document, ResidualCsv, Traces};
-use crate::settings::{Arm, DetectorFile, FrictionFile};
-use crate::workflow::FRICTION_SIGN_SCALE;
 use clap::Args as ClapArgs;
 use observer_core::EpisodeKind;
+use tauwatch::detector::{Detector, DetectorError, LogReplay, Overrides, Watched};
+use tauwatch::report::{events_document, ResidualCsv, Traces};
+use tauwatch::settings::{Arm, DetectorFile, FrictionFile};
+use tauwatch::workflow::FRICTION_SIGN_SCALE;
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
@@ -168,7 +168,7 @@ fn replay_log(
         write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
         if let Some(env) = &traces.envelope {
             write_png_atomic(dir, &name, |p| {
-                crate::plot::plot(p, &name, env, &replay.episodes)
+                tauwatch::plot::plot(p, &name, env, &replay.episodes)
             })?;
         }
     }
@@ -176,7 +176,7 @@ fn replay_log(
 }
 
 /// What the logs' faults say of the run, once every log is reported
-/// ([`LogReplay::verdict`](crate::detector::LogReplay::verdict)): an error when a log's
+/// ([`LogReplay::verdict`](tauwatch::detector::LogReplay::verdict)): an error when a log's
 /// samples were beyond the joint limits too often, else whether some log was watched for less
 /// than half its samples.
 ///
@@ -226,7 +226,7 @@ pub fn run(args: &Args) -> CliResult<super::Completion> {
     // One report name per log: two logs of the same file name in different folders get the
     // folder's name before theirs, so their outputs never overwrite each other.
     let paths: Vec<&Path> = args.logs.iter().map(PathBuf::as_path).collect();
-    let names = crate::report::output::report_names(&paths, log_name);
+    let names = tauwatch::report::output::report_names(&paths, log_name);
     let inputs: Vec<(&str, &Path)> = paths
         .iter()
         .map(|p| ("a log", *p))

@@ -4,14 +4,15 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::{CliError, CliResult};
-use crate::report::output::temporary_in;
+pub use tauwatch::report::output::log_name;
+use tauwatch::report::output::temporary_in;
 
 /// Draws `dir/name.png` under a temporary name and renames it, so a failed or interrupted plot
 /// never leaves a half-written PNG (the temporary file is removed on failure).
 pub fn write_png_atomic(
     dir: &Path,
     name: &str,
-    draw: impl FnOnce(&Path) -> Result<(), crate::plot::PlotError>,
+    draw: impl FnOnce(&Path) -> Result<(), tauwatch::plot::PlotError>,
 ) -> CliResult<()> {
     let png = dir.join(format!("{name}.png"));
     check_output(&png, [])?;
@@ -38,7 +39,7 @@ pub fn check_output<'a>(
     path: &Path,
     inputs: impl IntoIterator<Item = (&'a str, &'a Path)>,
 ) -> CliResult<()> {
-    crate::report::output::check_output(path, inputs).map_err(|e| CliError(e.to_string()))
+    tauwatch::report::output::check_output(path, inputs).map_err(|e| CliError(e.to_string()))
 }
 
 /// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an
@@ -64,18 +65,4 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult<()> {
     tmp.persist(path)
         .map_err(|e| CliError(format!("{}: {}", path.display(), e.error)))?;
     Ok(())
-}
-
-/// A log's name for reports: the file name without `.csv`/`.gz`.
-pub fn log_name(path: &Path) -> String {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    for ext in [".gz", ".csv", ".txt", ".mcap"] {
-        if let Some(s) = name.strip_suffix(ext) {
-            name = s.to_string();
-        }
-    }
-    name
 }

@@ -5,15 +5,15 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::report::{ResidualCsv, Traces};
-use crate::scenarios::{
-    paper_scenarios, random_scenario, run_scenario, run_scenario_into, Noise, Scenario, SimSettings,
-};
-use crate::scoring::{Score, TABLE_HEADER};
 use clap::Args as ClapArgs;
 use observer_core::EpisodeKind;
+use tauwatch::report::{ResidualCsv, Traces};
+use tauwatch::scenarios::{
+    paper_scenarios, random_scenario, run_scenario, run_scenario_into, Noise, Scenario, SimSettings,
+};
+use tauwatch::scoring::{Score, TABLE_HEADER};
 
-use crate::settings::BuiltinArm;
+use tauwatch::settings::BuiltinArm;
 
 use super::args::RobotArgs;
 use super::error::{CliError, CliResult};
@@ -82,7 +82,7 @@ fn run_and_report(
     model: &robots::SerialChain<f64, 6>,
     sc: &Scenario,
     s: &SimSettings,
-) -> CliResult<crate::scenarios::Outcome> {
+) -> CliResult<tauwatch::scenarios::Outcome> {
     let err = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", sc.name));
     let csv = ResidualCsv::create(&dir.join(format!("{}.csv", sc.name)), true)?;
     let mut traces = Traces::new(Some(csv), true);
@@ -99,11 +99,11 @@ fn run_and_report(
     traces.finish(None)?;
     write_atomic(
         &dir.join(format!("{}.events.json", sc.name)),
-        crate::report::events_json([(None, o.episodes.as_slice())]).as_bytes(),
+        tauwatch::report::events_json([(None, o.episodes.as_slice())]).as_bytes(),
     )?;
     if let Some(env) = &traces.envelope {
         write_png_atomic(dir, &sc.name, |p| {
-            crate::plot::plot(p, &sc.name, env, &o.episodes)
+            tauwatch::plot::plot(p, &sc.name, env, &o.episodes)
         })
         .map_err(|e| err(&e))?;
     }
@@ -111,7 +111,7 @@ fn run_and_report(
 }
 
 /// The friction experiment's CSV (Eq. 40 levels, Fig. 6 traces) and plot.
-fn friction_report(dir: &Path, f: &crate::scenarios::FrictionExperiment) -> CliResult<()> {
+fn friction_report(dir: &Path, f: &tauwatch::scenarios::FrictionExperiment) -> CliResult<()> {
     let mut csv = String::from("joint,velocity,friction,forward_samples,backward_samples\n");
     for j in &f.joints {
         for l in &j.linear.levels {
@@ -134,7 +134,7 @@ fn friction_report(dir: &Path, f: &crate::scenarios::FrictionExperiment) -> CliR
         );
     }
     write_atomic(&dir.join("friction-fig6.csv"), csv.as_bytes())?;
-    write_png_atomic(dir, "friction", |p| crate::plot::plot_friction(p, f))
+    write_png_atomic(dir, "friction", |p| tauwatch::plot::plot_friction(p, f))
         .map_err(|e| CliError(format!("friction: {e}")))?;
     Ok(())
 }
@@ -195,7 +195,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         s.seed
     );
     if with_friction {
-        let f = crate::scenarios::friction_experiment(&model, &s)
+        let f = tauwatch::scenarios::friction_experiment(&model, &s)
             .map_err(|e| CliError(format!("friction: {e}")))?;
         say!("friction (Sect. 5.2): joints 2–3 of the simulated arm carry the paper's Table 1 friction (Eq. 36)");
         say!("| joint | true λ1, λ2, λ3, λ4 | Eq. 40 levels | Coulomb + viscous fit (rms) | Eq. 36 fit λ1..λ4 (rms) |");
@@ -265,7 +265,7 @@ fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResul
     // in parallel (rayon).
     let drawn: Vec<Scenario> = (0..n).map(|i| random_scenario(i, &mut rng)).collect();
     use rayon::prelude::*;
-    let outcomes: Vec<CliResult<crate::scenarios::Outcome>> = drawn
+    let outcomes: Vec<CliResult<tauwatch::scenarios::Outcome>> = drawn
         .par_iter()
         .enumerate()
         .map(|(i, sc)| {

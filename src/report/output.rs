@@ -169,3 +169,17 @@ pub fn report_names(paths: &[&Path], base: impl Fn(&Path) -> String) -> Vec<Stri
     }
     names
 }
+
+/// A log's name for reports: the file name without `.csv`/`.gz`.
+pub fn log_name(path: &Path) -> String {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    for ext in [".gz", ".csv", ".txt", ".mcap"] {
+        if let Some(s) = name.strip_suffix(ext) {
+            name = s.to_string();
+        }
+    }
+    name
+}

@@ -13,7 +13,7 @@ use super::plant::{gains, perturbed, plant_friction, SimSettings};
 use crate::log::Sample;
 use crate::scoring::{Score, TruthEvent};
 use crate::workflow::{
-    calibrate, friction_model, replay, replay_into, CalibrationSetup, Monitor, WorkflowError,
+    fit_detector, friction_model, replay, replay_into, CalibrationSetup, Monitor, WorkflowError,
 };
 
 /// A simulated, measured run and its truth.
@@ -199,7 +199,7 @@ pub fn run_scenario_into(
     let free = sim(&[], &mut rng)?;
     let friction = observer_friction(settings);
     let setup = CalibrationSetup::new(*model, friction, 1e-3);
-    let cal = calibrate(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
+    let cal = fit_detector(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
     let detector = Detector {
         model: cal.model,
         friction,

@@ -56,6 +56,9 @@ pub struct CalibrationSection {
     /// N2 ÷ collision-free and push impact-band peak, moving.
     #[serde(with = "observer_core::serde_array::vector")]
     pub impact_margin_moving: SVector<f64, 6>,
+    /// The choices the calibration ran with (`tauwatch calibrate`'s switches).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub options: Option<super::IdentificationOptions>,
 }
 
 /// `detector.toml`: each section is a library type, so a new option of the supervisor, the

@@ -136,6 +136,14 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("calibration.lpob_margin_moving", "N1 ÷ collision-free LPOB peak, moving"),
     ("calibration.impact_margin_rest", "N2 ÷ collision-free and push impact-band peak, at rest"),
     ("calibration.impact_margin_moving", "N2 ÷ collision-free and push impact-band peak, moving"),
+    ("calibration.options", "the choices the calibration ran with: calibrate's switches of the same names"),
+    ("calibration.options.startup", "the start-of-motion correction (Eq. 34) was calibrated"),
+    ("calibration.options.identify_torque_gain", "a gain and sign per joint of the logged torque was identified ([input] torque_gain)"),
+    ("calibration.options.identify_torque_delay", "the torque channel's delay was identified ([input] torque_delay)"),
+    ("calibration.options.identify_payload", "a payload on the last body was looked for"),
+    ("calibration.options.identify_armature", "each joint's rotor inertia was identified ([model] armature)"),
+    ("calibration.options.ripple_gear_ratio", "the gears the drives' torque ripple was identified on ([ripple])"),
+    ("calibration.options.spread_sigmas", "the σ of the model's rest-torque spread N1 grows by: auto or a number"),
 ];
 
 /// `friction.toml`.

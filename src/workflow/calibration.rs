@@ -122,7 +122,7 @@ pub fn each_free_moving<const N: usize>(
     Ok(())
 }
 
-/// The outcome of [`calibrate`].
+/// The outcome of [`fit_detector`](super::fit_detector).
 #[derive(Clone, Debug)]
 pub struct Calibrated<const N: usize> {
     /// The arm model with its masses and centres of mass corrected from the collision-free
@@ -556,7 +556,7 @@ fn identified_friction<const N: usize>(
 /// The thresholds alone, on the setup's model as given.
 ///
 /// # Errors
-/// As [`calibrate`].
+/// As [`fit_detector`](super::fit_detector).
 pub fn calibrate_thresholds<const N: usize>(
     setup: &CalibrationSetup<N>,
     logs: &[(&[Sample<N>], &[Label])],

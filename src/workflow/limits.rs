@@ -14,7 +14,7 @@ use observer_core::{SampleLimits, Signal, JOINT_LIMIT_FACTOR};
 use crate::log::Sample;
 
 /// A joint limit the logs went beyond.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct RaisedLimit {
     /// 1-based.
     pub joint: usize,

@@ -8,6 +8,7 @@
 //! ([`SmoothStribeck`] with no Stribeck term).
 
 mod budget;
+mod calibrate;
 mod calibration;
 pub mod contamination;
 mod coverage;
@@ -20,7 +21,14 @@ mod startup;
 mod stream;
 mod trimmed_fit;
 
+pub use crate::settings::SpreadSigmas;
 pub use budget::{residual_budget, JointBudget};
+pub use calibrate::report as calibration_report;
+pub use calibrate::report::{CalibrationReport, Finding};
+pub use calibrate::{
+    calibrate, CalibrateError, CalibrationInputs, CalibrationLog, CalibrationOutcome,
+    MAX_CALIBRATION_SAMPLES,
+};
 pub use calibration::{
     calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated, PUSH_GUARD_S,
 };
@@ -35,7 +43,7 @@ pub use replay::{replay, replay_into, Replay};
 pub use startup::calibrate_startup;
 pub use stream::{stream_log, STEP_BLOCK};
 pub use trimmed_fit::{
-    calibrate, relabelled, with_found_events, MAX_EXCLUDED_FRACTION, MAX_TRIM_ROUNDS,
+    fit_detector, relabelled, with_found_events, MAX_EXCLUDED_FRACTION, MAX_TRIM_ROUNDS,
 };
 
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
@@ -89,22 +97,9 @@ pub struct CalibrationSetup<const N: usize> {
     /// What a calibration left unknown of the model's torque at rest, which N1 grows with
     /// ([`robots::gravity_spread`]), if known.
     pub spread: Option<RestTorqueSpread<f64, N>>,
-    /// How many of its standard deviations N1 grows by ([`calibrate`] sets
+    /// How many of its standard deviations N1 grows by ([`fit_detector`] sets
     /// `CalibrationOptions::envelope_spread` from it; [`SpreadSigmas::Auto`] by default).
     pub spread_sigmas: SpreadSigmas,
-}
-
-/// How many standard deviations of the model's rest-torque spread N1 grows by.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SpreadSigmas {
-    /// [`SPREAD_SIGMAS`](observer_core::envelope::SPREAD_SIGMAS) on the joints where the logs
-    /// leave the model uncertain enough, away from their poses, to cross that joint's smallest
-    /// N1 ([`spread_matters`]), none on the others: a short log that stays in one part of the
-    /// work space gets thresholds that hold beyond it, and a joint whose N1 already covers the
-    /// model's uncertainty (heavy friction) keeps its sensitivity.
-    Auto,
-    /// This many (0: none).
-    Fixed(f64),
 }
 
 /// Prior scale of an unmodelled payload's mass, kg.

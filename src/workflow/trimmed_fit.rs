@@ -40,7 +40,7 @@ const SAME_RUN_S: f64 = 0.02;
 /// [`WorkflowError`]: invalid options (named), an invalid period, no collision-free samples, a
 /// non-finite residual, a log said to be free whose events cover more than
 /// [`MAX_EXCLUDED_FRACTION`] of it.
-pub fn calibrate<const N: usize>(
+pub fn fit_detector<const N: usize>(
     setup: &CalibrationSetup<N>,
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,

@@ -10,7 +10,7 @@ use observer_core::{Calibration, CalibrationOptions, Episode};
 use robots::builtin;
 use tauwatch::log::{read_labels, read_log};
 use tauwatch::workflow::{
-    calibrate, friction_model, identify_joint, no_friction, replay_into, CalibrationSetup,
+    fit_detector, friction_model, identify_joint, no_friction, replay_into, CalibrationSetup,
 };
 
 use super::scoring::{read_truth, Score};
@@ -193,7 +193,7 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     } else {
         [(&free, &[]), (&push, &labels)]
     };
-    let calibrated = calibrate(&setup, &logs, CalibrationOptions::default()).unwrap();
+    let calibrated = fit_detector(&setup, &logs, CalibrationOptions::default()).unwrap();
     let calibration = calibrated.calibration;
     let model = calibrated.model;
     // The stuck-channel limits the calibration found, as `observe` runs them.

@@ -19,16 +19,26 @@ The workflow is the command line's:
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 
-from ._tauwatch import Detector, Replay, StepOutput, TauwatchError, observe_file, run_cli
+from ._tauwatch import (
+    CalibrationReport,
+    Detector,
+    Finding,
+    Replay,
+    StepOutput,
+    TauwatchError,
+    observe_file,
+)
+from ._tauwatch import calibrate as _calibrate
 
 __all__ = [
     "Action",
+    "CalibrationReport",
     "Detector",
     "Episode",
+    "Finding",
     "Replay",
     "StepOutput",
     "TauwatchError",
@@ -84,15 +94,12 @@ class Episode:
         )
 
 
-def _paths(flag: str, paths: Optional[Sequence[PathLike]]) -> list:
+def _paths(paths: Optional[Sequence[PathLike]]) -> list:
     if paths is None:
         return []
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    out = []
-    for p in paths:
-        out += [flag, os.fspath(p)]
-    return out
+    return [os.fspath(p) for p in paths]
 
 
 def calibrate(
@@ -103,27 +110,44 @@ def calibrate(
     urdf: Optional[PathLike] = None,
     robot: Optional[str] = None,
     friction: Optional[PathLike] = None,
-    options: Sequence[str] = (),
+    input: Optional[PathLike] = None,
+    startup: bool = False,
+    identify_torque_gain: bool = False,
+    identify_torque_delay: bool = False,
+    identify_payload: bool = False,
+    identify_armature: bool = False,
+    ripple_gear_ratio: Optional[Sequence[float]] = None,
+    spread_sigmas: Union[str, float] = "auto",
+    max_samples: Optional[int] = None,
 ) -> Detector:
     """Calibrates a detector on collision-free logs (`free`) and labelled push logs (`push`
-    with their `labels`), exactly as `tauwatch calibrate` does (it runs the same code), and
-    returns it. The arm is a `urdf` file or a built-in `robot` ("ur5", "ur10"); `friction`
-    is a `friction.toml` from `tauwatch identify-friction`. `options` are further flags of
-    the command, e.g. ["--identify-torque-gain"] or ["--format", "rtde"].
+    with their `labels`), with the library's own calibration (what `tauwatch calibrate`
+    runs), and returns it. The arm is a `urdf` file or a built-in `robot` ("ur5", "ur10",
+    "puma560"); `friction` is a `friction.toml` from `tauwatch identify-friction`; `input` an
+    `input.toml` of the logs' layout. The other keywords are calibrate's switches of the same
+    names.
 
-    The calibration's report goes to standard output, as the command prints it. A bad log,
-    label or setting raises TauwatchError with the command's one-line message.
+    Nothing is printed: `detector.report` holds the findings (`str()` of it is the report as
+    the command prints it). A bad log, label or setting raises TauwatchError with the
+    command's one-line message.
     """
-    args = ["calibrate"]
-    if urdf is not None:
-        args += ["--urdf", os.fspath(urdf)]
-    if robot is not None:
-        args += ["--robot", robot]
-    args += _paths("--free", free) + _paths("--push", push) + _paths("--labels", labels)
-    if friction is not None:
-        args += ["--friction", os.fspath(friction)]
-    args += list(options)
-    with tempfile.TemporaryDirectory(prefix="tauwatch-") as tmp:
-        out = os.path.join(tmp, "detector.toml")
-        run_cli(args + ["-o", out])
-        return Detector.from_toml(out)
+    kwargs = {}
+    if max_samples is not None:
+        kwargs["max_samples"] = max_samples
+    return _calibrate(
+        _paths(free),
+        _paths(push),
+        _paths(labels),
+        urdf=None if urdf is None else os.fspath(urdf),
+        robot=robot,
+        friction=None if friction is None else os.fspath(friction),
+        input=None if input is None else os.fspath(input),
+        startup=startup,
+        identify_torque_gain=identify_torque_gain,
+        identify_torque_delay=identify_torque_delay,
+        identify_payload=identify_payload,
+        identify_armature=identify_armature,
+        ripple_gear_ratio=None if ripple_gear_ratio is None else list(ripple_gear_ratio),
+        spread_sigmas=spread_sigmas,
+        **kwargs,
+    )

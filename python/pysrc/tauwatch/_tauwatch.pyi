@@ -88,6 +88,9 @@ class Detector:
     @property
     def dt(self) -> Optional[float]:
         """The calibration's sample period, s."""
+    @property
+    def report(self) -> Optional["CalibrationReport"]:
+        """The findings of the calibration that made it; None when read from a file."""
     def observe(
         self,
         t: _Vec,
@@ -125,5 +128,42 @@ def observe_file(
     parses it on a second thread (off for a fleet's workers, one per core). For a ROS 2 bag,
     `topic` and `time` ("header" or "log") override the settings' `[input]`."""
 
-def run_cli(args: List[str]) -> None:
-    """Runs the command line with `args` (without the program's name)."""
+class Finding:
+    """One finding of a calibration."""
+
+    kind: str
+    """What it is about: "logs", "torque_channel", "torque_gain", "thresholds", …"""
+    applied: Optional[bool]
+    """True if the detector applies it, False if an option would, None for a measurement."""
+    text: str
+    """Its sentences, as `tauwatch calibrate` prints them."""
+    @property
+    def values(self) -> Dict[str, Any]:
+        """Its numbers, field for field."""
+
+class CalibrationReport:
+    """What a calibration found, in order; `str()` is the report as the command prints it."""
+
+    @property
+    def findings(self) -> List[Finding]: ...
+    def __len__(self) -> int: ...
+
+def calibrate(
+    free: List[str],
+    push: List[str] = ...,
+    labels: List[str] = ...,
+    *,
+    urdf: Optional[str] = None,
+    robot: Optional[str] = None,
+    friction: Optional[str] = None,
+    input: Optional[str] = None,
+    startup: bool = False,
+    identify_torque_gain: bool = False,
+    identify_torque_delay: bool = False,
+    identify_payload: bool = False,
+    identify_armature: bool = False,
+    ripple_gear_ratio: Optional[List[float]] = None,
+    spread_sigmas: Any = None,
+    max_samples: int = ...,
+) -> Detector:
+    """The library's calibration; the detector's `report` holds its findings."""
