@@ -8,7 +8,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
 use robots::{
-    builtin, crba::crba, forward_dynamics, observer_terms, rnea::rnea, ChainData, SerialChain,
+    dynamics::crba::crba, dynamics::observer_terms, dynamics::rnea::rnea, forward_dynamics,
+    model::builtin, ChainData, SerialChain,
 };
 use std::hint::black_box;
 

@@ -10,9 +10,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use filters::paper::paper_monitor;
 use nalgebra::SVector;
 use observer_core::{ObserverOptions, Scalar, SupervisorOptions};
-use robots::friction::PaperFriction;
-use robots::gravity_spread::RestTorqueSpread;
-use robots::{builtin, ChainDynamics};
+use robots::dynamics::rest_torque_spread::RestTorqueSpread;
+use robots::model::friction::PaperFriction;
+use robots::{model::builtin, ChainDynamics};
 use std::hint::black_box;
 
 #[path = "support/states.rs"]
@@ -167,7 +167,7 @@ fn stuck_check(c: &mut Criterion) {
 }
 
 /// One step with N1's envelope in the arm's state, without and with the rest torque's spread
-/// (`robots::gravity_spread`): the states are 1024 independent poses, so every step takes σ
+/// (`robots::identify::gravity_spread`): the states are 1024 independent poses, so every step takes σ
 /// anew (its worst case; a real motion moves under 0.01 rad per step and reuses it).
 fn spread(c: &mut Criterion) {
     let states = states::states(1024);

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use nalgebra::SVector;
 use observer_core::{Inertia, ObserverDynamics, SupervisorOptions};
-use robots::{builtin, ChainDynamics};
+use robots::{model::builtin, ChainDynamics};
 use tauwatch::log::ReadAhead;
 use tauwatch::log::{ColumnMap, LogReader, Sample};
 use tauwatch::prelude::ArmMonitor;

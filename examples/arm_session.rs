@@ -14,8 +14,8 @@ mod free_motion;
 
 use free_motion::{write_csv, TOUR};
 use nalgebra::SVector;
+use robots::model::urdf::read_urdf_file;
 use robots::simulation::PointToPoint;
-use robots::urdf::read_urdf_file;
 use robots::SerialChain;
 use tauwatch::scenarios::{simulate, Force, Noise, SimSettings};
 

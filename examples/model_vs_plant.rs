@@ -11,8 +11,8 @@ mod free_motion;
 
 use free_motion::{TEST_MOVES, TOUR};
 use nalgebra::SVector;
+use robots::model::urdf::read_urdf_file;
 use robots::simulation::PointToPoint;
-use robots::urdf::read_urdf_file;
 use robots::SerialChain;
 use tauwatch::scenarios::{simulate, Force, Noise, SimSettings};
 use tauwatch::workflow::{fit_detector, no_friction, replay, CalibrationSetup};
@@ -28,7 +28,7 @@ fn main() {
         panic!("usage: model_vs_plant MODEL.urdf PLANT.urdf");
     };
     let (urdf, plant) = (chain(model), chain(plant));
-    let (model, doubts) = robots::com_plausibility::recentred(&urdf);
+    let (model, doubts) = robots::identify::com_plausibility::recentred(&urdf);
     let model = if std::env::var("AS_IS").is_ok() {
         urdf
     } else {
@@ -72,7 +72,7 @@ fn main() {
     if let Some(g) = &cal.inertial {
         println!(
             "model correction: residual RMS {:.3} -> {:.3} N·m, prior ±{:.0} %, bodies held at the URDF's {:?}",
-            g.rms_before, g.rms_after, 100.0 * robots::inertial_id::PRIOR_SCALE * g.prior_widening, g.kept_urdf
+            g.rms_before, g.rms_after, 100.0 * robots::identify::inertial::PRIOR_SCALE * g.prior_widening, g.kept_urdf
         );
     }
     let c = &cal.calibration;

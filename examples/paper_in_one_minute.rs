@@ -9,7 +9,7 @@ use filters::paper::paper_monitor;
 use nalgebra::{SVector, Vector3};
 use observer_core::{CollisionReaction, NoFriction, ObserverOptions, SupervisorOptions};
 use robots::simulation::{ExternalForce, ForceProfile, PdGains, PointToPoint, Simulator};
-use robots::{builtin, ChainDynamics};
+use robots::{model::builtin, ChainDynamics};
 
 type V6 = SVector<f64, 6>;
 

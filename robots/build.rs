@@ -1,15 +1,18 @@
 //! Embeds the vendored URDFs (`urdf/`) as constant `SerialChain<f64, N>` models, so that the
 //! built-in arms cost nothing at start-up and a DOF mismatch is a compile error. The URDF is
-//! validated by the same code the run-time loader uses (`src/urdf/`).
+//! validated by the same code the run-time loader uses (`src/model/urdf/`).
 
 #[allow(dead_code, missing_docs, unused_imports)]
-#[path = "src/urdf/mod.rs"]
+#[path = "src/model/urdf/mod.rs"]
 mod urdf;
 
-/// The one item of `src/chain/` the URDF reader names, `crate::chain::JointKind`.
+/// The one item of the model the URDF reader names, `crate::model::joint_kind::JointKind`.
 #[allow(dead_code)]
-#[path = "src/chain/joint_kind.rs"]
-mod chain;
+#[path = "src/model/joint_kind.rs"]
+pub mod joint_kind;
+mod model {
+    pub use super::joint_kind;
+}
 
 use std::fmt::Write as _;
 
@@ -63,8 +66,8 @@ fn main() {
         .unwrap();
         for j in &spec.joints {
             let kind = match j.kind {
-                chain::JointKind::Revolute => "JointKind::Revolute",
-                chain::JointKind::Prismatic => "JointKind::Prismatic",
+                joint_kind::JointKind::Revolute => "JointKind::Revolute",
+                joint_kind::JointKind::Prismatic => "JointKind::Prismatic",
             };
             writeln!(
                 out,

@@ -17,3 +17,10 @@ pub mod scenarios;
 pub mod scoring;
 pub mod settings;
 pub mod workflow;
+
+/// The guides' Rust code blocks, compiled and run as doctests as the README's are.
+#[cfg(doctest)]
+mod guides {
+    #[doc = include_str!("../docs/library.md")]
+    struct Library;
+}

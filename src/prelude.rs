@@ -36,9 +36,9 @@ pub use observer_core::{
     CollisionReaction, Episode, EpisodeKind, Event, EventKind, JointThresholds, MonitorOutput,
     NoFriction, ObserverOptions, Sample, SampleFault, StartupOptions, SupervisorOptions,
 };
-pub use robots::friction::{SmoothStribeck, StribeckParams};
-pub use robots::ripple::{RippleDynamics, TorqueRipple};
-pub use robots::{builtin, ChainDynamics, SerialChain};
+pub use robots::model::friction::{SmoothStribeck, StribeckParams};
+pub use robots::model::ripple::{RippleDynamics, TorqueRipple};
+pub use robots::{model::builtin, ChainDynamics, SerialChain};
 
 /// The paper's monitor (LPOB + BPOB + supervisor) of a 6-joint arm in f64 (the chain with its
 /// drives' torque ripple, if any) with a smoothed Stribeck friction model: what

@@ -216,7 +216,7 @@ impl Score {
     /// A Markdown table row.
     pub fn row(&self, name: &str) -> String {
         format!(
-            "| {name} | {}/{} | {}/{} | {} | {}/{} ({:.0} %) | {}/{} ({:.0} %) | {:.1} | {:.1} |",
+            "| {name} | {}/{} | {}/{} | {} | {}/{} ({:.0} %) | {}/{} ({:.0} %) | {} | {} |",
             self.found,
             self.events,
             self.collisions_found,
@@ -228,9 +228,19 @@ impl Score {
             self.link_right,
             self.found,
             100.0 * self.link_right as f64 / self.found.max(1) as f64,
-            self.median_delay_ms(),
-            self.max_delay_ms()
+            delay_cell(self.median_delay_ms()),
+            delay_cell(self.max_delay_ms())
         )
+    }
+}
+
+/// A delay as a table shows it: one decimal, or "—" where there is none (no collision: a
+/// reader takes "NaN" for a failure).
+pub fn delay_cell(ms: f64) -> String {
+    if ms.is_finite() {
+        format!("{ms:.1}")
+    } else {
+        "—".into()
     }
 }
 

@@ -25,7 +25,7 @@ use common::arm::{gains, monitor, motion, DT};
 use nalgebra::SVector;
 use observer_core::{NoFriction, Sample, SampleLimits};
 use proptest::prelude::*;
-use robots::builtin;
+use robots::model::builtin;
 use robots::simulation::Simulator;
 
 type V6 = SVector<f64, 6>;

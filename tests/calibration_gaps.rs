@@ -12,7 +12,7 @@
 mod common;
 
 use common::cli::session;
-use robots::inertial_id::InertialCorrection;
+use robots::identify::inertial::InertialCorrection;
 use tauwatch::log::{read_log, Sample};
 use tauwatch::workflow::{fit_inertial, no_friction, CalibrationSetup};
 
@@ -22,7 +22,7 @@ fn calib_free() -> Vec<Sample<6>> {
 
 /// The fit setup: friction, torque gain and payload identified, so that every fit filter runs.
 fn setup(dt: f64) -> CalibrationSetup<6> {
-    CalibrationSetup::new(robots::builtin::UR5, no_friction(), dt)
+    CalibrationSetup::new(robots::model::builtin::UR5, no_friction(), dt)
         .identifying_friction()
         .identifying_torque_gain()
         .identifying_payload()

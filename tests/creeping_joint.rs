@@ -20,7 +20,7 @@ use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use common::mismatched::{joint_friction, plant_model, simulate_with, truth_event};
 use common::scoring::Score;
 use observer_core::{Calibration, CalibrationOptions, EpisodeKind, JointStateOptions};
-use robots::builtin;
+use robots::model::builtin;
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated};
 use tauwatch::log::Sample;
 use tauwatch::workflow::{

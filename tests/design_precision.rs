@@ -67,7 +67,7 @@ fn signal(dt: f64) -> Vec<f64> {
 
 /// The exact ZOH response, mode by mode (distinct poles).
 fn modal<const N: usize>(f: &impl TransferFunction<f64, N>, dt: f64, u: &[f64]) -> Vec<f64> {
-    let p = poles(f).expect("poles");
+    let p = poles(&f.denominator()).expect("poles");
     let num = f.numerator();
     let r: Vec<Complex<f64>> = p
         .iter()

@@ -15,8 +15,8 @@ use observer_core::{
     CollisionReaction, Episode, EpisodeKind, Event, EventKind, Motion, NoFriction, ObserverOptions,
     Priority, Reaction, StartupOptions, Supervisor, SupervisorOptions,
 };
-use robots::friction::SmoothStribeck;
-use robots::{builtin, ChainDynamics};
+use robots::model::friction::SmoothStribeck;
+use robots::{model::builtin, ChainDynamics};
 use sim::{force, impact, push, run, run_with, DT};
 
 type V6 = SVector<f64, 6>;

@@ -5,10 +5,11 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 use proptest::prelude::*;
-use robots::dh::{from_dh, DhJoint, DhLink};
-use robots::kinematics::{forward_kinematics, point_jacobian, point_position};
+use robots::dynamics::kinematics::{forward_kinematics, point_jacobian, point_position};
+use robots::model::dh::{from_dh, DhJoint, DhLink};
 use robots::{
-    builtin, crba::crba, forward_dynamics, observer_terms, rnea::rnea, ChainData, SerialChain,
+    dynamics::crba::crba, dynamics::observer_terms, dynamics::rnea::rnea, forward_dynamics,
+    model::builtin, ChainData, SerialChain,
 };
 
 type V6 = SVector<f64, 6>;
@@ -113,7 +114,7 @@ proptest! {
     }
 
     /// Ṁ(q, q̇) by central differences of M along q̇ (h = 1e-6) equals C + Cᵀ (Eq. 2) for the
-    /// Christoffel C of `robots::coriolis`, element-wise to 1e-6 of ‖Ṁ‖; C q̇ = RNEA(q, q̇, 0) − G
+    /// Christoffel C of `robots::dynamics::coriolis`, element-wise to 1e-6 of ‖Ṁ‖; C q̇ = RNEA(q, q̇, 0) − G
     /// and Cᵀq̇ = the O(N) observer term, relative 1e-10.
     #[test]
     fn mdot_equals_c_plus_ct((q, qd) in state(), which in 0usize..4, u in seed()) {
@@ -121,7 +122,7 @@ proptest! {
         let mut data = ChainData::new();
         let h = 1e-6;
         let mdot = (crba(&model, &mut data, &(q + qd * h)) - crba(&model, &mut data, &(q - qd * h))) / (2.0 * h);
-        let c = robots::coriolis::coriolis_matrix(&model, &mut data, &q, &qd);
+        let c = robots::dynamics::coriolis::coriolis_matrix(&model, &mut data, &q, &qd);
         let scale = mdot.norm().max(1.0);
         prop_assert!((mdot - (c + c.transpose())).abs().max() <= 1e-6 * scale, "Ṁ vs C + Cᵀ");
         let g = observer_terms::gravity(&model, &mut data, &q);
@@ -175,7 +176,7 @@ proptest! {
             let lin = (pp - pm) / (2.0 * h);
             // The isometry agrees with the frame arrays (1e-12).
             forward_kinematics(&model, &mut data, &q);
-            let pose = robots::kinematics::link_pose(&data, link);
+            let pose = robots::dynamics::kinematics::link_pose(&data, link);
             prop_assert!(((pose * nalgebra::Point3::from(point)).coords - point_position(&data, link, &point)).norm() < 1e-12);
             let w_skew = (rp * rm.transpose() - (rp * rm.transpose()).transpose()) / (4.0 * h);
             let ang = Vector3::new(w_skew[(2, 1)], w_skew[(0, 2)], w_skew[(1, 0)]);

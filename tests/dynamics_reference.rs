@@ -11,7 +11,10 @@ use common::finite::nan_max;
 
 use common::{fixture, mat_f64, rel_err, vec_f64};
 use nalgebra::{SMatrix, SVector};
-use robots::{builtin, crba::crba, observer_terms, rnea, ChainData, SerialChain};
+use robots::{
+    dynamics::crba::crba, dynamics::observer_terms, dynamics::rnea, model::builtin, ChainData,
+    SerialChain,
+};
 
 const URDF: &str = include_str!("../robots/urdf/ur5_robot.urdf");
 
@@ -125,7 +128,7 @@ fn coriolis_matrix_matches_pinocchio() {
     let mut data = ChainData::new();
     let mut worst = 0.0f64;
     for s in r["states"].as_array().unwrap() {
-        let c = robots::coriolis::coriolis_matrix(
+        let c = robots::dynamics::coriolis::coriolis_matrix(
             &builtin::UR5,
             &mut data,
             &vec6(&s["q"]),

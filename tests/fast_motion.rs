@@ -2,7 +2,7 @@
 //! its model (`common::mismatched`) carrying an unmodelled 2.5 kg tool, calibrated on slow
 //! motions, then run on motions twice as fast (durations halved: four times the accelerations). The thresholds of the peak rule are
 //! exceeded there by the model's error alone; the envelope in the arm's state
-//! (`observer_core::envelope`, fitted by the calibration) grows with the motion and is not,
+//! (`observer_core::thresholds`, fitted by the calibration) grows with the motion and is not,
 //! while the same push and impact are still found, as fast.
 
 mod common;
@@ -13,8 +13,8 @@ use common::mismatched::{plant_model, simulate_plant, truth_event, COULOMB, VISC
 use common::scoring::Score;
 use nalgebra::Vector3;
 use observer_core::{Calibration, CalibrationOptions, EpisodeKind};
-use robots::builtin;
-use robots::inertial::Payload;
+use robots::model::builtin;
+use robots::model::inertial::Payload;
 use robots::simulation::{ExternalForce, ForceProfile};
 use robots::simulation::{PointToPoint, Simulated};
 use tauwatch::log::Sample;

@@ -22,7 +22,7 @@ use std::sync::OnceLock;
 use common::pipeline::log_path;
 use observer_core::{CalibrationOptions, Episode};
 use proptest::prelude::*;
-use robots::builtin;
+use robots::model::builtin;
 use tauwatch::log::{read_labels, read_log, Sample};
 use tauwatch::settings::BuiltinArm;
 use tauwatch::workflow::{fit_detector, no_friction, replay, Calibrated, CalibrationSetup, Replay};

@@ -2,7 +2,7 @@
 //! fit recovers a known Stribeck model and is kept; on Coulomb + viscous data the linear fit is
 //! kept. And Eq. 40 on a synthetic sweep recovers the levels exactly.
 
-use robots::friction_id::{
+use robots::identify::friction::{
     fit_coulomb_viscous, fit_stribeck, friction_levels, prefer_stribeck, FrictionLevel,
     SweepOptions,
 };

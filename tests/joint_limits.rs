@@ -134,7 +134,7 @@ fn a_sample_rejected_for_its_speed_leaves_the_rows_after_it_alone() {
     let dt = 0.01;
     let limits = SampleLimits::<f64, 6>::from_joint_limits([Some(1.571); 6], [Some(1e3); 6]);
     let mut monitor = filters::paper::paper_monitor(
-        robots::ChainDynamics::new(robots::builtin::UR5),
+        robots::ChainDynamics::new(robots::model::builtin::UR5),
         NoFriction,
         ObserverOptions::new(dt),
         SupervisorOptions::new(SVector::repeat(1e3), SVector::repeat(1e3)),

@@ -16,7 +16,7 @@ use common::cli::session;
 use filters::paper::paper_monitor;
 use nalgebra::SVector;
 use observer_core::{EpisodeKind, NoFriction, ObserverOptions, Sample, SupervisorOptions};
-use robots::{builtin, ChainDynamics};
+use robots::{model::builtin, ChainDynamics};
 
 type V6 = SVector<f64, 6>;
 use tauwatch::log::{read_log, ColumnMap, LogError, LogReader, MAX_GAP_PERIODS};

@@ -12,7 +12,7 @@ use common::mismatched::{
 };
 use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use observer_core::CalibrationOptions;
-use robots::builtin;
+use robots::model::builtin;
 use tauwatch::workflow::{fit_detector, replay, CalibrationSetup};
 
 /// The plant differs from the model in masses, centres of mass, friction and noise. The

@@ -1,4 +1,4 @@
-//! N1 grown by the model's rest-torque spread (`robots::gravity_spread`,
+//! N1 grown by the model's rest-torque spread (`robots::identify::gravity_spread`,
 //! `CalibrationOptions::envelope_spread`) holds at poses the calibration logs never reached.
 //!
 //! Data: `tests/fixtures/reallike_current_gains` (the reallike `current_gains` session: a UR5
@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use common::pipeline::log_path;
 use common::scoring::{read_truth, Score};
 use observer_core::CalibrationOptions;
-use robots::builtin;
+use robots::model::builtin;
 use tauwatch::log::read_log;
 use tauwatch::workflow::{
     fit_detector, no_friction, replay, with_torque_gain, CalibrationSetup, SpreadSigmas,
@@ -75,7 +75,7 @@ fn thresholds_hold_at_poses_the_calibration_never_reached() {
     for p in &with.problems {
         println!("  {p}");
     }
-    let u = observer_core::envelope::SPREAD_SIGMAS;
+    let u = observer_core::thresholds::SPREAD_SIGMAS;
     assert_eq!(slopes, [0.0, u, u, 0.0, 0.0, 0.0]);
     assert_eq!(
         (with.found, with.false_alarms),
@@ -180,7 +180,7 @@ fn a_contact_is_isolated_against_n1_without_the_spread() {
         }
         (start.flatten(), n1)
     };
-    let (link, n1) = contact(observer_core::envelope::SPREAD_SIGMAS);
+    let (link, n1) = contact(observer_core::thresholds::SPREAD_SIGMAS);
     assert!(
         (n1[2] - 2.5).abs() < 1e-6 && (n1[0] - 0.5).abs() < 1e-6,
         "{n1:?}"

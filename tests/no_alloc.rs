@@ -78,7 +78,10 @@ fn filter_bank_step_allocates_nothing() {
 fn dynamics_and_monitor_steps_allocate_nothing() {
     use filters::paper::paper_monitor;
     use observer_core::{NoFriction, ObserverDynamics, ObserverOptions, SupervisorOptions};
-    use robots::{builtin, crba::crba, forward_dynamics, rnea::rnea, ChainData, ChainDynamics};
+    use robots::{
+        dynamics::crba::crba, dynamics::rnea::rnea, forward_dynamics, model::builtin, ChainData,
+        ChainDynamics,
+    };
     let model = builtin::UR5;
     let mut data = ChainData::new();
     let mut dynamics = ChainDynamics::new(model);
@@ -93,9 +96,11 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
     // And the rest torque's spread, taken anew as the poses below move (built before counting).
     sup.lpob_envelope.spread = SVector::repeat(4.0);
     let a = nalgebra::DMatrix::from_fn(30, 4, |r, c| ((r * 3 + c) % 5) as f64 * 0.01 - 0.02);
-    let spread =
-        robots::gravity_spread::RestTorqueSpread::from_covariance(&model, &(&a * a.transpose()))
-            .unwrap();
+    let spread = robots::dynamics::rest_torque_spread::RestTorqueSpread::from_covariance(
+        &model,
+        &(&a * a.transpose()),
+    )
+    .unwrap();
     let mut monitor = paper_monitor(
         ChainDynamics::new(model).with_rest_spread(spread),
         NoFriction,
@@ -105,7 +110,7 @@ fn dynamics_and_monitor_steps_allocate_nothing() {
     .unwrap();
     let mut monitor32 = paper_monitor(
         ChainDynamics::new(model.cast::<f32>()),
-        robots::friction::PaperFriction::<f32, 6>::table1(),
+        robots::model::friction::PaperFriction::<f32, 6>::table1(),
         ObserverOptions::new(1e-3f32),
         SupervisorOptions::new(SVector::repeat(5.0f32), SVector::repeat(5.0f32)),
     )
@@ -226,7 +231,7 @@ fn the_stuck_channel_check_allocates_nothing() {
         torque: [u32::MAX; 6],
     });
     let mut monitor = paper_monitor(
-        robots::ChainDynamics::new(robots::builtin::UR5),
+        robots::ChainDynamics::new(robots::model::builtin::UR5),
         NoFriction,
         ObserverOptions::new(1e-3),
         SupervisorOptions::new(SVector::repeat(5.0), SVector::repeat(5.0)),

@@ -17,8 +17,8 @@ use observer_core::{
     MotorModel, NoFriction, ObserverDynamics, ObserverOptions, ObserverStart, ResidualFilter,
     TransferFunction,
 };
-use robots::friction::SmoothStribeck;
-use robots::{builtin, ChainDynamics};
+use robots::model::friction::SmoothStribeck;
+use robots::{model::builtin, ChainDynamics};
 use sim::{force, impact, max_abs, push, run, run_with, DT};
 
 type V6 = SVector<f64, 6>;
@@ -502,7 +502,7 @@ fn bpob_tracks_and_f32_runs() {
 /// Friction models: the paper's Eq. 36 preset is odd-symmetric and zero at rest.
 #[test]
 fn paper_friction_is_odd() {
-    let f = robots::friction::PaperFriction::<f64, 6>::table1();
+    let f = robots::model::friction::PaperFriction::<f64, 6>::table1();
     let v = V6::from([0.0, 0.2, -0.2, 0.0, 0.0, 0.0]);
     let out = f.friction(&v);
     assert_eq!(out[0], 0.0);

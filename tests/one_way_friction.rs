@@ -15,7 +15,7 @@ mod common;
 use common::arm::{motion, DT};
 use common::mismatched::{joint_friction, plant_model, simulate_with};
 use observer_core::CalibrationOptions;
-use robots::builtin;
+use robots::model::builtin;
 use robots::simulation::PointToPoint;
 use tauwatch::log::Sample;
 use tauwatch::workflow::{

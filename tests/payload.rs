@@ -8,8 +8,8 @@ mod common;
 use common::free_motion::{collision_free, episodes, tour, twice_as_fast, write_csv};
 use common::pipeline::DT;
 use nalgebra::Vector3;
-use robots::builtin;
-use robots::inertial::Payload;
+use robots::model::builtin;
+use robots::model::inertial::Payload;
 use tauwatch::scenarios::Noise;
 use tauwatch::workflow::{fit_detector, no_friction, replay, with_torque_gain, CalibrationSetup};
 

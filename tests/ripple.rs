@@ -12,8 +12,8 @@ use common::mismatched::{
 };
 use common::mismatched::{friction_known_to_10_percent, labelled_pushes};
 use observer_core::CalibrationOptions;
-use robots::builtin;
-use robots::ripple::TorqueRipple;
+use robots::model::builtin;
+use robots::model::ripple::TorqueRipple;
 use robots::simulation::{ExternalForce, PointToPoint};
 use tauwatch::log::Sample;
 use tauwatch::workflow::{fit_detector, replay, Calibrated, CalibrationSetup};

@@ -3,7 +3,7 @@
 //! the Coriolis matrix, C·q̇ and forward dynamics, consistent with each other to 1e-10.
 
 use nalgebra::SVector;
-use robots::{builtin, ChainDynamics, Gravity, Inertia, ObserverDynamics};
+use robots::{model::builtin, ChainDynamics, Gravity, Inertia, ObserverDynamics};
 
 #[test]
 fn chain_dynamics_methods_agree() {

@@ -199,7 +199,7 @@ fn bad_samples_in_a_calibration_log_are_bridged() {
     for k in [3000, 7000].into_iter().chain(12_000..12_020) {
         bad[k].tau[1] = f64::NAN;
     }
-    let setup = CalibrationSetup::new(robots::builtin::UR5, no_friction(), 1e-3);
+    let setup = CalibrationSetup::new(robots::model::builtin::UR5, no_friction(), 1e-3);
     let options = observer_core::CalibrationOptions::default();
     let a = fit_detector(&setup, &[(&clean, &[])], options)
         .unwrap()

@@ -6,7 +6,7 @@
 //! were made with.
 
 use nalgebra::SVector;
-use robots::sensor_response::SensorFit;
+use robots::identify::sensor_response::SensorFit;
 
 type V2 = SVector<f64, 2>;
 

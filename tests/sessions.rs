@@ -18,7 +18,7 @@ use common::pipeline::{
 };
 use common::scoring::TABLE_HEADER;
 use observer_core::ObserverOptions;
-use robots::builtin;
+use robots::model::builtin;
 use tauwatch::log::read_log;
 
 fn session(name: &str) -> PathBuf {

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::SVector;
 use observer_core::{CollisionReaction, StartupOptions, SupervisorOptions};
-use robots::friction::SmoothStribeck;
-use robots::inertial::InertialParameters;
+use robots::model::friction::SmoothStribeck;
+use robots::model::inertial::InertialParameters;
 use tauwatch::settings::{
     docs, BuiltinArm, CalibrationSection, DetectorFile, FilterSection, FrictionFile,
     FrictionModelKind, InputSection, JointFrictionFit, LogFormat, RobotSection,
@@ -65,22 +65,24 @@ fn full_detector() -> DetectorFile {
             armature: [0.4, 0.4, 0.2, 0.1, 0.1, 0.1],
             ..InertialParameters::of_chain(&ur5)
         }),
-        payload: Some(robots::inertial::Payload {
+        payload: Some(robots::model::inertial::Payload {
             mass: 2.5,
             com: nalgebra::Vector3::new(0.0, 0.13, 0.0),
             inertia: [0.004, 0.003, 0.004, 0.0, 0.0, 0.0],
         }),
-        ripple: Some(robots::ripple::TorqueRipple {
+        ripple: Some(robots::model::ripple::TorqueRipple {
             sin1: SVector::repeat(0.2),
-            ..robots::ripple::TorqueRipple::zero(SVector::from([
+            ..robots::model::ripple::TorqueRipple::zero(SVector::from([
                 120.0, 120.0, 100.0, 80.0, 80.0, 80.0,
             ]))
         }),
-        model_spread: Some(robots::gravity_spread::RestTorqueSpread {
-            directions: core::array::from_fn(|k| robots::gravity_spread::SpreadDirection {
-                mass: SVector::repeat(0.01 * k as f64),
-                offset: SVector::repeat(0.02),
-                ..robots::gravity_spread::SpreadDirection::zero()
+        model_spread: Some(robots::dynamics::rest_torque_spread::RestTorqueSpread {
+            directions: core::array::from_fn(|k| {
+                robots::dynamics::rest_torque_spread::SpreadDirection {
+                    mass: SVector::repeat(0.01 * k as f64),
+                    offset: SVector::repeat(0.02),
+                    ..robots::dynamics::rest_torque_spread::SpreadDirection::zero()
+                }
             }),
         }),
         supervisor,
@@ -114,6 +116,7 @@ fn full_detector() -> DetectorFile {
                 spread_sigmas: tauwatch::settings::SpreadSigmas::Fixed(2.5),
                 ..Default::default()
             }),
+            filters: Some(tauwatch::settings::FilterSection::default()),
         }),
     }
 }
@@ -207,7 +210,7 @@ fn written_files_read_back_equal() {
     let m = f.model(5e-3);
     assert_eq!(m.joints[1].stribeck_velocity, 1.0 / 21.7);
     assert_eq!(m.joints[0].coulomb, 2.6);
-    assert_eq!(m.joints[2], robots::friction::StribeckParams::zero());
+    assert_eq!(m.joints[2], robots::model::friction::StribeckParams::zero());
 }
 
 /// The friction's sign scale ε is per joint: a file written with one ε per joint reads back

@@ -218,3 +218,29 @@ fn a_urdf_body_beyond_any_arm_and_a_cycle_are_refused() {
     );
     calibrate("cycle", cycle, &["a cycle of joints", "not a tree"]);
 }
+
+/// A filter edited by hand in a calibrated detector leaves thresholds set where another
+/// filter's residual peaked: `observe` refuses it, naming the key and the filter calibrated
+/// with. Without the calibration's record (thresholds of one's own) the filter is the user's.
+#[test]
+fn a_filter_edited_by_hand_is_refused_since_its_thresholds_no_longer_fit() {
+    let f = fixture();
+    let (code, err) = observe_edited(&f, "lpob_25", |d| {
+        d.replacen("lpob_hz = 19.5", "lpob_hz = 25.0", 1)
+    });
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("filters.lpob_hz")
+            && err.contains("25 Hz")
+            && err.contains("calibrated with 19.5 Hz"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let (code, err) = observe_edited(&f, "own_thresholds", |d| {
+        let mut doc: toml_edit::DocumentMut = d.parse().unwrap();
+        doc.remove("calibration");
+        doc.to_string()
+            .replacen("lpob_hz = 19.5", "lpob_hz = 25.0", 1)
+    });
+    assert_eq!(code, 0, "{err}");
+}

@@ -2,7 +2,7 @@
 //! computed-torque control, Eq. 40, the Eq. 36 fit, and compensation (Fig. 6).
 
 use nalgebra::SVector;
-use robots::builtin;
+use robots::model::builtin;
 use robots::simulation::{PdGains, PointToPoint, Sweep, Trajectory};
 use tauwatch::scenarios::{friction_experiment, SimSettings};
 
@@ -83,7 +83,7 @@ fn friction_experiment_recovers_table1() {
     assert!(f.residual_compensated * 5.0 < f.residual_uncompensated);
 }
 
-/// The measurement chain (robots::measurement) behind every simulated log: a gear ratio or
+/// The measurement chain (robots::simulation::measurement) behind every simulated log: a gear ratio or
 /// torque constant ≤ 0, or a negative noise level, is a typed error before anything runs; the
 /// defaults log the UR5's currents through n_har = 101, K_dri = 0.125 N·m/A.
 #[test]

@@ -16,9 +16,9 @@ use common::mismatched::{
     assert_push_and_impact_found, plant_friction, plant_model, push_and_impact, simulate_with,
 };
 use observer_core::CalibrationOptions;
-use robots::builtin;
-use robots::friction::SmoothStribeck;
-use robots::inertial_id::StribeckExcess;
+use robots::identify::inertial::StribeckExcess;
+use robots::model::builtin;
+use robots::model::friction::SmoothStribeck;
 use tauwatch::log::Sample;
 use tauwatch::workflow::{
     calibrate_thresholds, fit_detector, no_friction, replay, Calibrated, CalibrationSetup,

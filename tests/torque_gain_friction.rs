@@ -13,8 +13,8 @@ use common::arm::{motion, DT};
 use common::free_motion::TOUR;
 use common::mismatched::{joint_friction, plant_model, simulate_with, Noise};
 use observer_core::CalibrationOptions;
-use robots::builtin;
-use robots::friction::SmoothStribeck;
+use robots::model::builtin;
+use robots::model::friction::SmoothStribeck;
 use tauwatch::log::Sample;
 use tauwatch::workflow::{diagnose, fit_detector, no_friction, CalibrationSetup};
 

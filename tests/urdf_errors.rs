@@ -2,7 +2,9 @@
 //! fault — never a panic — and fixed joints are merged into their parent body correctly.
 
 use nalgebra::{Matrix3, SVector, Vector3};
-use robots::{crba::crba, observer_terms, ChainData, JointKind, SerialChain, UrdfError};
+use robots::{
+    dynamics::crba::crba, dynamics::observer_terms, ChainData, JointKind, SerialChain, UrdfError,
+};
 
 const UR5: &str = include_str!("../robots/urdf/ur5_robot.urdf");
 
@@ -311,7 +313,7 @@ fn xml_that_is_not_a_robot_says_so() {
 #[test]
 fn joint_limits_are_read_and_checked() {
     let text = two_link(&good_inertial(), "revolute", "0 1 0", "");
-    let spec = robots::urdf::chain_from_urdf_str(&text).unwrap();
+    let spec = robots::model::urdf::chain_from_urdf_str(&text).unwrap();
     let limits: Vec<(Option<f64>, Option<f64>)> = spec
         .joints
         .iter()
@@ -323,7 +325,7 @@ fn joint_limits_are_read_and_checked() {
         r#"effort="0" velocity="0""#,
         1,
     );
-    let spec = robots::urdf::chain_from_urdf_str(&zero).unwrap();
+    let spec = robots::model::urdf::chain_from_urdf_str(&zero).unwrap();
     assert_eq!(
         (spec.joints[0].velocity_limit, spec.joints[0].effort_limit),
         (None, None)
@@ -342,9 +344,9 @@ fn joint_limits_are_read_and_checked() {
         assert!(m.contains("j1") && m.contains(attribute), "{m}");
     }
     // The UR5's: 150 N·m and 3.15 rad/s on joints 1–3, 28 N·m and 3.2 rad/s on the wrist.
-    let spec = robots::urdf::chain_from_urdf_str(UR5).unwrap();
+    let spec = robots::model::urdf::chain_from_urdf_str(UR5).unwrap();
     let effort: Vec<Option<f64>> = spec.joints.iter().map(|j| j.effort_limit).collect();
-    assert_eq!(effort, robots::builtin::UR5_EFFORT_LIMITS);
+    assert_eq!(effort, robots::model::builtin::UR5_EFFORT_LIMITS);
     assert_eq!(effort[1], Some(150.0));
     assert_eq!(effort[5], Some(28.0));
 }

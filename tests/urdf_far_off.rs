@@ -2,7 +2,7 @@
 //! whose upper arm, forearm and first wrist are 50–70 % heavier than its URDF is calibrated on
 //! seven slow collision-free moves with the URDF as the model. The fit's prior on the inertial
 //! parameters is chosen among 10, 20, 50 and 100 % of each parameter's scale by blocked
-//! cross-validation (`robots::inertial_id::PRIOR_WIDENINGS`): each of five folds of 1 s blocks
+//! cross-validation (`robots::identify::inertial::PRIOR_WIDENINGS`): each of five folds of 1 s blocks
 //! is predicted by the fit on the others, with the bodies made physical as the model will carry
 //! them, and the narrowest prior within one standard error of the best is kept.
 //!
@@ -19,7 +19,7 @@ mod common;
 
 use common::free_motion::{episodes, tour, twice_as_fast};
 use common::pipeline::DT;
-use robots::builtin;
+use robots::model::builtin;
 use tauwatch::scenarios::Noise;
 use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};
 
@@ -114,7 +114,7 @@ fn a_body_the_fit_cannot_make_physical_is_held_at_the_urdf() {
 /// (`common::mismatched`). Corrected from that URDF as it is, the fit cannot move those bodies
 /// back under any prior it may choose: it holds two of them at the URDF's (their corrections
 /// are not physical) and leaves 6.2 N·m. `calibrate` first moves every centre its link cannot
-/// carry to the link's midpoint (`robots::com_plausibility`); from there the same fit leaves
+/// carry to the link's midpoint (`robots::identify::com_plausibility`); from there the same fit leaves
 /// the moving residual at most 0.1 N·m (measured 0.047; the torque noise through the LPOB is
 /// about 0.06), N1 at most 1.1 N·m (0.19–0.69), and moves twice as fast raise no episode. The
 /// URDF as it is must leave over 1 N·m, so the test bites.
@@ -144,7 +144,7 @@ fn inertial_origins_in_another_frame_are_recentred_before_the_fit() {
     )
     .unwrap()
     .unwrap();
-    let (recentred, doubts) = robots::com_plausibility::recentred(&wrong);
+    let (recentred, doubts) = robots::identify::com_plausibility::recentred(&wrong);
     let (setup, cal) = fit_from(recentred);
     let (a, b) = (&as_is, cal.inertial.as_ref().unwrap());
     let n1 = cal.calibration.lpob.moving;

@@ -12,7 +12,7 @@ use observer_core::{
     StartupOptions, SupervisorOptions,
 };
 use robots::simulation::{ExternalForce, ForceProfile, PdGains, Simulator};
-use robots::{builtin, ChainDynamics};
+use robots::{model::builtin, ChainDynamics};
 
 fn sup_error(o: SupervisorOptions<f64, 6>) -> String {
     match paper_monitor(

@@ -4,7 +4,7 @@ use core::f64::consts::PI;
 
 use observer_core::Scalar;
 
-use crate::{
+use crate::designs::{
     BandPass2, ButterworthBandPass4, ButterworthLowPass2, ButterworthLowPass3, ButterworthLowPass4,
     HighPass1, LowPass1,
 };

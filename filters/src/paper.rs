@@ -10,7 +10,7 @@ use observer_core::{
 };
 
 use crate::cutoff::CutoffError;
-use crate::{BandPass2, ButterworthBandPass4, LowPass1};
+use crate::designs::{BandPass2, ButterworthBandPass4, LowPass1};
 
 /// LPOB cut-off, Hz (Sect. 5.2).
 pub const LPOB_CUTOFF_HZ: f64 = 19.5;

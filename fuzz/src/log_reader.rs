@@ -10,7 +10,7 @@ use tauwatch::log::{AngleUnit, ColumnMap, Effort, LogReader, Sample};
 use tauwatch::observer_core::{
     MotorModel, NoFriction, ObserverOptions, SampleLimits, StuckLimits, SupervisorOptions,
 };
-use tauwatch::robots::{builtin, ChainDynamics};
+use tauwatch::robots::{model::builtin, ChainDynamics};
 use tauwatch::workflow::replay_into;
 
 /// Samples looked at per input: enough for the filters' warm-up and a few episodes.

@@ -9,7 +9,7 @@ use nalgebra::SVector;
 use tauwatch::filters::{BandPass2, LowPass1};
 use tauwatch::log::{check_labels, read_labels, Sample};
 use tauwatch::observer_core::{CollisionMonitor, JointFriction, ObserverOptions};
-use tauwatch::robots::ripple::RippleDynamics;
+use tauwatch::robots::model::ripple::RippleDynamics;
 use tauwatch::robots::ChainDynamics;
 use tauwatch::settings::{DetectorFile, FrictionFile};
 use tauwatch::workflow::replay_into;

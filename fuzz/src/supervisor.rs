@@ -13,7 +13,7 @@ use tauwatch::filters::paper::paper_monitor;
 use tauwatch::observer_core::{
     NoFriction, ObserverDynamics, ObserverOptions, Sample, SampleLimits, SupervisorOptions,
 };
-use tauwatch::robots::{builtin, ChainDynamics};
+use tauwatch::robots::{model::builtin, ChainDynamics};
 
 type V6 = nalgebra::SVector<f64, 6>;
 

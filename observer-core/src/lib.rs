@@ -21,7 +21,6 @@ pub mod calibration;
 pub mod discretize;
 pub mod dynamics;
 pub mod elapsed;
-pub mod envelope;
 pub mod episode;
 pub mod filter;
 pub mod filter_bank;
@@ -52,9 +51,6 @@ pub use dynamics::{
     CoriolisTranspose, Gravity, Inertia, JointFriction, NoFriction, ObserverDynamics,
     ObserverTerms, TERMS_BATCH,
 };
-pub use envelope::{
-    ContactGate, Motion, MotionFeatures, MotionTracker, ThresholdEnvelope, MAX_DYNAMIC_SLOPE,
-};
 pub use episode::{Action, Episode, EpisodeKind, Reaction};
 pub use filter::Filter;
 pub use filter_bank::{ChannelFilter, FilterBank, NoSteadyState};
@@ -75,6 +71,9 @@ pub use state_space::{ContinuousStateSpace, DiscreteStateSpace, DiscreteTransfer
 pub use supervisor::{
     detect, CollisionReaction, Detection, Event, EventKind, IsolationOptions, Priority, Supervisor,
     SupervisorOptions, SupervisorOutput, WARMUP_OVERRIDE,
+};
+pub use thresholds::{
+    ContactGate, Motion, MotionFeatures, MotionTracker, ThresholdEnvelope, MAX_DYNAMIC_SLOPE,
 };
 pub use thresholds::{JointStateOptions, JointStates, JointThresholds};
 pub use transfer::{ConvolutionFilter, TransferFunction};

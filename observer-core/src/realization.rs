@@ -146,15 +146,14 @@ fn monic<T: Scalar, const N: usize>(den: &[T; N]) -> [f64; MAX + 1] {
     d
 }
 
-/// The poles of F (the roots of its denominator), in f64; `None` if the iteration fails.
-/// For references and studies (a modal form), not for a control loop.
-pub fn poles<T: Scalar, const N: usize>(
-    f: &impl crate::transfer::TransferFunction<T, N>,
-) -> Option<[Complex<f64>; N]> {
+/// The poles of F (the roots of its denominator `den`, descending powers of s without the
+/// leading 1), in f64; `None` if the iteration fails. For references and studies (a modal
+/// form), not for a control loop.
+pub fn poles<T: Scalar, const N: usize>(den: &[T; N]) -> Option<[Complex<f64>; N]> {
     if N > MAX {
         return None;
     }
-    let d = monic(&f.denominator());
+    let d = monic(den);
     let mut out = [Complex::new(0.0, 0.0); MAX];
     roots(&d[..=N], &mut out)?;
     let mut p = [Complex::new(0.0, 0.0); N];
@@ -214,24 +213,25 @@ impl Section {
     }
 }
 
-/// The cascade realization of F; `None` when it cannot be built accurately (the caller keeps
-/// the canonical form).
-pub fn cascade<T: Scalar, const N: usize, F: crate::transfer::TransferFunction<T, N> + ?Sized>(
-    f: &F,
+/// The cascade realization of F = D + num/den (descending powers of s; `den` without its
+/// leading 1, `num` the strictly proper part's, D the feedthrough `feedthrough`); `None` when
+/// it cannot be built accurately (the caller keeps the canonical form).
+pub fn cascade<T: Scalar, const N: usize>(
+    den: &[T; N],
+    num: &[T; N],
+    feedthrough: T,
 ) -> Option<ContinuousStateSpace<T, N>> {
     if N == 0 || N > MAX {
         return None;
     }
     // The full numerator D·den + b, descending from s^N.
-    let den = f.denominator();
-    let num = f.numerator();
-    let d = f.feedthrough().as_f64();
+    let d = feedthrough.as_f64();
     let mut full = [0.0f64; MAX + 1];
     full[0] = d;
     for k in 0..N {
         full[k + 1] = num[k].as_f64() + d * den[k].as_f64();
     }
-    cascade_of(&den, &full[..=N])
+    cascade_of(den, &full[..=N])
 }
 
 /// Whether a root is real (its imaginary part below 1e-9 of its size).

@@ -47,7 +47,8 @@ pub trait TransferFunction<T: Scalar, const N: usize> {
         if N <= 2 {
             return self.companion_state_space();
         }
-        crate::realization::cascade(self).unwrap_or_else(|| self.companion_state_space())
+        crate::realization::cascade(&self.denominator(), &self.numerator(), self.feedthrough())
+            .unwrap_or_else(|| self.companion_state_space())
     }
 
     /// The controller canonical form of `scipy.signal.tf2ss`:

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use tauwatch::log::Sample;
 use tauwatch::prelude::SVector;
 
-use crate::error;
+use crate::error::error;
 
 /// The samples of one log's arrays; shapes are checked, values are the monitor's to judge
 /// (a NaN is a reported, bridged fault, as in a file).

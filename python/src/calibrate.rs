@@ -7,65 +7,9 @@ use pyo3::prelude::*;
 use tauwatch::settings::{Arm, BuiltinArm, IdentificationOptions, InputSection, RobotSection};
 use tauwatch::workflow::{self, CalibrationInputs, MAX_CALIBRATION_SAMPLES};
 
-use crate::{error, Detector};
-
-/// One finding of a calibration: its `kind` (e.g. "torque_gain", "thresholds"), whether the
-/// detector applies it (`applied`: True, False where an option would, None for a
-/// measurement), its sentence (`text`, as `tauwatch calibrate` prints it) and its numbers
-/// (`values`, a dict).
-#[pyclass(module = "tauwatch._tauwatch", frozen)]
-pub struct Finding {
-    #[pyo3(get)]
-    kind: &'static str,
-    #[pyo3(get)]
-    applied: Option<bool>,
-    #[pyo3(get)]
-    text: String,
-    json: String,
-}
-
-#[pymethods]
-impl Finding {
-    /// The finding's numbers, as a dict (its fields, "kind" among them).
-    #[getter]
-    fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        py.import("json")?
-            .call_method1("loads", (self.json.as_str(),))
-    }
-
-    fn __str__(&self) -> &str {
-        &self.text
-    }
-
-    fn __repr__(&self) -> String {
-        format!("Finding(kind={:?}, applied={:?})", self.kind, self.applied)
-    }
-}
-
-/// What a calibration found, in order: `findings`, and `str()` the whole report as the
-/// command prints it.
-#[pyclass(module = "tauwatch._tauwatch", frozen)]
-pub struct CalibrationReport {
-    findings: Vec<Py<Finding>>,
-    text: String,
-}
-
-#[pymethods]
-impl CalibrationReport {
-    /// The findings, in the order they were found.
-    #[getter]
-    fn findings(&self, py: Python<'_>) -> Vec<Py<Finding>> {
-        self.findings.iter().map(|f| f.clone_ref(py)).collect()
-    }
-
-    fn __str__(&self) -> &str {
-        &self.text
-    }
-
-    fn __len__(&self) -> usize {
-        self.findings.len()
-    }
-}
+use crate::detector::Detector;
+use crate::error::error;
+use crate::report::{CalibrationReport, Finding};
 
 /// The arm of `urdf` or `robot`, and how the written file names it.
 fn arm(urdf: Option<&PathBuf>, robot: Option<&str>) -> PyResult<(Arm, RobotSection)> {

@@ -10,10 +10,11 @@ use tauwatch::detector::{self, Overrides};
 use tauwatch::prelude::ArmMonitor;
 use tauwatch::settings::{Arm, DetectorFile};
 
-use crate::calibrate::CalibrationReport;
+use crate::arrays;
+use crate::error::error;
 use crate::replay::{Replay, Traces};
+use crate::report::CalibrationReport;
 use crate::step::StepOutput;
-use crate::{arrays, error};
 
 /// A calibrated detector: `detector.toml` resolved (arm, model correction, friction, filters,
 /// thresholds, log layout). It replays arrays and logs, steps live samples, and pickles
@@ -49,7 +50,7 @@ impl Detector {
         // arm the settings were calibrated on.
         let arm = match (&urdf, &cfg.robot.urdf) {
             (Some(u), Some(p)) => {
-                let spec = tauwatch::robots::urdf::chain_from_urdf_str(u)
+                let spec = tauwatch::robots::model::urdf::chain_from_urdf_str(u)
                     .map_err(|e| error(format!("{}: {e}", p.display())))?;
                 Some(Arm::from_spec(&spec).map_err(|e| error(format!("{}: {e}", p.display())))?)
             }

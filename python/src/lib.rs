@@ -7,30 +7,20 @@
 mod arrays;
 mod calibrate;
 mod detector;
+mod error;
 mod replay;
+mod report;
 mod step;
 
 use std::path::PathBuf;
 
-use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 pub use detector::Detector;
+use error::error;
+pub use error::TauwatchError;
 pub use replay::Replay;
 pub use step::StepOutput;
-
-create_exception!(
-    tauwatch,
-    TauwatchError,
-    PyValueError,
-    "A bad input, setting or log: the command line's one-line message."
-);
-
-/// The error as Python sees it: [`TauwatchError`] with the command line's message.
-pub(crate) fn error(e: impl std::fmt::Display) -> PyErr {
-    TauwatchError::new_err(e.to_string())
-}
 
 /// Replays a log file of any format the command line reads, with the detector's `[input]`
 /// layout, releasing the GIL while it runs. `read_ahead` parses the log on a second thread,
@@ -70,8 +60,8 @@ fn _tauwatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<StepOutput>()?;
     m.add("TauwatchError", m.py().get_type::<TauwatchError>())?;
     m.add_function(wrap_pyfunction!(observe_file, m)?)?;
-    m.add_class::<calibrate::Finding>()?;
-    m.add_class::<calibrate::CalibrationReport>()?;
+    m.add_class::<report::Finding>()?;
+    m.add_class::<report::CalibrationReport>()?;
     m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;
     Ok(())
 }

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use tauwatch::detector::{LogReplay, Watched};
 
-use crate::error;
+use crate::error::error;
 use tauwatch::log::Sample;
 use tauwatch::observer_core::MonitorOutput;
 use tauwatch::report::events_document;

@@ -28,7 +28,7 @@ from_error!(
     tauwatch::report::ReportError,
     filters::paper::ObserverError,
     observer_core::ConfigError,
-    robots::friction_id::SweepError
+    robots::identify::friction::SweepError
 );
 
 /// The result of a subcommand.

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
-use robots::friction_id::{
+use robots::identify::friction::{
     fit_coulomb_viscous, fit_stribeck, friction_levels, prefer_stribeck, FrictionLevel,
     SweepOptions,
 };
@@ -131,7 +131,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         let st = fit_stribeck(levels, &lin).ok();
         // A Stribeck fit with λ3 < 0 or λ4 ≤ 0 (or a runaway λ3) says the data has no low-speed
         // excess: it is reported as such, not as numbers.
-        let physical = |s: &robots::friction_id::StribeckFit| {
+        let physical = |s: &robots::identify::friction::StribeckFit| {
             s.converged
                 && s.lambda3 >= 0.0
                 && s.lambda4 > 0.0

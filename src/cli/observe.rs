@@ -63,7 +63,7 @@ fn setup(args: &Args) -> CliResult<Detector> {
                     "--payload: expected MASS,X,Y,Z (kg, m), got {v:?}"
                 )));
             };
-            Some(robots::inertial::Payload::point(
+            Some(robots::model::inertial::Payload::point(
                 mass,
                 nalgebra::Vector3::new(x, y, z),
             ))

@@ -11,7 +11,7 @@ use tauwatch::report::{ResidualCsv, Traces};
 use tauwatch::scenarios::{
     paper_scenarios, random_scenario, run_scenario, run_scenario_into, Noise, Scenario, SimSettings,
 };
-use tauwatch::scoring::{Score, TABLE_HEADER};
+use tauwatch::scoring::{delay_cell, Score, TABLE_HEADER};
 
 use tauwatch::settings::BuiltinArm;
 
@@ -306,10 +306,10 @@ fn suite(args: &Args, model: &robots::SerialChain<f64, 6>, n: usize) -> CliResul
     say!("| impacts detected | delay p50 / p90 / max (ms) | distinction | isolation | false alarms | collision-free motion |");
     say!("| --- | --- | --- | --- | --- | --- |");
     say!(
-        "| {impacts_found}/{impacts} | {:.1} / {:.1} / {:.1} | {}/{} ({:.1} %) | {}/{} ({:.1} %) | {} ({:.1} per hour; {free_alarms} in collision-free runs) | {:.2} h |",
-        total.delay_percentile_ms(50.0),
-        total.delay_percentile_ms(90.0),
-        total.delay_percentile_ms(100.0),
+        "| {impacts_found}/{impacts} | {} / {} / {} | {}/{} ({:.1} %) | {}/{} ({:.1} %) | {} ({:.1} per hour; {free_alarms} in collision-free runs) | {:.2} h |",
+        delay_cell(total.delay_percentile_ms(50.0)),
+        delay_cell(total.delay_percentile_ms(90.0)),
+        delay_cell(total.delay_percentile_ms(100.0)),
         total.kind_right,
         total.found,
         100.0 * total.kind_right as f64 / total.found.max(1) as f64,

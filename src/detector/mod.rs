@@ -25,10 +25,10 @@ use observer_core::{
     CollisionMonitor, JointThresholds, ObserverOptions, SampleLimits, StartupOptions,
     SupervisorOptions,
 };
-use robots::friction::SmoothStribeck;
-use robots::gravity_spread::RestTorqueSpread;
-use robots::inertial::Payload;
-use robots::ripple::{RippleDynamics, TorqueRipple};
+use robots::dynamics::rest_torque_spread::RestTorqueSpread;
+use robots::model::friction::SmoothStribeck;
+use robots::model::inertial::Payload;
+use robots::model::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
 
 use crate::log::ColumnMap;
@@ -288,6 +288,6 @@ pub fn urdf_arm(path: &Path) -> Result<Arm, DetectorError> {
         file: path.into(),
         source,
     };
-    let spec = robots::urdf::read_urdf_file(path).map_err(error)?;
+    let spec = robots::model::urdf::read_urdf_file(path).map_err(error)?;
     Arm::from_spec(&spec).map_err(error)
 }

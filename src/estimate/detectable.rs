@@ -16,8 +16,8 @@ pub fn smallest_flange_force<const N: usize>(
     n1: &SVector<f64, N>,
 ) -> Option<f64> {
     let mut data = ChainData::new();
-    robots::kinematics::forward_kinematics(model, &mut data, q);
-    let jac = robots::kinematics::point_jacobian(&data, N, &Vector3::zeros());
+    robots::dynamics::kinematics::forward_kinematics(model, &mut data, q);
+    let jac = robots::dynamics::kinematics::point_jacobian(&data, N, &Vector3::zeros());
     let linear = jac.fixed_rows::<3>(3).into_owned();
     let mut worst = f64::INFINITY;
     for i in 0..DIRECTIONS {

@@ -30,6 +30,7 @@ mod faults;
 mod labels;
 mod layout;
 mod ordered;
+mod raw;
 mod read_ahead;
 mod reader;
 mod resample;

@@ -6,7 +6,8 @@ use std::collections::VecDeque;
 
 use super::error::LogError;
 use super::faults::LogFaults;
-use super::rows::{Raw, Rows};
+use super::raw::Raw;
+use super::rows::Rows;
 
 /// The adapter: up to `window` rows held, sorted by time.
 pub(super) struct Ordered<const N: usize> {

@@ -8,23 +8,8 @@ use nalgebra::SVector;
 use super::bag::{BagRows, MCAP_MAGIC};
 use super::error::LogError;
 use super::layout::{column_name, ColumnMap, Effort};
+use super::raw::Raw;
 use super::source::{line_at, open, open_blank_separated, written_number, LineBound};
-
-/// The raw row values the reader extracts: t, q, q̇ (if logged), effort.
-#[derive(Clone, Copy)]
-pub(super) struct Raw<const N: usize> {
-    pub(super) t: f64,
-    pub(super) q: SVector<f64, N>,
-    pub(super) qd: Option<SVector<f64, N>>,
-    pub(super) tau: SVector<f64, N>,
-    /// Byte offset (in the decompressed stream) where the reader started looking for this row:
-    /// its line is worked out only when an error needs it ([`line_at`]).
-    pub(super) offset: u64,
-    /// The first row after a gap that ends a segment.
-    pub(super) segment_start: bool,
-    /// The row was written ahead of rows older than it (counted once as reordered).
-    pub(super) early: bool,
-}
 
 /// The rows of a log as they are written: header resolved once, every cell parsed and checked,
 /// currents turned into torques; or a ROS 2 bag's joint-state messages as rows.

@@ -10,7 +10,8 @@ use super::error::LogError;
 use super::faults::{Gap, LogFaults};
 use super::layout::MAX_GAP_PERIODS;
 use super::ordered::Ordered;
-use super::rows::{Raw, Rows};
+use super::raw::Raw;
+use super::rows::Rows;
 
 /// Off-grid rows tolerated before the share test applies (a few in a short log).
 const OFF_GRID_ALLOWANCE: u64 = 8;

@@ -20,7 +20,8 @@ use std::collections::VecDeque;
 use super::error::LogError;
 use super::faults::LogFaults;
 use super::ordered::Ordered;
-use super::rows::{Raw, Rows};
+use super::raw::Raw;
+use super::rows::Rows;
 use super::timeline::Timeline;
 use super::Sample;
 

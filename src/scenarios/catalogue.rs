@@ -2,7 +2,7 @@
 
 use nalgebra::{SVector, Vector3};
 use observer_core::EpisodeKind;
-use robots::measurement::Noise;
+use robots::simulation::measurement::Noise;
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint};
 
 /// One simulated force with its truth.

@@ -2,8 +2,8 @@
 //! and the LPOB with and without compensating them (Fig. 4–6, Table 1).
 
 use nalgebra::SVector;
-use robots::friction::SmoothStribeck;
-use robots::measurement::Noise;
+use robots::model::friction::SmoothStribeck;
+use robots::simulation::measurement::Noise;
 use robots::simulation::{PdGains, PointToPoint, Simulator};
 use robots::SerialChain;
 
@@ -20,9 +20,9 @@ pub struct FrictionJoint {
     /// The simulated arm's Eq. 36 parameters λ1..λ4 (N·m, N·m·s/rad, N·m, s/rad).
     pub truth: [f64; 4],
     /// The Eq. 40 levels and the Coulomb + viscous fit.
-    pub linear: robots::friction_id::CoulombViscousFit,
+    pub linear: robots::identify::friction::CoulombViscousFit,
     /// The Eq. 36 fit, if it converged.
-    pub stribeck: Option<robots::friction_id::StribeckFit>,
+    pub stribeck: Option<robots::identify::friction::StribeckFit>,
 }
 
 /// The friction experiment of Sect. 5.2 (Fig. 4–6, Table 1).
@@ -53,8 +53,10 @@ pub fn friction_experiment(
     model: &SerialChain<f64, 6>,
     settings: &SimSettings,
 ) -> Result<FrictionExperiment, ScenarioError> {
-    use robots::friction::{PaperFriction, PaperFrictionParams};
-    use robots::friction_id::{fit_coulomb_viscous, fit_stribeck, friction_levels, SweepOptions};
+    use robots::identify::friction::{
+        fit_coulomb_viscous, fit_stribeck, friction_levels, SweepOptions,
+    };
+    use robots::model::friction::{PaperFriction, PaperFrictionParams};
     use robots::simulation::{Controller, Sweep, Trajectory};
     let table = PaperFriction::<f64, 6>::table1();
     let plant_friction = SmoothStribeck {
@@ -102,7 +104,7 @@ pub fn friction_experiment(
         fv[j] = linear.viscous;
         if let Some(st) = stribeck
             .as_ref()
-            .filter(|st| robots::friction_id::prefer_stribeck(&linear, st))
+            .filter(|st| robots::identify::friction::prefer_stribeck(&linear, st))
         {
             kept[j] = Some([st.lambda1, st.lambda2, st.lambda3, st.lambda4]);
         }

@@ -14,5 +14,5 @@ mod run;
 pub use catalogue::{paper_scenarios, random_scenario, Force, Scenario};
 pub use friction::{friction_experiment, FrictionExperiment, FrictionJoint};
 pub use plant::{perturbed, SimSettings};
-pub use robots::measurement::Noise;
+pub use robots::simulation::measurement::Noise;
 pub use run::{run_scenario, run_scenario_into, simulate, Detector, Outcome, Run, ScenarioError};

@@ -2,8 +2,8 @@
 //! the controller's gains.
 
 use nalgebra::{SVector, Vector3};
-use robots::friction::{SmoothStribeck, StribeckParams};
-use robots::measurement::{Measurement, MotorCurrentSensor, Noise};
+use robots::model::friction::{SmoothStribeck, StribeckParams};
+use robots::simulation::measurement::{Measurement, MotorCurrentSensor, Noise};
 use robots::simulation::{PdGains, SimError};
 use robots::SerialChain;
 
@@ -118,7 +118,7 @@ pub(super) fn gains(model: &SerialChain<f64, 6>, pose: &SVector<f64, 6>) -> PdGa
     };
     use observer_core::Inertia as _;
     let m = robots::ChainDynamics::new(*model).mass_matrix(pose);
-    let m_ur5 = robots::ChainDynamics::new(robots::builtin::UR5).mass_matrix(pose);
+    let m_ur5 = robots::ChainDynamics::new(robots::model::builtin::UR5).mass_matrix(pose);
     let ratio = SVector::<f64, 6>::from_fn(|i, _| {
         let r = m[(i, i)] / m_ur5[(i, i)];
         if r.is_finite() && r > 0.0 {

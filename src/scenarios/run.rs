@@ -3,8 +3,8 @@
 
 use nalgebra::SVector;
 use observer_core::{CalibrationOptions, MonitorOutput};
-use robots::friction::SmoothStribeck;
-use robots::measurement::Noise;
+use robots::model::friction::SmoothStribeck;
+use robots::simulation::measurement::Noise;
 use robots::simulation::{PointToPoint, SimError, Simulator};
 use robots::SerialChain;
 
@@ -121,7 +121,7 @@ pub struct Detector {
     /// Thresholds and decision settings.
     pub options: observer_core::SupervisorOptions<f64, 6>,
     /// What the calibration left unknown of the torque at rest (N1 grows with it).
-    pub spread: Option<robots::gravity_spread::RestTorqueSpread<f64, 6>>,
+    pub spread: Option<robots::dynamics::rest_torque_spread::RestTorqueSpread<f64, 6>>,
 }
 
 impl Detector {

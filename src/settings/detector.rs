@@ -4,8 +4,8 @@ use std::path::Path;
 
 use nalgebra::SVector;
 use observer_core::{StartupOptions, SupervisorOptions};
-use robots::friction::SmoothStribeck;
-use robots::inertial::InertialParameters;
+use robots::model::friction::SmoothStribeck;
+use robots::model::inertial::InertialParameters;
 use robots::SerialChain;
 use serde::{Deserialize, Serialize};
 
@@ -59,6 +59,10 @@ pub struct CalibrationSection {
     /// The choices the calibration ran with (`tauwatch calibrate`'s switches).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub options: Option<super::IdentificationOptions>,
+    /// The filters the thresholds were calibrated with (absent: the paper's, which every
+    /// calibration used before this key was written).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filters: Option<FilterSection>,
 }
 
 /// `detector.toml`: each section is a library type, so a new option of the supervisor, the
@@ -80,16 +84,16 @@ pub struct DetectorFile {
     /// A tool on the last body that the model (and the calibration) did not have: added to
     /// the last body after `[model]` (a tool change needs no recalibration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub payload: Option<robots::inertial::Payload<f64>>,
+    pub payload: Option<robots::model::inertial::Payload<f64>>,
     /// The drives' torque ripple at once and twice per motor revolution, added to the model
-    /// (`robots::ripple`; `calibrate --ripple-gear-ratio` identifies it).
+    /// (`robots::model::ripple`; `calibrate --ripple-gear-ratio` identifies it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ripple: Option<robots::ripple::TorqueRipple<6>>,
+    pub ripple: Option<robots::model::ripple::TorqueRipple<6>>,
     /// What the calibration left unknown of the model's torque at rest, G(q) + the friction
-    /// offsets, as directions of its posterior covariance (`robots::gravity_spread`): N1 grows
+    /// offsets, as directions of its posterior covariance (`robots::identify::gravity_spread`): N1 grows
     /// with it at poses the calibration logs did not visit (absent: it does not).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model_spread: Option<robots::gravity_spread::RestTorqueSpread<f64, 6>>,
+    pub model_spread: Option<robots::dynamics::rest_torque_spread::RestTorqueSpread<f64, 6>>,
     /// Thresholds, distinction, episodes, joint states, isolation and reactions.
     pub supervisor: SupervisorOptions<f64, 6>,
     /// Eq. 34, if enabled.
@@ -195,6 +199,31 @@ impl DetectorFile {
         ] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(invalid(key, format!("{v}: expected a frequency > 0 Hz")));
+            }
+        }
+        if let Some(c) = &self.calibration {
+            // The thresholds fit the filters they were calibrated with, and no other: a
+            // filter edited by hand would leave N1 and N2 where another filter's residual
+            // peaked, too high or too low without a word.
+            let used = c.filters.unwrap_or_default();
+            for (key, now, then) in [
+                ("filters.lpob_hz", f.lpob_hz, used.lpob_hz),
+                ("filters.bpob_low_hz", f.bpob_low_hz, used.bpob_low_hz),
+                ("filters.bpob_high_hz", f.bpob_high_hz, used.bpob_high_hz),
+                (
+                    "filters.impact_band_hz",
+                    f.impact_band_hz,
+                    used.impact_band_hz,
+                ),
+            ] {
+                if now != then {
+                    return Err(invalid(
+                        key,
+                        format!(
+                            "{now} Hz, but the thresholds were calibrated with {then} Hz: they fit that filter only; restore {then}, or calibrate again"
+                        ),
+                    ));
+                }
             }
         }
         if !(f.bpob_low_hz < f.bpob_high_hz) {

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use robots::friction::{PaperFrictionParams, SmoothStribeck, StribeckParams};
+use robots::model::friction::{PaperFrictionParams, SmoothStribeck, StribeckParams};
 use serde::{Deserialize, Serialize};
 
 use super::{read_toml, SettingsError};

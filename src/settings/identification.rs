@@ -72,7 +72,7 @@ pub fn spread_sigmas(s: &str) -> Result<SpreadSigmas, String> {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "SpreadSigmasText", into = "SpreadSigmasText")]
 pub enum SpreadSigmas {
-    /// [`SPREAD_SIGMAS`](observer_core::envelope::SPREAD_SIGMAS) on the joints where the logs
+    /// [`SPREAD_SIGMAS`](observer_core::thresholds::SPREAD_SIGMAS) on the joints where the logs
     /// leave the model uncertain enough, away from their poses, to cross that joint's smallest
     /// N1 ([`spread_matters`](crate::workflow::spread_matters)), none on the others: a short log that stays in one part of the
     /// work space gets thresholds that hold beyond it, and a joint whose N1 already covers the

@@ -3,8 +3,8 @@
 //!
 //! * `detector.toml` ([`DetectorFile`], `tauwatch calibrate`): everything `tauwatch observe`
 //!   needs — the arm, the period, the filters, the friction model
-//!   ([`robots::friction::SmoothStribeck`]), the corrected inertial parameters
-//!   ([`robots::inertial::InertialParameters`]), the supervisor
+//!   ([`robots::model::friction::SmoothStribeck`]), the corrected inertial parameters
+//!   ([`robots::model::inertial::InertialParameters`]), the supervisor
 //!   ([`observer_core::SupervisorOptions`], thresholds included), the start-of-motion
 //!   correction ([`observer_core::StartupOptions`]), the log layout, and the margins left on the
 //!   calibration logs;
@@ -24,6 +24,7 @@ pub mod friction_file;
 pub mod identification;
 pub mod input;
 pub mod input_file;
+pub mod reference;
 pub mod robot;
 
 pub use detector::{CalibrationSection, DetectorFile, FilterSection};

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use observer_core::SampleLimits;
-use robots::urdf::{ChainSpec, UrdfError};
-use robots::{builtin, SerialChain};
+use robots::model::urdf::{ChainSpec, UrdfError};
+use robots::{model::builtin, SerialChain};
 use serde::{Deserialize, Serialize};
 
 /// The arms built into the program.
@@ -114,7 +114,7 @@ impl Arm {
     /// [`UrdfError::DofMismatch`] unless the chain has 6 moving joints.
     pub fn from_spec(spec: &ChainSpec) -> Result<Self, UrdfError> {
         let model = SerialChain::from_spec(spec)?;
-        let limit = |f: fn(&robots::urdf::JointSpec) -> Option<f64>| {
+        let limit = |f: fn(&robots::model::urdf::JointSpec) -> Option<f64>| {
             core::array::from_fn(|i| f(&spec.joints[i]))
         };
         Ok(Self {

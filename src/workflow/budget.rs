@@ -8,7 +8,7 @@
 use nalgebra::SVector;
 use observer_core::{JointFriction, JointStateOptions, JointStates, SampleRole};
 
-use super::calibration::role_at;
+use super::roles::role_at;
 use super::{CalibrationSetup, WorkflowError, PUSH_GUARD_S};
 use crate::log::{Label, Sample};
 

@@ -5,47 +5,20 @@ use observer_core::{
     Calibration, CalibrationError, CalibrationOptions, Calibrator, JointStateOptions, JointStates,
     Motion, ObserverOptions, ObserverStart, RepeatTracker, SampleRole, StuckLimits,
 };
-use robots::friction::SmoothStribeck;
-use robots::gravity_spread::RestTorqueSpread;
-use robots::inertial_id::{FrictionDelta, InertialCorrection, InertialFit};
-use robots::ripple::TorqueRipple;
+use robots::dynamics::rest_torque_spread::RestTorqueSpread;
+use robots::identify::inertial::{FrictionDelta, InertialCorrection, InertialFit};
+use robots::model::friction::SmoothStribeck;
+use robots::model::ripple::TorqueRipple;
 use robots::SerialChain;
 
 use super::contamination::FoundEvent;
 use super::coverage::{spread_coverage, spread_matters};
 use super::push_check::{push_strengths, PushStrength};
+use super::roles::{role_at, EXCLUDED, PUSH_GUARD_S};
 use super::{CalibrationSetup, SpreadSigmas, WorkflowError};
 use crate::log::{Label, Sample};
 use filters::paper::ObserverError;
-use observer_core::envelope::SPREAD_SIGMAS;
-
-/// How long after a labelled push its samples are ignored by calibration, s: the LPOB decays in
-/// 8 ms and the BPOB in 35 ms, so 0.3 s leaves nothing of the push.
-pub const PUSH_GUARD_S: f64 = 0.3;
-
-/// The role of the sample at `t` in a calibration log with these labels: inside a push, the
-/// decay after one (`guard` s), or collision-free.
-pub fn role_at(t: f64, labels: &[Label], guard: f64) -> SampleRole {
-    // A label's ends are included whatever the rounding of the log's time stamps.
-    let slack = observer_core::elapsed::SLACK;
-    for l in labels {
-        if l.kind == super::contamination::EXCLUDED {
-            // An event the calibration found where no push was labelled: neither free motion
-            // nor an example of a push.
-            if t >= l.t_start - slack && t <= l.t_end + guard + slack {
-                return SampleRole::Ignore;
-            }
-            continue;
-        }
-        if t >= l.t_start - slack && t <= l.t_end + slack {
-            return SampleRole::Push;
-        }
-        if t > l.t_end && t <= l.t_end + guard + slack {
-            return SampleRole::Ignore;
-        }
-    }
-    SampleRole::CollisionFree
-}
+use observer_core::thresholds::SPREAD_SIGMAS;
 
 /// The identification fits (model, friction, gains, ripple, the torque channel's delay) take a
 /// joint's rows from this many sign scales ε up, where the compensation's smoothed sign is
@@ -164,7 +137,7 @@ pub fn stuck_limits<const N: usize>(logs: &[(&[Sample<N>], &[Label])]) -> StuckL
     StuckLimits::from_longest(&runs.longest())
 }
 
-/// Fits the inertial correction ([`robots::inertial_id`]) on the collision-free samples of the
+/// Fits the inertial correction ([`robots::identify::inertial`]) on the collision-free samples of the
 /// logs: LPOB residual rows of joints that have been moving for longer than the transition
 /// hold.
 ///
@@ -326,7 +299,7 @@ pub(super) fn calibrate_with<const N: usize>(
     let friction = corrected_setup.friction;
     let ripple = corrected_setup.ripple;
     // At a pose no calibration log reached, the fitted model is only as good as the prior
-    // left it: N1 grows with that spread there (`observer_core::envelope`).
+    // left it: N1 grows with that spread there (`observer_core::thresholds`).
     let spread = inertial
         .as_ref()
         .and_then(|g| RestTorqueSpread::from_covariance(&corrected, &g.rest_covariance));
@@ -386,12 +359,7 @@ pub(super) fn calibrate_with<const N: usize>(
     // What each labelled push shows (the events excluded here are no pushes).
     let user: Vec<Vec<Label>> = refs
         .iter()
-        .map(|(_, b)| {
-            b.iter()
-                .filter(|l| l.kind != super::contamination::EXCLUDED)
-                .cloned()
-                .collect()
-        })
+        .map(|(_, b)| b.iter().filter(|l| l.kind != EXCLUDED).cloned().collect())
         .collect();
     let user_refs: Vec<(&[Sample<N>], &[Label])> = refs
         .iter()
@@ -435,7 +403,7 @@ fn fit_gains_and_payload<const N: usize>(
         let (g, p) = (&d.gains[j], &d.joints[j]);
         g.slope_identified()
             || g.friction_says_flipped()
-            || p.correlation.abs() >= robots::inertial_id::MIN_GAIN_CORRELATION
+            || p.correlation.abs() >= robots::identify::inertial::MIN_GAIN_CORRELATION
     });
     let signs = nalgebra::SVector::<f64, N>::from_fn(|j, _| {
         let (g, p) = (&d.gains[j], &d.joints[j]);
@@ -509,7 +477,7 @@ fn inertia_left_uncertain<const N: usize>(inertial: Option<&InertialCorrection<N
         })
         .sum::<f64>()
         / N as f64;
-    robots::inertial_id::PRIOR_SCALE * g.prior_widening * seen
+    robots::identify::inertial::PRIOR_SCALE * g.prior_widening * seen
 }
 
 /// The log with each joint's torque multiplied by its gain.

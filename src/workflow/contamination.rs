@@ -16,7 +16,7 @@
 
 use nalgebra::SVector;
 
-use super::calibration::{role_at, PUSH_GUARD_S};
+use super::roles::{role_at, EXCLUDED, PUSH_GUARD_S};
 use super::{CalibrationSetup, WorkflowError};
 use crate::log::{Label, Sample};
 use observer_core::{JointStateOptions, JointStates, SampleRole};
@@ -85,10 +85,6 @@ pub const EVENT_MIN_S: f64 = 0.01;
 
 /// Runs closer than this merge into one event, s (a push's residual wiggles about the level).
 pub const EVENT_MERGE_S: f64 = 0.1;
-
-/// The kind of the label an event found here is excluded by (a label, so that every fit and
-/// threshold skips it as it skips a push, with the same decay).
-pub const EXCLUDED: &str = "excluded";
 
 /// An event found in a log given as free of it.
 #[derive(Clone, Copy, Debug, PartialEq)]

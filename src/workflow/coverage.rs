@@ -1,10 +1,11 @@
 //! How well the calibration logs cover the poses the arm may work at: the model's rest-torque
-//! spread ([`robots::gravity_spread`]) at the logs' own samples against its spread over poses
+//! spread ([`robots::identify::gravity_spread`]) at the logs' own samples against its spread over poses
 //! across every joint's turn. Where the second is many times the first, a test motion there
 //! meets a model the logs never checked.
 
 use observer_core::Calibration;
-use robots::gravity_spread::{spread_poses, RestTorqueSpread};
+use robots::dynamics::rest_torque_spread::RestTorqueSpread;
+use robots::identify::gravity_spread::spread_poses;
 use robots::{ChainData, SerialChain};
 
 use crate::log::Sample;

@@ -3,9 +3,9 @@
 //! sentences with the number, for `tauwatch check` and `calibrate`.
 
 use observer_core::{JointStateOptions, ObserverOptions};
-use robots::sensor_response::{SensorFit, SensorResponse};
-use robots::torque_fit::{JointTorqueFit, TorqueFit};
-use robots::torque_gain::{GainFit, JointGain};
+use robots::identify::sensor_response::{SensorFit, SensorResponse};
+use robots::identify::torque_fit::{JointTorqueFit, TorqueFit};
+use robots::identify::torque_gain::{GainFit, JointGain};
 
 use super::calibration::each_free_moving;
 use super::{CalibrationSetup, WorkflowError};

@@ -1,8 +1,10 @@
 //! Friction: the compensation model for identified coefficients, and the identification of one
 //! joint from its sweep log (Eq. 40, then the linear fit).
 
-use robots::friction::{SmoothStribeck, StribeckParams};
-use robots::friction_id::{identify_coulomb_viscous, CoulombViscousFit, SweepError, SweepOptions};
+use robots::identify::friction::{
+    identify_coulomb_viscous, CoulombViscousFit, SweepError, SweepOptions,
+};
+use robots::model::friction::{SmoothStribeck, StribeckParams};
 
 use crate::log::Sample;
 

@@ -17,6 +17,7 @@ mod friction;
 mod limits;
 mod push_check;
 mod replay;
+mod roles;
 mod startup;
 mod stream;
 mod trimmed_fit;
@@ -29,9 +30,7 @@ pub use calibrate::{
     calibrate, CalibrateError, CalibrationInputs, CalibrationLog, CalibrationOutcome,
     MAX_CALIBRATION_SAMPLES,
 };
-pub use calibration::{
-    calibrate_thresholds, fit_inertial, role_at, with_torque_gain, Calibrated, PUSH_GUARD_S,
-};
+pub use calibration::{calibrate_thresholds, fit_inertial, with_torque_gain, Calibrated};
 pub use coverage::{
     smallest_n1, spread_coverage, spread_matters, SpreadCoverage, COVERAGE_QUANTILE,
 };
@@ -40,6 +39,7 @@ pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SC
 pub use limits::{covering_logs, LimitFindings, RaisedLimit};
 pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
 pub use replay::{replay, replay_into, Replay};
+pub use roles::{role_at, EXCLUDED, PUSH_GUARD_S};
 pub use startup::calibrate_startup;
 pub use stream::{stream_log, STEP_BLOCK};
 pub use trimmed_fit::{
@@ -49,9 +49,9 @@ pub use trimmed_fit::{
 use filters::paper::{paper_monitor, paper_residuals, ObserverError, PaperMonitor, PaperResiduals};
 use nalgebra::SVector;
 use observer_core::{CalibrationError, ObserverOptions, SampleLimits, SupervisorOptions};
-use robots::friction::SmoothStribeck;
-use robots::gravity_spread::RestTorqueSpread;
-use robots::ripple::{RippleDynamics, TorqueRipple};
+use robots::dynamics::rest_torque_spread::RestTorqueSpread;
+use robots::model::friction::SmoothStribeck;
+use robots::model::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
 
 /// The arm model the workflow runs: the rigid-body chain with the drives' torque ripple, if any.
@@ -85,7 +85,7 @@ pub struct CalibrationSetup<const N: usize> {
     /// Identify each joint's rotor inertia (armature), jointly with the inertial correction
     /// (a real drive's, which a URDF lacks).
     pub identify_armature: bool,
-    /// The drives' torque ripple the model adds ([`robots::ripple`]), if any.
+    /// The drives' torque ripple the model adds ([`robots::model::ripple`]), if any.
     pub ripple: Option<TorqueRipple<N>>,
     /// Identify a torque ripple at once and twice per motor revolution on these gears
     /// (motor revolutions per joint revolution), jointly with the inertial correction.
@@ -95,7 +95,7 @@ pub struct CalibrationSetup<const N: usize> {
     /// The torque channel's first-order low-pass time constant, s (0: none).
     pub torque_lowpass: f64,
     /// What a calibration left unknown of the model's torque at rest, which N1 grows with
-    /// ([`robots::gravity_spread`]), if known.
+    /// ([`robots::identify::gravity_spread`]), if known.
     pub spread: Option<RestTorqueSpread<f64, N>>,
     /// How many of its standard deviations N1 grows by ([`fit_detector`] sets
     /// `CalibrationOptions::envelope_spread` from it; [`SpreadSigmas::Auto`] by default).

@@ -87,7 +87,7 @@ pub fn fit_detector<const N: usize>(
 /// the spread of the free samples outside the runs `trimmed`.
 fn runs_beyond<const N: usize>(
     setup: &CalibrationSetup<N>,
-    inertial: Option<&robots::inertial_id::InertialCorrection<N>>,
+    inertial: Option<&robots::identify::inertial::InertialCorrection<N>>,
     logs: &[(&[Sample<N>], &[Label])],
     options: CalibrationOptions<f64>,
     bar: Bar,

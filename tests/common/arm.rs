@@ -7,7 +7,7 @@ use observer_core::{NoFriction, ObserverOptions, SupervisorOptions};
 use robots::simulation::{
     ExternalForce, ForceProfile, PdGains, PointToPoint, Simulated, Simulator,
 };
-use robots::{builtin, ChainDynamics};
+use robots::{model::builtin, ChainDynamics};
 
 pub type V6 = SVector<f64, 6>;
 pub const DT: f64 = 1e-3;

@@ -3,7 +3,7 @@
 
 use nalgebra::SVector;
 use observer_core::Episode;
-use robots::builtin;
+use robots::model::builtin;
 use robots::simulation::PointToPoint;
 use robots::SerialChain;
 use tauwatch::log::Sample;

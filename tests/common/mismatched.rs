@@ -4,9 +4,9 @@
 
 use nalgebra::Vector3;
 use observer_core::{Episode, EpisodeKind};
-use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::model::friction::{SmoothStribeck, StribeckParams};
 use robots::simulation::{ExternalForce, ForceProfile, PointToPoint, Simulated, Simulator};
-use robots::{builtin, SerialChain};
+use robots::{model::builtin, SerialChain};
 use tauwatch::log::{Label, Sample};
 use tauwatch::workflow::friction_model;
 

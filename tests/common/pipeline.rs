@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use observer_core::{Calibration, CalibrationOptions, Episode};
-use robots::builtin;
+use robots::model::builtin;
 use tauwatch::log::{read_labels, read_log};
 use tauwatch::workflow::{
     fit_detector, friction_model, identify_joint, no_friction, replay_into, CalibrationSetup,
@@ -29,7 +29,7 @@ pub fn log_path(dir: &Path, name: &str) -> PathBuf {
 
 pub struct SessionResult {
     pub score: Score,
-    pub gravity: Option<robots::inertial_id::InertialCorrection<6>>,
+    pub gravity: Option<robots::identify::inertial::InertialCorrection<6>>,
     pub model: robots::SerialChain<f64, 6>,
     pub calibration: Calibration<f64, 6>,
     pub friction: Option<([f64; 6], [f64; 6])>,

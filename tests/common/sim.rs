@@ -4,8 +4,8 @@
 
 use nalgebra::{SVector, Vector3};
 use observer_core::JointFriction;
-use robots::builtin;
-use robots::friction::{SmoothStribeck, StribeckParams};
+use robots::model::builtin;
+use robots::model::friction::{SmoothStribeck, StribeckParams};
 use robots::simulation::{
     ExternalForce, ForceProfile, PdGains, PointToPoint, Simulated, Simulator,
 };

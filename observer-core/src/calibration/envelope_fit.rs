@@ -6,7 +6,7 @@
 //!
 //! A_state(s) + b·speed_s + c·dynamic_s + e·change_s + d·gravity_s ≥ |r_s|,
 //!
-//! with c + e ≤ `max_torque_slope` ([`MAX_DYNAMIC_SLOPE`](crate::envelope::MAX_DYNAMIC_SLOPE)
+//! with c + e ≤ `max_torque_slope` ([`MAX_DYNAMIC_SLOPE`](crate::thresholds::MAX_DYNAMIC_SLOPE)
 //! ÷ the margin) and d ≤ `max_torque_slope` too (an error larger than a fraction of the gravity
 //! torque itself is a wrong model, which `check` reports, not a threshold's business). Of all envelopes that cover every sample, the one with the smallest mean over the
 //! samples is taken: the tightest bound on the motions the user recorded, which grows with the

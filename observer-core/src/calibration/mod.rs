@@ -38,12 +38,12 @@ mod envelope_fit;
 
 use nalgebra::SVector;
 
-#[cfg(feature = "std")]
-use crate::envelope::MAX_DYNAMIC_SLOPE;
-use crate::envelope::{Motion, MotionTracker, ThresholdEnvelope};
 use crate::scalar::Scalar;
 use crate::supervisor::SupervisorOptions;
+#[cfg(feature = "std")]
+use crate::thresholds::MAX_DYNAMIC_SLOPE;
 use crate::thresholds::{JointStateOptions, JointStates, JointThresholds};
+use crate::thresholds::{Motion, MotionTracker, ThresholdEnvelope};
 use crate::validate::{non_negative, positive, ConfigError};
 
 /// The calibration rule's constants.
@@ -83,7 +83,7 @@ pub struct CalibrationOptions<T: Scalar> {
     pub envelope_change_floor: T,
     /// u: N1 grows by this many standard deviations of the model's rest torque at the pose,
     /// on the joints whose spread the calibration replay saw (a model that reports one); 0
-    /// (the default): not at all. [`crate::envelope::SPREAD_SIGMAS`] (4) for calibration logs
+    /// (the default): not at all. [`crate::thresholds::SPREAD_SIGMAS`] (4) for calibration logs
     /// that do not cover the poses the arm works in: it trades sensitivity where the model is
     /// uncertain for no false alarm there (see that constant). `tauwatch::workflow::calibrate`
     /// sets it from its setup's `spread_sigmas` (by default, 4 on the joints where the spread

@@ -20,25 +20,23 @@
 
 mod input;
 mod residuals;
-mod stuck;
 
-pub use input::{FaultReason, JointLimits, SampleFault, SampleLimits, Signal, JOINT_LIMIT_FACTOR};
-pub use residuals::{ResidualMonitor, ResidualOutput, HOLD_MARGIN, IMPACT_BAND_HZ};
-pub use stuck::{
-    RepeatTracker, StuckChannels, StuckLimits, PREDICTED_UP_TO, REPAIR_FROM, STUCK_ALLOWANCE,
-    STUCK_FACTOR,
+pub use input::{
+    FaultReason, JointLimits, RepeatTracker, SampleFault, SampleLimits, Signal, StuckChannels,
+    StuckLimits, JOINT_LIMIT_FACTOR, PREDICTED_UP_TO, REPAIR_FROM, STUCK_ALLOWANCE, STUCK_FACTOR,
 };
+pub use residuals::{ResidualMonitor, ResidualOutput, HOLD_MARGIN, IMPACT_BAND_HZ};
 
 use nalgebra::SVector;
 
 use crate::dynamics::{JointFriction, ObserverDynamics};
-use crate::envelope::Motion;
 use crate::episode::Episode;
 use crate::observer::ObserverOptions;
 use crate::sample::Sample;
 use crate::scalar::Scalar;
 use crate::startup::StartupOptions;
 use crate::supervisor::{Event, Priority, Supervisor, SupervisorOptions, SupervisorOutput};
+use crate::thresholds::Motion;
 use crate::transfer::ConvolutionFilter;
 use crate::validate::ConfigError;
 use residuals::{Passed, Run};

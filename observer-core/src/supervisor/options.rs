@@ -2,8 +2,8 @@
 
 use nalgebra::SVector;
 
-use crate::envelope::ThresholdEnvelope;
 use crate::scalar::Scalar;
+use crate::thresholds::ThresholdEnvelope;
 use crate::thresholds::{JointStateOptions, JointThresholds};
 use crate::validate::{in_range, non_negative, ConfigError};
 

@@ -3,24 +3,27 @@
 //! examples run against. RK4 with the controller evaluated at every stage (a servo much faster
 //! than the observer's sampling), so the motor torque is a smooth signal.
 
+mod error;
 mod force;
+pub mod measurement;
 mod trajectory;
 
+use error::check;
+pub use error::SimError;
 pub use force::{ExternalForce, ForceProfile};
 pub use trajectory::{Controller, PdGains, PointToPoint, Sweep, Trajectory};
 
 use nalgebra::SVector;
 use observer_core::{JointFriction, Sample};
 
-use crate::chain::SerialChain;
-use crate::data::ChainData;
-use crate::forward_dynamics::forward_dynamics;
-use crate::forward_dynamics::SingularMassMatrix;
-use crate::kinematics::{forward_kinematics, point_jacobian};
-use crate::observer_terms;
+use crate::dynamics::data::ChainData;
+use crate::dynamics::forward_dynamics::{forward_dynamics, SingularMassMatrix};
+use crate::dynamics::kinematics::{forward_kinematics, point_jacobian};
+use crate::dynamics::observer_terms;
+use crate::model::chain::SerialChain;
 
 /// One control-rate sample of the simulated run: the library's [`Sample`] (q, q̇ and the motor
-/// torque τ, exact: [`Measurement`](crate::measurement::Measurement) adds the sensors), plus
+/// torque τ, exact: [`Measurement`](crate::simulation::measurement::Measurement) adds the sensors), plus
 /// the ground truth. It reads as its sample (`s.q`, `s.tau`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Simulated<const N: usize> {
@@ -35,56 +38,6 @@ impl<const N: usize> core::ops::Deref for Simulated<N> {
 
     fn deref(&self) -> &Sample<f64, N> {
         &self.sample
-    }
-}
-
-/// Why a simulation could not be set up or run.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum SimError {
-    /// The sample period is not finite and positive.
-    #[error("sample period dt = {0} s: expected a finite value > 0")]
-    Period(f64),
-    /// No substep.
-    #[error("substeps = 0: expected at least one RK4 step per sample")]
-    Substeps,
-    /// A force on a link the arm does not have.
-    #[error("a force on link {link}: the arm's links are 1..={links}")]
-    Link {
-        /// The link given.
-        link: usize,
-        /// The arm's links.
-        links: usize,
-    },
-    /// A force or trajectory value out of range.
-    #[error("{field} = {}: expected {expected}", observer_core::validate::Shown(*.value))]
-    Invalid {
-        /// The field.
-        field: &'static str,
-        /// The value.
-        value: f64,
-        /// What was expected.
-        expected: &'static str,
-    },
-    /// The state became non-physical (it diverged).
-    #[error(transparent)]
-    Singular(#[from] SingularMassMatrix),
-}
-
-fn check(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    expected: &'static str,
-) -> Result<(), SimError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(SimError::Invalid {
-            field,
-            value,
-            expected,
-        })
     }
 }
 
@@ -217,7 +170,7 @@ impl<Fr: JointFriction<f64, N>, const N: usize> Simulator<Fr, N> {
             }
             Controller::ComputedTorque(g) => {
                 let a = qddr + g.kp.component_mul(&(qr - q)) + g.kd.component_mul(&(qdr - qd));
-                crate::rnea::rnea(&self.model, &mut self.data, q, qd, &a)
+                crate::dynamics::rnea::rnea(&self.model, &mut self.data, q, qd, &a)
             }
         }
     }

@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use super::{check, SimError};
+use super::error::{check, SimError};
 
 /// A quintic point-to-point motion from `from` to `to` over `duration` starting at `start`
 /// (zero velocity and acceleration at both ends).

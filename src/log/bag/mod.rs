@@ -15,7 +15,7 @@ use nalgebra::SVector;
 
 use super::error::LogError;
 use super::layout::{BagTime, ColumnMap, Effort};
-use super::rows::Raw;
+use super::raw::Raw;
 
 /// The first bytes of every MCAP file.
 pub const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";

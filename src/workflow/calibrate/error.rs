@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use crate::detector::DetectorError;
 use crate::log::LogError;
 use crate::settings::SettingsError;
 use crate::workflow::WorkflowError;
@@ -18,9 +17,6 @@ pub enum CalibrateError {
     /// the file's own checks.
     #[error(transparent)]
     Settings(#[from] SettingsError),
-    /// The URDF.
-    #[error(transparent)]
-    Arm(#[from] DetectorError),
     /// The fits and the threshold rule.
     #[error(transparent)]
     Workflow(#[from] WorkflowError),

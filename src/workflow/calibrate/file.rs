@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 use observer_core::{SampleLimits, StartupOptions};
-use robots::inertial::InertialParameters;
+use robots::model::inertial::InertialParameters;
 
 use super::CalibrationInputs;
 use crate::settings::{
@@ -91,6 +91,7 @@ pub(super) fn detector_file(
             impact_margin_rest: impact_rest,
             impact_margin_moving: impact_moving,
             options: Some(options.clone()),
+            filters: Some(FilterSection::default()),
         }),
     }
 }

@@ -1,7 +1,7 @@
 //! The findings of a finished calibration, built from its result.
 
 use nalgebra::SVector;
-use robots::inertial_id::{MIN_DIRECTION_TIME, PRIOR_SCALE};
+use robots::identify::inertial::{MIN_DIRECTION_TIME, PRIOR_SCALE};
 
 use super::report::*;
 use crate::log::Sample;
@@ -10,7 +10,7 @@ use crate::workflow::{
     smallest_n1, spread_coverage, spread_matters, Calibrated, JointBudget, COVERAGE_QUANTILE,
     FRICTION_SIGN_SCALE,
 };
-use observer_core::envelope::SPREAD_SIGMAS;
+use observer_core::thresholds::SPREAD_SIGMAS;
 
 /// The model's findings: its correction, the payload, the armature, the ripple, the torque
 /// gain, the friction.
@@ -60,7 +60,7 @@ pub(super) fn model(
 
 /// The friction identified from the collision-free motion.
 fn friction(cal: &Calibrated<6>) -> FrictionIdentified {
-    let list = |f: fn(&robots::friction::StribeckParams<f64>) -> f64| -> Vec<f64> {
+    let list = |f: fn(&robots::model::friction::StribeckParams<f64>) -> f64| -> Vec<f64> {
         cal.friction.joints.iter().map(f).collect()
     };
     let delta = cal.inertial.as_ref().and_then(|g| g.friction_delta);
@@ -128,7 +128,7 @@ pub(super) fn budget(b: &[JointBudget]) -> ResidualBudget {
 }
 
 /// The fit's excitation per body.
-pub(super) fn excitation(e: &robots::inertial_id::Excitation<6>) -> Excitation {
+pub(super) fn excitation(e: &robots::identify::inertial::Excitation<6>) -> Excitation {
     Excitation {
         determined: e.determined,
         bodies: (e.bodies.iter())
@@ -145,7 +145,7 @@ pub(super) fn excitation(e: &robots::inertial_id::Excitation<6>) -> Excitation {
 /// poses and elsewhere, and the joints where U σ elsewhere (the U N1 grows by, else
 /// [`SPREAD_SIGMAS`]) exceeds the smallest N1, which a motion to those poses may then cross.
 pub(super) fn spread(
-    spread: &robots::gravity_spread::RestTorqueSpread<f64, 6>,
+    spread: &robots::dynamics::rest_torque_spread::RestTorqueSpread<f64, 6>,
     cal: &Calibrated<6>,
     logs: &[&[Sample<6>]],
 ) -> RestTorqueSpread {

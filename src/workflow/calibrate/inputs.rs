@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use robots::friction::SmoothStribeck;
+use robots::model::friction::SmoothStribeck;
 
 use super::CalibrateError;
 use crate::log::{check_labels, read_labels, ColumnMap, Label, LogFaults, LogReader, Sample};

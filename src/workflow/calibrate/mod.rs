@@ -14,7 +14,7 @@ use report::*;
 
 use nalgebra::SVector;
 use observer_core::CalibrationOptions;
-use robots::friction::SmoothStribeck;
+use robots::model::friction::SmoothStribeck;
 
 use crate::log::{Label, Sample};
 use crate::settings::{DetectorFile, IdentificationOptions};
@@ -59,7 +59,7 @@ pub fn calibrate(
     }));
     // A centre of mass its link cannot carry (inertial origins written in another frame) is
     // moved to the link's midpoint before anything fits against the model.
-    let (base, doubts) = robots::com_plausibility::recentred(&inputs.arm.model);
+    let (base, doubts) = robots::identify::com_plausibility::recentred(&inputs.arm.model);
     for d in &doubts {
         say(Finding::CentreOfMass(CentreOfMass {
             body: d.body,

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::{header, lines, row};
 
-/// N1 growing with the arm's state (`observer_core::envelope`): the larger of N1 and
+/// N1 growing with the arm's state (`observer_core::thresholds`): the larger of N1 and
 /// A + the slopes × the state.
 #[derive(Clone, Debug, Serialize)]
 pub struct Envelope {

@@ -157,7 +157,7 @@ impl fmt::Display for JointGain {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let g = self.gain;
         if (g + 1.0).abs() < 1e-9 {
-            // Exactly −1 is the sign alone, from the friction (robots::torque_gain).
+            // Exactly −1 is the sign alone, from the friction (robots::identify::torque_gain).
             write!(
                 f,
                 "joint {}: the friction in the logged torque pushes with the motion, so its sign is flipped (written as input.torque_gain = -1); the model's torque on this joint is too small beside its friction to give its constant, which is kept",
