@@ -42,7 +42,7 @@ pub const DETECTOR_FILE: &[(&str, &str)] = &[
     ("model.bodies.mass", "kg"),
     ("model.bodies.com", "centre of mass in the body's frame, m"),
     ("model.bodies.inertia", "about the centre of mass: xx, yy, zz, xy, xz, yz, kg·m²"),
-    ("model_spread", "optional: what the calibration left unknown of the torque at rest G(q) + F_o, as directions v_k of its posterior covariance; N1 grows by lpob_envelope.spread × σ(q), σ_i(q) = √(Σ_k (torque of v_k on joint i at q)²) (robots::identify::gravity_spread)"),
+    ("model_spread", "optional: what the calibration left unknown of the torque at rest G(q) + F_o, as directions v_k of its posterior covariance; N1 grows by lpob_envelope.spread × σ(q), σ_i(q) = √(Σ_k (torque of v_k on joint i at q)²) (robots::dynamics::rest_torque_spread)"),
     ("model_spread.directions", "direction (largest first; unused ones zero)"),
     ("model_spread.directions.mass", "δm per body, kg"),
     ("model_spread.directions.moment_x", "δh_x per body, its first moment in its frame, kg·m"),
