@@ -31,6 +31,7 @@ fn quoted() -> Vec<(String, Vec<String>)> {
             .take_while(|l| *l != "```")
             .map(str::to_string)
             .collect();
+        assert!(!block.is_empty(), "{name}: an empty quote checks nothing");
         out.push((name.to_string(), block));
     }
     out

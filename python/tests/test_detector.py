@@ -329,3 +329,26 @@ def test_channel_corrections_apply_to_arrays_steps_and_files(detectors, tmp_path
     # Arrays no longer than the delay: no state has its torque, a clear error.
     with pytest.raises(tauwatch.TauwatchError, match="none with its torque: .*torque_delay = 0.02 s is 20 periods"):
         det.observe(t[:k], logged_q[:k], logged_qd[:k], logged_tau[:k])
+
+
+def test_calibrate_refuses_bad_keywords_naming_them():
+    """The keywords are the program's switches: a bad one is a TauwatchError naming it, before
+    any log is read, never a panic or a silent default."""
+    s = SESSIONS / "clean"
+    logs = dict(free=[s / "calib_free.csv.gz"])
+    cases = [
+        (dict(robot="ur7"), "robot: `ur7`: expected ur5, ur10 or puma560"),
+        (dict(robot="ur5", urdf="arm.urdf"), "give robot or urdf, not both"),
+        (dict(), "calibrate needs --robot"),
+        (dict(robot="ur5", spread_sigmas=-1), "-1: expected `auto` or a number"),
+        (dict(robot="ur5", spread_sigmas="many"), "many: expected `auto` or a number"),
+        (dict(robot="ur5", ripple_gear_ratio=[1.0, 2.0]),
+         "--ripple-gear-ratio: expected 6 non-zero numbers"),
+        (dict(robot="ur5", push=[s / "calib_push.csv.gz"]),
+         "1 --push logs but 0 --labels files"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(tauwatch.TauwatchError) as e:
+            tauwatch.calibrate(**logs, **kwargs)
+        assert message in str(e.value), (kwargs, str(e.value))
+

@@ -48,7 +48,7 @@ impl RaisedLimit {
 }
 
 /// What [`covering_logs`] found of the description's limits.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct LimitFindings {
     /// Every joint rated alike (velocity rad/s, torque N·m) and the logs beyond it: the
     /// limits were placeholders and are dropped for the defaults.

@@ -12,6 +12,8 @@ pub use error::CalibrateError;
 pub use inputs::{CalibrationInputs, CalibrationLog, MAX_CALIBRATION_SAMPLES};
 use report::*;
 
+use std::borrow::Cow;
+
 use nalgebra::SVector;
 use observer_core::CalibrationOptions;
 use robots::model::friction::SmoothStribeck;
@@ -52,7 +54,6 @@ pub fn calibrate(
             .map(|l| LogRead {
                 path: l.path.display().to_string(),
                 samples: l.samples.len(),
-                repaired: l.repairs.to_string(),
                 repairs: l.repairs.clone(),
             })
             .collect(),
@@ -70,12 +71,15 @@ pub fn calibrate(
         }));
     }
     let states = CalibrationOptions::default().joint_states;
-    let mut logs: Vec<Vec<Sample<6>>> = inputs.logs.iter().map(|l| l.samples.clone()).collect();
+    // The logs as read, borrowed: copied only where the torque delay realigns them.
+    let mut logs: Vec<Cow<'_, [Sample<6>]>> = (inputs.logs.iter())
+        .map(|l| Cow::Borrowed(l.samples.as_slice()))
+        .collect();
     let labels: Vec<&[Label]> = inputs.logs.iter().map(CalibrationLog::labels).collect();
-    let samples: Vec<&[Sample<6>]> = logs.iter().map(Vec::as_slice).collect();
+    let samples: Vec<&[Sample<6>]> = logs.iter().map(|l| &**l).collect();
     let (limits, raised) = covering_logs(&inputs.arm.limits, &samples, None);
     if !raised.is_empty() {
-        say(Finding::Limits(LimitsFound::from(&raised)));
+        say(Finding::Limits(raised.clone()));
     }
     let friction = inputs
         .friction
@@ -139,7 +143,7 @@ pub fn calibrate(
     let lowpass = delay.and(before.torque_lowpass());
     if let Some(d) = delay {
         for log in logs.iter_mut() {
-            *log = with_torque_delay(log, d, dt);
+            *log = Cow::Owned(with_torque_delay(log, d, dt));
         }
         if let Some(t) = lowpass {
             setup = setup.with_torque_lowpass(t);
@@ -168,7 +172,7 @@ pub fn calibrate(
     let startup = if options.startup {
         let free: Vec<&[Sample<6>]> = (logs.iter().zip(&inputs.logs))
             .filter(|(_, l)| l.labels.is_none())
-            .map(|(s, _)| s.as_slice())
+            .map(|(s, _)| &**s)
             .collect();
         let corrected = setup.with_model(cal.model).with_friction(cal.friction);
         calibrate_startup(&corrected, &free, &cal.calibration, 0.3, 1.5)?
@@ -185,7 +189,7 @@ pub fn calibrate(
     }
     // On the torques the identified gain corrects, as observe will check them: a constant
     // found 60 % low lifts them by 1.6, past a limit the logs as read did not reach.
-    let samples: Vec<&[Sample<6>]> = logs.iter().map(Vec::as_slice).collect();
+    let samples: Vec<&[Sample<6>]> = logs.iter().map(|l| &**l).collect();
     let (limits, after_gain) =
         covering_logs(&inputs.arm.limits, &samples, cal.torque_gain.as_ref());
     for r in &after_gain.raised {
@@ -249,11 +253,11 @@ pub fn calibrate(
 
 /// Each log with its labels.
 fn pair<'a>(
-    logs: &'a [Vec<Sample<6>>],
+    logs: &'a [Cow<'_, [Sample<6>]>],
     labels: &[&'a [Label]],
 ) -> Vec<(&'a [Sample<6>], &'a [Label])> {
     logs.iter()
-        .map(Vec::as_slice)
+        .map(|l| &**l)
         .zip(labels.iter().copied())
         .collect()
 }

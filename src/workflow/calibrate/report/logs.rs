@@ -18,8 +18,6 @@ pub struct LogRead {
     pub samples: usize,
     /// What the reader repaired in it.
     pub repairs: LogFaults,
-    /// The repairs as a sentence ("clean" when none).
-    pub repaired: String,
 }
 
 /// The logs read.
@@ -35,7 +33,7 @@ impl fmt::Display for LogsRead {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "logs ({} samples per second):", self.rate.round())?;
         for l in &self.logs {
-            write!(f, "\n  {}: {} samples, {}", l.path, l.samples, l.repaired)?;
+            write!(f, "\n  {}: {} samples, {}", l.path, l.samples, l.repairs)?;
         }
         Ok(())
     }

@@ -57,7 +57,7 @@ pub enum Finding {
     /// A centre of mass its link cannot carry, moved to the link's midpoint.
     CentreOfMass(CentreOfMass),
     /// The arm's rated limits against what the logs show it doing.
-    Limits(LimitsFound),
+    Limits(LimitFindings),
     /// The torque channel against the model: gains, signs, a delay.
     TorqueChannel(TorqueChannel),
     /// The logs realigned by the torque channel's delay before the calibration.
@@ -162,7 +162,7 @@ impl fmt::Display for Finding {
         match self {
             Self::Logs(x) => x.fmt(f),
             Self::CentreOfMass(x) => x.fmt(f),
-            Self::Limits(x) => x.fmt(f),
+            Self::Limits(x) => lines(f, x.sentences().iter().map(|s| format!("  {s}"))),
             Self::TorqueChannel(x) => x.fmt(f),
             Self::RealignedByDelay(x) => x.fmt(f),
             Self::UnlabelledForce(x) => x.fmt(f),
@@ -185,34 +185,6 @@ impl fmt::Display for Finding {
             Self::Detectable(x) => x.fmt(f),
             Self::StuckChannels(x) => x.fmt(f),
         }
-    }
-}
-
-/// The description's limits that the logs went beyond ([`crate::workflow::covering_logs`]).
-#[derive(Clone, Debug, Serialize)]
-pub struct LimitsFound {
-    /// Every joint rated alike (rad/s, N·m), and dropped for the defaults.
-    pub placeholder: Option<(f64, f64)>,
-    /// The limits raised.
-    pub raised: Vec<RaisedLimit>,
-}
-
-impl From<&LimitFindings> for LimitsFound {
-    fn from(l: &LimitFindings) -> Self {
-        Self {
-            placeholder: l.placeholder,
-            raised: l.raised.clone(),
-        }
-    }
-}
-
-impl fmt::Display for LimitsFound {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let l = LimitFindings {
-            placeholder: self.placeholder,
-            raised: self.raised.clone(),
-        };
-        lines(f, l.sentences().iter().map(|s| format!("  {s}")))
     }
 }
 
