@@ -117,7 +117,7 @@ fn a_faulty_logger_is_repaired_and_counted() {
 /// rows with rows 2000..2200 removed, read with `torque_delay` = 0.05 s (50 rows): every state
 /// at row k carries row k + 50's torque exactly, the 50 states before the gap (whose torque fell
 /// in it) and the last 50 of the log (never logged) are dropped, and nothing else is; and
-/// `workflow::with_torque_delay` on the log read without the delay gives the same samples.
+/// `log::ChannelCorrection::torque_delay` on the log read without the delay gives the same samples.
 /// Before, the 50 states before the gap took the torque logged 0.2 s after theirs, and on a
 /// 100 Hz log with a 0.1 s sensor delay that raised a false contact just before each gap.
 #[test]
@@ -155,7 +155,7 @@ fn a_torque_delay_never_reaches_across_a_gap() {
         .unwrap()
         .collect::<Result<Vec<_>, _>>()
         .unwrap();
-    let realigned = tauwatch::workflow::with_torque_delay(&undelayed, 0.05, 1e-3);
+    let realigned = tauwatch::log::ChannelCorrection::torque_delay(0.05).log(&undelayed, 1e-3);
     assert_eq!(realigned, want);
 }
 

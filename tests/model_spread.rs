@@ -15,10 +15,8 @@ use common::pipeline::log_path;
 use common::scoring::{read_truth, Score};
 use observer_core::CalibrationOptions;
 use robots::model::builtin;
-use tauwatch::log::read_log;
-use tauwatch::workflow::{
-    fit_detector, no_friction, replay, with_torque_gain, CalibrationSetup, SpreadSigmas,
-};
+use tauwatch::log::{read_log, ChannelCorrection};
+use tauwatch::workflow::{fit_detector, no_friction, replay, CalibrationSetup, SpreadSigmas};
 
 const TESTS: [&str; 4] = ["test_02", "test_04", "test_06", "test_07"];
 
@@ -43,7 +41,7 @@ fn run(u: SpreadSigmas) -> (Score, [f64; 6]) {
     for name in TESTS {
         let mut log = read_log::<6>(&log_path(&dir, name)).unwrap();
         if let Some(k) = &cal.torque_gain {
-            log = with_torque_gain(&log, k);
+            log = ChannelCorrection::torque_gain(k).values_of(&log);
         }
         let mut m = monitored
             .monitor(cal.calibration.supervisor_options())

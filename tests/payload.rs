@@ -10,8 +10,9 @@ use common::pipeline::DT;
 use nalgebra::Vector3;
 use robots::model::builtin;
 use robots::model::inertial::Payload;
+use tauwatch::log::ChannelCorrection;
 use tauwatch::scenarios::Noise;
-use tauwatch::workflow::{fit_detector, no_friction, replay, with_torque_gain, CalibrationSetup};
+use tauwatch::workflow::{fit_detector, no_friction, replay, CalibrationSetup};
 
 /// Issue 16, item 3: a tool change without recalibration. A simulated UR5 (the scenarios'
 /// measurement noise) is calibrated collision-free without a tool; a 3 kg tool is then
@@ -151,7 +152,7 @@ fn a_payload_and_a_flipped_constant_are_told_apart() {
     let flip = nalgebra::SVector::<f64, 6>::from([1.0, 1.0, -1.0, -1.0, 1.0, 1.0]);
     let calib: Vec<_> = tour(&plant, 2.5, &mut rng)
         .iter()
-        .map(|l| with_torque_gain(l, &flip))
+        .map(|l| ChannelCorrection::torque_gain(&flip).values_of(l))
         .collect();
     let setup = CalibrationSetup::new(ur5, no_friction(), DT)
         .identifying_payload()
@@ -172,7 +173,7 @@ fn a_payload_and_a_flipped_constant_are_told_apart() {
     }
     assert!((mass - 2.5).abs() <= 0.1 * 2.5, "mass {mass} kg");
     for test in twice_as_fast(&plant, &mut rng) {
-        let read = with_torque_gain(&with_torque_gain(&test, &flip), &kappa);
+        let read = ChannelCorrection::torque_gain(&kappa.component_mul(&flip)).values_of(&test);
         assert!(
             episodes(&setup, &cal, &read).is_empty(),
             "no false alarm at twice the speed"

@@ -292,11 +292,14 @@ fn startup_correction_is_calibrated_from_the_logs() {
 /// so the link goal is not asserted here.
 #[test]
 fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
-    use tauwatch::workflow::{fit_detector, replay, with_torque_gain, CalibrationSetup};
+    use tauwatch::log::ChannelCorrection;
+    use tauwatch::workflow::{fit_detector, replay, CalibrationSetup};
     let dir = session("noise_mismatch");
     let wrong = nalgebra::SVector::<f64, 6>::from([1.17, 0.97, -0.86, 1.02, 1.08, 0.98]);
-    let read =
-        |name: &str| with_torque_gain(&read_log::<6>(&log_path(&dir, name)).unwrap(), &wrong);
+    let read = |name: &str| {
+        ChannelCorrection::torque_gain(&wrong)
+            .values_of(&read_log::<6>(&log_path(&dir, name)).unwrap())
+    };
     let (free, push) = (read("calib_free"), read("calib_push"));
     let labels = tauwatch::log::read_labels(&dir.join("calib_push.labels.csv")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT)
@@ -323,7 +326,7 @@ fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
     }
     let mut score = common::scoring::Score::default();
     for name in TESTS {
-        let log = with_torque_gain(&read(name), &kappa);
+        let log = ChannelCorrection::torque_gain(&kappa).values_of(&read(name));
         let mut m = setup
             .with_model(cal.model)
             .with_friction(cal.friction)
@@ -352,7 +355,8 @@ fn torque_gain_and_sign_are_identified_from_the_calibration_logs() {
 /// 5 ms of 50 ms.
 #[test]
 fn check_names_a_flipped_joint_and_a_late_torque() {
-    use tauwatch::workflow::{diagnose, with_torque_gain, CalibrationSetup};
+    use tauwatch::log::ChannelCorrection;
+    use tauwatch::workflow::{diagnose, CalibrationSetup};
     let dir = session("noise_mismatch");
     let free = read_log::<6>(&log_path(&dir, "calib_free")).unwrap();
     let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT);
@@ -370,10 +374,9 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
             .any(|l| l.contains("sign") || l.contains("lags")),
         "{clean:?}"
     );
-    let flipped = with_torque_gain(
-        &free,
-        &nalgebra::SVector::from([1.0, 1.0, -0.86, 1.0, 1.0, 1.0]),
-    );
+    let flipped =
+        ChannelCorrection::torque_gain(&nalgebra::SVector::from([1.0, 1.0, -0.86, 1.0, 1.0, 1.0]))
+            .values_of(&free);
     let (d, s) = say(&flipped);
     assert!(
         (d.joints[2].slope + 0.86).abs() < 0.05,
@@ -408,7 +411,8 @@ fn check_names_a_flipped_joint_and_a_late_torque() {
 /// `check` said nothing of it, and "every joint's torque follows the model's".
 #[test]
 fn check_names_the_joints_whose_constant_it_cannot_check() {
-    use tauwatch::workflow::{diagnose, with_torque_gain, CalibrationSetup};
+    use tauwatch::log::ChannelCorrection;
+    use tauwatch::workflow::{diagnose, CalibrationSetup};
     let setup = CalibrationSetup::new(builtin::UR5, tauwatch::workflow::no_friction(), DT);
     let states = observer_core::CalibrationOptions::default().joint_states;
     let unchecked = |log: &[tauwatch::log::Sample<6>]| {
@@ -420,10 +424,10 @@ fn check_names_the_joints_whose_constant_it_cannot_check() {
     assert!(joints.is_empty() && line.is_none(), "{joints:?} {line:?}");
     let friction = read_log::<6>(&log_path(&session("friction"), "calib_free")).unwrap();
     for gain in [1.0, 1.6] {
-        let log = with_torque_gain(
-            &friction,
-            &nalgebra::SVector::from([1.0, 1.0, 1.0, 1.0, 1.0, gain]),
-        );
+        let log = ChannelCorrection::torque_gain(&nalgebra::SVector::from([
+            1.0, 1.0, 1.0, 1.0, 1.0, gain,
+        ]))
+        .values_of(&friction);
         let (joints, line) = unchecked(&log);
         println!("gain {gain}: {joints:?}");
         assert!(

@@ -6,8 +6,9 @@ its events (documented, not run in CI: it needs a ROS 2 installation with rclpy)
         --joints shoulder_pan_joint,shoulder_lift_joint,elbow_joint,wrist_1_joint,wrist_2_joint,wrist_3_joint
 
 Each message's joints are put in the model's order by name (a driver may publish them in
-any order). `Detector.step` then takes one sample. It runs at the calibration's period, so
-the joint states must arrive at that rate (the node warns once when they do not). An event
+any order). `Detector.step` then takes one sample with its header stamp. It runs at the
+calibration's period: a repeated stamp is dropped, a short gap filled, a longer one restarts
+the observers, and the node warns once when the states arrive at another rate. An event
 (contact or collision, with its link and direction) is published as JSON on `~/events`.
 `~/episodes` gets each closed episode. For a Universal Robots arm whose driver publishes
 motor currents in `effort`, convert them first: τ = n_har · K_dri · i.
@@ -50,16 +51,15 @@ class CollisionNode(Node):
                 self.warned = True
         self.last_stamp = stamp
         pick = lambda values: [values[i] for i in index]
-        out = self.detector.step(pick(msg.position), pick(msg.velocity), pick(msg.effort))
-        if out is None:
-            # A detector with [input] torque_delay holds each state until its torque arrives.
-            return
-        if out.event is not None:
-            self.events.publish(String(data=json.dumps(out.event)))
-        if out.closed is not None:
-            self.episodes.publish(String(data=json.dumps(out.closed)))
-        if out.fault is not None:
-            self.get_logger().warn(f"sample rejected: {out.fault}")
+        # None, one or (after a filled gap) several outputs; none while a detector with
+        # [input] torque_delay holds the state until its torque arrives.
+        for out in self.detector.step(stamp, pick(msg.position), pick(msg.velocity), pick(msg.effort)):
+            if out.event is not None:
+                self.events.publish(String(data=json.dumps(out.event)))
+            if out.closed is not None:
+                self.episodes.publish(String(data=json.dumps(out.closed)))
+            if out.fault is not None:
+                self.get_logger().warn(f"sample rejected: {out.fault}")
 
 
 def main():

@@ -7,7 +7,6 @@ use numpy::{AllowTypeChange, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use tauwatch::detector::{self, Overrides};
-use tauwatch::prelude::ArmMonitor;
 use tauwatch::settings::{Arm, DetectorFile};
 
 use crate::arrays;
@@ -26,9 +25,8 @@ pub struct Detector {
     toml: String,
     /// The URDF's text, where the settings name a URDF.
     urdf: Option<String>,
-    /// The live monitor of `step` and the realignment of its samples by the torque delay,
-    /// built at the first sample.
-    live: Option<(ArmMonitor, detector::LiveRealigner)>,
+    /// The live session of `step`, built at the first sample.
+    live: Option<detector::Session<6>>,
     /// What the calibration that made it found (`tauwatch.calibrate`); `None` for a detector
     /// read from a file.
     pub(crate) report: Option<Py<CalibrationReport>>,
@@ -186,42 +184,64 @@ impl Detector {
         Replay::new(py, name, &replay, tr)
     }
 
-    /// One live sample (q rad, qd rad/s, tau N·m; six values each) through the detector's
-    /// monitor at the calibration's period; the first call builds the monitor. The layout's
-    /// channel corrections apply as to a log's samples (q's sign and offset, the torque's
-    /// gain); with a torque delay of k periods, each state waits for the torque logged k
-    /// samples after it, so the output is the state's of k calls ago, and `None` for the
-    /// first k calls. Returns the residuals, the event decided now, the episode closed now
-    /// and the fault, if any.
+    /// One live sample at time `t` s (q rad, qd rad/s, tau N·m; six values each) through
+    /// the detector's session at the calibration's period; the first call builds it. The
+    /// sample is held to what a log's are: the layout's channel corrections apply (q's sign
+    /// and offset, the torque's gain and delay), a repeated time is dropped as a duplicate, a
+    /// time off the grid or before the last is dropped, a gap of up to 10 periods is filled
+    /// by interpolation and a longer one restarts the observers (`live_repairs` counts each).
+    /// Returns the outputs this sample released, oldest first: none while a torque delay of
+    /// k periods holds the state (the first k calls) or when the sample is dropped, one
+    /// usually, and the filled samples' first after a short gap. Each has the residuals, the
+    /// event decided then, the episode closed then and the fault, if any.
     fn step(
         &mut self,
         py: Python<'_>,
+        t: f64,
         q: PyArrayLike1<'_, f64, AllowTypeChange>,
         qd: PyArrayLike1<'_, f64, AllowTypeChange>,
         tau: PyArrayLike1<'_, f64, AllowTypeChange>,
-    ) -> PyResult<Option<StepOutput>> {
+    ) -> PyResult<Vec<StepOutput>> {
         let sample = tauwatch::log::Sample {
-            t: 0.0,
+            t,
             q: arrays::vector("q", q)?,
             qd: arrays::vector("qd", qd)?,
             tau: arrays::vector("tau", tau)?,
         };
-        let (m, realigner) = match &mut self.live {
+        let session = match &mut self.live {
             Some(live) => live,
             live @ None => {
                 let dt = self.detector.dt.unwrap_or(1e-3);
-                let correction = detector::ChannelCorrection::of(&self.detector.map);
-                live.insert((
-                    self.detector.monitor(dt).map_err(error)?,
-                    detector::LiveRealigner::new(correction, dt),
-                ))
+                live.insert(self.detector.session(dt).map_err(error)?)
             }
         };
-        let Some(s) = realigner.push(&sample) else {
-            return Ok(None);
-        };
-        let o = m.step(&s.q, &s.qd, &s.tau);
-        StepOutput::new(py, &o).map(Some)
+        let mut outputs = Vec::new();
+        let mut failed = None;
+        session
+            .step(&sample, |_, o| {
+                if failed.is_none() {
+                    match StepOutput::new(py, o) {
+                        Ok(x) => outputs.push(x),
+                        Err(e) => failed = Some(e),
+                    }
+                }
+            })
+            .map_err(error)?;
+        match failed {
+            Some(e) => Err(e),
+            None => Ok(outputs),
+        }
+    }
+
+    /// What the live session repaired in the samples given to `step` so far (duplicates,
+    /// samples off the grid, gaps, samples filled), as `observe`'s `repairs`; `None` before
+    /// the first `step`.
+    #[getter]
+    fn live_repairs(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        match &self.live {
+            Some(s) => crate::step::json(py, s.repairs()),
+            None => Ok(None),
+        }
     }
 
     /// Back to the state before the first `step`: the observers restart at the next sample.

@@ -26,7 +26,7 @@ pub struct StepOutput {
     pub fault: Option<Py<PyAny>>,
 }
 
-fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Option<Py<PyAny>>> {
+pub(crate) fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Option<Py<PyAny>>> {
     let text = serde_json::to_string(v).map_err(crate::error::error)?;
     Ok(Some(
         py.import("json")?.call_method1("loads", (text,))?.unbind(),

@@ -69,8 +69,9 @@ def test_observe_arrays_equals_the_program(session, detectors, program):
 
 
 def test_steps_give_the_replays_episodes(detectors):
-    """Live stepping is the replay one sample at a time: the closed episodes are the same
-    (the replay also closes one still open at the end of the log; this log ends quiet)."""
+    """Live stepping is the replay one sample at a time, on the log's own clock: the closed
+    episodes are the replay's, field for field (the replay also closes one still open at the
+    end of the log; this log ends quiet), and the residuals bit for bit."""
     det = tauwatch.Detector.from_toml(detectors["clean"])
     log = session_logs("clean")[1]
     t, q, qd, tau = load_csv(log)
@@ -80,17 +81,11 @@ def test_steps_give_the_replays_episodes(detectors):
     closed = []
     lpob = np.empty((len(t), 6))
     for k in range(len(t)):
-        o = det.step(q[k], qd[k], tau[k])
+        (o,) = det.step(t[k], q[k], qd[k], tau[k])
+        assert o.t == pytest.approx(t[k], abs=1e-9)
         lpob[k] = o.lpob
         if o.closed is not None:
             closed.append(o.closed)
-    # The replay's clock starts at t[0]; the live monitor's at 0.
-    t0 = t[0]
-    for d in closed:
-        for key in ("t_start", "t_detect", "t_end"):
-            d[key] += t0
-        for a in d.get("actions", []):
-            a["t"] += t0
     assert len(closed) == len(expected)
     for c, e in zip(closed, expected):
         assert c["kind"] == e["kind"] and c["link"] == e["link"]
@@ -99,6 +94,34 @@ def test_steps_give_the_replays_episodes(detectors):
         assert abs(c["t_detect"] - e["t_detect"]) < 1e-9
     # Bit for bit the same residuals (step_block is step, batched).
     assert np.array_equal(lpob, replay.lpob)
+    assert det.live_repairs["duplicates"] == 0 and det.live_repairs["gap_count"] == 0
+
+
+def test_live_steps_see_repeats_and_gaps_as_a_file_does(detectors, tmp_path):
+    """A live stream with a repeated sample, a short gap (4 samples lost) and a long one (60)
+    is held to what the log reader holds the same rows written to a file: the repeat dropped,
+    the short gap filled, the long one restarting the observers. The live outputs are the
+    file replay's residuals bit for bit and its episodes, and the repairs are counted."""
+    det = tauwatch.Detector.from_toml(detectors["clean"])
+    t, q, qd, tau = load_csv(session_logs("clean")[1])
+    keep = np.ones(len(t), dtype=bool)
+    keep[1200:1204] = False
+    keep[2500:2560] = False
+    rows = np.flatnonzero(keep)
+    rows = np.insert(rows, 500, rows[500])
+    path = tmp_path / "stream.csv"
+    header = "t," + ",".join(f"{c}{j}" for c in ("q", "qd", "tau") for j in range(1, 7))
+    table = np.hstack([t[rows, None], q[rows], qd[rows], tau[rows]])
+    path.write_text(header + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in table) + "\n")
+    from_file = tauwatch.observe_file(path, det)
+    live = [o for k in rows for o in det.step(t[k], q[k], qd[k], tau[k])]
+    assert len(live) == len(rows) - 1 + 4 == len(from_file)
+    assert np.array_equal(np.array([o.lpob for o in live]), from_file.lpob)
+    closed = [o.closed for o in live if o.closed is not None]
+    assert [(c["kind"], c["link"]) for c in closed] == [(e["kind"], e["link"]) for e in from_file.to_dicts()]
+    r = det.live_repairs
+    assert (r["duplicates"], r["gap_count"], r["filled"]) == (1, 2, 4)
+    assert [g["missing"] for g in r["gaps"]] == [4, 60]
 
 
 def test_a_detector_pickles_through_its_toml(detectors):
@@ -164,7 +187,7 @@ def test_bad_arrays_are_errors_naming_the_problem(detectors):
     with pytest.raises(tauwatch.TauwatchError, match="sample period 0.002 s"):
         det.observe(2 * t, z, z, z)
     with pytest.raises(tauwatch.TauwatchError, match="q: expected 6 values"):
-        det.step([0.0] * 5, [0.0] * 6, [0.0] * 6)
+        det.step(0.0, [0.0] * 5, [0.0] * 6, [0.0] * 6)
 
 
 def test_a_nan_sample_is_a_reported_bridged_fault(detectors):
@@ -323,9 +346,9 @@ def test_channel_corrections_apply_to_arrays_steps_and_files(detectors, tmp_path
     path.write_text(header + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n")
     assert tauwatch.observe_file(path, det).to_dicts() == expected
     # Live: the first k steps wait for their torque, then each output is the state k back.
-    outputs = [det.step(logged_q[i], logged_qd[i], logged_tau[i]) for i in range(len(t))]
-    assert all(o is None for o in outputs[:k]) and all(o is not None for o in outputs[k:])
-    assert np.array_equal(np.array([o.lpob for o in outputs[k:]]), got.lpob)
+    outputs = [det.step(t[i], logged_q[i], logged_qd[i], logged_tau[i]) for i in range(len(t))]
+    assert all(o == [] for o in outputs[:k]) and all(len(o) == 1 for o in outputs[k:])
+    assert np.array_equal(np.array([o[0].lpob for o in outputs[k:]]), got.lpob)
     # Arrays no longer than the delay: no state has its torque, a clear error.
     with pytest.raises(tauwatch.TauwatchError, match="none with its torque: .*torque_delay = 0.02 s is 20 periods"):
         det.observe(t[:k], logged_q[:k], logged_qd[:k], logged_tau[:k])

@@ -98,6 +98,14 @@ pub enum DetectorError {
         /// The calibration's, s.
         calibrated: f64,
     },
+    /// A sample's time is not finite (the sample is dropped).
+    #[error("t = {t} s{}: a sample's time must be finite", .last.map_or(String::new(), |l| format!(" after t = {l} s")))]
+    SampleTime {
+        /// Its time.
+        t: f64,
+        /// The last sample's time admitted before it, if any.
+        last: Option<f64>,
+    },
     /// Arrays handed to a replay are not samples of one log.
     #[error("{0}")]
     Arrays(String),

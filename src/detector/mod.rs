@@ -2,19 +2,23 @@
 //! the arm model, the friction compensation, the filters, the supervisor and the log layout,
 //! and replayed over logs or arrays into episodes, repairs and rejected samples.
 //!
-//! `tauwatch observe` and the Python package both run this type, so a log gives the same
-//! events through either.
+//! A [`Detector`] is immutable; a [`Session`] is one run of it, the one runtime that
+//! `tauwatch observe`, the Python package and a live stream step, so a log gives the same
+//! events through each. The joint count `N` is the arm's: the detector, the session and the
+//! replays are generic in it, and only the settings file's resolution is for 6 joints so far.
 
-mod channels;
 mod error;
 mod plausible;
 mod replay;
+mod session;
+mod stream;
 mod verdict;
 
-pub use channels::{ChannelCorrection, LiveRealigner};
 pub use error::DetectorError;
 pub use plausible::{MAX_SIGN_SCALE, PAYLOAD_FACTOR};
 pub use replay::LogReplay;
+pub use session::Session;
+pub use stream::{stream_log, STEP_BLOCK};
 pub use verdict::{Watched, MAX_BEYOND_LIMITS, MIN_BEYOND_LIMITS};
 
 use std::path::{Path, PathBuf};
@@ -31,10 +35,9 @@ use robots::model::inertial::Payload;
 use robots::model::ripple::{RippleDynamics, TorqueRipple};
 use robots::{ChainDynamics, SerialChain};
 
-use crate::log::ColumnMap;
-use crate::prelude::ArmMonitor;
+use crate::log::{ChannelCorrection, ColumnMap};
 use crate::settings::{Arm, DetectorFile, FilterSection};
-use crate::workflow::FRICTION_SIGN_SCALE;
+use crate::workflow::{Monitor, FRICTION_SIGN_SCALE};
 
 /// What a run sets over the detector file (the command's flags): each `None` keeps the file's.
 #[derive(Clone, Debug, Default)]
@@ -53,30 +56,31 @@ pub struct Overrides {
     pub map: Option<ColumnMap<6>>,
 }
 
-/// The resolved settings of one detector: immutable; [`Detector::monitor`] builds the state
-/// a replay steps.
+/// The resolved settings of one detector of an `N`-joint arm: immutable;
+/// [`Detector::session`] builds the state a run steps.
 #[derive(Clone, Debug)]
-pub struct Detector {
+pub struct Detector<const N: usize = 6> {
     /// The arm model: the URDF's or built-in one with `[model]` and the payload applied.
-    pub model: SerialChain<f64, 6>,
+    pub model: SerialChain<f64, N>,
     /// What an input sample must satisfy (the arm's velocity and effort limits).
-    pub limits: SampleLimits<f64, 6>,
+    pub limits: SampleLimits<f64, N>,
     /// The drives' torque ripple, if any.
-    pub ripple: Option<TorqueRipple<6>>,
+    pub ripple: Option<TorqueRipple<N>>,
     /// What the calibration left unknown of the torque at rest, if known (`[model_spread]`).
-    pub spread: Option<RestTorqueSpread<f64, 6>>,
+    pub spread: Option<RestTorqueSpread<f64, N>>,
     /// The friction compensation.
-    pub friction: SmoothStribeck<f64, 6>,
+    pub friction: SmoothStribeck<f64, N>,
     /// The calibration's sample period, s (a log at another period is refused).
     pub dt: Option<f64>,
     /// LPOB, BPOB and impact-band frequencies.
     pub filters: FilterSection,
     /// Thresholds, distinction, episodes, isolation, reactions.
-    pub supervisor: SupervisorOptions<f64, 6>,
+    pub supervisor: SupervisorOptions<f64, N>,
     /// Eq. 34, if enabled.
-    pub startup: Option<StartupOptions<f64, 6>>,
-    /// How logs are read.
-    pub map: ColumnMap<6>,
+    pub startup: Option<StartupOptions<f64, N>>,
+    /// How logs are read, and the arm's channel corrections (q's sign and offset, the
+    /// torque's gain and delay) that a session applies to samples from memory.
+    pub map: ColumnMap<N>,
     /// The settings file this detector came from, if any (what [`Detector::file`] gives back).
     file: Option<DetectorFile>,
 }
@@ -211,21 +215,37 @@ impl Detector {
             file: None,
         }
     }
+}
 
+impl<const N: usize> Detector<N> {
     /// The settings file this detector was resolved from (before the overrides), if any.
     pub fn file(&self) -> Option<&DetectorFile> {
         self.file.as_ref()
     }
 
+    /// A run of this detector at sample period `dt` s: its monitor, with the layout's
+    /// channel correction and torque delay and the grid's tolerance. The monitor's clock
+    /// starts at the first sample stepped.
+    ///
+    /// # Errors
+    /// As [`Detector::monitor`].
+    pub fn session(&self, dt: f64) -> Result<Session<N>, DetectorError> {
+        Ok(Session::new(
+            self.monitor(dt)?,
+            ChannelCorrection::of(&self.map),
+            dt,
+            self.map.dt_tolerance,
+        ))
+    }
+
     /// The paper's monitor of this detector at sample period `dt` (LPOB + BPOB + supervisor,
     /// with the impact band, the arm's sample limits, the torque channel's low-pass and the
-    /// start-up correction as set). It steps corrected samples: a log reader corrects a file's,
-    /// and samples from elsewhere go through [`ChannelCorrection`] or [`LiveRealigner`] first
-    /// (q's sign and offset, the torque's gain and delay), as [`Detector::replay_samples`] does.
+    /// start-up correction as set). It steps samples already corrected: a [`Session`] owns
+    /// one and corrects what it is given.
     ///
     /// # Errors
     /// [`DetectorError::Filter`] if a filter frequency does not fit `dt`; a bad setting.
-    pub fn monitor(&self, dt: f64) -> Result<ArmMonitor, DetectorError> {
+    pub fn monitor(&self, dt: f64) -> Result<Monitor<N>, DetectorError> {
         let filter = |key: &'static str| {
             move |e: &dyn std::fmt::Display| DetectorError::Filter {
                 key,

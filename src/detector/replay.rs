@@ -1,32 +1,42 @@
-//! A detector over one log file or one log's arrays: episodes, the reader's repairs and the
-//! rejected samples, in one pass.
+//! A detector over one log file or one log's arrays, through one [`Session`](super::Session): episodes, the
+//! repairs and the rejected samples, in one pass.
 
 use std::path::{Path, PathBuf};
 
 use observer_core::{Episode, MonitorOutput};
 
+use super::stream_log;
 use super::{Detector, DetectorError};
 use crate::log::{LogFaults, LogReader, Sample};
 use crate::report::Rejected;
-use crate::workflow::stream_log;
 
 /// What one log gave.
-#[derive(Clone, Debug, Default)]
-pub struct LogReplay {
+#[derive(Clone, Debug)]
+pub struct LogReplay<const N: usize = 6> {
     /// Samples replayed.
     pub samples: usize,
     /// The sample period, s.
     pub dt: f64,
     /// Every episode in time order (one still open at the end is closed there).
-    pub episodes: Vec<Episode<f64, 6>>,
-    /// What the reader repaired in the log (none for arrays).
+    pub episodes: Vec<Episode<f64, N>>,
+    /// What the reader repaired in the log (for arrays, the gaps filled).
     pub repairs: LogFaults,
     /// The input samples the monitor rejected.
     pub rejected: Rejected,
 }
 
-impl LogReplay {
-    fn push(&mut self, o: &MonitorOutput<f64, 6>) {
+impl<const N: usize> LogReplay<N> {
+    fn new(dt: f64) -> Self {
+        Self {
+            samples: 0,
+            dt,
+            episodes: Vec::new(),
+            repairs: LogFaults::default(),
+            rejected: Rejected::default(),
+        }
+    }
+
+    fn push(&mut self, o: &MonitorOutput<f64, N>) {
         self.samples += 1;
         self.rejected.record(o.t, o.fault);
         if let Some(e) = o.closed {
@@ -35,7 +45,7 @@ impl LogReplay {
     }
 }
 
-impl Detector {
+impl<const N: usize> Detector<N> {
     /// The sample period of a log whose first two sample times are `t0` and `t1` (`None`:
     /// one sample), checked against the calibration's.
     fn period(&self, file: &Path, t0: f64, t1: Option<f64>) -> Result<f64, DetectorError> {
@@ -68,10 +78,10 @@ impl Detector {
         &self,
         path: &Path,
         read_ahead: bool,
-        mut sink: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>) -> Result<(), E>,
-    ) -> Result<LogReplay, E> {
+        mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
+    ) -> Result<LogReplay<N>, E> {
         let log = |e: crate::log::LogError| E::from(DetectorError::Log(e));
-        let mut reader = LogReader::<6>::open(path, &self.map).map_err(log)?;
+        let mut reader = LogReader::<N>::open(path, &self.map).map_err(log)?;
         // The first sample alone does not give the period: read two, then build the monitor.
         let first = reader
             .next()
@@ -79,16 +89,17 @@ impl Detector {
             .map_err(log)?;
         let second = reader.next().transpose().map_err(log)?;
         let dt = self.period(path, first.t, second.as_ref().map(|s| s.t))?;
-        let mut monitor = self
-            .monitor(dt)?
-            .with_start_time(first.t)
-            .map_err(DetectorError::from)?;
-        let mut out = LogReplay {
-            dt,
-            ..LogReplay::default()
-        };
+        if !first.t.is_finite() {
+            return Err(DetectorError::SampleTime {
+                t: first.t,
+                last: None,
+            }
+            .into());
+        }
+        let mut session = self.session(dt)?;
+        let mut out = LogReplay::new(dt);
         let head: Vec<_> = std::iter::once(first).chain(second).collect();
-        let repairs = stream_log(&mut monitor, &head, reader, read_ahead, |s, o| {
+        let repairs = stream_log(&mut session, &head, reader, read_ahead, |s, o| {
             out.push(o);
             sink(s, o).map_err(Wrapped::Sink)
         })
@@ -97,18 +108,18 @@ impl Detector {
             Wrapped::Log(e) => log(e),
         })?;
         out.repairs = repairs;
-        out.episodes.extend(monitor.finish());
+        out.episodes.extend(session.finish());
         Ok(out)
     }
 
     /// Replays samples already in memory (one log's, in SI units, in time order on one
-    /// grid: a step that is not a whole number of periods is an error; a step of several
-    /// periods is a gap, after which the observers restart) and hands every sample with its
-    /// output to `sink`. The layout's channel corrections (q's sign and offset, the torque's
-    /// gain and delay: [`ChannelCorrection`](super::ChannelCorrection)) are applied as a
-    /// reader applies them to a file's samples, so `sink` sees the corrected samples; with a
-    /// delay, the last states (whose torque came after the end) and those whose torque fell
-    /// in a gap are not replayed.
+    /// grid: a step that is not a whole number of periods is an error) through one
+    /// [`Session`](super::Session), and hands every stepped sample with its output to `sink`. The session
+    /// corrects them as a reader corrects a file's (q's sign and offset, the torque's gain and
+    /// delay), so `sink` sees the corrected samples; with a delay, the last states (whose
+    /// torque came after the end) and those whose torque fell in a gap are not stepped. A gap
+    /// of up to [`MAX_GAP_PERIODS`](crate::log::MAX_GAP_PERIODS) periods is filled as in a
+    /// file (`repairs` counts it), and a longer one restarts the observers.
     ///
     /// # Errors
     /// [`DetectorError::Arrays`] for times that are not finite, not increasing or off the
@@ -116,42 +127,31 @@ impl Detector {
     /// [`DetectorError::Period`] at another period than calibrated.
     pub fn replay_samples(
         &self,
-        samples: &[Sample<6>],
-        mut sink: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>),
-    ) -> Result<LogReplay, DetectorError> {
+        samples: &[Sample<N>],
+        mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>),
+    ) -> Result<LogReplay<N>, DetectorError> {
         let arrays = PathBuf::from("arrays");
         let Some(first) = samples.first() else {
             return Err(DetectorError::NoSamples { file: arrays });
         };
         let dt = self.period(&arrays, first.t, samples.get(1).map(|s| s.t))?;
         check_grid(samples, dt, self.map.dt_tolerance)?;
-        let correction = super::ChannelCorrection::of(&self.map);
-        let corrected;
-        let samples = if correction.is_identity() {
-            samples
-        } else {
-            corrected = correction.log(samples, dt);
-            if corrected.is_empty() {
-                return Err(DetectorError::Arrays(format!(
-                    "arrays: {} samples, none with its torque: [input] torque_delay = {} s is {} periods",
-                    samples.len(),
-                    self.map.torque_delay,
-                    correction.delay_periods(dt)
-                )));
-            }
-            &corrected
-        };
-        let first = &samples[0];
-        let mut monitor = self.monitor(dt)?.with_start_time(first.t)?;
-        let mut out = LogReplay {
-            dt,
-            ..LogReplay::default()
-        };
-        monitor.step_block(samples, |s, o| {
+        let mut session = self.session(dt)?;
+        let mut out = LogReplay::new(dt);
+        session.step_block(samples, |s, o| {
             out.push(o);
             sink(s, o);
-        });
-        out.episodes.extend(monitor.finish());
+        })?;
+        if out.samples == 0 {
+            return Err(DetectorError::Arrays(format!(
+                "arrays: {} samples, none with its torque: [input] torque_delay = {} s is {} periods",
+                samples.len(),
+                self.map.torque_delay,
+                crate::log::ChannelCorrection::of(&self.map).delay_periods(dt)
+            )));
+        }
+        out.repairs = session.repairs().clone();
+        out.episodes.extend(session.finish());
         Ok(out)
     }
 }
@@ -170,7 +170,11 @@ impl<E> From<crate::log::LogError> for Wrapped<E> {
 
 /// Every time finite and increasing, each step a whole number of periods `dt` within
 /// `tolerance` (relative): what a log reader guarantees of a file's samples.
-fn check_grid(samples: &[Sample<6>], dt: f64, tolerance: f64) -> Result<(), DetectorError> {
+fn check_grid<const N: usize>(
+    samples: &[Sample<N>],
+    dt: f64,
+    tolerance: f64,
+) -> Result<(), DetectorError> {
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(DetectorError::Arrays(format!(
             "t[1] - t[0] = {dt} s: the sample period must be positive and finite"

@@ -67,7 +67,7 @@ impl LogFaults {
         self.gaps.iter().filter(|g| !g.filled)
     }
 
-    pub(super) fn add_gap(&mut self, gap: Gap) {
+    pub(crate) fn add_gap(&mut self, gap: Gap) {
         self.gap_count += 1;
         if self.gaps.len() < MAX_GAPS_KEPT {
             self.gaps.push(gap);

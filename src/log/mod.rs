@@ -25,6 +25,7 @@
 //! the line, the column and what was expected.
 
 mod bag;
+mod correction;
 mod error;
 mod faults;
 mod labels;
@@ -41,6 +42,7 @@ mod velocity;
 
 pub use bag::joint_state::{self, JointState};
 pub use bag::{JOINT_STATE, MCAP_MAGIC};
+pub use correction::{ChannelCorrection, TorqueDelay};
 pub use error::{clip, LogError, ECHO_LIMIT};
 pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
 pub use labels::{check_labels, read_labels, Label};

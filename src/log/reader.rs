@@ -13,6 +13,7 @@ use super::rows::Rows;
 use super::timeline::Timeline;
 use super::velocity::Velocities;
 use super::Sample;
+use super::TorqueDelay;
 
 /// A streaming reader of an `N`-joint log: an iterator of samples that stops at the first
 /// error (returned as the last item). Memory stays flat in the log's length.
@@ -24,8 +25,7 @@ pub struct LogReader<const N: usize> {
     faults: LogFaults,
     resampler: Option<Resampler<N>>,
     /// The torque delay, s, and the samples held to apply it.
-    delay: f64,
-    delayed: std::collections::VecDeque<Sample<N>>,
+    delay: Option<TorqueDelay<N>>,
     done: bool,
     count: usize,
 }
@@ -44,8 +44,7 @@ impl<const N: usize> LogReader<N> {
             velocities: Velocities::new(),
             faults: LogFaults::default(),
             resampler: map.resample.map(Resampler::new),
-            delay: map.torque_delay,
-            delayed: std::collections::VecDeque::new(),
+            delay: (map.torque_delay > 0.0).then(|| TorqueDelay::new(map.torque_delay, None)),
             done: false,
             count: 0,
         })
@@ -72,37 +71,20 @@ impl<const N: usize> LogReader<N> {
 
     /// The next sample with the torque of `delay` later (the state's own torque).
     fn next_sample(&mut self) -> Result<Option<Sample<N>>, LogError> {
-        if !(self.delay > 0.0) {
+        if self.delay.is_none() {
             return self.next_undelayed();
         }
         loop {
-            match self.dt().map(|dt| (self.delay / dt).round() as usize) {
-                // Less than half a period: nothing to move.
-                Some(0) => {
-                    return match self.delayed.pop_front() {
-                        Some(s) => Ok(Some(s)),
-                        None => self.next_undelayed(),
-                    }
-                }
-                Some(k) if self.delayed.len() > k => {
-                    let (first, later) = (self.delayed[0], self.delayed[k]);
-                    let dt = self.dt().unwrap_or(0.0);
-                    self.delayed.pop_front();
-                    // Across a gap the k-th next sample is not k periods later: the torque of
-                    // this state fell in the gap and was never logged, so the state goes too
-                    // (the gap, which the observers restart after, grows by the delay).
-                    if (later.t - first.t - k as f64 * dt).abs() <= 0.5 * dt {
-                        return Ok(Some(Sample {
-                            tau: later.tau,
-                            ..first
-                        }));
-                    }
-                    continue;
-                }
-                _ => {}
+            let dt = self.dt();
+            if let Some(s) = self.delay.as_mut().and_then(|d| d.pop(dt)) {
+                return Ok(Some(s));
             }
             match self.next_undelayed()? {
-                Some(s) => self.delayed.push_back(s),
+                Some(s) => {
+                    if let Some(d) = self.delay.as_mut() {
+                        d.push(s);
+                    }
+                }
                 // The last samples' torque was never logged: they end the log.
                 None => return Ok(None),
             }

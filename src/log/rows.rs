@@ -38,10 +38,8 @@ struct RowLayout<const N: usize> {
     time_scale: f64,
     cols: [[usize; N]; 3],
     has_qd: bool,
-    torque_gain: SVector<f64, N>,
-    /// q = q_gain·q_log + q_offset, q̇ = q_gain·q̇_log (unit and sign).
-    q_gain: SVector<f64, N>,
-    q_offset: SVector<f64, N>,
+    /// The arm's channel correction with the file's units folded in.
+    correction: super::ChannelCorrection<N>,
 }
 
 impl<const N: usize> Rows<N> {
@@ -227,9 +225,8 @@ impl<const N: usize> Rows<N> {
             time_scale: map.time_scale,
             cols,
             has_qd: map.qd.is_some(),
-            torque_gain: effort_gain.component_mul(&map.torque_gain),
-            q_gain: map.q_sign * map.angle_unit.to_rad(),
-            q_offset: map.q_offset,
+            correction: crate::log::ChannelCorrection::of(map)
+                .encoded(map.angle_unit.to_rad(), &effort_gain),
         };
         let first = match first_line {
             Some(cells) => Some(layout.parse(|c| cells.get(c).map(Vec::as_slice), 0)?),
@@ -339,9 +336,9 @@ impl<const N: usize> RowLayout<N> {
         }
         Ok(Raw {
             t,
-            q: v[0].component_mul(&self.q_gain) + self.q_offset,
-            qd: self.has_qd.then(|| v[1].component_mul(&self.q_gain)),
-            tau: v[2].component_mul(&self.torque_gain),
+            q: self.correction.q(&v[0]),
+            qd: self.has_qd.then(|| self.correction.qd(&v[1])),
+            tau: self.correction.tau(&v[2]),
             offset,
             segment_start: false,
             early: false,

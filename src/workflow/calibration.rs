@@ -16,7 +16,7 @@ use super::coverage::{spread_coverage, spread_matters};
 use super::push_check::{push_strengths, PushStrength};
 use super::roles::{role_at, EXCLUDED, PUSH_GUARD_S};
 use super::{CalibrationSetup, SpreadSigmas, WorkflowError};
-use crate::log::{Label, Sample};
+use crate::log::{ChannelCorrection, Label, Sample};
 use filters::paper::ObserverError;
 use observer_core::thresholds::SPREAD_SIGMAS;
 
@@ -271,7 +271,9 @@ impl<const N: usize> Identified<N> {
         logs.iter()
             .map(|(log, labels)| {
                 let log = match &self.torque_gain {
-                    Some(k) => std::borrow::Cow::Owned(with_torque_gain(log, k)),
+                    Some(k) => {
+                        std::borrow::Cow::Owned(ChannelCorrection::torque_gain(k).values_of(log))
+                    }
                     None => std::borrow::Cow::Borrowed(*log),
                 };
                 (log, *labels)
@@ -307,7 +309,7 @@ pub(super) fn calibrate_with<const N: usize>(
     let scaled: Vec<(Vec<Sample<N>>, &[Label])> = match torque_gain {
         Some(k) => logs
             .iter()
-            .map(|(log, labels)| (with_torque_gain(log, &k), *labels))
+            .map(|(log, labels)| (ChannelCorrection::torque_gain(&k).values_of(log), *labels))
             .collect(),
         None => Vec::new(),
     };
@@ -417,7 +419,7 @@ fn fit_gains_and_payload<const N: usize>(
     });
     let corrected_by = |k: &nalgebra::SVector<f64, N>| -> Vec<(Vec<Sample<N>>, &[Label])> {
         logs.iter()
-            .map(|(log, labels)| (with_torque_gain(log, k), *labels))
+            .map(|(log, labels)| (ChannelCorrection::torque_gain(k).values_of(log), *labels))
             .collect()
     };
     let plain = CalibrationSetup {
@@ -478,19 +480,6 @@ fn inertia_left_uncertain<const N: usize>(inertial: Option<&InertialCorrection<N
         .sum::<f64>()
         / N as f64;
     robots::identify::inertial::PRIOR_SCALE * g.prior_widening * seen
-}
-
-/// The log with each joint's torque multiplied by its gain.
-pub fn with_torque_gain<const N: usize>(
-    log: &[Sample<N>],
-    gain: &nalgebra::SVector<f64, N>,
-) -> Vec<Sample<N>> {
-    log.iter()
-        .map(|s| Sample {
-            tau: s.tau.component_mul(gain),
-            ..*s
-        })
-        .collect()
 }
 
 /// The compensation after the identified change: each coefficient moved by its delta, the

@@ -289,19 +289,3 @@ pub fn diagnose<const N: usize>(
         sensor,
     })
 }
-
-/// The log with the torque moved earlier by `delay` s (whole samples): the torque logged at
-/// t + delay goes with the state at t; the samples whose torque was never logged are dropped:
-/// the last ones, and those just before a gap (across it the k-th next sample is not k periods
-/// later).
-pub fn with_torque_delay<const N: usize>(log: &[Sample<N>], delay: f64, dt: f64) -> Vec<Sample<N>> {
-    let k = (delay / dt).round() as usize;
-    log.iter()
-        .zip(log.iter().skip(k))
-        .filter(|(s, later)| (later.t - s.t - k as f64 * dt).abs() <= 0.5 * dt)
-        .map(|(s, later)| Sample {
-            tau: later.tau,
-            ..*s
-        })
-        .collect()
-}

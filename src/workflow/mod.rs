@@ -19,7 +19,6 @@ mod push_check;
 mod replay;
 mod roles;
 mod startup;
-mod stream;
 mod trimmed_fit;
 
 pub use crate::settings::SpreadSigmas;
@@ -30,18 +29,17 @@ pub use calibrate::{
     calibrate, CalibrateError, CalibrationInputs, CalibrationLog, CalibrationOutcome,
     MAX_CALIBRATION_SAMPLES,
 };
-pub use calibration::{calibrate_thresholds, fit_inertial, with_torque_gain, Calibrated};
+pub use calibration::{calibrate_thresholds, fit_inertial, Calibrated};
 pub use coverage::{
     smallest_n1, spread_coverage, spread_matters, SpreadCoverage, COVERAGE_QUANTILE,
 };
-pub use diagnosis::{diagnose, with_torque_delay, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
+pub use diagnosis::{diagnose, Diagnosis, DELAY_EVIDENCE, MAX_TORQUE_DELAY};
 pub use friction::{friction_model, identify_joint, no_friction, FRICTION_SIGN_SCALE};
 pub use limits::{covering_logs, LimitFindings, RaisedLimit};
 pub use push_check::{push_strengths, PushStrength, PUSH_EVIDENCE};
 pub use replay::{replay, replay_into, Replay};
 pub use roles::{role_at, EXCLUDED, PUSH_GUARD_S};
 pub use startup::calibrate_startup;
-pub use stream::{stream_log, STEP_BLOCK};
 pub use trimmed_fit::{
     fit_detector, relabelled, with_found_events, MAX_EXCLUDED_FRACTION, MAX_TRIM_ROUNDS,
 };

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use observer_core::{Calibration, CalibrationOptions, Episode};
 use robots::model::builtin;
-use tauwatch::log::{read_labels, read_log};
+use tauwatch::log::{read_labels, read_log, ChannelCorrection};
 use tauwatch::workflow::{
     fit_detector, friction_model, identify_joint, no_friction, replay_into, CalibrationSetup,
 };
@@ -155,8 +155,8 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         delay = d.torque_delay().map(|d| (d, dt));
         lowpass = d.torque_lowpass().unwrap_or(0.0);
         if let Some((d, dt)) = delay {
-            free = tauwatch::workflow::with_torque_delay(&free, d, dt);
-            push = tauwatch::workflow::with_torque_delay(&push, d, dt);
+            free = ChannelCorrection::torque_delay(d).log(&free, dt);
+            push = ChannelCorrection::torque_delay(d).log(&push, dt);
         }
     }
     // The log's own period (the reallike `heavy_friction_100hz` session is logged at 100 Hz).
@@ -206,10 +206,10 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
     for name in tests {
         let mut log = sensed(read_log::<6>(&log_path(dir, name)).unwrap());
         if let Some((d, dt)) = delay {
-            log = tauwatch::workflow::with_torque_delay(&log, d, dt);
+            log = ChannelCorrection::torque_delay(d).log(&log, dt);
         }
         if let Some(k) = &calibrated.torque_gain {
-            log = tauwatch::workflow::with_torque_gain(&log, k);
+            log = ChannelCorrection::torque_gain(k).values_of(&log);
         }
         let mut m = setup
             .with_model(model)

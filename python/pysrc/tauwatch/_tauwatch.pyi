@@ -106,11 +106,18 @@ class Detector:
         torque gain, and with a torque delay each state gets the torque logged that long
         after it (the last states, and those whose torque fell in a gap, are not replayed:
         the traces' `t` says which were)."""
-    def step(self, q: _Vec, qd: _Vec, tau: _Vec) -> Optional[StepOutput]:
-        """One live sample (rad, rad/s, N·m) through the detector's monitor, with the
-        detector's channel corrections (q sign and offset, torque gain). With a torque delay
-        of k periods ([input] torque_delay) each state waits for the torque logged k samples
-        later: the output is the state's of k calls ago, and None for the first k calls."""
+    def step(self, t: float, q: _Vec, qd: _Vec, tau: _Vec) -> List[StepOutput]:
+        """One live sample at time t s (rad, rad/s, N·m) through the detector's session, held
+        to what a log's samples are: the channel corrections apply (q sign and offset,
+        torque gain and delay), a repeated time is dropped, a time off the grid or before
+        the last is dropped, a gap of up to 10 periods is filled by interpolation and a
+        longer one restarts the observers. Returns the outputs the sample released, oldest
+        first: [] while a torque delay of k periods holds the state (the first k calls) or
+        when the sample is dropped, one usually, the filled samples' first after a gap."""
+    @property
+    def live_repairs(self) -> Optional[Dict[str, Any]]:
+        """What the live session repaired so far (duplicates, off_grid, filled, gaps,
+        gap_count), as observe's repairs; None before the first step."""
     def reset(self) -> None:
         """Restarts the live monitor at the next `step`."""
     def __reduce__(self) -> Tuple[Any, Tuple[str, Optional[str]]]: ...

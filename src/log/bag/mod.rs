@@ -38,9 +38,8 @@ pub(super) struct BagRows<const N: usize> {
     /// The message's index of each arm joint, for the last name list seen.
     order: Option<(Vec<String>, [usize; N])>,
     has_qd: Option<bool>,
-    torque_gain: SVector<f64, N>,
-    q_gain: SVector<f64, N>,
-    q_offset: SVector<f64, N>,
+    /// The arm's channel correction with the file's units folded in.
+    correction: crate::log::ChannelCorrection<N>,
     /// Messages of the topic read so far.
     messages: u64,
     /// Why the bag ended early, if it did: a recording cut short (the recorder killed) ends
@@ -88,9 +87,8 @@ impl<const N: usize> BagRows<N> {
             joints,
             order: None,
             has_qd: None,
-            torque_gain: effort_gain.component_mul(&map.torque_gain),
-            q_gain: map.q_sign * map.angle_unit.to_rad(),
-            q_offset: map.q_offset,
+            correction: crate::log::ChannelCorrection::of(map)
+                .encoded(map.angle_unit.to_rad(), &effort_gain),
             messages: 0,
             truncated: None,
         })
@@ -255,9 +253,9 @@ impl<const N: usize> BagRows<N> {
         };
         Ok(Raw {
             t,
-            q: pick(&js.position).component_mul(&self.q_gain) + self.q_offset,
-            qd: has_qd.then(|| pick(&js.velocity).component_mul(&self.q_gain)),
-            tau: pick(&js.effort).component_mul(&self.torque_gain),
+            q: self.correction.q(&pick(&js.position)),
+            qd: has_qd.then(|| self.correction.qd(&pick(&js.velocity))),
+            tau: self.correction.tau(&pick(&js.effort)),
             offset: k,
             segment_start: false,
             early: false,

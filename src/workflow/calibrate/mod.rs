@@ -18,11 +18,11 @@ use nalgebra::SVector;
 use observer_core::CalibrationOptions;
 use robots::model::friction::SmoothStribeck;
 
-use crate::log::{Label, Sample};
+use crate::log::{ChannelCorrection, Label, Sample};
 use crate::settings::{DetectorFile, IdentificationOptions};
 use crate::workflow::{
     calibrate_startup, covering_logs, diagnose, fit_detector, fit_inertial, relabelled,
-    residual_budget, with_found_events, with_torque_delay, CalibrationSetup, FRICTION_SIGN_SCALE,
+    residual_budget, with_found_events, CalibrationSetup, FRICTION_SIGN_SCALE,
 };
 
 /// A calibration's outcome: the detector to write, and what was found on the way.
@@ -143,7 +143,7 @@ pub fn calibrate(
     let lowpass = delay.and(before.torque_lowpass());
     if let Some(d) = delay {
         for log in logs.iter_mut() {
-            *log = Cow::Owned(with_torque_delay(log, d, dt));
+            *log = Cow::Owned(ChannelCorrection::torque_delay(d).log(log, dt));
         }
         if let Some(t) = lowpass {
             setup = setup.with_torque_lowpass(t);

@@ -1,45 +1,40 @@
-//! A log streamed through a monitor in blocks, as `observe` replays it: memory flat in the
+//! A log streamed through a session in blocks, as `observe` replays it: memory flat in the
 //! log's length, the dynamics of four samples at a time in SIMD lanes, and optionally the
 //! parsing on a thread of its own.
 
-use observer_core::{
-    CollisionMonitor, ConvolutionFilter, JointFriction, MonitorOutput, ObserverDynamics,
-};
+use observer_core::MonitorOutput;
 
+use super::Session;
 use crate::log::{LogError, LogFaults, LogReader, ReadAhead, Sample};
 
 /// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
 pub const STEP_BLOCK: usize = 256;
 
 /// Steps `head` (samples already read, e.g. to find the period) and then the rest of `reader`
-/// through `monitor`, handing every output to `sink`; with `read_ahead` the log is parsed on
+/// through `session`, handing every output to `sink`; with `read_ahead` the log is parsed on
 /// a thread of its own. Returns what the reader repaired in the log. Stops at the first error
 /// of the log or the sink.
 ///
 /// # Errors
 /// The log's first [`LogError`] or the sink's first error.
-pub fn stream_log<D, Fr, L, B, E, const OL: usize, const OB: usize, const N: usize>(
-    monitor: &mut CollisionMonitor<f64, D, Fr, L, B, OL, OB, N>,
+pub fn stream_log<E, const N: usize>(
+    session: &mut Session<N>,
     head: &[Sample<N>],
     reader: LogReader<N>,
     read_ahead: bool,
     mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
 ) -> Result<LogFaults, E>
 where
-    D: ObserverDynamics<f64, N>,
-    Fr: JointFriction<f64, N>,
-    L: ConvolutionFilter<f64, OL>,
-    B: ConvolutionFilter<f64, OB>,
     E: From<LogError>,
 {
     let mut block = Vec::with_capacity(STEP_BLOCK);
     block.extend_from_slice(head);
     if read_ahead {
         // The reader thread's blocks are stepped where they are.
-        monitor.try_step_block(&block, &mut sink)?;
+        session.step_read(&block, &mut sink)?;
         let mut ahead = ReadAhead::new(reader);
         while let Some(b) = ahead.next_block() {
-            monitor.try_step_block(b?, &mut sink)?;
+            session.step_read(b?, &mut sink)?;
         }
         Ok(ahead.faults().cloned().unwrap_or_default())
     } else {
@@ -47,11 +42,11 @@ where
         for smp in reader.by_ref() {
             block.push(smp?);
             if block.len() == STEP_BLOCK {
-                monitor.try_step_block(&block, &mut sink)?;
+                session.step_read(&block, &mut sink)?;
                 block.clear();
             }
         }
-        monitor.try_step_block(&block, &mut sink)?;
+        session.step_read(&block, &mut sink)?;
         Ok(reader.faults().clone())
     }
 }

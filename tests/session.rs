@@ -1,0 +1,200 @@
+//! The one runtime: a `Session` steps time-first samples, one at a time (a live stream) or in
+//! blocks, and holds them to what a log reader holds a file to. On a stream with the faults
+//! real loggers and networks make (a repeated sample, a short gap, a long one) and the
+//! channel faults an arm's wiring makes (the torque 5 ms late, a joint's torque at −½ its
+//! gain, a joint's q negated), the live steps, the block steps and the file replay of the
+//! same rows give the same outputs bit for bit, and the same repairs.
+//!
+//! The expected values are the replays' own (each path against the others), on a simulated
+//! UR5 run (`robots::simulation`, 1 kHz) with a push and an impact, detected by an
+//! uncalibrated detector on the exact model.
+
+mod common;
+#[path = "common/sim.rs"]
+mod sim;
+
+use nalgebra::SVector;
+use observer_core::{Episode, MonitorOutput};
+use tauwatch::detector::{Detector, DetectorError};
+use tauwatch::log::{ColumnMap, Sample};
+use tauwatch::settings::{Arm, BuiltinArm};
+
+/// Torque delay, periods of 1 ms.
+const DELAY: usize = 5;
+
+/// The arm's channel faults, as `[input]` corrects them.
+fn layout() -> ColumnMap<6> {
+    let mut map = ColumnMap::<6>::csv();
+    map.torque_delay = DELAY as f64 * sim::DT;
+    map.torque_gain[1] = -2.0;
+    map.q_sign[2] = -1.0;
+    map
+}
+
+fn detector() -> Detector {
+    Detector::uncalibrated(Arm::builtin(BuiltinArm::Ur5), 5.0, 1.0, None, layout())
+}
+
+/// The run as the faulty arm logs it (the torque `DELAY` samples late, joint 2's divided by
+/// −2, joint 3's q and q̇ negated: every factor exact in binary), with the stream's faults: row
+/// 500 sent twice, rows 1200..1204 lost (a short gap), rows 2500..2550 lost (a long one).
+fn stream() -> Vec<Sample<6>> {
+    let run = sim::run(
+        &[
+            sim::force(3, sim::push(1.0, 0.6, 60.0), true),
+            sim::force(2, sim::impact(2.2, 0.02, 150.0), false),
+        ],
+        3.2,
+    );
+    let n = run.len();
+    let mut logged: Vec<Sample<6>> = (0..n)
+        .map(|k: usize| {
+            let s = run[k].sample;
+            let late = run[k.saturating_sub(DELAY)].sample.tau;
+            let sign = SVector::<f64, 6>::from([1.0, 1.0, -1.0, 1.0, 1.0, 1.0]);
+            Sample {
+                t: s.t,
+                q: s.q.component_mul(&sign),
+                qd: s.qd.component_mul(&sign),
+                tau: late.component_mul(&SVector::from([1.0, -0.5, 1.0, 1.0, 1.0, 1.0])),
+            }
+        })
+        .collect();
+    logged.drain(2500..2550);
+    logged.drain(1200..1204);
+    logged.insert(500, logged[500]);
+    logged
+}
+
+/// What a path stepped: each sample's time and residuals, and the episodes.
+#[derive(Debug, Default, PartialEq)]
+struct Stepped {
+    t: Vec<f64>,
+    lpob: Vec<SVector<f64, 6>>,
+    impact: Vec<SVector<f64, 6>>,
+    episodes: Vec<Episode<f64, 6>>,
+}
+
+impl Stepped {
+    fn push(&mut self, s: &Sample<6>, o: &MonitorOutput<f64, 6>) {
+        self.t.push(s.t);
+        self.lpob.push(o.lpob);
+        self.impact.push(o.impact);
+        self.episodes.extend(o.closed);
+    }
+}
+
+/// `a` and `b` bit for bit, naming the first sample where they differ; the times of filled
+/// samples within 1e-12 s (each path puts them at the last time + k periods, and the reader's
+/// period is the median of the first steps, the session's the calibration's: an ulp apart).
+fn same(a: &Stepped, b: &Stepped, what: &str) {
+    assert_eq!(a.t.len(), b.t.len(), "{what}: samples stepped");
+    for k in 0..a.t.len() {
+        let (x, y) = ((a.lpob[k], a.impact[k]), (b.lpob[k], b.impact[k]));
+        assert!(x == y, "{what}: sample {k} differs: {x:?} live, {y:?}");
+        let dt = (a.t[k] - b.t[k]).abs();
+        assert!(
+            dt <= 1e-12,
+            "{what}: sample {k} at {} s live, {} s",
+            a.t[k],
+            b.t[k]
+        );
+    }
+    assert_eq!(a.episodes, b.episodes, "{what}: episodes");
+}
+
+/// Live (one sample a step), in blocks, and from the file: the same samples stepped, the
+/// same residuals and episodes bit for bit, and the same repairs (1 duplicate, 2 gaps, 4
+/// samples filled). The run has episodes, so the comparison is not of empty lists.
+#[test]
+fn live_block_and_file_replays_are_one_runtime() {
+    let det = detector();
+    let log = stream();
+    let dt = log[1].t - log[0].t;
+
+    let mut live = Stepped::default();
+    let mut session = det.session(dt).unwrap();
+    for s in &log {
+        session.step(s, |x, o| live.push(x, o)).unwrap();
+    }
+    live.episodes.extend(session.finish());
+    let live_repairs = session.repairs().clone();
+
+    let mut block = Stepped::default();
+    let mut session = det.session(dt).unwrap();
+    for chunk in log.chunks(700) {
+        session.step_block(chunk, |x, o| block.push(x, o)).unwrap();
+    }
+    block.episodes.extend(session.finish());
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("stream.csv");
+    common::free_motion::write_csv(&path, &log);
+    let mut file = Stepped::default();
+    let replay = det
+        .replay_file(&path, false, |x, o| {
+            file.push(x, o);
+            Ok::<(), DetectorError>(())
+        })
+        .unwrap();
+    file.episodes = replay.episodes.clone();
+
+    assert!(
+        live.episodes.len() >= 2,
+        "the push and the impact: {:?}",
+        live.episodes
+    );
+    // The last DELAY states never get their torque, nor the DELAY before the long gap; the
+    // short gap's 4 are filled, the duplicate dropped.
+    assert_eq!(live.t.len(), log.len() - 1 + 4 - 2 * DELAY);
+    same(&live, &block, "block");
+    same(&live, &file, "file");
+    assert_eq!(
+        (
+            live_repairs.duplicates,
+            live_repairs.gap_count,
+            live_repairs.filled
+        ),
+        (1, 2, 4)
+    );
+    assert_eq!(
+        (
+            replay.repairs.duplicates,
+            replay.repairs.gap_count,
+            replay.repairs.filled
+        ),
+        (1, 2, 4)
+    );
+    assert_eq!(live_repairs.gaps, replay.repairs.gaps);
+}
+
+/// A time that is not finite is an error naming it and the last time, and the session goes
+/// on: the next sample steps as if the bad one never came. A sample before the last one is
+/// dropped and counted off the grid.
+#[test]
+fn a_bad_time_is_refused_and_the_stream_goes_on() {
+    let det = Detector::uncalibrated(
+        Arm::builtin(BuiltinArm::Ur5),
+        5.0,
+        1.0,
+        None,
+        ColumnMap::csv(),
+    );
+    let log = stream();
+    let mut session = det.session(sim::DT).unwrap();
+    let mut steps = 0;
+    for s in &log[..10] {
+        steps += session.step(s, |_, _| {}).unwrap();
+    }
+    let bad = Sample {
+        t: f64::NAN,
+        ..log[10]
+    };
+    let e = session.step(&bad, |_, _| {}).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains("t = NaN s after t = 0.009"), "{text}");
+    assert_eq!(session.step(&log[3], |_, _| {}).unwrap(), 0);
+    assert_eq!(session.repairs().off_grid, 1);
+    steps += session.step(&log[10], |_, _| {}).unwrap();
+    assert_eq!(steps, 11);
+}
