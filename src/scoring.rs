@@ -9,7 +9,8 @@
 //!   whose joint carries ≥ 10 % of the event's peak true torque and ≥ 1 N·m;
 //! * a collision's delay is the detection time minus the true start.
 //!
-//! Used by the tests on the public sessions and by `tauwatch simulate`.
+//! Used by the tests on the public sessions, by `tauwatch simulate`, and by `tauwatch observe
+//! --truth`, through the [`Scored`] sink.
 
 use std::path::Path;
 
@@ -63,10 +64,18 @@ struct TruthFile {
 
 /// Reads the `events` of a log's metadata JSON (panics on a malformed file: for tests).
 pub fn read_truth(path: &Path) -> Vec<TruthEvent> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    load_truth(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Reads the `events` of a log's metadata JSON (the sessions' `<log>.json`).
+///
+/// # Errors
+/// A one-line message naming the file and what is wrong with it.
+pub fn load_truth(path: &Path) -> Result<Vec<TruthEvent>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let f: TruthFile =
-        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    f.events
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(f.events
         .into_iter()
         .map(|e| TruthEvent {
             kind: e.kind,
@@ -75,7 +84,7 @@ pub fn read_truth(path: &Path) -> Vec<TruthEvent> {
             t_end: e.t_end,
             peak_tau: e.peak_tau,
         })
-        .collect()
+        .collect())
 }
 
 /// Tallies over any number of logs.
@@ -241,6 +250,36 @@ pub fn delay_cell(ms: f64) -> String {
         format!("{ms:.1}")
     } else {
         "—".into()
+    }
+}
+
+/// The score as a sink: one run's episodes scored against its truth when it ends.
+#[derive(Clone, Debug)]
+pub struct Scored {
+    log: String,
+    truth: Vec<TruthEvent>,
+    /// The tally so far.
+    pub score: Score,
+}
+
+impl Scored {
+    /// Scores the run named `log` against `truth`.
+    pub fn new(log: impl Into<String>, truth: Vec<TruthEvent>) -> Self {
+        Self {
+            log: log.into(),
+            truth,
+            score: Score::default(),
+        }
+    }
+}
+
+impl crate::report::Sink<6> for Scored {
+    fn finish(
+        &mut self,
+        run: &crate::report::LogReplay<6>,
+    ) -> Result<(), crate::report::ReportError> {
+        self.score.add(&self.log, &self.truth, &run.episodes);
+        Ok(())
     }
 }
 

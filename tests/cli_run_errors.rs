@@ -272,3 +272,28 @@ fn a_bad_input_layout_file_is_a_clear_error() {
     }
     assert!(!out.exists(), "nothing written");
 }
+
+/// `observe --truth` needs each log's `<name>.json` beside it: a log without one, or with one
+/// that is not a truth file, is a one-line error naming the file, exit code 2.
+#[test]
+fn a_missing_or_bad_truth_file_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("test_00.csv.gz");
+    std::fs::copy(session("clean").join("test_00.csv.gz"), &log).unwrap();
+    let arm = [
+        "observe",
+        "--robot",
+        "ur5",
+        "--lpob-threshold",
+        "5",
+        "--impact-threshold",
+        "2",
+        "--truth",
+    ];
+    let mut args = arm.to_vec();
+    args.push(s(&log));
+    let truth = tmp.path().join("test_00.json");
+    fails_with(&args, &[s(&truth)]);
+    std::fs::write(&truth, "{\"events\": [{\"kind\": \"bump\"}]}").unwrap();
+    fails_with(&args, &[s(&truth), "bump"]);
+}

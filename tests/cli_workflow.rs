@@ -53,6 +53,7 @@ fn workflow(name: &str) {
         "--config".into(),
         detector.display().to_string(),
         "--json".into(),
+        "--truth".into(),
     ];
     for t in tests {
         args.push(dir.join(format!("{t}.csv.gz")).display().to_string());
@@ -71,6 +72,12 @@ fn workflow(name: &str) {
         score.add(t, &read_truth(&dir.join(format!("{t}.json"))), &mine);
     }
     println!("{TABLE_HEADER}\n{}", score.row(name));
+    // `--truth` scores each log against `<name>.json` beside it by the same rules, the table
+    // on stderr under `--json`.
+    assert!(
+        err.contains(&format!("{TABLE_HEADER}\n{}", score.row("all logs"))),
+        "{err}"
+    );
     for p in &score.problems {
         println!("  {p}");
     }

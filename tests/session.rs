@@ -15,8 +15,9 @@ mod sim;
 
 use nalgebra::SVector;
 use observer_core::{Episode, MonitorOutput};
-use tauwatch::detector::{Detector, DetectorError};
+use tauwatch::detector::Detector;
 use tauwatch::log::{ColumnMap, Sample};
+use tauwatch::report::{ReportError, Sink};
 use tauwatch::settings::{Arm, BuiltinArm};
 
 /// Torque delay, periods of 1 ms.
@@ -75,12 +76,22 @@ struct Stepped {
     episodes: Vec<Episode<f64, 6>>,
 }
 
-impl Stepped {
-    fn push(&mut self, s: &Sample<6>, o: &MonitorOutput<f64, 6>) {
+impl Sink<6> for Stepped {
+    fn sample(
+        &mut self,
+        s: &Sample<6>,
+        o: &MonitorOutput<f64, 6>,
+        _truth: Option<&SVector<f64, 6>>,
+    ) -> Result<(), ReportError> {
         self.t.push(s.t);
         self.lpob.push(o.lpob);
         self.impact.push(o.impact);
-        self.episodes.extend(o.closed);
+        Ok(())
+    }
+
+    fn episode(&mut self, e: &Episode<f64, 6>) -> Result<(), ReportError> {
+        self.episodes.push(*e);
+        Ok(())
     }
 }
 
@@ -115,7 +126,7 @@ fn live_block_and_file_replays_are_one_runtime() {
     let mut live = Stepped::default();
     let mut session = det.session(dt).unwrap();
     for s in &log {
-        session.step(s, |x, o| live.push(x, o)).unwrap();
+        session.step(s, &mut live).unwrap();
     }
     live.episodes.extend(session.finish());
     let live_repairs = session.repairs().clone();
@@ -123,7 +134,7 @@ fn live_block_and_file_replays_are_one_runtime() {
     let mut block = Stepped::default();
     let mut session = det.session(dt).unwrap();
     for chunk in log.chunks(700) {
-        session.step_block(chunk, |x, o| block.push(x, o)).unwrap();
+        session.step_block(chunk, &mut block).unwrap();
     }
     block.episodes.extend(session.finish());
 
@@ -131,13 +142,8 @@ fn live_block_and_file_replays_are_one_runtime() {
     let path = dir.path().join("stream.csv");
     common::free_motion::write_csv(&path, &log);
     let mut file = Stepped::default();
-    let replay = det
-        .replay_file(&path, false, |x, o| {
-            file.push(x, o);
-            Ok::<(), DetectorError>(())
-        })
-        .unwrap();
-    file.episodes = replay.episodes.clone();
+    let replay = det.replay_file(&path, false, &mut file).unwrap();
+    assert_eq!(file.episodes, replay.episodes);
 
     assert!(
         live.episodes.len() >= 2,
@@ -184,17 +190,17 @@ fn a_bad_time_is_refused_and_the_stream_goes_on() {
     let mut session = det.session(sim::DT).unwrap();
     let mut steps = 0;
     for s in &log[..10] {
-        steps += session.step(s, |_, _| {}).unwrap();
+        steps += session.step(s, &mut ()).unwrap();
     }
     let bad = Sample {
         t: f64::NAN,
         ..log[10]
     };
-    let e = session.step(&bad, |_, _| {}).unwrap_err();
+    let e = session.step(&bad, &mut ()).unwrap_err();
     let text = e.to_string();
     assert!(text.contains("t = NaN s after t = 0.009"), "{text}");
-    assert_eq!(session.step(&log[3], |_, _| {}).unwrap(), 0);
+    assert_eq!(session.step(&log[3], &mut ()).unwrap(), 0);
     assert_eq!(session.repairs().off_grid, 1);
-    steps += session.step(&log[10], |_, _| {}).unwrap();
+    steps += session.step(&log[10], &mut ()).unwrap();
     assert_eq!(steps, 11);
 }

@@ -7,6 +7,7 @@ use numpy::{AllowTypeChange, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use tauwatch::detector::{self, Overrides};
+use tauwatch::report::Each;
 use tauwatch::settings::{Arm, DetectorFile};
 
 use crate::arrays;
@@ -103,13 +104,7 @@ impl Detector {
         let (replay, tr) = py
             .detach(|| {
                 let mut tr = traces.then(|| Traces::with_capacity(1 << 16));
-                let r = d.replay_file(path, read_ahead, |s, o| {
-                    if let Some(tr) = tr.as_mut() {
-                        tr.push(s, o);
-                    }
-                    Ok::<(), detector::DetectorError>(())
-                });
-                r.map(|r| (r, tr))
+                d.replay_file(path, read_ahead, &mut tr).map(|r| (r, tr))
             })
             .map_err(error)?;
         Replay::new(py, Some(name), &replay, tr)
@@ -173,12 +168,7 @@ impl Detector {
         let (replay, tr) = py
             .detach(|| {
                 let mut tr = traces.then(|| Traces::with_capacity(samples.len()));
-                d.replay_samples(&samples, |s, o| {
-                    if let Some(tr) = tr.as_mut() {
-                        tr.push(s, o);
-                    }
-                })
-                .map(|r| (r, tr))
+                d.replay_samples(&samples, &mut tr).map(|r| (r, tr))
             })
             .map_err(error)?;
         Replay::new(py, name, &replay, tr)
@@ -216,21 +206,10 @@ impl Detector {
             }
         };
         let mut outputs = Vec::new();
-        let mut failed = None;
         session
-            .step(&sample, |_, o| {
-                if failed.is_none() {
-                    match StepOutput::new(py, o) {
-                        Ok(x) => outputs.push(x),
-                        Err(e) => failed = Some(e),
-                    }
-                }
-            })
+            .step(&sample, &mut Each(|_: &_, o: &_| outputs.push(*o)))
             .map_err(error)?;
-        match failed {
-            Some(e) => Err(e),
-            None => Ok(outputs),
-        }
+        outputs.iter().map(|o| StepOutput::new(py, o)).collect()
     }
 
     /// What the live session repaired in the samples given to `step` so far (duplicates,

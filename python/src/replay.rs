@@ -10,7 +10,7 @@ use tauwatch::detector::{LogReplay, Watched};
 use crate::error::error;
 use tauwatch::log::Sample;
 use tauwatch::observer_core::MonitorOutput;
-use tauwatch::report::events_document;
+use tauwatch::report::{events_document, ReportError, Sink};
 
 /// The residuals of every sample, row by row.
 #[derive(Default)]
@@ -33,14 +33,22 @@ impl Traces {
             n1: Vec::with_capacity(6 * n),
         }
     }
+}
 
-    /// One sample's output.
-    pub fn push(&mut self, _: &Sample<6>, o: &MonitorOutput<f64, 6>) {
+/// The traces as a sink of the replay: one row a stepped sample.
+impl Sink<6> for Traces {
+    fn sample(
+        &mut self,
+        _: &Sample<6>,
+        o: &MonitorOutput<f64, 6>,
+        _truth: Option<&tauwatch::prelude::SVector<f64, 6>>,
+    ) -> Result<(), ReportError> {
         self.t.push(o.t);
         self.lpob.extend(o.lpob.iter());
         self.bpob.extend(o.bpob.iter());
         self.band.extend(o.impact.iter());
         self.n1.extend(o.lpob_thresholds.iter());
+        Ok(())
     }
 }
 

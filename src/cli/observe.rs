@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use clap::Args as ClapArgs;
 use observer_core::EpisodeKind;
 use tauwatch::detector::{Detector, DetectorError, LogReplay, Overrides, Watched};
-use tauwatch::report::{events_document, ResidualCsv, Traces};
+use tauwatch::report::{events_document, EventsFile, PlotFile, ResidualCsv, Sink};
+use tauwatch::scoring::{load_truth, Score, Scored, TABLE_HEADER};
 use tauwatch::settings::{Arm, DetectorFile, FrictionFile};
 use tauwatch::workflow::FRICTION_SIGN_SCALE;
 
 use super::args::{InputArgs, RobotArgs};
 use super::error::{CliError, CliResult};
-use super::output::{check_output, log_name, write_atomic, write_png_atomic};
+use super::output::{check_output, log_name};
 
 /// Replay logs through the detector: one line per episode (kind, start, detection and end
 /// times, link, direction, peak residuals), then a summary.
@@ -49,6 +50,11 @@ pub struct Args {
     /// Write per log <name>.residuals.csv and <name>.events.json into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Score each log's episodes against its ground truth, `<name>.json` beside it (the
+    /// scenario sessions' `events`): events found, kind and link right, false alarms and
+    /// collision delays, with one line per miss or false alarm.
+    #[arg(long)]
+    pub truth: bool,
     /// Logs to replay.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
@@ -119,7 +125,33 @@ fn setup(args: &Args) -> CliResult<Detector> {
 struct Outcome {
     name: String,
     replay: LogReplay,
+    /// Its score, with `--truth`.
+    score: Option<Score>,
 }
+
+/// The progress bar's count of samples replayed.
+struct Progress<'a> {
+    bar: &'a indicatif::ProgressBar,
+    seen: usize,
+}
+
+impl Sink<6> for Progress<'_> {
+    fn sample(
+        &mut self,
+        _s: &tauwatch::log::Sample<6>,
+        _o: &observer_core::MonitorOutput<f64, 6>,
+        _truth: Option<&nalgebra::SVector<f64, 6>>,
+    ) -> Result<(), tauwatch::report::ReportError> {
+        self.seen += 1;
+        if self.seen.is_multiple_of(65_536) {
+            self.bar.inc(65_536);
+        }
+        Ok(())
+    }
+}
+
+/// The folder of `--out` with the run's inputs, which no output may be.
+type OutDir<'a> = Option<(&'a Path, &'a [(&'a str, &'a Path)])>;
 
 fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError(format!("{}: {e}", path.display()))
@@ -128,7 +160,7 @@ fn csv_error(path: &Path, e: impl std::fmt::Display) -> CliError {
 fn replay_log(
     s: &Detector,
     (path, name): (&Path, String),
-    out: Option<(&Path, &[(&str, &Path)])>,
+    (out, truth): (OutDir<'_>, bool),
     progress: &indicatif::ProgressBar,
     read_ahead: bool,
 ) -> CliResult<Outcome> {
@@ -142,6 +174,16 @@ fn replay_log(
         }
         None => None,
     };
+    let truth = match truth {
+        true => {
+            let file = path.with_file_name(format!("{}.json", log_name(path)));
+            Some(Scored::new(
+                name.clone(),
+                load_truth(&file).map_err(CliError)?,
+            ))
+        }
+        false => None,
+    };
     let csv = match out {
         Some(dir) => Some(ResidualCsv::create(
             &dir.join(format!("{name}.residuals.csv")),
@@ -149,30 +191,28 @@ fn replay_log(
         )?),
         None => None,
     };
-    let mut traces = Traces::new(csv, out.is_some());
-    let mut seen = 0usize;
-    let replay = s.replay_file(path, read_ahead, |smp, o| {
-        seen += 1;
-        if seen.is_multiple_of(65_536) {
-            progress.inc(65_536);
-        }
-        traces.push(smp, o, None).map_err(CliError::from)
-    })?;
-    traces.finish(None)?;
-    if let Some(dir) = out {
-        let json = events_document(
-            [(Some(name.as_str()), replay.episodes.as_slice())],
-            [(Some(name.as_str()), &replay.repairs)],
-            [(Some(name.as_str()), &replay.rejected)],
-        );
-        write_atomic(&dir.join(format!("{name}.events.json")), json.as_bytes())?;
-        if let Some(env) = &traces.envelope {
-            write_png_atomic(dir, &name, |p| {
-                tauwatch::plot::plot(p, &name, env, &replay.episodes)
-            })?;
-        }
-    }
-    Ok(Outcome { name, replay })
+    let files = out.map(|dir| {
+        (
+            EventsFile::new(dir.join(format!("{name}.events.json")), Some(name.clone())),
+            PlotFile::new(dir, name.clone()),
+        )
+    });
+    let mut sinks = (
+        Progress {
+            bar: progress,
+            seen: 0,
+        },
+        csv,
+        files,
+        truth,
+    );
+    let replay = s.replay_file(path, read_ahead, &mut sinks)?;
+    let score = sinks.3.map(|t| t.score);
+    Ok(Outcome {
+        name,
+        replay,
+        score,
+    })
 }
 
 /// What the logs' faults say of the run, once every log is reported
@@ -237,7 +277,7 @@ pub fn run(args: &Args) -> CliResult<super::Completion> {
     let results: Vec<CliResult<Outcome>> = paths
         .par_iter()
         .zip(names.into_par_iter())
-        .map(|(path, name)| replay_log(&s, (path, name), out, &progress, read_ahead))
+        .map(|(path, name)| replay_log(&s, (path, name), (out, args.truth), &progress, read_ahead))
         .collect();
     progress.finish_and_clear();
     let mut all = Vec::new();
@@ -261,11 +301,15 @@ pub fn run(args: &Args) -> CliResult<super::Completion> {
             .iter()
             .map(|o| (Some(o.name.as_str()), &o.replay.rejected));
         say_raw!("{}", events_document(logs, repairs, rejected));
+        scores(&all, true);
         return verdict(&all);
     }
     say!("\nsummary");
     let (mut contacts, mut collisions, mut faults) = (0, 0, 0);
-    for Outcome { name, replay: o } in &all {
+    for Outcome {
+        name, replay: o, ..
+    } in &all
+    {
         let c = o
             .episodes
             .iter()
@@ -313,5 +357,30 @@ pub fn run(args: &Args) -> CliResult<super::Completion> {
         faults += o.rejected.count;
     }
     say!("  total: {} log(s), {contacts} contact(s), {collisions} collision(s), {faults} rejected sample(s)", all.len());
+    scores(&all, false);
     verdict(&all)
+}
+
+/// With `--truth`: each miss and false alarm, then the logs' score as a table (on stderr
+/// under `--json`, whose stdout is the document).
+fn scores(all: &[Outcome], json: bool) {
+    let mut total = Score::default();
+    for o in all {
+        if let Some(s) = &o.score {
+            total.merge(s);
+        }
+    }
+    if all.iter().all(|o| o.score.is_none()) {
+        return;
+    }
+    let mut text = String::from("\nscore against the truth\n");
+    for p in &total.problems {
+        text.push_str(&format!("  {p}\n"));
+    }
+    text.push_str(&format!("{TABLE_HEADER}\n{}", total.row("all logs")));
+    if json {
+        eprintln!("{text}");
+    } else {
+        say!("{text}");
+    }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args as ClapArgs;
 use observer_core::EpisodeKind;
-use tauwatch::report::{ResidualCsv, Traces};
+use tauwatch::report::{EventsFile, PlotFile, ResidualCsv};
 use tauwatch::scenarios::{
     paper_scenarios, random_scenario, run_scenario, run_scenario_into, Noise, Scenario, SimSettings,
 };
@@ -83,31 +83,11 @@ fn run_and_report(
     sc: &Scenario,
     s: &SimSettings,
 ) -> CliResult<tauwatch::scenarios::Outcome> {
-    let err = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", sc.name));
     let csv = ResidualCsv::create(&dir.join(format!("{}.csv", sc.name)), true)?;
-    let mut traces = Traces::new(Some(csv), true);
-    let mut failed = None;
-    let o = run_scenario_into(model, sc, s, |smp, out, truth| {
-        if failed.is_none() {
-            failed = traces.push(smp, out, Some(truth)).err();
-        }
-    })
-    .map_err(|e| err(&e))?;
-    if let Some(e) = failed {
-        return Err(e.into());
-    }
-    traces.finish(None)?;
-    write_atomic(
-        &dir.join(format!("{}.events.json", sc.name)),
-        tauwatch::report::events_json([(None, o.episodes.as_slice())]).as_bytes(),
-    )?;
-    if let Some(env) = &traces.envelope {
-        write_png_atomic(dir, &sc.name, |p| {
-            tauwatch::plot::plot(p, &sc.name, env, &o.episodes)
-        })
-        .map_err(|e| err(&e))?;
-    }
-    Ok(o)
+    let events = EventsFile::new(dir.join(format!("{}.events.json", sc.name)), None);
+    let plot = PlotFile::new(dir, sc.name.clone());
+    run_scenario_into(model, sc, s, &mut (csv, events, plot))
+        .map_err(|e| CliError(format!("{}: {e}", sc.name)))
 }
 
 /// The friction experiment's CSV (Eq. 40 levels, Fig. 6 traces) and plot.
@@ -134,8 +114,10 @@ fn friction_report(dir: &Path, f: &tauwatch::scenarios::FrictionExperiment) -> C
         );
     }
     write_atomic(&dir.join("friction-fig6.csv"), csv.as_bytes())?;
-    write_png_atomic(dir, "friction", |p| tauwatch::plot::plot_friction(p, f))
-        .map_err(|e| CliError(format!("friction: {e}")))?;
+    write_png_atomic(dir, "friction", |p| {
+        tauwatch::scenarios::plot_friction(p, f)
+    })
+    .map_err(|e| CliError(format!("friction: {e}")))?;
     Ok(())
 }
 

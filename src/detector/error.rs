@@ -66,6 +66,9 @@ pub enum DetectorError {
     /// A monitor setting was refused.
     #[error(transparent)]
     Config(#[from] observer_core::ConfigError),
+    /// A report could not be written.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// A log could not be read.
     #[error(transparent)]
     Log(#[from] crate::log::LogError),

@@ -14,9 +14,9 @@ mod session;
 mod stream;
 mod verdict;
 
+pub use crate::report::LogReplay;
 pub use error::DetectorError;
 pub use plausible::{MAX_SIGN_SCALE, PAYLOAD_FACTOR};
-pub use replay::LogReplay;
 pub use session::Session;
 pub use stream::{stream_log, STEP_BLOCK};
 pub use verdict::{Watched, MAX_BEYOND_LIMITS, MIN_BEYOND_LIMITS};

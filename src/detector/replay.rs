@@ -3,47 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use observer_core::{Episode, MonitorOutput};
-
 use super::stream_log;
-use super::{Detector, DetectorError};
-use crate::log::{LogFaults, LogReader, Sample};
-use crate::report::Rejected;
-
-/// What one log gave.
-#[derive(Clone, Debug)]
-pub struct LogReplay<const N: usize = 6> {
-    /// Samples replayed.
-    pub samples: usize,
-    /// The sample period, s.
-    pub dt: f64,
-    /// Every episode in time order (one still open at the end is closed there).
-    pub episodes: Vec<Episode<f64, N>>,
-    /// What the reader repaired in the log (for arrays, the gaps filled).
-    pub repairs: LogFaults,
-    /// The input samples the monitor rejected.
-    pub rejected: Rejected,
-}
-
-impl<const N: usize> LogReplay<N> {
-    fn new(dt: f64) -> Self {
-        Self {
-            samples: 0,
-            dt,
-            episodes: Vec::new(),
-            repairs: LogFaults::default(),
-            rejected: Rejected::default(),
-        }
-    }
-
-    fn push(&mut self, o: &MonitorOutput<f64, N>) {
-        self.samples += 1;
-        self.rejected.record(o.t, o.fault);
-        if let Some(e) = o.closed {
-            self.episodes.push(e);
-        }
-    }
-}
+use super::{Detector, DetectorError, Session};
+use crate::log::{LogReader, Sample};
+use crate::report::{LogReplay, Sink};
 
 impl<const N: usize> Detector<N> {
     /// The sample period of a log whose first two sample times are `t0` and `t1` (`None`:
@@ -74,42 +37,36 @@ impl<const N: usize> Detector<N> {
     /// # Errors
     /// [`DetectorError`] for an unreadable log or one at another period than calibrated, or
     /// the sink's error.
-    pub fn replay_file<E: From<DetectorError>>(
+    pub fn replay_file(
         &self,
         path: &Path,
         read_ahead: bool,
-        mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
-    ) -> Result<LogReplay<N>, E> {
-        let log = |e: crate::log::LogError| E::from(DetectorError::Log(e));
-        let mut reader = LogReader::<N>::open(path, &self.map).map_err(log)?;
+        sink: &mut impl Sink<N>,
+    ) -> Result<LogReplay<N>, DetectorError> {
+        let mut reader = LogReader::<N>::open(path, &self.map)?;
         // The first sample alone does not give the period: read two, then build the monitor.
         let first = reader
             .next()
-            .ok_or_else(|| DetectorError::NoSamples { file: path.into() })?
-            .map_err(log)?;
-        let second = reader.next().transpose().map_err(log)?;
+            .ok_or_else(|| DetectorError::NoSamples { file: path.into() })??;
+        let second = reader.next().transpose()?;
         let dt = self.period(path, first.t, second.as_ref().map(|s| s.t))?;
         if !first.t.is_finite() {
             return Err(DetectorError::SampleTime {
                 t: first.t,
                 last: None,
-            }
-            .into());
+            });
         }
         let mut session = self.session(dt)?;
-        let mut out = LogReplay::new(dt);
+        let mut summary = LogReplay::new(dt);
         let head: Vec<_> = std::iter::once(first).chain(second).collect();
-        let repairs = stream_log(&mut session, &head, reader, read_ahead, |s, o| {
-            out.push(o);
-            sink(s, o).map_err(Wrapped::Sink)
-        })
-        .map_err(|e| match e {
-            Wrapped::Sink(e) => e,
-            Wrapped::Log(e) => log(e),
-        })?;
-        out.repairs = repairs;
-        out.episodes.extend(session.finish());
-        Ok(out)
+        summary.repairs = stream_log(
+            &mut session,
+            &head,
+            reader,
+            read_ahead,
+            &mut (&mut summary, &mut *sink),
+        )?;
+        end(&mut session, summary, sink)
     }
 
     /// Replays samples already in memory (one log's, in SI units, in time order on one
@@ -128,7 +85,7 @@ impl<const N: usize> Detector<N> {
     pub fn replay_samples(
         &self,
         samples: &[Sample<N>],
-        mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>),
+        sink: &mut impl Sink<N>,
     ) -> Result<LogReplay<N>, DetectorError> {
         let arrays = PathBuf::from("arrays");
         let Some(first) = samples.first() else {
@@ -137,12 +94,9 @@ impl<const N: usize> Detector<N> {
         let dt = self.period(&arrays, first.t, samples.get(1).map(|s| s.t))?;
         check_grid(samples, dt, self.map.dt_tolerance)?;
         let mut session = self.session(dt)?;
-        let mut out = LogReplay::new(dt);
-        session.step_block(samples, |s, o| {
-            out.push(o);
-            sink(s, o);
-        })?;
-        if out.samples == 0 {
+        let mut summary = LogReplay::new(dt);
+        session.step_block(samples, &mut (&mut summary, &mut *sink))?;
+        if summary.samples == 0 {
             return Err(DetectorError::Arrays(format!(
                 "arrays: {} samples, none with its torque: [input] torque_delay = {} s is {} periods",
                 samples.len(),
@@ -150,22 +104,23 @@ impl<const N: usize> Detector<N> {
                 crate::log::ChannelCorrection::of(&self.map).delay_periods(dt)
             )));
         }
-        out.repairs = session.repairs().clone();
-        out.episodes.extend(session.finish());
-        Ok(out)
+        summary.repairs = session.repairs().clone();
+        end(&mut session, summary, sink)
     }
 }
 
-/// The sink's error or the log's, through [`stream_log`].
-enum Wrapped<E> {
-    Sink(E),
-    Log(crate::log::LogError),
-}
-
-impl<E> From<crate::log::LogError> for Wrapped<E> {
-    fn from(e: crate::log::LogError) -> Self {
-        Wrapped::Log(e)
+/// The end of a replay: the episode still open closed and handed on, the summary to `sink`.
+fn end<const N: usize>(
+    session: &mut Session<N>,
+    mut summary: LogReplay<N>,
+    sink: &mut impl Sink<N>,
+) -> Result<LogReplay<N>, DetectorError> {
+    if let Some(e) = session.finish() {
+        summary.episodes.push(e);
+        sink.episode(&e)?;
     }
+    sink.finish(&summary)?;
+    Ok(summary)
 }
 
 /// Every time finite and increasing, each step a whole number of periods `dt` within

@@ -17,11 +17,12 @@
 //! the same outputs bit for bit.
 
 use nalgebra::SVector;
-use observer_core::{Episode, MonitorOutput};
+use observer_core::Episode;
 
 use super::DetectorError;
 use super::STEP_BLOCK;
 use crate::log::{ChannelCorrection, Gap, LogFaults, Sample, TorqueDelay, MAX_GAP_PERIODS};
+use crate::report::{ReportError, Sink};
 use crate::workflow::Monitor;
 
 /// The running state of one detector on one stream.
@@ -90,19 +91,16 @@ impl<const N: usize> Session<N> {
     }
 
     /// One sample as it comes (in SI units, not yet corrected), stepped at once. `sink` gets
-    /// each state the monitor stepped with its output: none while the torque delay holds the
+    /// each state the monitor stepped with its output ([`Sink::output`]): none while the torque delay holds the
     /// state or when the sample is dropped, one in the common case, and the filled samples
     /// first after a short gap. Returns how many were stepped. Allocates nothing.
     ///
     /// # Errors
     /// [`DetectorError::SampleTime`] for a time that is not finite (the sample is dropped
-    /// and the session goes on).
-    pub fn step(
-        &mut self,
-        s: &Sample<N>,
-        mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>),
-    ) -> Result<usize, DetectorError> {
+    /// and the session goes on); [`DetectorError::Report`] for the sink's first error.
+    pub fn step(&mut self, s: &Sample<N>, sink: &mut impl Sink<N>) -> Result<usize, DetectorError> {
         let mut n = 0;
+        let mut failed = Ok(());
         let Self {
             monitor,
             started,
@@ -111,9 +109,13 @@ impl<const N: usize> Session<N> {
         } = self;
         admission.admit(s, &mut |x| {
             start(monitor, started, x.t);
-            monitor.step_block(core::slice::from_ref(x), &mut sink);
+            if failed.is_ok() {
+                failed = monitor
+                    .try_step_block(core::slice::from_ref(x), |x, o| sink.output(x, o, None));
+            }
             n += 1;
         })?;
+        failed?;
         Ok(n)
     }
 
@@ -126,21 +128,27 @@ impl<const N: usize> Session<N> {
     pub fn step_block(
         &mut self,
         samples: &[Sample<N>],
-        mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>),
+        sink: &mut impl Sink<N>,
     ) -> Result<(), DetectorError> {
         let mut block = core::mem::take(&mut self.block);
         let mut result = Ok(());
+        let mut failed = Ok(());
         let Self {
             monitor,
             started,
             admission,
             ..
         } = self;
+        let mut flush = |monitor: &mut Monitor<N>, block: &mut Vec<Sample<N>>| {
+            if failed.is_ok() {
+                failed = monitor.try_step_block(block, |x, o| sink.output(x, o, None));
+            }
+            block.clear();
+        };
         for s in samples {
             let queued = admission.admit(s, &mut |x| {
                 if block.len() == STEP_BLOCK {
-                    monitor.step_block(&block, &mut sink);
-                    block.clear();
+                    flush(monitor, &mut block);
                 }
                 start(monitor, started, x.t);
                 block.push(*x);
@@ -150,23 +158,24 @@ impl<const N: usize> Session<N> {
                 break;
             }
         }
-        self.monitor.step_block(&block, &mut sink);
-        block.clear();
+        flush(monitor, &mut block);
         self.block = block;
+        failed?;
         result
     }
 
     /// Samples a log reader already corrected and put on the grid, stepped as they are (the
     /// reader counted its repairs).
-    pub(super) fn step_read<E>(
+    pub(super) fn step_read(
         &mut self,
         samples: &[Sample<N>],
-        sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
-    ) -> Result<(), E> {
+        sink: &mut impl Sink<N>,
+    ) -> Result<(), ReportError> {
         if let Some(first) = samples.first() {
             start(&mut self.monitor, &mut self.started, first.t);
         }
-        self.monitor.try_step_block(samples, sink)
+        self.monitor
+            .try_step_block(samples, |x, o| sink.output(x, o, None))
     }
 
     /// Ends the stream: the episode still open, closed at the last sample.

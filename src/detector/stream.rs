@@ -2,10 +2,9 @@
 //! log's length, the dynamics of four samples at a time in SIMD lanes, and optionally the
 //! parsing on a thread of its own.
 
-use observer_core::MonitorOutput;
-
-use super::Session;
-use crate::log::{LogError, LogFaults, LogReader, ReadAhead, Sample};
+use super::{DetectorError, Session};
+use crate::log::{LogFaults, LogReader, ReadAhead, Sample};
+use crate::report::Sink;
 
 /// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
 pub const STEP_BLOCK: usize = 256;
@@ -16,25 +15,22 @@ pub const STEP_BLOCK: usize = 256;
 /// of the log or the sink.
 ///
 /// # Errors
-/// The log's first [`LogError`] or the sink's first error.
-pub fn stream_log<E, const N: usize>(
+/// The log's first error or the sink's first error.
+pub fn stream_log<const N: usize>(
     session: &mut Session<N>,
     head: &[Sample<N>],
     reader: LogReader<N>,
     read_ahead: bool,
-    mut sink: impl FnMut(&Sample<N>, &MonitorOutput<f64, N>) -> Result<(), E>,
-) -> Result<LogFaults, E>
-where
-    E: From<LogError>,
-{
+    sink: &mut impl Sink<N>,
+) -> Result<LogFaults, DetectorError> {
     let mut block = Vec::with_capacity(STEP_BLOCK);
     block.extend_from_slice(head);
     if read_ahead {
         // The reader thread's blocks are stepped where they are.
-        session.step_read(&block, &mut sink)?;
+        session.step_read(&block, sink)?;
         let mut ahead = ReadAhead::new(reader);
         while let Some(b) = ahead.next_block() {
-            session.step_read(b?, &mut sink)?;
+            session.step_read(b?, sink)?;
         }
         Ok(ahead.faults().cloned().unwrap_or_default())
     } else {
@@ -42,11 +38,11 @@ where
         for smp in reader.by_ref() {
             block.push(smp?);
             if block.len() == STEP_BLOCK {
-                session.step_read(&block, &mut sink)?;
+                session.step_read(&block, sink)?;
                 block.clear();
             }
         }
-        session.step_read(&block, &mut sink)?;
+        session.step_read(&block, sink)?;
         Ok(reader.faults().clone())
     }
 }

@@ -5,10 +5,57 @@
 //! never onto one of the run's inputs and never over something that is not a regular file
 //! (`-o /dev/full` as root would otherwise replace the device node).
 
-use std::io;
+use std::io::{self, Write};
 use std::path::Path;
 
 use tempfile::NamedTempFile;
+
+use super::ReportError;
+
+/// Writes `contents` to `path` through a temporary file in the same folder and a rename, so an
+/// interrupted run never leaves a file that looks complete.
+///
+/// # Errors
+/// [`ReportError`] when `path` is refused ([`check_output`]) or cannot be written.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    check_output(path, [])?;
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let io = |e| ReportError::io(path, e);
+    let mut tmp = temporary_in(dir, &name, "").map_err(|e| ReportError::io(dir, e))?;
+    tmp.write_all(contents)
+        .and_then(|()| tmp.as_file().sync_all())
+        .map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+/// Draws `dir/name.png` under a temporary name and renames it, so a failed or interrupted plot
+/// never leaves a half-written PNG (the temporary file is removed on failure).
+///
+/// # Errors
+/// [`ReportError`] when the file is refused, cannot be created, or `draw` fails.
+pub fn write_png_atomic(
+    dir: &Path,
+    name: &str,
+    draw: impl FnOnce(&Path) -> Result<(), crate::plot::PlotError>,
+) -> Result<(), ReportError> {
+    let png = dir.join(format!("{name}.png"));
+    check_output(&png, [])?;
+    // A unique temporary file of this run (two runs into one folder never share one); the
+    // plotter writes it by path, and it is removed if drawing fails.
+    let tmp = temporary_in(dir, name, ".png").map_err(|e| ReportError::io(dir, e))?;
+    let partial = tmp.into_temp_path();
+    draw(&partial)?;
+    partial
+        .persist(&png)
+        .map_err(|e| ReportError::io(&png, e.error))
+}
 
 /// A new temporary file in `dir` for the output `name`: `.NAME.XXXXXX.partial` then `ext`
 /// (`""`, or `".png"` for a writer that picks the format by the extension), created with mode

@@ -18,7 +18,8 @@ const N: usize = 6;
 /// The writer of one residual CSV.
 pub struct ResidualCsv {
     path: PathBuf,
-    writer: csv::Writer<BufWriter<tempfile::NamedTempFile>>,
+    /// `None` once persisted.
+    writer: Option<csv::Writer<BufWriter<tempfile::NamedTempFile>>>,
     with_truth: bool,
     /// One reused buffer for every cell: no allocation per sample.
     cell: String,
@@ -63,7 +64,7 @@ impl ResidualCsv {
             .map_err(|e| ReportError::csv(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
-            writer,
+            writer: Some(writer),
             with_truth,
             cell: String::with_capacity(32),
         })
@@ -85,6 +86,9 @@ impl ResidualCsv {
             with_truth,
             cell,
         } = self;
+        let Some(writer) = writer.as_mut() else {
+            return Ok(());
+        };
         let csv = |e| ReportError::csv(path, e);
         let mut field = |w: &mut csv::Writer<_>, args: std::fmt::Arguments| {
             cell.clear();
@@ -107,30 +111,47 @@ impl ResidualCsv {
         writer.write_record(None::<&[u8]>).map_err(csv)
     }
 
-    /// Flushes the rows and renames the file to its path.
+    /// Flushes the rows and renames the file to its path (once: later rows are not written).
     ///
     /// # Errors
     /// [`ReportError::Io`] if the data cannot be written or the file renamed.
-    pub fn persist(self) -> Result<(), ReportError> {
-        let path = self.path;
-        let buffered = self
-            .writer
+    pub fn persist(&mut self) -> Result<(), ReportError> {
+        let Some(writer) = self.writer.take() else {
+            return Ok(());
+        };
+        let path = &self.path;
+        let buffered = writer
             .into_inner()
-            .map_err(|e| ReportError::io(&path, e.into_error()))?;
+            .map_err(|e| ReportError::io(path, e.into_error()))?;
         let tmp = buffered
             .into_inner()
-            .map_err(|e| ReportError::io(&path, e.into_error()))?;
+            .map_err(|e| ReportError::io(path, e.into_error()))?;
         tmp.as_file()
             .sync_all()
-            .map_err(|e| ReportError::io(&path, e))?;
-        tmp.persist(&path)
-            .map_err(|e| ReportError::io(&path, e.error))?;
+            .map_err(|e| ReportError::io(path, e))?;
+        tmp.persist(path)
+            .map_err(|e| ReportError::io(path, e.error))?;
         Ok(())
     }
 
     /// The file it will be renamed to.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+impl super::Sink<N> for ResidualCsv {
+    fn sample(
+        &mut self,
+        s: &Sample<N>,
+        o: &MonitorOutput<f64, N>,
+        truth: Option<&nalgebra::SVector<f64, N>>,
+    ) -> Result<(), ReportError> {
+        self.push(s, o, truth)
+    }
+
+    fn finish(&mut self, _run: &super::LogReplay<N>) -> Result<(), ReportError> {
+        self.persist()
     }
 }
 

@@ -8,11 +8,13 @@
 
 mod catalogue;
 mod friction;
+mod friction_plot;
 mod plant;
 mod run;
 
 pub use catalogue::{paper_scenarios, random_scenario, Force, Scenario};
 pub use friction::{friction_experiment, FrictionExperiment, FrictionJoint};
+pub use friction_plot::plot_friction;
 pub use plant::{perturbed, SimSettings};
 pub use robots::simulation::measurement::Noise;
 pub use run::{run_scenario, run_scenario_into, simulate, Detector, Outcome, Run, ScenarioError};

@@ -2,7 +2,7 @@
 //! replay and score.
 
 use nalgebra::SVector;
-use observer_core::{CalibrationOptions, MonitorOutput};
+use observer_core::CalibrationOptions;
 use robots::model::friction::SmoothStribeck;
 use robots::simulation::measurement::Noise;
 use robots::simulation::{PointToPoint, SimError, Simulator};
@@ -11,7 +11,8 @@ use robots::SerialChain;
 use super::catalogue::{Force, Scenario};
 use super::plant::{gains, perturbed, plant_friction, SimSettings};
 use crate::log::Sample;
-use crate::scoring::{Score, TruthEvent};
+use crate::report::{LogReplay, Sink};
+use crate::scoring::{Score, Scored, TruthEvent};
 use crate::workflow::{
     fit_detector, friction_model, replay, replay_into, CalibrationSetup, Monitor, WorkflowError,
 };
@@ -108,6 +109,9 @@ pub enum ScenarioError {
     /// A sweep gave no usable levels.
     #[error("friction sweep: {0}")]
     Sweep(String),
+    /// A report of the run could not be written.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
 }
 
 /// The detector a scenario calibrated: the corrected model, the friction compensation and the
@@ -169,11 +173,12 @@ pub fn run_scenario(
     scenario: &Scenario,
     settings: &SimSettings,
 ) -> Result<Outcome, ScenarioError> {
-    run_scenario_into(model, scenario, settings, |_, _, _| {})
+    run_scenario_into(model, scenario, settings, &mut ())
 }
 
-/// As [`run_scenario`], handing every sample of the test run to `sink` with the detector's
-/// output and the true external torque (a report's traces, without a second replay).
+/// As [`run_scenario`], handing the test run to `sink`: every sample with the detector's
+/// output and the true external torque, each event and episode, and the run's summary at its
+/// end (a report's traces and files, without a second replay).
 ///
 /// # Errors
 /// [`ScenarioError`].
@@ -181,7 +186,7 @@ pub fn run_scenario_into(
     model: &SerialChain<f64, 6>,
     scenario: &Scenario,
     settings: &SimSettings,
-    mut sink: impl FnMut(&Sample<6>, &MonitorOutput<f64, 6>, &SVector<f64, 6>),
+    sink: &mut impl Sink<6>,
 ) -> Result<Outcome, ScenarioError> {
     let mut rng = Noise::new(settings.seed);
     let plant = perturbed(model, settings.mismatch, &mut rng);
@@ -214,12 +219,22 @@ pub fn run_scenario_into(
     };
     let run = sim(&scenario.forces, &mut rng)?;
     let mut k = 0;
+    let mut summary = LogReplay::new(1e-3);
+    let mut scored = Scored::new(scenario.name.clone(), run.truth.clone());
+    let mut failed = Ok(());
     let r = replay_into(&mut detector.monitor()?, &run.log, |s, o| {
-        sink(s, o, &run.tau_ext[k]);
+        if failed.is_ok() {
+            failed = (&mut summary, &mut *sink).output(s, o, Some(&run.tau_ext[k]));
+        }
         k += 1;
     })?;
-    let mut score = Score::default();
-    score.add(&scenario.name, &run.truth, &r.episodes);
+    failed?;
+    // The episode still open at the end, closed there.
+    for e in &r.episodes[summary.episodes.len()..] {
+        (&mut summary, &mut *sink).episode(e)?;
+    }
+    (&mut scored, &mut *sink).finish(&summary)?;
+    let mut score = scored.score;
     let other = sim(&[], &mut rng)?;
     let quiet = replay(&mut detector.monitor()?, &other.log)?;
     score.add(

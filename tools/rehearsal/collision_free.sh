@@ -3,7 +3,7 @@
 # collision-free logs only, no labels. The pushes of `calib_push` are cut out (from 50 ms
 # before each labelled push to 0.3 s after it, leaving gaps that end segments), and `calibrate`
 # gets `calib_free` and that log as two --free logs, with the flag `check` points to; then
-# `observe --json` on the test logs and the score (score.py).
+# `observe --json --truth` on the test logs (the score against each one's `test_*.json`).
 #   tools/rehearsal/collision_free.sh REALLIKE_DIR OUT_DIR      (from the repository's root)
 set -euo pipefail
 reallike=$1
@@ -38,15 +38,7 @@ PY
   "$tw" calibrate --urdf "$src/robot.urdf" --free "$src/calib_free.csv.gz" "$d/calib_push_cut.csv.gz" \
     ${flags[$name]} -o "$d/detector.toml" > "$d/calibrate.txt"
   # shellcheck disable=SC2086
-  "$tw" observe --config "$d/detector.toml" --json $tests > "$d/events.json" 2> "$d/observe.txt"
-  python3 - "$d/events.json" <<'PY'
-import json, os, sys
-p = sys.argv[1]
-j = json.load(open(p))
-for e in j["events"]:
-    e["log"] = os.path.basename(e["log"]).split(".")[0]
-json.dump(j, open(p, "w"))
-PY
+  "$tw" observe --config "$d/detector.toml" --json --truth $tests > "$d/events.json" 2> "$d/observe.txt"
   echo "== $name (${flags[$name]})"
-  python3 "$here/score.py" "$src" "$d/events.json"
+  sed -n '/^score against the truth/,$p' "$d/observe.txt"
 done
