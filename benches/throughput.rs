@@ -16,7 +16,7 @@ use observer_core::{Inertia, ObserverDynamics, SupervisorOptions};
 use robots::{model::builtin, ChainDynamics};
 use tauwatch::log::ReadAhead;
 use tauwatch::log::{ColumnMap, LogReader, Sample};
-use tauwatch::prelude::ArmMonitor;
+use tauwatch::prelude::Monitor;
 use tauwatch::workflow::{no_friction, CalibrationSetup};
 
 fn peak_rss_mb() -> f64 {
@@ -79,7 +79,7 @@ fn generate(path: &std::path::Path, seconds: f64) -> usize {
     n
 }
 
-fn monitor() -> ArmMonitor {
+fn monitor() -> Monitor<6> {
     let setup = CalibrationSetup::new(builtin::UR5, no_friction(), 1e-3);
     setup
         .monitor(SupervisorOptions::new(
@@ -96,7 +96,7 @@ fn end_to_end(path: &std::path::Path, read_ahead: bool) -> usize {
     let reader = LogReader::<6>::open(path, &ColumnMap::csv()).unwrap();
     // As `tauwatch observe`: blocks through `step_block`, of 256 samples from the plain
     // reader, the reader thread's own blocks when read ahead.
-    let mut step = |m: &mut ArmMonitor, block: &[Sample<6>]| {
+    let mut step = |m: &mut Monitor<6>, block: &[Sample<6>]| {
         m.step_block(block, |_, o| {
             episodes += usize::from(o.closed.is_some());
         });

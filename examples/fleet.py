@@ -55,7 +55,7 @@ def episode_rows(path: str, detector: tauwatch.Detector) -> List[Dict]:
     """One log's episodes as table rows (what a worker runs)."""
     # One core per worker: no second thread parsing ahead.
     res = tauwatch.observe_file(path, detector, traces=False, read_ahead=False)
-    rejected = res.faults["rejected"]
+    rejected = res.rejected
     n_rejected = rejected["count"] if rejected else 0
     rows = []
     for e in res.to_dicts():

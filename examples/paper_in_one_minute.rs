@@ -81,7 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let json = serde_json::to_string(&e)?;
             println!(
                 "t = {:.3} s  {:<15} link {:<4} direction {:?}",
-                e.detection_time,
+                e.t_detect,
                 e.kind.name(),
                 e.link.map_or("-".to_string(), |l| l.to_string()),
                 e.direction

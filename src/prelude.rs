@@ -4,15 +4,18 @@
 //!
 //! Renames in the root package, for code written against earlier versions: `replay` is
 //! [`crate::workflow`] (`ReplayError` → `WorkflowError`, `build_monitor` →
-//! `CalibrationSetup::monitor`, `each_output` → the monitor's `step_block`), `Monitor6` is
-//! [`ArmMonitor`], `workflow::calibrate` over in-memory logs is `workflow::fit_detector` (the
-//! name `workflow::calibrate` is the whole calibration operation now), and the residual CSV of
-//! `simulate` has `observe`'s columns (`n1`, `priority`) before `tau_ext`.
+//! `CalibrationSetup::monitor`, `each_output` → the monitor's `step_block`); `Monitor6` and
+//! `ArmMonitor` are [`Monitor<6>`](Monitor); `workflow::calibrate` over in-memory logs is
+//! `workflow::fit_detector` (the name `workflow::calibrate` is the whole calibration operation
+//! now); `log::LogFaults` is [`crate::log::Repairs`] and `LogReader::faults` is `repairs`;
+//! `Event`'s `start_time` and `detection_time` are `t_start` and `t_detect`, as `Episode`'s;
+//! and the residual CSV of `simulate` has `observe`'s columns (`n1`, `priority`) before
+//! `tau_ext`.
 //!
 //! ```
 //! use tauwatch::prelude::*;
 //!
-//! let mut monitor: ArmMonitor = paper_monitor(
+//! let mut monitor: Monitor<6> = paper_monitor(
 //!     // The arm model with its drives' torque ripple, here none.
 //!     RippleDynamics::new(ChainDynamics::new(builtin::UR5), None),
 //!     SmoothStribeck::none(5e-3),
@@ -40,7 +43,8 @@ pub use robots::model::friction::{SmoothStribeck, StribeckParams};
 pub use robots::model::ripple::{RippleDynamics, TorqueRipple};
 pub use robots::{model::builtin, ChainDynamics, SerialChain};
 
-/// The paper's monitor (LPOB + BPOB + supervisor) of a 6-joint arm in f64 (the chain with its
-/// drives' torque ripple, if any) with a smoothed Stribeck friction model: what
-/// `tauwatch calibrate` and `observe` build.
-pub type ArmMonitor = crate::workflow::Monitor<6>;
+/// The paper's monitor (LPOB + BPOB + supervisor) of an `N`-joint arm in f64 (the chain with
+/// its drives' torque ripple, if any) with a smoothed Stribeck friction model: what
+/// `tauwatch calibrate` and a [`Session`](crate::detector::Session) build. Its one name in
+/// the program (the generic type is `observer_core::CollisionMonitor`).
+pub use crate::workflow::Monitor;

@@ -223,7 +223,7 @@ fn a_bag_cut_short_replays_what_was_recorded_and_says_so() {
     let (code, out, err) = run(&["observe", "--config", s(&config), "--json", s(&cut)]);
     assert_eq!(code, 0, "{err}");
     let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
-    let why = doc.repairs[0].faults.truncated.as_deref().unwrap();
+    let why = doc.repairs[0].repairs.truncated.as_deref().unwrap();
     assert!(why.contains("a recording cut short"), "{why}");
     let (_, whole, _) = run(&["observe", "--config", s(&config), "--json", s(&full)]);
     let whole = episodes(&whole);

@@ -11,7 +11,7 @@ mod common;
 use std::path::PathBuf;
 
 use common::cli::{run, s, session};
-use tauwatch::log::{LogFaults, Sample};
+use tauwatch::log::{Repairs, Sample};
 use tauwatch::settings::{Arm, BuiltinArm, IdentificationOptions, InputSection, RobotSection};
 use tauwatch::workflow::{
     calibrate, CalibrateError, CalibrationInputs, CalibrationLog, Finding, MAX_CALIBRATION_SAMPLES,
@@ -220,7 +220,7 @@ fn bad_inputs_are_typed_errors_naming_what_is_wrong() {
         path: PathBuf::from("quiet.csv"),
         samples: free,
         labels: Some(labels),
-        repairs: LogFaults::default(),
+        repairs: Repairs::default(),
     };
     let e = calibrate(&quiet, &IdentificationOptions::default()).unwrap_err();
     let CalibrateError::NoPush { line, .. } = &e else {

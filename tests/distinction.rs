@@ -104,7 +104,7 @@ fn contact_pauses_after_half_a_second_and_resumes_two_seconds_after() {
     assert_eq!(pause.reaction, Reaction::Pause);
     assert_eq!(pause.link, Some(3));
     assert_eq!(pause.direction, [0, 0, 1, 0, 0, 0]);
-    assert!(near(pause.start_time, 1.0));
+    assert!(near(pause.t_start, 1.0));
     assert_eq!(pause.peak_lpob[2], 8.0);
     assert_eq!(sup.priority(), Priority::Normal);
     assert_eq!(tr.closed.len(), 1);
@@ -441,7 +441,7 @@ fn check_push_then_impact<B, const O: usize>(
         if let Some(e) = out.event {
             println!(
                 "{name}: {:>6.3} s {:?} link {:?} start {:.3}",
-                e.detection_time, e.kind, e.link, e.start_time
+                e.t_detect, e.kind, e.link, e.t_start
             );
             events.push(e);
         }
@@ -454,15 +454,15 @@ fn check_push_then_impact<B, const O: usize>(
         [EventKind::ContactStart, EventKind::ContactPause],
         "{name}"
     );
-    assert!((events[1].detection_time - events[0].detection_time - 0.5).abs() <= 1.5 * DT);
+    assert!((events[1].t_detect - events[0].t_detect - 0.5).abs() <= 1.5 * DT);
     let hit = events
         .iter()
         .find(|e| e.kind == EventKind::Collision)
         .unwrap_or_else(|| panic!("{name}: no collision in {k:?}"));
     assert!(
-        hit.detection_time >= 2.6 && hit.detection_time - 2.6 < latency,
+        hit.t_detect >= 2.6 && hit.t_detect - 2.6 < latency,
         "{name}: latency {}",
-        hit.detection_time - 2.6
+        hit.t_detect - 2.6
     );
     assert_eq!(hit.reaction, Reaction::Stop);
     assert_eq!(closed.len(), 2, "{name}: {closed:?}");
@@ -520,7 +520,7 @@ fn startup_correction_removes_onset_false_alarm_only() {
                 assert!(out.lpob.iter().all(|v| v.is_finite()));
                 peak = nan_max(peak, amax(&out.lpob));
                 if first_event.is_none() {
-                    first_event = out.event.map(|e| e.detection_time);
+                    first_event = out.event.map(|e| e.t_detect);
                 }
             }
         }

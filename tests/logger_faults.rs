@@ -99,7 +99,7 @@ fn a_faulty_logger_is_repaired_and_counted() {
     for (g, w) in got.iter().zip(&want) {
         assert_eq!(g, w, "the repaired log is the clean one");
     }
-    let f = reader.faults();
+    let f = reader.repairs();
     println!("{f}");
     assert_eq!(f.duplicates, duplicates);
     assert_eq!(f.reordered, moved);
@@ -195,7 +195,7 @@ fn short_gaps_are_filled_and_long_ones_end_a_segment() {
             assert!((s.q[j] - q).abs() < 1e-12, "row {k} joint {j}");
         }
     }
-    let f = reader.faults();
+    let f = reader.repairs();
     assert_eq!((f.gap_count, f.filled), (2, short as u64));
     assert!(f.gaps[0].filled && !f.gaps[1].filled);
     assert_eq!(f.gaps[1].missing, 11);
@@ -422,7 +422,7 @@ fn observe_reports_a_gap_in_text_and_json() {
     let doc: tauwatch::report::events::EventsDocument = serde_json::from_str(&out).unwrap();
     assert_eq!(doc.repairs.len(), 1);
     assert_eq!(doc.repairs[0].log.as_deref(), Some("gap"));
-    let g = doc.repairs[0].faults.gaps[0];
+    let g = doc.repairs[0].repairs.gaps[0];
     assert_eq!(
         (g.t_before, g.t_after, g.missing, g.filled),
         (0.999, 1.2, 200, false)

@@ -107,7 +107,7 @@ fn resampling_ends_a_segment_at_a_long_gap_and_refuses_bad_periods() {
             s.t
         );
     }
-    let f = reader.faults();
+    let f = reader.repairs();
     assert_eq!(f.gap_count, 1);
     assert_eq!(
         (

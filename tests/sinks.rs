@@ -107,7 +107,7 @@ fn json_lines_carry_every_event_and_episode() {
     let events: Vec<f64> = parsed
         .iter()
         .filter(|v| v["type"] == "event")
-        .map(|v| v["detection_time"].as_f64().unwrap())
+        .map(|v| v["t_detect"].as_f64().unwrap())
         .collect();
     assert_eq!(events.len(), count.events);
     assert!(events.len() >= replay.episodes.len());

@@ -106,7 +106,7 @@ fn detections(rows: &[Sample<f64, 6>]) -> Vec<f64> {
     let mut found = Vec::new();
     m.step_block(rows, |_, o| {
         if let Some(e) = &o.event {
-            found.push(e.detection_time);
+            found.push(e.t_detect);
         }
     });
     found

@@ -1,4 +1,5 @@
-//! What a replay gives Python: the episodes (as `observe --json` has them), the faults, and
+//! What a replay gives Python: the episodes (as `observe --json` has them), the rejected
+//! samples and the repairs, and
 //! the residual traces as (n, 6) arrays.
 
 use numpy::ndarray::Array2;
@@ -68,7 +69,8 @@ fn matrix(py: Python<'_>, v: Vec<f64>) -> PyResult<Py<PyArray2<f64>>> {
     Ok(a.into_pyarray(py).unbind())
 }
 
-/// The result of `Detector.observe` and `observe_file`: the episodes, the faults, and (unless
+/// The result of `Detector.observe` and `observe_file`: the episodes, the rejected samples and
+/// the repairs, and (unless
 /// `traces=False`) the residuals of every sample.
 #[pyclass(module = "tauwatch._tauwatch", frozen)]
 pub struct Replay {
@@ -81,7 +83,7 @@ pub struct Replay {
     /// The sample period, s.
     #[pyo3(get)]
     dt: f64,
-    /// Samples the monitor watched (the others were rejected; `faults` says why).
+    /// Samples the monitor watched (the others were rejected; `rejected` says why).
     #[pyo3(get)]
     watched: usize,
     /// `observe --json`'s document for this log.
@@ -107,7 +109,7 @@ impl Replay {
         let shown = name.as_deref().unwrap_or("arrays");
         if let Watched::LessThanHalf { watched, samples } = r.verdict(shown).map_err(error)? {
             let message = std::ffi::CString::new(format!(
-                "{shown}: watched {watched} of {samples} samples, less than half (the rest was rejected; the replay's faults say why)"
+                "{shown}: watched {watched} of {samples} samples, less than half (the rest was rejected; the replay's `rejected` says why)"
             ))
             .unwrap_or_default();
             PyErr::warn(
@@ -151,6 +153,16 @@ impl Replay {
     }
 }
 
+impl Replay {
+    /// The document's first entry under `key` (a replay is one log), or `None`.
+    fn first_of<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match self.parsed(py)?.get_item(key)? {
+            Some(list) => list.try_iter()?.next().transpose(),
+            None => Ok(None),
+        }
+    }
+}
+
 #[pymethods]
 impl Replay {
     /// The episodes as dictionaries, exactly the `events` of `tauwatch observe --json`.
@@ -178,22 +190,18 @@ impl Replay {
         PyList::new(py, items)
     }
 
-    /// What went wrong in the input: `{"rejected": {...}, "repairs": {...}}`, each as in
-    /// `observe --json` (`rejected`: count, bridged and the first samples with time, signal,
-    /// joint and value; `repairs`: reordered, repeated and off-grid rows, and the gaps), and
-    /// `None` where nothing was.
+    /// The input samples the monitor rejected (faults), as `observe --json` has them: count,
+    /// bridged and the first samples with time, signal, joint and value; `None` where none was.
     #[getter]
-    fn faults<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let doc = self.parsed(py)?;
-        let out = PyDict::new(py);
-        for key in ["rejected", "repairs"] {
-            let first = match doc.get_item(key)? {
-                Some(list) => list.try_iter()?.next().transpose()?,
-                None => None,
-            };
-            out.set_item(key, first)?;
-        }
-        Ok(out)
+    fn rejected<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.first_of(py, "rejected")
+    }
+
+    /// What was repaired in the input, as `observe --json` has it: reordered, repeated and
+    /// off-grid rows, the gaps and the samples filled; `None` where nothing was.
+    #[getter]
+    fn repairs<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.first_of(py, "repairs")
     }
 
     /// The sample times on the monitor's clock, s, (n,).

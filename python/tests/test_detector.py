@@ -65,7 +65,7 @@ def test_observe_arrays_equals_the_program(session, detectors, program):
             assert a.shape == (n, 6) and a.dtype == np.float64
             assert np.isfinite(a).all()
         assert res.t.shape == (n,) and len(res) == n
-        assert res.faults == {"rejected": None, "repairs": None}
+        assert res.rejected is None and res.repairs is None
 
 
 def test_steps_give_the_replays_episodes(detectors):
@@ -197,7 +197,7 @@ def test_a_nan_sample_is_a_reported_bridged_fault(detectors):
     tau = tau.copy()
     tau[5000, 2] = np.nan
     res = det.observe(t, q, qd, tau)
-    rejected = res.faults["rejected"]
+    rejected = res.rejected
     assert rejected["count"] == 1 and rejected["bridged"] == 1
     first = rejected["first"][0]
     # Joints are 1-based in the events JSON: column 2 is joint 3.
@@ -230,7 +230,7 @@ def test_a_log_watched_for_less_than_half_warns(detectors):
     tau[1000:5000] = np.nan
     with pytest.warns(RuntimeWarning, match=r"less than half"):
         res = det.observe(t, q, qd, tau, traces=False)
-    assert res.watched == len(t) - res.faults["rejected"]["count"]
+    assert res.watched == len(t) - res.rejected["count"]
     assert 2 * res.watched < len(t)
 
 

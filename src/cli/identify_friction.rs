@@ -72,8 +72,8 @@ pub fn run(args: &Args) -> CliResult<()> {
                 cols[12 + i].push(s.tau[i]);
             }
         }
-        if !reader.faults().is_clean() {
-            say!("{}: log repaired: {}", path.display(), reader.faults());
+        if !reader.repairs().is_clean() {
+            say!("{}: log repaired: {}", path.display(), reader.repairs());
         }
         let dt = reader.dt().unwrap_or(1e-3);
         // The swept joint moves the most; a sweep moves one joint.

@@ -21,7 +21,7 @@ use observer_core::Episode;
 
 use super::DetectorError;
 use super::STEP_BLOCK;
-use crate::log::{ChannelCorrection, Gap, LogFaults, Sample, TorqueDelay, MAX_GAP_PERIODS};
+use crate::log::{ChannelCorrection, Gap, Repairs, Sample, TorqueDelay, MAX_GAP_PERIODS};
 use crate::report::{ReportError, Sink};
 use crate::workflow::Monitor;
 
@@ -47,7 +47,7 @@ struct Admission<const N: usize> {
     tolerance: f64,
     /// The last sample admitted, corrected (what a gap is filled from).
     last: Option<Sample<N>>,
-    repairs: LogFaults,
+    repairs: Repairs,
 }
 
 impl<const N: usize> Session<N> {
@@ -68,7 +68,7 @@ impl<const N: usize> Session<N> {
                 dt,
                 tolerance,
                 last: None,
-                repairs: LogFaults::default(),
+                repairs: Repairs::default(),
             },
             block: Vec::with_capacity(STEP_BLOCK),
         }
@@ -81,7 +81,7 @@ impl<const N: usize> Session<N> {
 
     /// What the session repaired in its input so far: duplicates, samples off the grid, gaps
     /// and the samples filled in.
-    pub fn repairs(&self) -> &LogFaults {
+    pub fn repairs(&self) -> &Repairs {
         &self.admission.repairs
     }
 

@@ -3,7 +3,7 @@
 //! parsing on a thread of its own.
 
 use super::{DetectorError, Session};
-use crate::log::{LogFaults, LogReader, ReadAhead, Sample};
+use crate::log::{LogReader, ReadAhead, Repairs, Sample};
 use crate::report::Sink;
 
 /// Samples stepped together (a multiple of the four SIMD lanes; small enough to stay in cache).
@@ -22,7 +22,7 @@ pub fn stream_log<const N: usize>(
     reader: LogReader<N>,
     read_ahead: bool,
     sink: &mut impl Sink<N>,
-) -> Result<LogFaults, DetectorError> {
+) -> Result<Repairs, DetectorError> {
     let mut block = Vec::with_capacity(STEP_BLOCK);
     block.extend_from_slice(head);
     if read_ahead {
@@ -32,7 +32,7 @@ pub fn stream_log<const N: usize>(
         while let Some(b) = ahead.next_block() {
             session.step_read(b?, sink)?;
         }
-        Ok(ahead.faults().cloned().unwrap_or_default())
+        Ok(ahead.repairs().cloned().unwrap_or_default())
     } else {
         let mut reader = reader;
         for smp in reader.by_ref() {
@@ -43,6 +43,6 @@ pub fn stream_log<const N: usize>(
             }
         }
         session.step_read(&block, sink)?;
-        Ok(reader.faults().clone())
+        Ok(reader.repairs().clone())
     }
 }

@@ -19,7 +19,7 @@
 //! Logs as real loggers write them: rows written out of time order (within a window) are put
 //! back, repeated rows dropped, rows off the sample grid dropped, short gaps filled by
 //! interpolation, and a longer gap ends a segment (the observers restart after it); each repair
-//! is counted in [`LogFaults`]. The sample period is the median step of the first rows; every
+//! is counted in [`Repairs`]. The sample period is the median step of the first rows; every
 //! step must be a whole number of periods within `dt_tolerance` (relative), and a log with more
 //! than 10 % of its rows off the grid is an error (resample it). Every error names the file,
 //! the line, the column and what was expected.
@@ -27,13 +27,13 @@
 mod bag;
 mod correction;
 mod error;
-mod faults;
 mod labels;
 mod layout;
 mod ordered;
 mod raw;
 mod read_ahead;
 mod reader;
+mod repairs;
 mod resample;
 mod rows;
 mod source;
@@ -44,7 +44,6 @@ pub use bag::joint_state::{self, JointState};
 pub use bag::{JOINT_STATE, MCAP_MAGIC};
 pub use correction::{ChannelCorrection, TorqueDelay};
 pub use error::{clip, LogError, ECHO_LIMIT};
-pub use faults::{Gap, LogFaults, MAX_GAPS_KEPT};
 pub use labels::{check_labels, read_labels, Label};
 pub use layout::{
     AngleUnit, BagLayout, BagTime, ColumnMap, Effort, DEFAULT_TOPIC, MAX_GAP_PERIODS,
@@ -52,6 +51,7 @@ pub use layout::{
 };
 pub use read_ahead::{ReadAhead, READ_AHEAD_BLOCK};
 pub use reader::{read_log, read_log_with, LogReader};
+pub use repairs::{Gap, Repairs, MAX_GAPS_KEPT};
 pub use source::{MAX_HEADER_BYTES, MAX_LINE_BYTES};
 pub use velocity::SLOPE_HALF_WIDTH;
 

@@ -5,8 +5,8 @@
 use std::collections::VecDeque;
 
 use super::error::LogError;
-use super::faults::LogFaults;
 use super::raw::Raw;
+use super::repairs::Repairs;
 use super::rows::Rows;
 
 /// The adapter: up to `window` rows held, sorted by time.
@@ -37,11 +37,11 @@ impl<const N: usize> Ordered<N> {
     pub(super) fn next(
         &mut self,
         rows: &mut Rows<N>,
-        faults: &mut LogFaults,
+        repairs: &mut Repairs,
     ) -> Result<Option<Raw<N>>, LogError> {
         while !self.eof && self.buf.len() <= self.window {
             let row = rows.next_row().and_then(|r| match r {
-                Some(r) => self.insert(r, rows, faults).map(|_| true),
+                Some(r) => self.insert(r, rows, repairs).map(|_| true),
                 None => Ok(false),
             });
             match row {
@@ -69,15 +69,10 @@ impl<const N: usize> Ordered<N> {
         }
     }
 
-    fn insert(
-        &mut self,
-        r: Raw<N>,
-        rows: &Rows<N>,
-        faults: &mut LogFaults,
-    ) -> Result<(), LogError> {
+    fn insert(&mut self, r: Raw<N>, rows: &Rows<N>, repairs: &mut Repairs) -> Result<(), LogError> {
         if let Some(last) = self.last_out {
             if r.t == last {
-                faults.duplicates += 1;
+                repairs.duplicates += 1;
                 return Ok(());
             }
             if r.t < last {
@@ -97,13 +92,13 @@ impl<const N: usize> Ordered<N> {
             Some(_) => {
                 let at = self.buf.partition_point(|x| x.t < r.t);
                 if self.buf.get(at).is_some_and(|x| x.t == r.t) {
-                    faults.duplicates += 1;
+                    repairs.duplicates += 1;
                 } else {
                     // The rows now after it were written too early: each is counted once.
                     for x in self.buf.range_mut(at..) {
                         if !x.early {
                             x.early = true;
-                            faults.reordered += 1;
+                            repairs.reordered += 1;
                         }
                     }
                     self.buf.insert(at, r);

@@ -11,8 +11,8 @@ use std::sync::mpsc::{channel, sync_channel, Receiver, Sender};
 use std::thread::JoinHandle;
 
 use super::error::LogError;
-use super::faults::LogFaults;
 use super::reader::LogReader;
+use super::repairs::Repairs;
 use super::Sample;
 
 /// Samples per block the reader thread hands over.
@@ -23,7 +23,7 @@ pub const DEPTH: usize = 4;
 enum Message<const N: usize> {
     Block(Vec<Sample<N>>),
     /// The log ended, with the error that ended it, if any, and the reader's repairs.
-    End(Option<LogError>, LogFaults),
+    End(Option<LogError>, Repairs),
 }
 
 /// An iterator over the samples of a [`LogReader`] that is read on its own thread.
@@ -34,7 +34,7 @@ pub struct ReadAhead<const N: usize> {
     /// The next sample of `block` to return.
     at: usize,
     ended: bool,
-    faults: Option<LogFaults>,
+    repairs: Option<Repairs>,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -67,7 +67,7 @@ impl<const N: usize> ReadAhead<N> {
                 return;
             }
             if let Some(e) = end {
-                let _ = full_tx.send(Message::End(e, reader.faults().clone()));
+                let _ = full_tx.send(Message::End(e, reader.repairs().clone()));
                 return;
             }
         });
@@ -77,7 +77,7 @@ impl<const N: usize> ReadAhead<N> {
             block: Vec::new(),
             at: 0,
             ended: false,
-            faults: None,
+            repairs: None,
             thread: Some(thread),
         }
     }
@@ -85,8 +85,8 @@ impl<const N: usize> ReadAhead<N> {
 
 impl<const N: usize> ReadAhead<N> {
     /// The reader's repairs ([`LogReader::faults`]), once the log has ended.
-    pub fn faults(&self) -> Option<&LogFaults> {
-        self.faults.as_ref()
+    pub fn repairs(&self) -> Option<&Repairs> {
+        self.repairs.as_ref()
     }
 
     /// The samples not yet returned, a block at a time (the rest of the current block first),
@@ -118,9 +118,9 @@ impl<const N: usize> ReadAhead<N> {
                 self.block = b;
                 Ok(())
             }
-            Some(Message::End(e, faults)) => {
+            Some(Message::End(e, repairs)) => {
                 self.ended = true;
-                self.faults = Some(faults);
+                self.repairs = Some(repairs);
                 Err(e)
             }
             // The reader thread died without a word (it panicked): say so, once.

@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use super::error::LogError;
-use super::faults::LogFaults;
 use super::layout::ColumnMap;
 use super::ordered::Ordered;
+use super::repairs::Repairs;
 use super::resample::Resampler;
 use super::rows::Rows;
 use super::timeline::Timeline;
@@ -22,7 +22,7 @@ pub struct LogReader<const N: usize> {
     ordered: Ordered<N>,
     timeline: Timeline<N>,
     velocities: Velocities<N>,
-    faults: LogFaults,
+    repairs: Repairs,
     resampler: Option<Resampler<N>>,
     /// The torque delay, s, and the samples held to apply it.
     delay: Option<TorqueDelay<N>>,
@@ -42,7 +42,7 @@ impl<const N: usize> LogReader<N> {
             ordered: Ordered::new(map.reorder_window),
             timeline: Timeline::new(map.resample.is_none(), map.dt_tolerance),
             velocities: Velocities::new(),
-            faults: LogFaults::default(),
+            repairs: Repairs::default(),
             resampler: map.resample.map(Resampler::new),
             delay: (map.torque_delay > 0.0).then(|| TorqueDelay::new(map.torque_delay, None)),
             done: false,
@@ -60,8 +60,8 @@ impl<const N: usize> LogReader<N> {
     }
 
     /// What was repaired so far: reordered, repeated and off-grid rows, and gaps.
-    pub fn faults(&self) -> &LogFaults {
-        &self.faults
+    pub fn repairs(&self) -> &Repairs {
+        &self.repairs
     }
 
     /// Samples returned so far.
@@ -98,19 +98,19 @@ impl<const N: usize> LogReader<N> {
             timeline,
             velocities,
             resampler,
-            faults,
+            repairs,
             ..
         } = self;
         match resampler {
             Some(r) => {
-                let s = r.next(|| velocities.next(timeline, ordered, rows, faults));
+                let s = r.next(|| velocities.next(timeline, ordered, rows, repairs));
                 if let Some(gap) = r.gap.take() {
-                    faults.add_gap(gap);
+                    repairs.add_gap(gap);
                 }
                 s
             }
             None => Ok(velocities
-                .next(timeline, ordered, rows, faults)?
+                .next(timeline, ordered, rows, repairs)?
                 .map(|(s, _)| s)),
         }
     }
@@ -131,14 +131,14 @@ impl<const N: usize> Iterator for LogReader<N> {
             Ok(None) => {
                 self.done = true;
                 if let Some(why) = self.rows.truncated() {
-                    self.faults.truncated = Some(why.clone());
+                    self.repairs.truncated = Some(why.clone());
                 }
                 (self.count < 2).then(|| {
                     Err(LogError::TooShort {
                         file: self.rows.file.clone(),
                         found: self.count,
                         needed: 2,
-                        duplicates: self.faults.duplicates,
+                        duplicates: self.repairs.duplicates,
                     })
                 })
             }

@@ -6,8 +6,8 @@
 use nalgebra::SVector;
 
 use super::error::LogError;
-use super::faults::Gap;
 use super::layout::MAX_GAP_PERIODS;
+use super::repairs::Gap;
 use super::Sample;
 
 /// The adapter's state: the logged samples around the next output time (with the byte offset

@@ -7,10 +7,10 @@
 use std::collections::VecDeque;
 
 use super::error::LogError;
-use super::faults::{Gap, LogFaults};
 use super::layout::MAX_GAP_PERIODS;
 use super::ordered::Ordered;
 use super::raw::Raw;
+use super::repairs::{Gap, Repairs};
 use super::rows::Rows;
 
 /// Off-grid rows tolerated before the share test applies (a few in a short log).
@@ -46,14 +46,14 @@ impl<const N: usize> Timeline<N> {
         &mut self,
         ordered: &mut Ordered<N>,
         rows: &mut Rows<N>,
-        faults: &mut LogFaults,
+        repairs: &mut Repairs,
     ) -> Result<Option<Raw<N>>, LogError> {
         if let Some(r) = self.pending.pop_front() {
             self.last = Some(r);
             return Ok(Some(r));
         }
         loop {
-            let Some(mut r) = ordered.next(rows, faults)? else {
+            let Some(mut r) = ordered.next(rows, repairs)? else {
                 return Ok(None);
             };
             self.rows_seen += 1;
@@ -69,9 +69,9 @@ impl<const N: usize> Timeline<N> {
             };
             let n = (step / dt).round();
             if n < 1.0 || (step - n * dt).abs() > self.tolerance * dt {
-                faults.off_grid += 1;
-                if faults.off_grid > OFF_GRID_ALLOWANCE
-                    && faults.off_grid as f64 > OFF_GRID_SHARE * self.rows_seen as f64
+                repairs.off_grid += 1;
+                if repairs.off_grid > OFF_GRID_ALLOWANCE
+                    && repairs.off_grid as f64 > OFF_GRID_SHARE * self.rows_seen as f64
                 {
                     return Err(LogError::IrregularTime {
                         file: rows.file.clone(),
@@ -89,14 +89,14 @@ impl<const N: usize> Timeline<N> {
             }
             let missing = n as u64 - 1;
             let filled = missing as f64 <= MAX_GAP_PERIODS;
-            faults.add_gap(Gap {
+            repairs.add_gap(Gap {
                 t_before: last.t,
                 t_after: r.t,
                 missing,
                 filled,
             });
             if filled {
-                faults.filled += missing;
+                repairs.filled += missing;
                 for k in 1..=missing {
                     let w = k as f64 / n;
                     let lerp = |a: &nalgebra::SVector<f64, N>, b: &nalgebra::SVector<f64, N>| {

@@ -18,9 +18,9 @@
 use std::collections::VecDeque;
 
 use super::error::LogError;
-use super::faults::LogFaults;
 use super::ordered::Ordered;
 use super::raw::Raw;
+use super::repairs::Repairs;
 use super::rows::Rows;
 use super::timeline::Timeline;
 use super::Sample;
@@ -60,7 +60,7 @@ impl<const N: usize> Velocities<N> {
         timeline: &mut Timeline<N>,
         ordered: &mut Ordered<N>,
         rows: &mut Rows<N>,
-        faults: &mut LogFaults,
+        repairs: &mut Repairs,
     ) -> Result<Option<(Sample<N>, u64)>, LogError> {
         // Read ahead until the row to return has m rows after it in its segment (or the
         // segment or the log ends there).
@@ -75,7 +75,7 @@ impl<const N: usize> Velocities<N> {
             if self.done || segment_ends || (self.window.len() > self.next && after >= half) {
                 break;
             }
-            match timeline.next(ordered, rows, faults)? {
+            match timeline.next(ordered, rows, repairs)? {
                 Some(r) => {
                     if r.qd.is_some() && self.window.len() == self.next {
                         // A row with its own velocity needs no window.

@@ -5,7 +5,7 @@
 use observer_core::Episode;
 use serde::{Deserialize, Serialize};
 
-use crate::log::LogFaults;
+use crate::log::Repairs;
 
 /// One episode and the log it was found in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,7 +26,7 @@ pub struct LogRepairs {
     pub log: Option<String>,
     /// The repairs: reordered, repeated and off-grid rows, and the gaps.
     #[serde(flatten)]
-    pub faults: LogFaults,
+    pub repairs: Repairs,
 }
 
 /// One input sample the monitor rejected: when, and what was wrong. A non-finite value is
@@ -226,7 +226,7 @@ pub fn events_json<'a>(
 /// As [`events_json`], with the reader's repairs of the logs (clean logs are left out).
 pub fn events_json_with_repairs<'a>(
     logs: impl IntoIterator<Item = (Option<&'a str>, &'a [Episode<f64, 6>])>,
-    repairs: impl IntoIterator<Item = (Option<&'a str>, &'a LogFaults)>,
+    repairs: impl IntoIterator<Item = (Option<&'a str>, &'a Repairs)>,
 ) -> String {
     events_document(logs, repairs, [])
 }
@@ -235,7 +235,7 @@ pub fn events_json_with_repairs<'a>(
 /// names are kept as given; logs without a rejected sample are left out).
 pub fn events_document<'a>(
     logs: impl IntoIterator<Item = (Option<&'a str>, &'a [Episode<f64, 6>])>,
-    repairs: impl IntoIterator<Item = (Option<&'a str>, &'a LogFaults)>,
+    repairs: impl IntoIterator<Item = (Option<&'a str>, &'a Repairs)>,
     rejected: impl IntoIterator<Item = (Option<&'a str>, &'a Rejected)>,
 ) -> String {
     let doc = EventsDocument {
@@ -252,7 +252,7 @@ pub fn events_document<'a>(
             .filter(|(_, f)| !f.is_clean())
             .map(|(name, f)| LogRepairs {
                 log: name.map(str::to_string),
-                faults: f.clone(),
+                repairs: f.clone(),
             })
             .collect(),
         events: logs

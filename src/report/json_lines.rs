@@ -1,6 +1,6 @@
 //! Events and episodes as JSON lines, one object a line as each happens: what a live monitor
 //! streams to a pipe, a socket or a log collector. An event line is
-//! `{"type":"event","log":…,"kind":…,"start_time":…,…}` (the library's `Event` through serde)
+//! `{"type":"event","log":…,"kind":…,"t_start":…,…}` (the library's `Event` through serde)
 //! and an episode line `{"type":"episode","log":…,"kind":…,"t_start":…,…}` (its `Episode`),
 //! the `log` key only where a name was given. Each line is flushed when written.
 

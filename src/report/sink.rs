@@ -27,7 +27,7 @@ pub trait Sink<const N: usize> {
     }
 
     /// An event the supervisor decided (a contact or collision's detection, a change of its
-    /// kind or isolation; its `detection_time` says when).
+    /// kind or isolation; its `t_detect` says when).
     ///
     /// # Errors
     /// [`ReportError`] when the sink cannot write.

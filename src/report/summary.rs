@@ -5,7 +5,7 @@
 use observer_core::{Episode, MonitorOutput};
 
 use super::{Rejected, ReportError, Sink};
-use crate::log::{LogFaults, Sample};
+use crate::log::{Repairs, Sample};
 
 /// What one log (or one stream, or one log's arrays) gave.
 #[derive(Clone, Debug)]
@@ -18,7 +18,7 @@ pub struct LogReplay<const N: usize = 6> {
     pub episodes: Vec<Episode<f64, N>>,
     /// What was repaired in the input: by the log reader for a file, by the session for
     /// arrays and streams (gaps filled, repeats dropped).
-    pub repairs: LogFaults,
+    pub repairs: Repairs,
     /// The input samples the monitor rejected.
     pub rejected: Rejected,
 }
@@ -30,7 +30,7 @@ impl<const N: usize> LogReplay<N> {
             samples: 0,
             dt,
             episodes: Vec::new(),
-            repairs: LogFaults::default(),
+            repairs: Repairs::default(),
             rejected: Rejected::default(),
         }
     }

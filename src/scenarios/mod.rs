@@ -17,4 +17,6 @@ pub use friction::{friction_experiment, FrictionExperiment, FrictionJoint};
 pub use friction_plot::plot_friction;
 pub use plant::{perturbed, SimSettings};
 pub use robots::simulation::measurement::Noise;
-pub use run::{run_scenario, run_scenario_into, simulate, Detector, Outcome, Run, ScenarioError};
+pub use run::{
+    run_scenario, run_scenario_into, simulate, Outcome, Run, ScenarioDetector, ScenarioError,
+};

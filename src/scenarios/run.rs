@@ -117,7 +117,7 @@ pub enum ScenarioError {
 /// The detector a scenario calibrated: the corrected model, the friction compensation and the
 /// supervisor settings.
 #[derive(Clone, Copy, Debug)]
-pub struct Detector {
+pub struct ScenarioDetector {
     /// The model with its inertial correction.
     pub model: SerialChain<f64, 6>,
     /// The friction compensation.
@@ -128,7 +128,7 @@ pub struct Detector {
     pub spread: Option<robots::dynamics::rest_torque_spread::RestTorqueSpread<f64, 6>>,
 }
 
-impl Detector {
+impl ScenarioDetector {
     /// A fresh monitor.
     ///
     /// # Errors
@@ -149,7 +149,7 @@ pub struct Outcome {
     /// The test run.
     pub run: Run,
     /// The detector calibrated on the collision-free run.
-    pub detector: Detector,
+    pub detector: ScenarioDetector,
     /// The detector's episodes on the test run.
     pub episodes: Vec<observer_core::Episode<f64, 6>>,
     /// The score against the truth (the test run and its collision-free twin).
@@ -205,7 +205,7 @@ pub fn run_scenario_into(
     let friction = observer_friction(settings);
     let setup = CalibrationSetup::new(*model, friction, 1e-3);
     let cal = fit_detector(&setup, &[(&free.log, &[])], CalibrationOptions::default())?;
-    let detector = Detector {
+    let detector = ScenarioDetector {
         model: cal.model,
         friction,
         options: cal.calibration.supervisor_options(),

@@ -69,9 +69,9 @@ pub struct Event<T: Scalar, const N: usize> {
     /// What happened.
     pub kind: EventKind,
     /// The episode's estimated onset, s (see [`Episode::t_start`]).
-    pub start_time: T,
+    pub t_start: T,
     /// When this event was decided, s.
-    pub detection_time: T,
+    pub t_detect: T,
     /// The link, 1-based, as known at this sample (final from `CollisionIsolated` on).
     pub link: Option<usize>,
     /// Eq. 33 direction per joint (±1, 0 where the joint does not carry the event).
@@ -90,8 +90,8 @@ pub struct Event<T: Scalar, const N: usize> {
 impl<T: Scalar, const N: usize> Event<T, N> {
     /// Moves the event's times by `offset` s (onto a log's clock).
     pub fn shift_time(&mut self, offset: T) {
-        self.start_time += offset;
-        self.detection_time += offset;
+        self.t_start += offset;
+        self.t_detect += offset;
     }
 }
 

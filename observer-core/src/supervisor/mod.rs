@@ -334,8 +334,8 @@ impl<T: Scalar, const N: usize> Supervisor<T, N> {
     fn event(a: &Active<T, N>, kind: EventKind, t: T, reaction: Reaction) -> Event<T, N> {
         Event {
             kind,
-            start_time: a.episode.t_start,
-            detection_time: t,
+            t_start: a.episode.t_start,
+            t_detect: t,
             link: a.episode.link,
             direction: a.episode.direction,
             peak_lpob: a.episode.peak_lpob,

@@ -44,15 +44,19 @@ class Replay:
     dt: float
     """The sample period, s."""
     watched: int
-    """Samples the monitor watched (the others were rejected; `faults` says why). A replay
+    """Samples the monitor watched (the others were rejected; `rejected` says why). A replay
     that watched less than half its samples warns (`RuntimeWarning`); one with more than 1 %
     of its samples beyond the joint limits raises `TauwatchError` instead of returning."""
     @property
     def episodes(self) -> List[Episode]:
         """The episodes in time order."""
     @property
-    def faults(self) -> Dict[str, Optional[Dict[str, Any]]]:
-        """{"rejected": ..., "repairs": ...} as in `observe --json` (None where nothing was)."""
+    def rejected(self) -> Optional[Dict[str, Any]]:
+        """The samples the monitor rejected (faults), as in `observe --json`; None if none."""
+    @property
+    def repairs(self) -> Optional[Dict[str, Any]]:
+        """What was repaired in the input (rows reordered, repeated, off the grid; gaps,
+        samples filled), as in `observe --json`; None if nothing was."""
     @property
     def t(self) -> Optional[npt.NDArray[np.float64]]:
         """Sample times, s, (n,); None with traces=False."""

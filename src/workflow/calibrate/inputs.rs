@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use robots::model::friction::SmoothStribeck;
 
 use super::CalibrateError;
-use crate::log::{check_labels, read_labels, ColumnMap, Label, LogFaults, LogReader, Sample};
+use crate::log::{check_labels, read_labels, ColumnMap, Label, LogReader, Repairs, Sample};
 use crate::settings::{Arm, FrictionFile, InputSection, RobotSection};
 use crate::workflow::FRICTION_SIGN_SCALE;
 
@@ -27,7 +27,7 @@ pub struct CalibrationLog {
     /// Its labelled pushes and the file they came from; `None`: a collision-free log.
     pub labels: Option<(PathBuf, Vec<Label>)>,
     /// What the reader repaired in it.
-    pub repairs: LogFaults,
+    pub repairs: Repairs,
 }
 
 impl CalibrationLog {
@@ -152,7 +152,7 @@ fn read_all(
     map: &ColumnMap<6>,
     budget: &mut usize,
     limit: usize,
-) -> Result<(Vec<Sample<6>>, LogFaults), CalibrateError> {
+) -> Result<(Vec<Sample<6>>, Repairs), CalibrateError> {
     let mut reader = LogReader::<6>::open(path, map)?;
     let mut log = Vec::new();
     for s in reader.by_ref() {
@@ -165,5 +165,5 @@ fn read_all(
         log.push(s?);
     }
     *budget -= log.len();
-    Ok((log, reader.faults().clone()))
+    Ok((log, reader.repairs().clone()))
 }

@@ -6,7 +6,7 @@ use std::fmt;
 use serde::Serialize;
 
 use super::lines;
-use crate::log::LogFaults;
+use crate::log::Repairs;
 use crate::workflow::{PUSH_EVIDENCE, PUSH_GUARD_S};
 
 /// One log read.
@@ -17,7 +17,7 @@ pub struct LogRead {
     /// Its samples.
     pub samples: usize,
     /// What the reader repaired in it.
-    pub repairs: LogFaults,
+    pub repairs: Repairs,
 }
 
 /// The logs read.

@@ -31,7 +31,7 @@ impl Gap {
 
 /// The repairs made to one log.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct LogFaults {
+pub struct Repairs {
     /// Rows written ahead of older rows (earlier in the file than their time stamp says), put
     /// back in order.
     pub reordered: u64,
@@ -51,7 +51,7 @@ pub struct LogFaults {
     pub truncated: Option<String>,
 }
 
-impl LogFaults {
+impl Repairs {
     /// Nothing was repaired.
     pub fn is_clean(&self) -> bool {
         self.reordered == 0
@@ -75,7 +75,7 @@ impl LogFaults {
     }
 }
 
-impl std::fmt::Display for LogFaults {
+impl std::fmt::Display for Repairs {
     /// One clause per kind of repair, e.g. "2 gaps (longest 0.217 s, 1 ending a segment),
     /// 70 duplicate rows dropped, 141 rows reordered"; "clean" when there was none.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
