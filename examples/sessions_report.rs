@@ -1,8 +1,9 @@
-//! Replays session folders as a user would (friction from the sweeps, thresholds from
-//! `calib_free` + labeled `calib_push`, then the test logs) and prints the per-condition table of
-//! the detection goals. Usage: `cargo run --release --example sessions_report -- DIR…`
-//! (each DIR one session, e.g. `../shared/scenarios/sessions/clean`).
-#[path = "../tests/common/pipeline.rs"]
+//! Replays session folders as a user would (friction from the sweeps, the calibration operation
+//! on `calib_free` + labeled `calib_push`, the detector it writes, then the test logs) and
+//! prints the per-condition table of the detection goals. Usage: `cargo run --release --example
+//! sessions_report -- DIR…` (each DIR one session, e.g. `../shared/scenarios/sessions/clean`);
+//! `VERBOSE=1` adds the calibration's report, the thresholds and every episode.
+#[path = "../tests/common/session_run.rs"]
 mod pipeline;
 use tauwatch::scoring;
 
@@ -65,23 +66,14 @@ fn main() {
             if let Some(k) = &r.torque_gain {
                 println!("torque gain {:.3?}", k.as_slice());
             }
-            if let Some(a) = r.gravity.as_ref().and_then(|g| g.armature) {
-                println!("armature {a:.3?} kg·m²");
-            }
-            if let Some(d) = r.gravity.as_ref().and_then(|g| g.friction_delta) {
-                let s = d.map(|d| d.stribeck.map(|s| (s.level, s.velocity, s.evidence)));
-                println!("Stribeck excess (N·m, rad/s, σ) {s:.3?}");
-            }
-            if let Some(g) = &r.gravity {
-                println!(
-                    "inertial fit: {} rows, rms {:.3} -> {:.3} N·m, prior widened {}, dm {:.3?} kept {:?}",
-                    g.rows, g.rms_before, g.rms_after, g.prior_widening, g.delta_mass, g.kept_urdf
-                );
-            }
-            let c = &r.calibration;
+            println!("{}", r.report);
+            let c = &r.supervisor;
             println!(
                 "N1 rest {:.3?}\nN1 move {:.3?}\nN2 rest {:.3?}\nN2 move {:.3?}",
-                c.lpob.rest, c.lpob.moving, c.impact.rest, c.impact.moving
+                c.lpob_thresholds.rest,
+                c.lpob_thresholds.moving,
+                c.impact_thresholds.rest,
+                c.impact_thresholds.moving
             );
             let e = &c.lpob_envelope;
             println!(
@@ -134,7 +126,8 @@ fn hidden_report(dir: &Path, r: &pipeline::SessionResult) {
         return;
     }
     let held = observer_core::JointStateOptions::<f64>::default().standstill_speed;
-    let (rest, moving) = (r.calibration.lpob.rest, r.calibration.lpob.moving);
+    let n1 = &r.supervisor.lpob_thresholds;
+    let (rest, moving) = (n1.rest, n1.moving);
     for (log, t) in &r.score.missed {
         let samples = tauwatch::log::read_log::<6>(&pipeline::log_path(dir, log))
             .unwrap_or_else(|e| panic!("{log}: {e}"));

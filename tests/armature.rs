@@ -7,7 +7,7 @@
 mod common;
 
 use common::free_motion::{episodes, tour, twice_as_fast};
-use common::pipeline::DT;
+use common::session_run::DT;
 use robots::model::builtin;
 use tauwatch::scenarios::Noise;
 use tauwatch::workflow::{fit_detector, no_friction, CalibrationSetup};

@@ -8,7 +8,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::pipeline::{log_path, through_sensor, DT};
+use common::session_run::{log_path, through_sensor, DT};
 use robots::model::builtin;
 use tauwatch::log::read_log;
 

@@ -19,7 +19,7 @@ mod common;
 use std::path::Path;
 use std::sync::OnceLock;
 
-use common::pipeline::log_path;
+use common::session_run::log_path;
 use observer_core::{CalibrationOptions, Episode};
 use proptest::prelude::*;
 use robots::model::builtin;

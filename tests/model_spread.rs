@@ -11,8 +11,8 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::pipeline::log_path;
 use common::scoring::{read_truth, Score};
+use common::session_run::log_path;
 use observer_core::CalibrationOptions;
 use robots::model::builtin;
 use tauwatch::log::{read_log, ChannelCorrection};

@@ -6,7 +6,7 @@
 mod common;
 
 use common::free_motion::{collision_free, episodes, tour, twice_as_fast, write_csv};
-use common::pipeline::DT;
+use common::session_run::DT;
 use nalgebra::Vector3;
 use robots::model::builtin;
 use robots::model::inertial::Payload;

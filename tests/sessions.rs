@@ -13,8 +13,8 @@ use common::finite::{amax, nan_max};
 
 use std::path::PathBuf;
 
-use common::pipeline::{log_path, run_session, run_session_with, SessionOptions, DT};
 use common::scoring::TABLE_HEADER;
+use common::session_run::{log_path, run_session, run_session_with, SessionOptions, DT};
 use observer_core::ObserverOptions;
 use robots::model::builtin;
 use tauwatch::log::read_log;
@@ -487,7 +487,7 @@ fn payload_session_at_100_hz_calibrated_without_labels_holds() {
     assert!(max.is_finite() && max <= 25.0, "{max} ms");
     let o = observer_core::CalibrationOptions::<f64>::default();
     let floor = o.lpob_margin * 0.01 / o.envelope_hold;
-    let e = &r.calibration.lpob_envelope;
+    let e = &r.supervisor.lpob_envelope;
     println!("change slopes {:?}", e.change);
     for i in 0..6 {
         // The floor gives way only to the cap on the two slopes together.

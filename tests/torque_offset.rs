@@ -6,7 +6,7 @@
 mod common;
 
 use common::free_motion::tour;
-use common::pipeline::DT;
+use common::session_run::DT;
 use observer_core::Calibration;
 use robots::model::builtin;
 use robots::model::friction::SmoothStribeck;

@@ -8,8 +8,8 @@ pub mod cli;
 pub mod finite;
 pub mod free_motion;
 pub mod mismatched;
-pub mod pipeline;
 pub mod scoring;
+pub mod session_run;
 
 /// Parses a JSON fixture from `tests/fixtures/`.
 pub fn fixture(name: &str) -> serde_json::Value {

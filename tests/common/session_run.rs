@@ -1,16 +1,20 @@
 //! The user's workflow on one session folder, as the README describes it: identify friction
-//! from the sweeps (if any), calibrate on `calib_free` and the labeled `calib_push`, replay the
-//! test logs, score them against their truth. Only the calibration logs and labels feed the
-//! settings; the test logs are only replayed.
+//! from the sweeps (if any), calibrate on `calib_free` and the labeled `calib_push` through the
+//! calibration operation (`workflow::calibrate`, what `tauwatch calibrate` runs), resolve the
+//! detector file it writes as `observe` does, replay the test logs through it, and score them
+//! against their truth. Only the calibration logs and labels feed the settings; the test logs
+//! are only replayed.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 
-use observer_core::{Calibration, CalibrationOptions, Episode};
-use robots::model::builtin;
-use tauwatch::log::{read_labels, read_log, ChannelCorrection};
+use observer_core::{Episode, MonitorOutput, SupervisorOptions};
+use tauwatch::detector::{Detector, Overrides};
+use tauwatch::log::{read_labels, read_log};
+use tauwatch::report::Each;
+use tauwatch::settings::{Arm, BuiltinArm, IdentificationOptions, InputSection, RobotSection};
 use tauwatch::workflow::{
-    fit_detector, friction_model, identify_joint, no_friction, replay_into, CalibrationSetup,
+    calibrate, friction_model, identify_joint, no_friction, CalibrationInputs, CalibrationLog,
 };
 
 use super::scoring::{read_truth, Score};
@@ -27,11 +31,15 @@ pub fn log_path(dir: &Path, name: &str) -> PathBuf {
     }
 }
 
+/// What a session gave, through the calibration operation and the detector it wrote.
 pub struct SessionResult {
     pub score: Score,
-    pub gravity: Option<robots::identify::inertial::InertialCorrection<6>>,
+    /// The detector's arm model (`[model]` applied).
     pub model: robots::SerialChain<f64, 6>,
-    pub calibration: Calibration<f64, 6>,
+    /// The detector's thresholds and decisions.
+    pub supervisor: SupervisorOptions<f64, 6>,
+    /// What the calibration found, as `tauwatch calibrate` prints it.
+    pub report: tauwatch::workflow::CalibrationReport,
     pub friction: Option<([f64; 6], [f64; 6])>,
     pub torque_gain: Option<nalgebra::SVector<f64, 6>>,
     pub torque_delay: Option<f64>,
@@ -116,6 +124,7 @@ pub fn run_session(dir: &Path, tests: &[&str]) -> SessionResult {
 }
 
 pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> SessionResult {
+    // Friction from the sweeps, as `identify-friction` finds it, where the session has them.
     let mut coulomb = [0.0; 6];
     let mut viscous = [0.0; 6];
     let mut have = false;
@@ -131,56 +140,30 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
         viscous[j] = fit.viscous;
     }
     let friction = if have {
-        friction_model(&coulomb, &viscous)
+        Some(friction_model(&coulomb, &viscous))
+    } else if o.identify_friction {
+        // No sweeps: friction from the ordinary motion, with the inertial correction.
+        None
     } else {
-        no_friction()
+        Some(no_friction())
     };
     let sensed = |log: Vec<tauwatch::log::Sample<6>>| match o.sensor {
         Some((d, t)) => through_sensor(&log, d, t),
         None => log,
     };
-    let mut free = sensed(read_log::<6>(&log_path(dir, "calib_free")).unwrap());
-    let mut push = sensed(read_log::<6>(&log_path(dir, "calib_push")).unwrap());
-    let labels = read_labels(&dir.join("calib_push.labels.csv")).unwrap();
-    let mut delay = None;
-    let mut lowpass = 0.0;
-    if o.identify_torque_delay {
-        let dt = free[1].t - free[0].t;
-        let d = tauwatch::workflow::diagnose(
-            &CalibrationSetup::new(builtin::UR5, friction, dt),
-            &[(&free, &[]), (&push, &labels)],
-            CalibrationOptions::default().joint_states,
-        )
-        .unwrap();
-        delay = d.torque_delay().map(|d| (d, dt));
-        lowpass = d.torque_lowpass().unwrap_or(0.0);
-        if let Some((d, dt)) = delay {
-            free = ChannelCorrection::torque_delay(d).log(&free, dt);
-            push = ChannelCorrection::torque_delay(d).log(&push, dt);
-        }
-    }
-    // The log's own period (the reallike `heavy_friction_100hz` session is logged at 100 Hz).
-    let dt = free[1].t - free[0].t;
-    let mut setup = CalibrationSetup::new(builtin::UR5, friction, dt)
-        .with_limits(tauwatch::settings::BuiltinArm::Ur5.limits())
-        .with_torque_lowpass(lowpass);
-    if !have && o.identify_friction {
-        // No sweeps: friction from the ordinary motion, with the inertial correction.
-        setup = setup.identifying_friction();
-    }
-    if o.identify_torque_gain {
-        setup = setup.identifying_torque_gain();
-    }
-    if o.identify_payload {
-        setup = setup.identifying_payload();
-    }
-    if o.identify_armature {
-        setup = setup.identifying_armature();
-    }
-    let cut: Vec<tauwatch::log::Sample<6>>;
-    let logs: [(&[tauwatch::log::Sample<6>], &[tauwatch::log::Label]); 2] = if o.collision_free_only
-    {
-        cut = push
+    let free = sensed(read_log::<6>(&log_path(dir, "calib_free")).unwrap());
+    let push = sensed(read_log::<6>(&log_path(dir, "calib_push")).unwrap());
+    let labels_path = dir.join("calib_push.labels.csv");
+    let labels = read_labels(&labels_path).unwrap();
+    let log = |name: &str, samples: Vec<tauwatch::log::Sample<6>>, labels| CalibrationLog {
+        path: dir.join(name),
+        samples,
+        labels,
+        repairs: Default::default(),
+    };
+    let push_log = if o.collision_free_only {
+        // The pushes cut out, as an arm with only collision-free logs is calibrated.
+        let cut = push
             .iter()
             .filter(|s| {
                 !labels
@@ -189,87 +172,94 @@ pub fn run_session_with(dir: &Path, tests: &[&str], o: SessionOptions) -> Sessio
             })
             .copied()
             .collect();
-        [(&free, &[]), (&cut, &[])]
+        log("calib_push_cut.csv", cut, None)
     } else {
-        [(&free, &[]), (&push, &labels)]
+        log("calib_push.csv", push, Some((labels_path, labels)))
     };
-    let calibrated = fit_detector(&setup, &logs, CalibrationOptions::default()).unwrap();
-    let calibration = calibrated.calibration;
-    let model = calibrated.model;
-    // The stuck-channel limits the calibration found, as `observe` runs them.
-    let setup = setup
-        .with_friction(calibrated.friction)
-        .with_limits(setup.limits.with_stuck(calibrated.stuck));
+    // The calibration operation, as `tauwatch calibrate` and Python's `calibrate` run it.
+    let inputs = CalibrationInputs {
+        arm: Arm::builtin(BuiltinArm::Ur5),
+        robot: RobotSection {
+            builtin: Some(BuiltinArm::Ur5),
+            urdf: None,
+            identity: Some(Arm::builtin(BuiltinArm::Ur5).identity()),
+        },
+        input: InputSection::csv(),
+        friction,
+        logs: vec![log("calib_free.csv", free, None), push_log],
+        destination: PathBuf::from("detector.toml"),
+    };
+    let options = IdentificationOptions {
+        identify_torque_gain: o.identify_torque_gain,
+        identify_torque_delay: o.identify_torque_delay,
+        identify_payload: o.identify_payload,
+        identify_armature: o.identify_armature,
+        ..IdentificationOptions::default()
+    };
+    let outcome = calibrate(&inputs, &options).unwrap();
+    let (file, report) = (outcome.file, outcome.report);
+    // The detector as `observe` resolves the file, and each test log replayed through it.
+    let detector = Detector::from_file(file.clone(), None, Overrides::default()).unwrap();
+    let input = file.input.clone().unwrap_or_else(InputSection::csv);
     let mut score = Score::default();
     let mut episodes = Vec::new();
     let mut margins = Vec::new();
     for name in tests {
-        let mut log = sensed(read_log::<6>(&log_path(dir, name)).unwrap());
-        if let Some((d, dt)) = delay {
-            log = ChannelCorrection::torque_delay(d).log(&log, dt);
-        }
-        if let Some(k) = &calibrated.torque_gain {
-            log = ChannelCorrection::torque_gain(k).values_of(&log);
-        }
-        let mut m = setup
-            .with_model(model)
-            .with_spread(
-                calibrated
-                    .spread
-                    .filter(|_| calibration.lpob_envelope.spread.iter().any(|u| *u > 0.0)),
-            )
-            .monitor(calibration.supervisor_options())
-            .unwrap();
+        let log = sensed(read_log::<6>(&log_path(dir, name)).unwrap());
         let truth = read_truth(&dir.join(format!("{name}.json")));
         let mut worst = (0.0f64, 0usize, f64::NAN);
         // Detection is armed only after the warm-up at the log's start and after each gap.
-        let warmup = calibration.supervisor_options().warmup;
+        let warmup = detector.supervisor.warmup;
         let mut armed_from = f64::NEG_INFINITY;
         let mut first = true;
-        let r = replay_into(&mut m, &log, |s, o| {
-            if first || o.gap.is_some() {
-                armed_from = s.t + warmup;
-                first = false;
-            }
-            if s.t < armed_from
-                || truth
-                    .iter()
-                    .any(|e| s.t >= e.t_start - 0.05 && s.t <= e.t_end + 1.0)
-            {
-                return;
-            }
-            for j in 0..6 {
-                let ratio = o.lpob[j].abs() / o.lpob_thresholds[j];
-                // NaN counts as the worst (a comparison that drops NaN would hide it).
-                if !(ratio <= worst.0) {
-                    worst = (
-                        if ratio.is_finite() {
-                            ratio
-                        } else {
-                            f64::INFINITY
-                        },
-                        j + 1,
-                        s.t,
-                    );
-                }
-            }
-        })
-        .unwrap();
+        let r = detector
+            .replay_samples(
+                &log,
+                &mut Each(|s: &tauwatch::log::Sample<6>, o: &MonitorOutput<f64, 6>| {
+                    if first || o.gap.is_some() {
+                        armed_from = s.t + warmup;
+                        first = false;
+                    }
+                    if s.t < armed_from
+                        || truth
+                            .iter()
+                            .any(|e| s.t >= e.t_start - 0.05 && s.t <= e.t_end + 1.0)
+                    {
+                        return;
+                    }
+                    for j in 0..6 {
+                        let ratio = o.lpob[j].abs() / o.lpob_thresholds[j];
+                        // NaN counts as the worst (a comparison that drops NaN would hide it).
+                        if !(ratio <= worst.0) {
+                            worst = (
+                                if ratio.is_finite() {
+                                    ratio
+                                } else {
+                                    f64::INFINITY
+                                },
+                                j + 1,
+                                s.t,
+                            );
+                        }
+                    }
+                }),
+            )
+            .unwrap();
         margins.push((name.to_string(), worst.0, worst.1, worst.2));
         score.add(name, &truth, &r.episodes);
         episodes.push((name.to_string(), r.episodes));
     }
     SessionResult {
         score,
-        gravity: calibrated.inertial,
-        model,
-        calibration,
-        torque_gain: calibrated.torque_gain,
-        torque_delay: delay.map(|d| d.0),
-        torque_lowpass: lowpass,
+        model: detector.model,
+        supervisor: detector.supervisor,
+        report,
+        torque_gain: input.torque_gain,
+        torque_delay: input.torque_delay,
+        torque_lowpass: input.torque_lowpass.unwrap_or(0.0),
         friction: Some((
-            calibrated.friction.joints.map(|j| j.coulomb),
-            calibrated.friction.joints.map(|j| j.viscous),
+            detector.friction.joints.map(|j| j.coulomb),
+            detector.friction.joints.map(|j| j.viscous),
         )),
         episodes,
         margins,
