@@ -40,7 +40,11 @@ pub struct Session<const N: usize> {
 #[derive(Clone, Debug)]
 struct Admission<const N: usize> {
     correction: ChannelCorrection<N>,
+    /// The correction changes nothing (most arms): the values pass as they are.
+    identity: bool,
     delay: TorqueDelay<N>,
+    /// The delay moves the torque (at least half a period): states wait for it.
+    delayed: bool,
     /// The sample period, s.
     dt: f64,
     /// How far off the grid a time may be, relative to `dt`.
@@ -64,6 +68,8 @@ impl<const N: usize> Session<N> {
             started: false,
             admission: Admission {
                 delay: TorqueDelay::new(correction.delay(), Some(dt)),
+                identity: correction.is_identity(),
+                delayed: correction.delay_periods(dt) > 0,
                 correction,
                 dt,
                 tolerance,
@@ -204,7 +210,9 @@ impl<const N: usize> Admission<N> {
     ) -> Result<(), DetectorError> {
         let Self {
             correction,
+            identity,
             delay,
+            delayed,
             dt,
             tolerance,
             last,
@@ -217,14 +225,19 @@ impl<const N: usize> Admission<N> {
                 last: last.map(|l| l.t),
             });
         }
-        let x = correction.values(s);
+        let x = if *identity { *s } else { correction.values(s) };
         let mut ready = |y: Sample<N>| {
+            if !*delayed {
+                return step(&y);
+            }
             delay.push(y);
             while let Some(state) = delay.pop(Some(dt)) {
                 step(&state);
             }
         };
-        if let Some(prev) = *last {
+        // The common case, the next sample on the grid, needs no more checks.
+        let next = last.is_some_and(|p| (x.t - p.t - dt).abs() <= tolerance * dt);
+        if let Some(prev) = last.filter(|_| !next) {
             let gap = x.t - prev.t;
             let periods = (gap / dt).round();
             if gap.abs() <= tolerance * dt {
