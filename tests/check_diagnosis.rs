@@ -6,17 +6,11 @@
 
 mod common;
 
-use std::path::PathBuf;
+use common::cli::session;
 
 use common::session_run::{log_path, through_sensor, DT};
 use robots::model::builtin;
 use tauwatch::log::read_log;
-
-fn session(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/sessions")
-        .join(name)
-}
 
 /// Issue 16, item 4: what `check` and `calibrate` say of the torque channel. On the
 /// noise-and-mismatch session's calibration logs: as they are, no sentence of a flipped sign

@@ -204,3 +204,62 @@ fn a_bad_time_is_refused_and_the_stream_goes_on() {
     steps += session.step(&log[10], &mut ()).unwrap();
     assert_eq!(steps, 11);
 }
+
+/// A sink that fails once.
+struct FailsAt(usize, usize);
+
+impl Sink<6> for FailsAt {
+    fn sample(
+        &mut self,
+        _: &Sample<6>,
+        _: &MonitorOutput<f64, 6>,
+        _: Option<&SVector<f64, 6>>,
+    ) -> Result<(), ReportError> {
+        self.0 += 1;
+        if self.0 == self.1 {
+            return Err(ReportError::Io {
+                path: "sink".into(),
+                source: std::io::Error::other("full"),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A sink's error is returned, and the monitor has stepped every sample all the same, those
+/// after the failure within the same block too: the outputs after it are those of a session
+/// whose sink never failed, bit for bit.
+#[test]
+fn a_sink_error_is_returned_and_the_stream_stays_whole() {
+    let det = detector();
+    let log = stream();
+    let mut session = det.session(sim::DT).unwrap();
+    let e = session
+        .step_block(&log[..400], &mut FailsAt(0, 100))
+        .unwrap_err();
+    assert!(e.to_string().contains("full"), "{e}");
+    let mut after = Stepped::default();
+    session.step_block(&log[400..], &mut after).unwrap();
+    let mut session = det.session(sim::DT).unwrap();
+    let mut count = Count(0);
+    session.step_block(&log[..400], &mut count).unwrap();
+    let mut reference = Stepped::default();
+    session.step_block(&log[400..], &mut reference).unwrap();
+    assert!(count.0 > 100 && !after.t.is_empty());
+    same(&after, &reference, "after a sink error");
+}
+
+/// Counts the samples it is given.
+struct Count(usize);
+
+impl Sink<6> for Count {
+    fn sample(
+        &mut self,
+        _: &Sample<6>,
+        _: &MonitorOutput<f64, 6>,
+        _: Option<&SVector<f64, 6>>,
+    ) -> Result<(), ReportError> {
+        self.0 += 1;
+        Ok(())
+    }
+}

@@ -9,6 +9,8 @@
 
 mod common;
 
+use common::cli::session;
+
 use common::finite::{amax, nan_max};
 
 use std::path::PathBuf;
@@ -18,12 +20,6 @@ use common::session_run::{log_path, run_session, run_session_with, SessionOption
 use observer_core::ObserverOptions;
 use robots::model::builtin;
 use tauwatch::log::read_log;
-
-fn session(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/sessions")
-        .join(name)
-}
 
 const TESTS: [&str; 4] = ["test_00", "test_01", "test_02", "test_03"];
 

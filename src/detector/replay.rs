@@ -50,12 +50,6 @@ impl<const N: usize> Detector<N> {
             .ok_or_else(|| DetectorError::NoSamples { file: path.into() })??;
         let second = reader.next().transpose()?;
         let dt = self.period(path, first.t, second.as_ref().map(|s| s.t))?;
-        if !first.t.is_finite() {
-            return Err(DetectorError::SampleTime {
-                t: first.t,
-                last: None,
-            });
-        }
         let mut session = self.session(dt)?;
         let mut summary = LogReplay::new(dt);
         let head: Vec<_> = std::iter::once(first).chain(second).collect();

@@ -97,9 +97,11 @@ impl<const N: usize> Session<N> {
     }
 
     /// One sample as it comes (in SI units, not yet corrected), stepped at once. `sink` gets
-    /// each state the monitor stepped with its output ([`Sink::output`]): none while the torque delay holds the
-    /// state or when the sample is dropped, one in the common case, and the filled samples
-    /// first after a short gap. Returns how many were stepped. Allocates nothing.
+    /// each state the monitor stepped with its output ([`Sink::output`]): none while the
+    /// torque delay holds the state or when the sample is dropped, one in the common case,
+    /// and the filled samples first after a short gap. Returns how many were stepped. The
+    /// session allocates nothing. After a sink's error the monitor still steps every state
+    /// (its state stays that of the stream), and the error is returned.
     ///
     /// # Errors
     /// [`DetectorError::SampleTime`] for a time that is not finite (the sample is dropped
@@ -115,10 +117,9 @@ impl<const N: usize> Session<N> {
         } = self;
         admission.admit(s, &mut |x| {
             start(monitor, started, x.t);
-            if failed.is_ok() {
-                failed = monitor
-                    .try_step_block(core::slice::from_ref(x), |x, o| sink.output(x, o, None));
-            }
+            monitor.step_block(core::slice::from_ref(x), |x, o| {
+                feed(sink, &mut failed, x, o)
+            });
             n += 1;
         })?;
         failed?;
@@ -146,9 +147,7 @@ impl<const N: usize> Session<N> {
             ..
         } = self;
         let mut flush = |monitor: &mut Monitor<N>, block: &mut Vec<Sample<N>>| {
-            if failed.is_ok() {
-                failed = monitor.try_step_block(block, |x, o| sink.output(x, o, None));
-            }
+            monitor.step_block(block, |x, o| feed(sink, &mut failed, x, o));
             block.clear();
         };
         for s in samples {
@@ -190,10 +189,23 @@ impl<const N: usize> Session<N> {
     }
 }
 
+/// One output to `sink`, until its first error (kept in `failed`).
+fn feed<const N: usize>(
+    sink: &mut impl Sink<N>,
+    failed: &mut Result<(), ReportError>,
+    s: &Sample<N>,
+    o: &observer_core::MonitorOutput<f64, N>,
+) {
+    if failed.is_ok() {
+        *failed = sink.output(s, o, None);
+    }
+}
+
 /// The monitor's clock set at the first state it steps (a finite time: admitted).
 fn start<const N: usize>(monitor: &mut Monitor<N>, started: &mut bool, t: f64) {
     if !*started {
-        // Only a time that is not finite is refused, and admission refused it already.
+        // Only a time that is not finite is refused: admission refuses it, and a log reader
+        // refuses a row whose time is not finite.
         let _ = monitor.set_start_time(t);
         *started = true;
     }

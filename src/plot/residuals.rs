@@ -214,7 +214,8 @@ mod tests {
         assert_eq!(symlog(0.0), 0.0);
     }
 
-    /// The ticks are symmetric, round, inside the axis and at least 16 pixels apart on a
+    /// The ticks are symmetric, round, inside the axis and at least 16 pixels apart (15 once
+    /// each is rounded to a whole pixel) on a
     /// 150-pixel panel, for axes from 0.3 to 3000 N·m.
     #[test]
     fn ticks_are_round_symmetric_and_apart() {

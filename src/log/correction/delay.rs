@@ -63,9 +63,4 @@ impl<const N: usize> TorqueDelay<N> {
         }
         None
     }
-
-    /// Forgets the held states (a live stream that restarts).
-    pub fn clear(&mut self) {
-        self.held.clear();
-    }
 }
